@@ -1,0 +1,2 @@
+//! The `vbi` command.
+fn main() {}

@@ -1,0 +1,1 @@
+//! Impact factors and statistics.

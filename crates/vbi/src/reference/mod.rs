@@ -1,0 +1,1 @@
+//! Closed-form and published reference solutions used by the tests.

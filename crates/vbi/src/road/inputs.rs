@@ -1,0 +1,1 @@
+//! Random wheel-input models: `spatial`, `nonstationary`, `stationary`.

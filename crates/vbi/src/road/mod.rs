@@ -1,0 +1,162 @@
+//! Road surfaces and what the wheels see (model notes §6).
+//!
+//! The coupled solver never evaluates a road itself: it receives, for every time step
+//! and wheel, the elevation `r_j(t_n)` (m, positive up) and its rate `ṙ_j(t_n)` (m/s),
+//! filled by a [`WheelInputGenerator`] over a shared [`WheelSchedule`]. Deterministic
+//! profiles ([`RoadProfile`]: smooth, a bump, a measured profile) and the random models
+//! (`spatial`, `nonstationary`, `stationary`) all implement that one interface, so a
+//! Monte Carlo run only swaps the generator's sample index.
+
+pub mod inputs;
+pub mod profile;
+pub mod spectrum;
+
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+
+/// The kinematics of every step, shared by all samples of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WheelSchedule {
+    /// Time step, s.
+    pub time_step: f64,
+    /// Times t_n = n·dt, s (n = 0..=steps).
+    pub times: Vec<f64>,
+    /// Front-axle position at each time, m.
+    pub front_position: Vec<f64>,
+    /// Speed at each time, m/s.
+    pub speed: Vec<f64>,
+    /// Acceleration at each time, m/s².
+    pub acceleration: Vec<f64>,
+    /// Distance of each wheel behind the front axle, m (front = 0).
+    pub wheel_offsets: Vec<f64>,
+}
+
+impl WheelSchedule {
+    /// Number of time points (steps + 1).
+    pub fn point_count(&self) -> usize {
+        self.times.len()
+    }
+
+    /// Number of wheels.
+    pub fn wheel_count(&self) -> usize {
+        self.wheel_offsets.len()
+    }
+
+    /// Position of wheel `wheel` at time point `n`, m.
+    pub fn wheel_position(&self, n: usize, wheel: usize) -> f64 {
+        self.front_position[n] - self.wheel_offsets[wheel]
+    }
+
+    /// Smallest and largest x any wheel visits, m.
+    pub fn path_extent(&self) -> (f64, f64) {
+        let max_offset = self.wheel_offsets.iter().copied().fold(0.0, f64::max);
+        let lo = self.front_position.iter().copied().fold(f64::INFINITY, f64::min) - max_offset;
+        let hi = self.front_position.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    }
+}
+
+/// Fills the wheel inputs of one sample.
+pub trait WheelInputGenerator: Send + Sync {
+    /// Fill `elevation[n * wheels + j]` (m, up) and `rate[n * wheels + j]` (m/s) for
+    /// every time point `n` of `schedule` and wheel `j`, for sample `sample`. Both slices
+    /// have length `schedule.point_count() * schedule.wheel_count()`. The result depends
+    /// only on (`self`, `schedule`, `sample`).
+    fn generate(&self, schedule: &WheelSchedule, sample: u64, elevation: &mut [f64], rate: &mut [f64]);
+
+    /// True if different samples differ (a random road).
+    fn is_random(&self) -> bool;
+
+    /// One line describing the road for reports.
+    fn description(&self) -> String;
+}
+
+/// A deterministic road elevation along x.
+pub trait RoadProfile: Send + Sync {
+    /// Elevation r(x), m, positive up.
+    fn elevation(&self, x: f64) -> f64;
+    /// Slope dr/dx at x.
+    fn slope(&self, x: f64) -> f64;
+}
+
+/// A perfectly smooth road, r = 0.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SmoothRoad;
+
+impl RoadProfile for SmoothRoad {
+    fn elevation(&self, _x: f64) -> f64 {
+        0.0
+    }
+    fn slope(&self, _x: f64) -> f64 {
+        0.0
+    }
+}
+
+/// A single cosine bump (or dip, with a negative height).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CosineBump {
+    /// Centre, m.
+    pub center: f64,
+    /// Base length, m (> 0).
+    pub length: f64,
+    /// Height at the centre, m (positive up).
+    pub height: f64,
+}
+
+impl RoadProfile for CosineBump {
+    fn elevation(&self, x: f64) -> f64 {
+        let u = (x - self.center) / self.length;
+        if u.abs() >= 0.5 {
+            0.0
+        } else {
+            0.5 * self.height * (1.0 + (2.0 * std::f64::consts::PI * u).cos())
+        }
+    }
+    fn slope(&self, x: f64) -> f64 {
+        let u = (x - self.center) / self.length;
+        if u.abs() >= 0.5 {
+            0.0
+        } else {
+            -std::f64::consts::PI * self.height / self.length
+                * (2.0 * std::f64::consts::PI * u).sin()
+        }
+    }
+}
+
+/// Wheel inputs from a deterministic profile: r_j = r(x_j), ṙ_j = r'(x_j)·v.
+pub struct ProfileInputs<P: RoadProfile> {
+    /// The profile.
+    pub profile: P,
+    /// Description for reports.
+    pub label: String,
+}
+
+impl<P: RoadProfile> WheelInputGenerator for ProfileInputs<P> {
+    fn generate(&self, schedule: &WheelSchedule, _sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
+        let wheels = schedule.wheel_count();
+        for n in 0..schedule.point_count() {
+            for j in 0..wheels {
+                let x = schedule.wheel_position(n, j);
+                elevation[n * wheels + j] = self.profile.elevation(x);
+                rate[n * wheels + j] = self.profile.slope(x) * schedule.speed[n];
+            }
+        }
+    }
+    fn is_random(&self) -> bool {
+        false
+    }
+    fn description(&self) -> String {
+        self.label.clone()
+    }
+}
+
+/// The random stream of Monte Carlo sample `sample` under scenario seed `seed`.
+///
+/// ChaCha8 keyed by the seed, with the sample index as its stream number: streams of
+/// different samples never overlap, and a sample's numbers do not depend on how many
+/// threads run or in which order samples are evaluated.
+pub fn sample_rng(seed: u64, sample: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(sample);
+    rng
+}

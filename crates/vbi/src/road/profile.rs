@@ -1,0 +1,1 @@
+//! Spatial road profiles: filtered white noise, harmonic superposition, measured data.

@@ -1,0 +1,1 @@
+//! The coupled vehicle–bridge system and its Newmark-β integration.
