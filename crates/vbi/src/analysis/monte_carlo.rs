@@ -1,0 +1,433 @@
+//! The Monte Carlo engine: many road samples through one shared [`StepPlan`].
+//!
+//! All samples of a scenario share M(t), C(t) and K(t): only the road differs. The
+//! plan already holds, for every step, the affine map built from the factored effective
+//! matrix, so the engine only applies it to blocks of [`BLOCK`] samples laid out
+//! structure-of-arrays (`[dof][sample]`), which the compiler vectorizes. Blocks run in
+//! parallel with rayon; each sample draws only from its own random stream (seed, index),
+//! and blocks are reduced in index order, so results do not depend on the thread count.
+
+use rayon::prelude::*;
+
+use super::history::ProbeGeometry;
+use super::reference::StaticReference;
+use super::single::impact_factor;
+use crate::error::VbiError;
+use crate::model::Model;
+use crate::road::WheelInputGenerator;
+use crate::solve::{StepPlan, simulate};
+
+/// Samples advanced together by one worker.
+pub const BLOCK: usize = 32;
+
+/// Summary statistics of one quantity over the samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SummaryStats {
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (n − 1 in the denominator; 0 for one sample).
+    pub std: f64,
+    /// Standard error of the mean, std/√n.
+    pub sem: f64,
+    /// 5th percentile (linear interpolation between order statistics).
+    pub p05: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl SummaryStats {
+    /// Statistics of `values` (in a fixed order, so the result is reproducible).
+    pub fn of(values: &[f64]) -> SummaryStats {
+        let n = values.len();
+        if n == 0 {
+            return SummaryStats {
+                mean: f64::NAN,
+                std: f64::NAN,
+                sem: f64::NAN,
+                p05: f64::NAN,
+                p50: f64::NAN,
+                p95: f64::NAN,
+                min: f64::NAN,
+                max: f64::NAN,
+            };
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let var = if n > 1 {
+            values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64
+        } else {
+            0.0
+        };
+        let std = var.sqrt();
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let q = |p: f64| {
+            let h = p * (n - 1) as f64;
+            let lo = h.floor() as usize;
+            let hi = (lo + 1).min(n - 1);
+            sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+        };
+        SummaryStats {
+            mean,
+            std,
+            sem: std / (n as f64).sqrt(),
+            p05: q(0.05),
+            p50: q(0.5),
+            p95: q(0.95),
+            min: sorted[0],
+            max: sorted[n - 1],
+        }
+    }
+}
+
+/// What one sample produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleResult {
+    /// Sample index (its random stream).
+    pub index: u64,
+    /// R_dm per probe, m.
+    pub max_dynamic_deflection: Vec<f64>,
+    /// Impact factor on deflection per probe.
+    pub impact_factor: Vec<f64>,
+    /// Impact factor on moment per probe.
+    pub moment_impact_factor: Vec<f64>,
+    /// True if any wheel's contact force went negative.
+    pub lifted_off: bool,
+}
+
+/// Statistics at one probe.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeStatistics {
+    /// Probe position, m.
+    pub position: f64,
+    /// Static reference.
+    pub reference: StaticReference,
+    /// R_dm over samples, m.
+    pub max_dynamic_deflection: SummaryStats,
+    /// I on deflection.
+    pub impact_factor: SummaryStats,
+    /// I on moment.
+    pub moment_impact_factor: SummaryStats,
+}
+
+/// The result of a Monte Carlo run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonteCarloResult {
+    /// Number of samples.
+    pub samples: usize,
+    /// Per-sample results, in index order.
+    pub per_sample: Vec<SampleResult>,
+    /// Per-probe statistics.
+    pub probes: Vec<ProbeStatistics>,
+    /// Times of the envelope, s.
+    pub time: Vec<f64>,
+    /// Front-axle position at each time, m.
+    pub front_position: Vec<f64>,
+    /// Ensemble mean of the deflection, `[probe][time point]`, m (down).
+    pub envelope_mean: Vec<Vec<f64>>,
+    /// Ensemble standard deviation of the deflection (n − 1), `[probe][time point]`, m.
+    pub envelope_std: Vec<Vec<f64>>,
+    /// Number of samples in which a wheel lifted off.
+    pub lift_off_samples: usize,
+}
+
+/// Per-block partial results.
+struct BlockOutput {
+    first: usize,
+    count: usize,
+    max_deflection: Vec<f64>,
+    max_moment: Vec<f64>,
+    min_moment: Vec<f64>,
+    lifted: Vec<bool>,
+    /// Per time point and probe: block mean and sum of squared deviations.
+    env_mean: Vec<f64>,
+    env_m2: Vec<f64>,
+    non_finite: bool,
+}
+
+/// Run `samples` road samples (indices 0..samples) of `generator`.
+///
+/// `progress` is called with the number of samples each finished block contributed.
+pub fn run_monte_carlo(
+    model: &Model,
+    plan: &StepPlan,
+    references: &[StaticReference],
+    generator: &dyn WheelInputGenerator,
+    samples: usize,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<MonteCarloResult, VbiError> {
+    if samples == 0 {
+        return Err(VbiError::TooLarge("a Monte Carlo run needs at least one sample".into()));
+    }
+    let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
+    let blocks = samples.div_ceil(BLOCK);
+    let outputs: Vec<BlockOutput> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let first = b * BLOCK;
+            let count = BLOCK.min(samples - first);
+            let out = run_block(plan, &geometry, generator, first, count);
+            progress(count);
+            out
+        })
+        .collect();
+
+    // A non-finite state: locate it exactly with the single-sample integrator.
+    for out in &outputs {
+        if out.non_finite {
+            let size = plan.schedule.point_count() * plan.wheels();
+            for s in 0..out.count {
+                let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
+                generator.generate(&plan.schedule, (out.first + s) as u64, &mut e, &mut r);
+                simulate(plan, &e, &r, &mut ())?;
+            }
+            return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
+        }
+    }
+
+    let np = geometry.positions.len();
+    let points = plan.schedule.point_count();
+    let mut per_sample = Vec::with_capacity(samples);
+    for out in &outputs {
+        for s in 0..out.count {
+            let mut r_dm = Vec::with_capacity(np);
+            let mut ifs = Vec::with_capacity(np);
+            let mut mifs = Vec::with_capacity(np);
+            for (p, reference) in references.iter().enumerate() {
+                let d = out.max_deflection[p * BLOCK + s];
+                r_dm.push(d);
+                ifs.push(impact_factor(d, reference.max_deflection));
+                let m_s = reference.extreme_moment;
+                let m_d = if m_s >= 0.0 { out.max_moment[p * BLOCK + s] } else { out.min_moment[p * BLOCK + s] };
+                mifs.push(impact_factor(m_d, m_s));
+            }
+            per_sample.push(SampleResult {
+                index: (out.first + s) as u64,
+                max_dynamic_deflection: r_dm,
+                impact_factor: ifs,
+                moment_impact_factor: mifs,
+                lifted_off: out.lifted[s],
+            });
+        }
+    }
+
+    // Chan et al. pairwise combination of block means and M2, in block order.
+    let mut mean = vec![0.0; points * np];
+    let mut m2 = vec![0.0; points * np];
+    let mut total = 0usize;
+    for out in &outputs {
+        let nb = out.count as f64;
+        let na = total as f64;
+        let n = na + nb;
+        for k in 0..points * np {
+            let delta = out.env_mean[k] - mean[k];
+            mean[k] += delta * nb / n;
+            m2[k] += out.env_m2[k] + delta * delta * na * nb / n;
+        }
+        total += out.count;
+    }
+    let denom = if samples > 1 { (samples - 1) as f64 } else { 1.0 };
+    let envelope_mean = (0..np).map(|p| (0..points).map(|n| mean[n * np + p]).collect()).collect();
+    let envelope_std = (0..np)
+        .map(|p| (0..points).map(|n| (m2[n * np + p] / denom).max(0.0).sqrt()).collect())
+        .collect();
+
+    let probes = references
+        .iter()
+        .enumerate()
+        .map(|(p, reference)| {
+            let col = |f: &dyn Fn(&SampleResult) -> f64| per_sample.iter().map(f).collect::<Vec<_>>();
+            ProbeStatistics {
+                position: reference.probe,
+                reference: *reference,
+                max_dynamic_deflection: SummaryStats::of(&col(&|s| s.max_dynamic_deflection[p])),
+                impact_factor: SummaryStats::of(&col(&|s| s.impact_factor[p])),
+                moment_impact_factor: SummaryStats::of(&col(&|s| s.moment_impact_factor[p])),
+            }
+        })
+        .collect();
+    let lift_off_samples = per_sample.iter().filter(|s| s.lifted_off).count();
+    Ok(MonteCarloResult {
+        samples,
+        per_sample,
+        probes,
+        time: plan.schedule.times.clone(),
+        front_position: plan.schedule.front_position.clone(),
+        envelope_mean,
+        envelope_std,
+        lift_off_samples,
+    })
+}
+
+/// Advance samples `first..first + count` (count ≤ BLOCK) together.
+fn run_block(
+    plan: &StepPlan,
+    geometry: &ProbeGeometry,
+    generator: &dyn WheelInputGenerator,
+    first: usize,
+    count: usize,
+) -> BlockOutput {
+    const B: usize = BLOCK;
+    let nd = plan.dofs();
+    let nv = plan.vehicle_dofs;
+    let nm = plan.modes;
+    let nw = plan.wheels();
+    let np = geometry.positions.len();
+    let points = plan.schedule.point_count();
+    let c = plan.coefficients;
+    let damped_tyres = plan.tyre_damping.iter().any(|&ct| ct != 0.0);
+
+    // Wheel inputs, [point][wheel][sample].
+    let size = points * nw;
+    let mut elev = vec![0.0; size * B];
+    let mut rate = vec![0.0; size * B];
+    {
+        let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
+        for s in 0..count {
+            generator.generate(&plan.schedule, (first + s) as u64, &mut e, &mut r);
+            for k in 0..size {
+                elev[k * B + s] = e[k];
+                rate[k * B + s] = r[k];
+            }
+        }
+    }
+
+    let mut u = vec![[0.0f64; B]; nd];
+    let mut v = vec![[0.0f64; B]; nd];
+    let mut a = vec![[0.0f64; B]; nd];
+    let mut un = vec![[0.0f64; B]; nd];
+    for i in 0..nd {
+        a[i] = [plan.initial_acceleration_from_loads[i]; B];
+        for j in 0..nw {
+            let ce = plan.initial_from_elevation[i * nw + j];
+            let ca = plan.initial_acceleration_from_elevation[i * nw + j];
+            let cr = plan.initial_acceleration_from_rate[i * nw + j];
+            let r0 = &elev[j * B..(j + 1) * B];
+            let rd0 = &rate[j * B..(j + 1) * B];
+            for s in 0..B {
+                u[i][s] += ce * r0[s];
+                a[i][s] += ca * r0[s] + cr * rd0[s];
+            }
+        }
+    }
+
+    let mut out = BlockOutput {
+        first,
+        count,
+        max_deflection: vec![f64::NEG_INFINITY; np * B],
+        max_moment: vec![f64::NEG_INFINITY; np * B],
+        min_moment: vec![f64::INFINITY; np * B],
+        lifted: vec![false; B],
+        env_mean: vec![0.0; points * np],
+        env_m2: vec![0.0; points * np],
+        non_finite: false,
+    };
+
+    let observe = |n: usize, u: &[[f64; B]], v: &[[f64; B]], out: &mut BlockOutput| {
+        for p in 0..np {
+            let mut d = [0.0f64; B];
+            let mut m = [0.0f64; B];
+            for k in 0..nm {
+                let cd = geometry.deflection_rows[p][k];
+                let cm = geometry.moment_rows[p][k];
+                let xi = &u[nv + k];
+                for s in 0..B {
+                    d[s] += cd * xi[s];
+                    m[s] += cm * xi[s];
+                }
+            }
+            let md = &mut out.max_deflection[p * B..(p + 1) * B];
+            let mx = &mut out.max_moment[p * B..(p + 1) * B];
+            let mn = &mut out.min_moment[p * B..(p + 1) * B];
+            for s in 0..B {
+                md[s] = md[s].max(d[s]);
+                mx[s] = mx[s].max(m[s]);
+                mn[s] = mn[s].min(m[s]);
+            }
+            let mean = d[..count].iter().sum::<f64>() / count as f64;
+            let m2 = d[..count].iter().map(|x| (x - mean) * (x - mean)).sum::<f64>();
+            out.env_mean[n * np + p] = mean;
+            out.env_m2[n * np + p] = m2;
+        }
+        // Contact forces: P = G + kt (h − z) + ct (ḣ − ż).
+        for j in 0..nw {
+            let Some(dof) = plan.wheel_dof[j] else { continue };
+            let contact = &plan.contacts[n][j];
+            let g = plan.static_loads[j];
+            let kt = plan.tyre_stiffness[j];
+            let ct = plan.tyre_damping[j];
+            let r = &elev[(n * nw + j) * B..(n * nw + j + 1) * B];
+            let rd = &rate[(n * nw + j) * B..(n * nw + j + 1) * B];
+            let mut h = [0.0f64; B];
+            let mut hd = [0.0f64; B];
+            h.copy_from_slice(r);
+            hd.copy_from_slice(rd);
+            if contact.on_deck {
+                for k in 0..nm {
+                    let phi = contact.mode_values[k];
+                    let conv = plan.schedule.speed[n] * contact.mode_slopes[k];
+                    for s in 0..B {
+                        h[s] += phi * u[nv + k][s];
+                        hd[s] += phi * v[nv + k][s] + conv * u[nv + k][s];
+                    }
+                }
+            }
+            for s in 0..count {
+                let force = g + kt * (h[s] - u[dof][s]) + ct * (hd[s] - v[dof][s]);
+                if force < 0.0 {
+                    out.lifted[s] = true;
+                }
+            }
+        }
+    };
+    observe(0, &u, &v, &mut out);
+
+    for (n, op) in plan.operators.iter().enumerate() {
+        let next = n + 1;
+        for i in 0..nd {
+            let mut acc = [op.from_loads[i]; B];
+            let row = i * nd;
+            for k in 0..nd {
+                let (cu, cv, ca) =
+                    (op.from_displacement[row + k], op.from_velocity[row + k], op.from_acceleration[row + k]);
+                let (uk, vk, ak) = (&u[k], &v[k], &a[k]);
+                for s in 0..B {
+                    acc[s] += cu * uk[s] + cv * vk[s] + ca * ak[s];
+                }
+            }
+            for j in 0..nw {
+                let ce = op.from_elevation[i * nw + j];
+                let r = &elev[(next * nw + j) * B..(next * nw + j + 1) * B];
+                for s in 0..B {
+                    acc[s] += ce * r[s];
+                }
+                if damped_tyres {
+                    let cr = op.from_elevation_rate[i * nw + j];
+                    let rd = &rate[(next * nw + j) * B..(next * nw + j + 1) * B];
+                    for s in 0..B {
+                        acc[s] += cr * rd[s];
+                    }
+                }
+            }
+            un[i] = acc;
+        }
+        for i in 0..nd {
+            let (ui, vi, ai, uni) = (&mut u[i], &mut v[i], &mut a[i], &un[i]);
+            for s in 0..B {
+                let an = c.a0 * (uni[s] - ui[s]) - c.a2 * vi[s] - c.a3 * ai[s];
+                vi[s] += c.a6 * ai[s] + c.a7 * an;
+                ai[s] = an;
+                ui[s] = uni[s];
+            }
+        }
+        observe(next, &u, &v, &mut out);
+    }
+    out.non_finite = (0..nd).any(|i| u[i][..count].iter().chain(&v[i][..count]).any(|x| !x.is_finite()))
+        || out.max_deflection.iter().any(|x| x.is_nan());
+    out
+}

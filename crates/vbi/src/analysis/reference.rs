@@ -1,0 +1,64 @@
+//! R_sm: the static reference response at a probe.
+
+use crate::bridge::Bridge;
+
+/// Static extremes at one probe under the axle loads, over all vehicle positions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticReference {
+    /// Probe position, m.
+    pub probe: f64,
+    /// Largest downward static deflection from the kept modes (R_sm), m.
+    pub max_deflection: f64,
+    /// Front-axle position where it occurs, m.
+    pub max_deflection_position: f64,
+    /// Largest downward static deflection from the full FE model, m.
+    pub max_deflection_fe: f64,
+    /// Static moment of largest magnitude from the kept modes, N·m (sagging positive).
+    pub extreme_moment: f64,
+    /// The same from the full FE model, N·m.
+    pub extreme_moment_fe: f64,
+}
+
+/// Scan front-axle positions from 0 to L + wheelbase (at most 1 cm apart) and take the
+/// extremes of Σ_j G_j·δ(probe, s − d_j) over the wheels on the deck.
+pub fn static_reference(bridge: &Bridge, loads: &[f64], offsets: &[f64], probe: f64) -> StaticReference {
+    let length = bridge.length();
+    let wheelbase = offsets.iter().copied().fold(0.0, f64::max);
+    let span = length + wheelbase;
+    let points = ((span / 0.01).ceil() as usize).clamp(2000, 200_000);
+    let mut best = StaticReference {
+        probe,
+        max_deflection: 0.0,
+        max_deflection_position: 0.0,
+        max_deflection_fe: 0.0,
+        extreme_moment: 0.0,
+        extreme_moment_fe: 0.0,
+    };
+    let mut best_fe_moment_abs = 0.0f64;
+    for k in 0..=points {
+        let s = span * k as f64 / points as f64;
+        let (mut d, mut d_fe, mut m, mut m_fe) = (0.0, 0.0, 0.0, 0.0);
+        for (g, off) in loads.iter().zip(offsets) {
+            let x = s - off;
+            if (0.0..=length).contains(&x) {
+                d += g * bridge.modal_static_deflection(probe, x);
+                d_fe += g * bridge.fe_static_deflection(probe, x);
+                m += g * bridge.modal_static_moment(probe, x);
+                m_fe += g * bridge.fe_static_moment(probe, x);
+            }
+        }
+        if d > best.max_deflection {
+            best.max_deflection = d;
+            best.max_deflection_position = s;
+        }
+        best.max_deflection_fe = best.max_deflection_fe.max(d_fe);
+        if m.abs() > best.extreme_moment.abs() {
+            best.extreme_moment = m;
+        }
+        if m_fe.abs() > best_fe_moment_abs {
+            best_fe_moment_abs = m_fe.abs();
+            best.extreme_moment_fe = m_fe;
+        }
+    }
+    best
+}

@@ -1,0 +1,95 @@
+//! One run: simulate a sample and reduce it to impact factors.
+
+use super::history::{HistoryRecorder, LiftOffEvent, ProbeGeometry, RunHistory};
+use super::reference::{StaticReference, static_reference};
+use crate::error::VbiError;
+use crate::model::Model;
+use crate::road::WheelInputGenerator;
+use crate::solve::{StepPlan, simulate};
+
+/// Results at one probe.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeResult {
+    /// Probe position, m.
+    pub position: f64,
+    /// Static reference (R_sm from the modal basis, FE beside it).
+    pub reference: StaticReference,
+    /// R_dm: largest downward dynamic deflection over the run, m.
+    pub max_dynamic_deflection: f64,
+    /// I = R_dm/R_sm − 1 on deflection.
+    pub impact_factor: f64,
+    /// Largest dynamic moment in the sense of the static extreme, N·m (signed like it).
+    pub extreme_dynamic_moment: f64,
+    /// Impact factor on bending moment.
+    pub moment_impact_factor: f64,
+}
+
+/// Everything one run produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    /// One entry per probe.
+    pub probes: Vec<ProbeResult>,
+    /// Lift-off events (empty if every wheel stayed in contact).
+    pub lift_off: Vec<LiftOffEvent>,
+    /// Histories (empty unless asked for).
+    pub history: RunHistory,
+    /// Number of time steps.
+    pub steps: usize,
+    /// Simulated time, s.
+    pub duration: f64,
+}
+
+/// The static references of every probe of `model`.
+pub fn probe_references(model: &Model) -> Vec<StaticReference> {
+    let loads = model.vehicle.static_axle_loads(model.gravity);
+    let offsets: Vec<f64> = model.vehicle.wheels.iter().map(|w| w.offset).collect();
+    model.probes.iter().map(|&p| static_reference(&model.bridge, &loads, &offsets, p)).collect()
+}
+
+/// Impact factor R/R_s − 1, or NaN when the static reference is zero.
+pub fn impact_factor(dynamic: f64, reference: f64) -> f64 {
+    if reference.abs() > 0.0 { dynamic / reference - 1.0 } else { f64::NAN }
+}
+
+/// Simulate sample `sample` of `generator` over `plan` and reduce it.
+pub fn run_once(
+    model: &Model,
+    plan: &StepPlan,
+    references: &[StaticReference],
+    generator: &dyn WheelInputGenerator,
+    sample: u64,
+    keep_history: bool,
+) -> Result<RunReport, VbiError> {
+    let size = plan.schedule.point_count() * plan.wheels();
+    let mut elevation = vec![0.0; size];
+    let mut rate = vec![0.0; size];
+    generator.generate(&plan.schedule, sample, &mut elevation, &mut rate);
+    let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
+    let names = model.vehicle.wheels.iter().map(|w| w.name.clone()).collect();
+    let mut recorder = HistoryRecorder::new(geometry, names, keep_history);
+    simulate(plan, &elevation, &rate, &mut recorder)?;
+    let probes = references
+        .iter()
+        .enumerate()
+        .map(|(p, reference)| {
+            let r_dm = recorder.max_deflection[p];
+            let m_s = reference.extreme_moment;
+            let m_d = if m_s >= 0.0 { recorder.max_moment[p] } else { recorder.min_moment[p] };
+            ProbeResult {
+                position: reference.probe,
+                reference: *reference,
+                max_dynamic_deflection: r_dm,
+                impact_factor: impact_factor(r_dm, reference.max_deflection),
+                extreme_dynamic_moment: m_d,
+                moment_impact_factor: impact_factor(m_d, m_s),
+            }
+        })
+        .collect();
+    Ok(RunReport {
+        probes,
+        lift_off: recorder.lift_off_events(),
+        history: recorder.history,
+        steps: plan.steps(),
+        duration: plan.schedule.times.last().copied().unwrap_or(0.0),
+    })
+}

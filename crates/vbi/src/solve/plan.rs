@@ -1,0 +1,428 @@
+//! Assembly of the coupled matrices and the per-step affine maps.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::VbiError;
+use crate::model::Model;
+use crate::road::WheelSchedule;
+
+/// The Newmark-β integration constants, derived once (Bathe's notation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewmarkCoefficients {
+    /// Time step, s.
+    pub dt: f64,
+    /// β.
+    pub beta: f64,
+    /// γ.
+    pub gamma: f64,
+    /// a0 = 1/(β·dt²).
+    pub a0: f64,
+    /// a1 = γ/(β·dt).
+    pub a1: f64,
+    /// a2 = 1/(β·dt).
+    pub a2: f64,
+    /// a3 = 1/(2β) − 1.
+    pub a3: f64,
+    /// a4 = γ/β − 1.
+    pub a4: f64,
+    /// a5 = dt/2·(γ/β − 2).
+    pub a5: f64,
+    /// a6 = dt·(1 − γ).
+    pub a6: f64,
+    /// a7 = γ·dt.
+    pub a7: f64,
+}
+
+impl NewmarkCoefficients {
+    /// Constants for time step `dt` (s) and parameters β, γ.
+    pub fn new(dt: f64, beta: f64, gamma: f64) -> Self {
+        Self {
+            dt,
+            beta,
+            gamma,
+            a0: 1.0 / (beta * dt * dt),
+            a1: gamma / (beta * dt),
+            a2: 1.0 / (beta * dt),
+            a3: 1.0 / (2.0 * beta) - 1.0,
+            a4: gamma / beta - 1.0,
+            a5: dt / 2.0 * (gamma / beta - 2.0),
+            a6: dt * (1.0 - gamma),
+            a7: gamma * dt,
+        }
+    }
+}
+
+/// One wheel's contact geometry at one time point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WheelContact {
+    /// True if the wheel is on the deck (0 ≤ x ≤ L) and loads it.
+    pub on_deck: bool,
+    /// φᵢ(x_j) of every mode (zeros off the deck).
+    pub mode_values: Vec<f64>,
+    /// φᵢ'(x_j) of every mode (zeros off the deck).
+    pub mode_slopes: Vec<f64>,
+}
+
+/// The affine map of one step (to time point `n + 1`). Matrices are row-major,
+/// `dofs × dofs`; wheel matrices are `dofs × wheels`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepOperator {
+    /// ∂u₊/∂u.
+    pub from_displacement: Vec<f64>,
+    /// ∂u₊/∂u̇.
+    pub from_velocity: Vec<f64>,
+    /// ∂u₊/∂ü.
+    pub from_acceleration: Vec<f64>,
+    /// Response to the static axle loads G_j, m.
+    pub from_loads: Vec<f64>,
+    /// ∂u₊/∂r₊ (per wheel), 1.
+    pub from_elevation: Vec<f64>,
+    /// ∂u₊/∂ṙ₊ (per wheel), s.
+    pub from_elevation_rate: Vec<f64>,
+}
+
+/// Everything shared by all road samples of one scenario: kinematics, contact
+/// geometry at every time point, and the per-step affine maps.
+#[derive(Debug, Clone)]
+pub struct StepPlan {
+    /// Newmark constants.
+    pub coefficients: NewmarkCoefficients,
+    /// Kinematics of every time point.
+    pub schedule: WheelSchedule,
+    /// Number of vehicle DOFs (they come first in the state).
+    pub vehicle_dofs: usize,
+    /// Number of bridge modes.
+    pub modes: usize,
+    /// Names of all DOFs, vehicle first, then `mode_1`, `mode_2`, ...
+    pub dof_names: Vec<String>,
+    /// Static axle loads G_j, N.
+    pub static_loads: Vec<f64>,
+    /// Tyre stiffness of each wheel, N/m.
+    pub tyre_stiffness: Vec<f64>,
+    /// Tyre damping of each wheel, N·s/m.
+    pub tyre_damping: Vec<f64>,
+    /// Vehicle DOF each wheel acts on (`None`: moving force).
+    pub wheel_dof: Vec<Option<usize>>,
+    /// Contact geometry, `[time point][wheel]`.
+    pub contacts: Vec<Vec<WheelContact>>,
+    /// Step maps; `operators[n]` goes from time point n to n + 1.
+    pub operators: Vec<StepOperator>,
+    /// Initial displacement per unit wheel elevation r_j(0): `dofs × wheels` (the
+    /// vehicle starts in static equilibrium on the road under it, the bridge at rest).
+    pub initial_from_elevation: Vec<f64>,
+    /// Initial acceleration from the static loads.
+    pub initial_acceleration_from_loads: Vec<f64>,
+    /// Initial acceleration per unit r_j(0): `dofs × wheels`.
+    pub initial_acceleration_from_elevation: Vec<f64>,
+    /// Initial acceleration per unit ṙ_j(0): `dofs × wheels`.
+    pub initial_acceleration_from_rate: Vec<f64>,
+}
+
+/// The coupled matrices at one time point.
+struct Coupled {
+    mass: DMatrix<f64>,
+    damping: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    /// Right-hand side from G_j.
+    load: DVector<f64>,
+    /// Right-hand side per unit r_j (columns).
+    elevation: DMatrix<f64>,
+    /// Right-hand side per unit ṙ_j (columns).
+    rate: DMatrix<f64>,
+}
+
+impl StepPlan {
+    /// Build the schedule and all step maps of `model`.
+    pub fn new(model: &Model) -> Result<StepPlan, VbiError> {
+        let bridge = &model.bridge;
+        let vehicle = &model.vehicle;
+        let settings = model.solver;
+        let coefficients = NewmarkCoefficients::new(settings.time_step, settings.beta, settings.gamma);
+        let duration = crate::motion::run_duration(
+            &model.motion,
+            bridge.length(),
+            vehicle.wheelbase(),
+            &model.run_length,
+        )?;
+        let steps_f = (duration / settings.time_step).ceil();
+        if !steps_f.is_finite() || steps_f < 1.0 {
+            return Err(VbiError::Motion(format!(
+                "the run lasts {duration} s, which gives no time step of {} s",
+                settings.time_step
+            )));
+        }
+        if steps_f > 5.0e7 {
+            return Err(VbiError::TooLarge(format!(
+                "{steps_f:.0} time steps (duration {duration} s / time step {} s); the limit is 5e7",
+                settings.time_step
+            )));
+        }
+        let steps = steps_f as usize;
+        let schedule = schedule(model, steps);
+
+        let nv = vehicle.dof_count();
+        let nm = bridge.mode_count();
+        let wheels = vehicle.wheels.len();
+        let mut dof_names = vehicle.dof_names.clone();
+        dof_names.extend((1..=nm).map(|i| format!("mode_{i}")));
+
+        let static_loads = vehicle.static_axle_loads(model.gravity);
+        let mut contacts = Vec::with_capacity(schedule.point_count());
+        let length = bridge.length();
+        for n in 0..schedule.point_count() {
+            let mut row = Vec::with_capacity(wheels);
+            for j in 0..wheels {
+                let x = schedule.wheel_position(n, j);
+                let on_deck = (0.0..=length).contains(&x);
+                let mut values = vec![0.0; nm];
+                let mut slopes = vec![0.0; nm];
+                if on_deck {
+                    bridge.mode_values(x, &mut values);
+                    bridge.mode_slopes(x, &mut slopes);
+                }
+                row.push(WheelContact { on_deck, mode_values: values, mode_slopes: slopes });
+            }
+            contacts.push(row);
+        }
+
+        let mut plan = StepPlan {
+            coefficients,
+            schedule,
+            vehicle_dofs: nv,
+            modes: nm,
+            dof_names,
+            tyre_stiffness: vehicle.wheels.iter().map(|w| w.tyre_stiffness).collect(),
+            tyre_damping: vehicle.wheels.iter().map(|w| w.tyre_damping).collect(),
+            wheel_dof: vehicle.wheels.iter().map(|w| w.dof).collect(),
+            static_loads,
+            contacts,
+            operators: Vec::with_capacity(steps),
+            initial_from_elevation: Vec::new(),
+            initial_acceleration_from_loads: Vec::new(),
+            initial_acceleration_from_elevation: Vec::new(),
+            initial_acceleration_from_rate: Vec::new(),
+        };
+
+        let base = plan.base_matrices(model);
+        plan.initial_conditions(&base)?;
+        for n in 0..steps {
+            let op = plan.step_operator(&base, n)?;
+            plan.operators.push(op);
+        }
+        Ok(plan)
+    }
+
+    /// Total number of DOFs.
+    pub fn dofs(&self) -> usize {
+        self.vehicle_dofs + self.modes
+    }
+
+    /// Number of wheels.
+    pub fn wheels(&self) -> usize {
+        self.static_loads.len()
+    }
+
+    /// Number of steps (time points − 1).
+    pub fn steps(&self) -> usize {
+        self.operators.len()
+    }
+
+    /// The position-independent blocks: vehicle suspension and modal diagonal.
+    fn base_matrices(&self, model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let nv = self.vehicle_dofs;
+        let nd = self.dofs();
+        let mut mass = DMatrix::zeros(nd, nd);
+        let mut damping = DMatrix::zeros(nd, nd);
+        let mut stiffness = DMatrix::zeros(nd, nd);
+        let vehicle = &model.vehicle;
+        for r in 0..nv {
+            for c in 0..nv {
+                mass[(r, c)] = vehicle.mass[(r, c)];
+                damping[(r, c)] = vehicle.damping[(r, c)];
+                stiffness[(r, c)] = vehicle.stiffness[(r, c)];
+            }
+        }
+        let omega = model.bridge.angular_frequencies();
+        let zeta = model.bridge.damping_ratios();
+        for i in 0..self.modes {
+            mass[(nv + i, nv + i)] = 1.0;
+            damping[(nv + i, nv + i)] = 2.0 * zeta[i] * omega[i];
+            stiffness[(nv + i, nv + i)] = omega[i] * omega[i];
+        }
+        (mass, damping, stiffness)
+    }
+
+    /// Add the wheel terms of time point `n` to copies of the base blocks.
+    fn coupled_at(&self, base: &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>), n: usize) -> Coupled {
+        let nv = self.vehicle_dofs;
+        let nm = self.modes;
+        let nd = self.dofs();
+        let nw = self.wheels();
+        let speed = self.schedule.speed[n];
+        let mut damping = base.1.clone();
+        let mut stiffness = base.2.clone();
+        let mut load = DVector::zeros(nd);
+        let mut elevation = DMatrix::zeros(nd, nw);
+        let mut rate = DMatrix::zeros(nd, nw);
+        for j in 0..nw {
+            let contact = &self.contacts[n][j];
+            let kt = self.tyre_stiffness[j];
+            let ct = self.tyre_damping[j];
+            let g = self.static_loads[j];
+            let phi = &contact.mode_values;
+            let psi = &contact.mode_slopes;
+            if contact.on_deck {
+                for i in 0..nm {
+                    load[nv + i] -= phi[i] * g;
+                }
+            }
+            let Some(d) = self.wheel_dof[j] else { continue };
+            // Tyre on the axle: kt (z − h) + ct (ż − ḣ), h = φᵀξ + r, ḣ = φᵀξ̇ + v ψᵀξ + ṙ.
+            stiffness[(d, d)] += kt;
+            damping[(d, d)] += ct;
+            elevation[(d, j)] += kt;
+            rate[(d, j)] += ct;
+            if contact.on_deck {
+                for i in 0..nm {
+                    stiffness[(d, nv + i)] -= kt * phi[i] + ct * speed * psi[i];
+                    damping[(d, nv + i)] -= ct * phi[i];
+                    stiffness[(nv + i, d)] -= kt * phi[i];
+                    damping[(nv + i, d)] -= ct * phi[i];
+                    for k in 0..nm {
+                        stiffness[(nv + i, nv + k)] += kt * phi[i] * phi[k] + ct * speed * phi[i] * psi[k];
+                        damping[(nv + i, nv + k)] += ct * phi[i] * phi[k];
+                    }
+                    elevation[(nv + i, j)] -= kt * phi[i];
+                    rate[(nv + i, j)] -= ct * phi[i];
+                }
+            }
+        }
+        Coupled { mass: base.0.clone(), damping, stiffness, load, elevation, rate }
+    }
+
+    /// Initial state: bridge at rest, vehicle in static equilibrium on the road under
+    /// its wheels; initial acceleration from the equations of motion at t = 0.
+    fn initial_conditions(&mut self, base: &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)) -> Result<(), VbiError> {
+        let nv = self.vehicle_dofs;
+        let nd = self.dofs();
+        let nw = self.wheels();
+        let at0 = self.coupled_at(base, 0);
+        // Vehicle displacement per unit r_j(0): K_vv z = kt_j e_d (bridge held at rest).
+        let mut initial = DMatrix::zeros(nd, nw);
+        if nv > 0 {
+            let kvv = at0.stiffness.view((0, 0), (nv, nv)).into_owned();
+            let lu = kvv.lu();
+            for j in 0..nw {
+                if let Some(d) = self.wheel_dof[j] {
+                    let mut rhs = DVector::zeros(nv);
+                    rhs[d] = self.tyre_stiffness[j];
+                    let z = lu.solve(&rhs).ok_or_else(|| VbiError::NotPositiveDefinite {
+                        what: "vehicle stiffness on a rigid road".into(),
+                    })?;
+                    for r in 0..nv {
+                        initial[(r, j)] = z[r];
+                    }
+                }
+            }
+        }
+        let mass_lu = at0.mass.clone().lu();
+        let solve = |rhs: &DVector<f64>| {
+            mass_lu.solve(rhs).ok_or_else(|| VbiError::NotPositiveDefinite { what: "coupled mass matrix".into() })
+        };
+        let a_load = solve(&at0.load)?;
+        let mut a_elev = DMatrix::zeros(nd, nw);
+        let mut a_rate = DMatrix::zeros(nd, nw);
+        for j in 0..nw {
+            let rhs = at0.elevation.column(j) - &at0.stiffness * initial.column(j);
+            a_elev.set_column(j, &solve(&rhs)?);
+            a_rate.set_column(j, &solve(&at0.rate.column(j).into_owned())?);
+        }
+        self.initial_from_elevation = row_major(&initial);
+        self.initial_acceleration_from_loads = a_load.iter().copied().collect();
+        self.initial_acceleration_from_elevation = row_major(&a_elev);
+        self.initial_acceleration_from_rate = row_major(&a_rate);
+        Ok(())
+    }
+
+    fn step_operator(
+        &self,
+        base: &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+        n: usize,
+    ) -> Result<StepOperator, VbiError> {
+        let c = &self.coefficients;
+        let m = self.coupled_at(base, n + 1);
+        let effective = &m.stiffness + &m.mass * c.a0 + &m.damping * c.a1;
+        let lu = effective.lu();
+        let singular = || VbiError::SingularSystem { step: n, time: self.schedule.times[n + 1] };
+        let inverse = lu.try_inverse().ok_or_else(singular)?;
+        if inverse.iter().any(|v| !v.is_finite()) {
+            return Err(singular());
+        }
+        let pu = &inverse * (&m.mass * c.a0 + &m.damping * c.a1);
+        let pv = &inverse * (&m.mass * c.a2 + &m.damping * c.a4);
+        let pa = &inverse * (&m.mass * c.a3 + &m.damping * c.a5);
+        let g = &inverse * &m.load;
+        let we = &inverse * &m.elevation;
+        let wr = &inverse * &m.rate;
+        Ok(StepOperator {
+            from_displacement: row_major(&pu),
+            from_velocity: row_major(&pv),
+            from_acceleration: row_major(&pa),
+            from_loads: g.iter().copied().collect(),
+            from_elevation: row_major(&we),
+            from_elevation_rate: row_major(&wr),
+        })
+    }
+
+    /// Coupled matrices (M, C, K) at time point `n`, row-major. For tests and for the
+    /// covariance propagation.
+    pub fn matrices_at(&self, model: &Model, n: usize) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let base = self.base_matrices(model);
+        let c = self.coupled_at(&base, n);
+        (c.mass, c.damping, c.stiffness)
+    }
+
+    /// Right-hand side at time point `n` for given wheel elevations and rates.
+    pub fn load_at(&self, model: &Model, n: usize, elevation: &[f64], rate: &[f64]) -> DVector<f64> {
+        let base = self.base_matrices(model);
+        let c = self.coupled_at(&base, n);
+        let r = DVector::from_column_slice(elevation);
+        let rd = DVector::from_column_slice(rate);
+        c.load + c.elevation * r + c.rate * rd
+    }
+}
+
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(m.nrows() * m.ncols());
+    for r in 0..m.nrows() {
+        for c in 0..m.ncols() {
+            out.push(m[(r, c)]);
+        }
+    }
+    out
+}
+
+/// Kinematics at every time point t_n = n·dt, n = 0..=steps.
+fn schedule(model: &Model, steps: usize) -> WheelSchedule {
+    let dt = model.solver.time_step;
+    let mut times = Vec::with_capacity(steps + 1);
+    let mut front_position = Vec::with_capacity(steps + 1);
+    let mut speed = Vec::with_capacity(steps + 1);
+    let mut acceleration = Vec::with_capacity(steps + 1);
+    for n in 0..=steps {
+        let t = n as f64 * dt;
+        let k = model.motion.at(t);
+        times.push(t);
+        front_position.push(k.position);
+        speed.push(k.speed);
+        acceleration.push(k.acceleration);
+    }
+    WheelSchedule {
+        time_step: dt,
+        times,
+        front_position,
+        speed,
+        acceleration,
+        wheel_offsets: model.vehicle.wheels.iter().map(|w| w.offset).collect(),
+    }
+}
