@@ -1,2 +1,124 @@
-//! The `vbi` command.
-fn main() {}
+//! The `vbi` command: vehicle–bridge interaction under random road roughness.
+//!
+//! Exit codes: 0 success, 2 bad input (scenario, options, input files), 1 a failure at
+//! run time (numerical fault, I/O error while writing results).
+
+mod commands;
+mod embedded;
+mod error;
+mod load;
+mod output;
+mod progress;
+mod summary;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+
+/// Vehicle–bridge interaction dynamics under random road roughness.
+#[derive(Debug, Parser)]
+#[command(name = "vbi", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario: one deterministic run, one random-road sample, or a Monte
+    /// Carlo study (`samples` in [road]); prints a summary and, with --out, writes
+    /// summary.json, history.csv (and samples.csv, envelope.csv for Monte Carlo).
+    Run {
+        /// Scenario file (TOML), or the name of a built-in example (example1, ...).
+        scenario: String,
+        /// Output directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override [road] samples.
+        #[arg(long)]
+        samples: Option<u64>,
+        /// Override [road] seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Natural frequencies of the scenario's bridge.
+    Modes {
+        /// Scenario file or built-in example name.
+        scenario: String,
+        /// Print {"angular_frequency": [...], "frequency_hz": [...]} and nothing else.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate a scenario and print what was understood.
+    Check {
+        /// Scenario file or built-in example name.
+        scenario: String,
+    },
+    /// Write a random road profile (x,elevation) or, with --wheel-inputs, what each
+    /// wheel of a scenario sees over its run (time,wheel_1,...).
+    Road(commands::road::RoadArgs),
+    /// Run the [sweep] grid of a scenario; writes sweep.csv and sweep.md.
+    Sweep {
+        /// Scenario file or built-in example name.
+        scenario: String,
+        /// Output directory (default: ./sweep-<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override [road] samples in every cell.
+        #[arg(long)]
+        samples: Option<u64>,
+        /// Override [road] seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Throughput of the Monte Carlo engine on Example 1 (truck, 3 modes).
+    Bench {
+        /// Number of samples (default 10 000).
+        #[arg(long, default_value_t = 10_000)]
+        samples: usize,
+        /// Repetitions (the best is reported).
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+    },
+    /// List the built-in example scenarios, or print one.
+    Examples {
+        /// Print this example's TOML.
+        name: Option<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Run { scenario, out, samples, seed, quiet } => {
+            commands::run::run(&scenario, out.as_deref(), samples, seed, quiet)
+        }
+        Command::Modes { scenario, json } => commands::info::modes(&scenario, json),
+        Command::Check { scenario } => commands::info::check(&scenario),
+        Command::Road(args) => commands::road::road(&args),
+        Command::Sweep { scenario, out, samples, seed, quiet } => {
+            commands::sweep::sweep(&scenario, out.as_deref(), samples, seed, quiet)
+        }
+        Command::Bench { samples, repeat } => commands::bench::bench(samples, repeat),
+        Command::Examples { name } => commands::info::examples(name.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => e.report(),
+    }
+}

@@ -1,0 +1,7 @@
+//! One module per subcommand.
+
+pub mod bench;
+pub mod info;
+pub mod road;
+pub mod run;
+pub mod sweep;

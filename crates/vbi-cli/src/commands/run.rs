@@ -1,0 +1,196 @@
+//! `vbi run`.
+
+use std::path::Path;
+
+use vbi::analysis::{MonteCarloResult, RunReport, probe_references, run_monte_carlo, run_once};
+use vbi::solve::StepPlan;
+
+use crate::error::CliError;
+use crate::load::{Loaded, load, overrides};
+use crate::output::OutputDir;
+use crate::progress;
+use crate::summary;
+
+/// Work estimate: refuse runs above this many sample-steps unless VBI_MAX_SAMPLE_STEPS
+/// raises the cap.
+pub const DEFAULT_MAX_SAMPLE_STEPS: f64 = 2.0e10;
+
+/// Check the size of a Monte Carlo request before running it.
+pub fn check_size(samples: usize, steps: usize, dofs: usize) -> Result<(), CliError> {
+    let cap = std::env::var("VBI_MAX_SAMPLE_STEPS")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or(DEFAULT_MAX_SAMPLE_STEPS);
+    let work = samples as f64 * steps as f64;
+    if work > cap {
+        // ~3e7 sample-steps/s on two cores for the 8-DOF truck model; scale by DOFs².
+        let rate = 3.0e7 * (64.0 / (dofs * dofs).max(1) as f64);
+        return Err(CliError::input(format!(
+            "the request is {samples} samples × {steps} steps = {work:.3e} sample-steps, above the cap of {cap:.1e} \
+             (estimated {:.0} s); lower `road.samples` / raise `solver.time_step`, or set VBI_MAX_SAMPLE_STEPS",
+            work / rate
+        )));
+    }
+    Ok(())
+}
+
+/// Human-readable lines describing a scenario and its plan.
+pub fn describe(loaded: &Loaded, plan: &StepPlan) -> Vec<String> {
+    let model = &loaded.model;
+    let omega = model.bridge.angular_frequencies();
+    let loads = model.vehicle.static_axle_loads(model.gravity);
+    let mut lines = vec![
+        format!("scenario: {} ({})", loaded.spec.name, loaded.source.origin),
+        format!(
+            "bridge:   {} span(s), total length {:.3} m, {} modes: ω = [{}] rad/s",
+            model.bridge.support_positions().len().saturating_sub(1),
+            model.bridge.length(),
+            omega.len(),
+            omega.iter().map(|w| format!("{w:.3}")).collect::<Vec<_>>().join(", ")
+        ),
+        format!(
+            "vehicle:  {}, static axle loads [{}] kN (total {:.2} kN)",
+            model.vehicle.name,
+            loads.iter().map(|g| format!("{:.2}", g / 1e3)).collect::<Vec<_>>().join(", "),
+            loads.iter().sum::<f64>() / 1e3
+        ),
+        format!(
+            "run:      {} steps of {} s, {:.3} s simulated; front axle from {:.3} m to {:.3} m",
+            plan.steps(),
+            plan.coefficients.dt,
+            plan.schedule.times.last().copied().unwrap_or(0.0),
+            plan.schedule.front_position.first().copied().unwrap_or(0.0),
+            plan.schedule.front_position.last().copied().unwrap_or(0.0)
+        ),
+        format!("road:     {}", loaded.road.description),
+    ];
+    if let Some(rms) = loaded.road.rms {
+        let mut line = format!("          RMS roughness {:.3} mm", rms * 1e3);
+        if let Some((c, other)) = &loaded.road.rms_other_convention {
+            line.push_str(&format!(" ({c} convention: {:.3} mm)", other * 1e3));
+        }
+        if let Some(seed) = loaded.road.seed {
+            line.push_str(&format!(", seed {seed}"));
+        }
+        lines.push(line);
+    }
+    lines
+}
+
+/// Warn (stderr) when the time step is coarse for the kept modes or the vehicle.
+pub fn time_step_warnings(loaded: &Loaded, dt: f64) {
+    let model = &loaded.model;
+    let highest_bridge = model.bridge.angular_frequencies().iter().copied().fold(0.0, f64::max);
+    let highest_vehicle = model.vehicle.natural_frequencies_on_rigid_road().iter().copied().fold(0.0, f64::max);
+    for (what, omega) in [("the highest kept bridge mode", highest_bridge), ("the vehicle's highest mode", highest_vehicle)] {
+        if omega > 0.0 {
+            let period = 2.0 * std::f64::consts::PI / omega;
+            if dt > period / 10.0 {
+                eprintln!(
+                    "warning: solver.time_step = {dt} s is coarser than 1/10 of the period of {what} ({period:.5} s); \
+                     results may be inaccurate"
+                );
+            }
+        }
+    }
+}
+
+fn print_single(report: &RunReport) {
+    for p in &report.probes {
+        println!(
+            "probe x = {:.3} m: R_sm = {:.4} mm (FE {:.4} mm), R_dm = {:.4} mm, I = {:.4}; moment I = {:.4}",
+            p.position,
+            p.reference.max_deflection * 1e3,
+            p.reference.max_deflection_fe * 1e3,
+            p.max_dynamic_deflection * 1e3,
+            p.impact_factor,
+            p.moment_impact_factor
+        );
+    }
+    print_lift_off(report);
+}
+
+fn print_lift_off(report: &RunReport) {
+    if report.lift_off.is_empty() {
+        println!("lift-off: none (every contact force stayed positive)");
+    }
+    for e in &report.lift_off {
+        println!(
+            "lift-off: wheel {} ({}) first at t = {:.4} s, {} steps with negative contact force (min {:.1} N) — the linear contact model is invalid there",
+            e.wheel + 1,
+            e.wheel_name,
+            e.first_time,
+            e.steps,
+            e.min_force
+        );
+    }
+}
+
+fn print_monte_carlo(mc: &MonteCarloResult) {
+    println!("Monte Carlo: {} samples", mc.samples);
+    for p in &mc.probes {
+        let s = &p.impact_factor;
+        println!(
+            "probe x = {:.3} m: R_sm = {:.4} mm; I = {:.4} ± {:.4} (sem), std {:.4}, p05–p95 [{:.4}, {:.4}]; moment I = {:.4} ± {:.4}",
+            p.position,
+            p.reference.max_deflection * 1e3,
+            s.mean,
+            s.sem,
+            s.std,
+            s.p05,
+            s.p95,
+            p.moment_impact_factor.mean,
+            p.moment_impact_factor.sem
+        );
+    }
+    println!("samples with lift-off: {}", mc.lift_off_samples);
+}
+
+/// `vbi run SCENARIO [--out DIR] [--samples N] [--seed S] [--quiet]`.
+pub fn run(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u64>, quiet: bool) -> Result<(), CliError> {
+    let loaded = load(arg, &overrides(samples, seed))?;
+    let model = &loaded.model;
+    let plan = StepPlan::new(model)?;
+    let samples = loaded.spec.samples;
+    check_size(samples, plan.steps(), plan.dofs())?;
+    time_step_warnings(&loaded, plan.coefficients.dt);
+    for line in describe(&loaded, &plan) {
+        println!("{line}");
+    }
+    let references = probe_references(model);
+    let first = run_once(model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
+    let mc = if samples > 1 {
+        let bar = progress::bar(samples as u64, quiet, "samples");
+        let result = run_monte_carlo(model, &plan, &references, loaded.generator.as_ref(), samples, &|n| {
+            bar.inc(n as u64)
+        });
+        bar.finish_and_clear();
+        Some(result?)
+    } else {
+        None
+    };
+    match &mc {
+        None => print_single(&first),
+        Some(mc) => {
+            print_monte_carlo(mc);
+            print_lift_off(&first);
+        }
+    }
+    if let Some(dir) = out {
+        let mut output = OutputDir::create(dir)?;
+        let summary = match &mc {
+            None => summary::single_summary(&loaded.spec.name, model, &plan, &loaded.road, &first),
+            Some(mc) => summary::monte_carlo_summary(&loaded.spec.name, model, &plan, &loaded.road, mc, &first),
+        };
+        output.write("history.csv", summary::history_csv(model, &plan, &first).as_bytes())?;
+        if let Some(mc) = &mc {
+            output.write("samples.csv", summary::samples_csv(mc).as_bytes())?;
+            output.write("envelope.csv", summary::envelope_csv(mc).as_bytes())?;
+        }
+        let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
+        output.write("summary.json", text.as_bytes())?;
+        output.publish(Some(&loaded.source.text), loaded.road.seed)?;
+        println!("wrote {}", dir.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,104 @@
+//! `vbi sweep`: a Monte Carlo run in every cell of a grid.
+
+use std::path::{Path, PathBuf};
+
+use vbi::analysis::{probe_references, run_monte_carlo};
+use vbi::solve::StepPlan;
+
+use crate::error::CliError;
+use crate::load::{load_source, overrides, read_source};
+use crate::output::OutputDir;
+use crate::progress;
+
+fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// `vbi sweep SCENARIO [--out DIR] [--samples N] [--seed S] [--quiet]`.
+pub fn sweep(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u64>, quiet: bool) -> Result<(), CliError> {
+    let source = read_source(arg)?;
+    let base = overrides(samples, seed);
+    let first = load_source(source.clone(), &base)?;
+    let axes = first.spec.sweep.clone();
+    if axes.is_empty() {
+        return Err(CliError::input(format!("`{arg}` has no [sweep] table: nothing to sweep")));
+    }
+    let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    for axis in &axes {
+        let mut next = Vec::new();
+        for cell in &cells {
+            for value in &axis.values {
+                let mut c = cell.clone();
+                c.push((axis.path.clone(), value.clone()));
+                next.push(c);
+            }
+        }
+        cells = next;
+    }
+    // Validate every cell before running any.
+    let mut loaded_cells = Vec::with_capacity(cells.len());
+    for cell in &cells {
+        let mut ov = base.clone();
+        ov.extend(cell.iter().cloned());
+        let loaded = load_source(source.clone(), &ov)?;
+        let plan = StepPlan::new(&loaded.model)?;
+        crate::commands::run::check_size(loaded.spec.samples, plan.steps(), plan.dofs())?;
+        loaded_cells.push((loaded, plan));
+    }
+    let total: u64 = loaded_cells.iter().map(|(l, _)| l.spec.samples as u64).sum();
+    let bar = progress::bar(total, quiet, "sweep");
+    let np = first.model.probes.len();
+    let mut header: Vec<String> = axes.iter().map(|a| a.path.clone()).collect();
+    header.push("samples".into());
+    for k in 1..=np {
+        for f in ["impact_factor_mean", "impact_factor_sem", "impact_factor_std", "impact_factor_p05", "impact_factor_p95", "moment_impact_factor_mean", "moment_impact_factor_sem", "max_dynamic_deflection_mean", "max_static_deflection"] {
+            header.push(format!("{f}_{k}"));
+        }
+    }
+    header.push("lift_off_samples".into());
+    let mut csv = header.join(",") + "\n";
+    let mut md = format!(
+        "# Sweep of {}\n\nImpact factor I = R_dm/R_sm − 1 at each probe: Monte Carlo mean ± standard error (std).\n\n| {} | samples | {} | lift-off samples |\n|{}\n",
+        first.spec.name,
+        axes.iter().map(|a| a.path.as_str()).collect::<Vec<_>>().join(" | "),
+        (1..=np).map(|k| format!("I at x = {:.2} m", first.model.probes[k - 1])).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(axes.len() + np + 2)
+    );
+    for (cell, (loaded, plan)) in cells.iter().zip(&loaded_cells) {
+        let references = probe_references(&loaded.model);
+        let mc = run_monte_carlo(&loaded.model, plan, &references, loaded.generator.as_ref(), loaded.spec.samples, &|n| {
+            bar.inc(n as u64)
+        })?;
+        let mut row: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
+        row.push(mc.samples.to_string());
+        let mut md_row: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
+        md_row.push(mc.samples.to_string());
+        for p in &mc.probes {
+            let s = &p.impact_factor;
+            for x in [s.mean, s.sem, s.std, s.p05, s.p95, p.moment_impact_factor.mean, p.moment_impact_factor.sem, p.max_dynamic_deflection.mean, p.reference.max_deflection] {
+                row.push(format!("{x:.6e}"));
+            }
+            md_row.push(format!("{:.4} ± {:.4} ({:.4})", s.mean, s.sem, s.std));
+        }
+        row.push(mc.lift_off_samples.to_string());
+        md_row.push(mc.lift_off_samples.to_string());
+        csv.push_str(&(row.join(",") + "\n"));
+        md.push_str(&format!("| {} |\n", md_row.join(" | ")));
+    }
+    bar.finish_and_clear();
+    print!("{md}");
+    let dir: PathBuf = out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(format!("sweep-{}", sanitize(&first.spec.name))));
+    let mut output = OutputDir::create(&dir)?;
+    output.write("sweep.csv", csv.as_bytes())?;
+    output.write("sweep.md", md.as_bytes())?;
+    output.publish(Some(&source.text), first.road.seed)?;
+    println!("wrote {}", dir.display());
+    Ok(())
+}
+
+fn sanitize(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect()
+}

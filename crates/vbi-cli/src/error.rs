@@ -1,0 +1,50 @@
+//! Errors of the command and their exit codes.
+
+use std::process::ExitCode;
+
+/// What went wrong, and whose fault it was.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad input: scenario, options or input files (exit code 2).
+    Input(miette::Report),
+    /// A failure at run time: numerics or writing results (exit code 1).
+    Runtime(String),
+}
+
+impl CliError {
+    /// A bad-input error from a plain message.
+    pub fn input(message: impl Into<String>) -> Self {
+        Self::Input(miette::Report::msg(message.into()))
+    }
+
+    /// A run-time error from a plain message.
+    pub fn runtime(message: impl Into<String>) -> Self {
+        Self::Runtime(message.into())
+    }
+
+    /// Print the error on stderr and give the exit code.
+    pub fn report(self) -> ExitCode {
+        match self {
+            Self::Input(report) => {
+                eprintln!("{report:?}");
+                ExitCode::from(2)
+            }
+            Self::Runtime(message) => {
+                eprintln!("error: {message}");
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+impl From<std::io::Error> for CliError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Runtime(format!("I/O error: {e}"))
+    }
+}
+
+impl From<vbi::VbiError> for CliError {
+    fn from(e: vbi::VbiError) -> Self {
+        Self::Runtime(e.to_string())
+    }
+}

@@ -1,0 +1,245 @@
+//! summary.json, history.csv, samples.csv and envelope.csv.
+
+use serde_json::{Value, json};
+use vbi::analysis::{MonteCarloResult, ProbeResult, RunReport, SummaryStats};
+use vbi::model::Model;
+use vbi::solve::StepPlan;
+
+/// Facts about the road used, for reports.
+#[derive(Debug, Clone)]
+pub struct RoadFacts {
+    /// One-line description.
+    pub description: String,
+    /// Input model name ("smooth", "spatial", ...).
+    pub input: String,
+    /// RMS roughness of the spectrum used, m (None for deterministic roads).
+    pub rms: Option<f64>,
+    /// RMS of the same class under the other convention, m.
+    pub rms_other_convention: Option<(String, f64)>,
+    /// Seed.
+    pub seed: Option<u64>,
+}
+
+fn stats_json(s: &SummaryStats) -> Value {
+    json!({"mean": s.mean, "std": s.std, "sem": s.sem, "p05": s.p05, "p50": s.p50,
+           "p95": s.p95, "min": s.min, "max": s.max})
+}
+
+fn probe_json(p: &ProbeResult) -> Value {
+    json!({
+        "position": p.position,
+        "max_static_deflection": p.reference.max_deflection,
+        "max_static_deflection_fe": p.reference.max_deflection_fe,
+        "max_static_deflection_vehicle_position": p.reference.max_deflection_position,
+        "max_dynamic_deflection": p.max_dynamic_deflection,
+        "impact_factor": p.impact_factor,
+        "static_moment": p.reference.extreme_moment,
+        "static_moment_fe": p.reference.extreme_moment_fe,
+        "max_dynamic_moment": p.extreme_dynamic_moment,
+        "moment_impact_factor": p.moment_impact_factor,
+    })
+}
+
+/// The common header of every summary.
+fn header(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts) -> serde_json::Map<String, Value> {
+    let omega = model.bridge.angular_frequencies();
+    let loads = model.vehicle.static_axle_loads(model.gravity);
+    let mut m = serde_json::Map::new();
+    m.insert("scenario".into(), json!(name));
+    m.insert("vbi_version".into(), json!(env!("CARGO_PKG_VERSION")));
+    m.insert("units".into(), json!("SI: m, kg, N, s; deflection positive down; moment sagging positive"));
+    m.insert("angular_frequency".into(), json!(omega));
+    m.insert(
+        "frequency_hz".into(),
+        json!(omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect::<Vec<_>>()),
+    );
+    m.insert("damping_ratio".into(), json!(model.bridge.damping_ratios()));
+    m.insert(
+        "vehicle".into(),
+        json!({
+            "model": model.vehicle.name,
+            "static_axle_loads": loads,
+            "total_weight": loads.iter().sum::<f64>(),
+            "wheel_offsets": model.vehicle.wheels.iter().map(|w| w.offset).collect::<Vec<_>>(),
+        }),
+    );
+    m.insert(
+        "run".into(),
+        json!({
+            "time_step": plan.coefficients.dt,
+            "steps": plan.steps(),
+            "duration": plan.schedule.times.last(),
+            "beta": plan.coefficients.beta,
+            "gamma": plan.coefficients.gamma,
+        }),
+    );
+    m.insert(
+        "road".into(),
+        json!({
+            "description": road.description,
+            "input": road.input,
+            "rms_roughness": road.rms,
+            "rms_roughness_other_convention": road.rms_other_convention.as_ref().map(|(c, v)| json!({"convention": c, "rms": v})),
+            "seed": road.seed,
+        }),
+    );
+    m.insert("seed".into(), json!(road.seed));
+    m
+}
+
+/// summary.json of a single run.
+pub fn single_summary(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts, report: &RunReport) -> Value {
+    let mut m = header(name, model, plan, road);
+    m.insert("samples".into(), json!(1));
+    m.insert("probes".into(), Value::Array(report.probes.iter().map(probe_json).collect()));
+    m.insert(
+        "lift_off".into(),
+        json!({
+            "occurred": !report.lift_off.is_empty(),
+            "events": report.lift_off.iter().map(|e| json!({
+                "wheel": e.wheel + 1, "wheel_name": e.wheel_name, "first_time": e.first_time,
+                "steps": e.steps, "min_contact_force": e.min_force})).collect::<Vec<_>>(),
+            "samples_with_lift_off": usize::from(!report.lift_off.is_empty()),
+        }),
+    );
+    Value::Object(m)
+}
+
+/// summary.json of a Monte Carlo run. The plain fields of each probe
+/// (`max_dynamic_deflection`, `impact_factor`, ...) hold the Monte Carlo means; the
+/// `*_stats` objects hold the full statistics. `first_sample` is the report of
+/// sample 0 (its lift-off events are listed).
+pub fn monte_carlo_summary(
+    name: &str,
+    model: &Model,
+    plan: &StepPlan,
+    road: &RoadFacts,
+    mc: &MonteCarloResult,
+    first_sample: &RunReport,
+) -> Value {
+    let mut m = header(name, model, plan, road);
+    m.insert("samples".into(), json!(mc.samples));
+    let probes = mc
+        .probes
+        .iter()
+        .map(|p| {
+            json!({
+                "position": p.position,
+                "max_static_deflection": p.reference.max_deflection,
+                "max_static_deflection_fe": p.reference.max_deflection_fe,
+                "max_static_deflection_vehicle_position": p.reference.max_deflection_position,
+                "max_dynamic_deflection": p.max_dynamic_deflection.mean,
+                "impact_factor": p.impact_factor.mean,
+                "static_moment": p.reference.extreme_moment,
+                "static_moment_fe": p.reference.extreme_moment_fe,
+                "moment_impact_factor": p.moment_impact_factor.mean,
+                "impact_factor_stats": stats_json(&p.impact_factor),
+                "moment_impact_factor_stats": stats_json(&p.moment_impact_factor),
+                "max_dynamic_deflection_stats": stats_json(&p.max_dynamic_deflection),
+            })
+        })
+        .collect();
+    m.insert("probes".into(), Value::Array(probes));
+    m.insert(
+        "lift_off".into(),
+        json!({
+            "occurred": mc.lift_off_samples > 0,
+            "samples_with_lift_off": mc.lift_off_samples,
+            "events": first_sample.lift_off.iter().map(|e| json!({
+                "sample": 0, "wheel": e.wheel + 1, "wheel_name": e.wheel_name, "first_time": e.first_time,
+                "steps": e.steps, "min_contact_force": e.min_force})).collect::<Vec<_>>(),
+        }),
+    );
+    Value::Object(m)
+}
+
+fn csv_number(x: f64) -> String {
+    if x == 0.0 { "0".into() } else { format!("{x:.9e}") }
+}
+
+/// history.csv: time, front_axle_position, speed, deflection_k (m, down) per probe,
+/// moment_k (N·m) per probe, contact_force_j (N) and elevation_j (m) per wheel, then
+/// every DOF.
+pub fn history_csv(model: &Model, plan: &StepPlan, report: &RunReport) -> String {
+    let h = &report.history;
+    let mut out = String::new();
+    let mut cols = vec!["time".to_string(), "front_axle_position".into(), "speed".into()];
+    for k in 1..=model.probes.len() {
+        cols.push(format!("deflection_{k}"));
+    }
+    for k in 1..=model.probes.len() {
+        cols.push(format!("moment_{k}"));
+    }
+    for j in 1..=plan.wheels() {
+        cols.push(format!("contact_force_{j}"));
+    }
+    for j in 1..=plan.wheels() {
+        cols.push(format!("elevation_{j}"));
+    }
+    cols.extend(plan.dof_names.iter().cloned());
+    out.push_str(&cols.join(","));
+    out.push('\n');
+    for n in 0..h.time.len() {
+        let mut row = vec![format!("{:.6}", h.time[n]), format!("{:.6}", h.front_position[n]), format!("{:.6}", h.speed[n])];
+        row.extend(h.deflection.iter().map(|d| csv_number(d[n])));
+        row.extend(h.moment.iter().map(|d| csv_number(d[n])));
+        row.extend(h.contact_force.iter().map(|d| csv_number(d[n])));
+        row.extend(h.wheel_elevation.iter().map(|d| csv_number(d[n])));
+        row.extend(h.dofs.iter().map(|d| csv_number(d[n])));
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// samples.csv: sample, then max_dynamic_deflection_k, impact_factor_k,
+/// moment_impact_factor_k per probe, then lifted_off.
+pub fn samples_csv(mc: &MonteCarloResult) -> String {
+    let np = mc.probes.len();
+    let mut cols = vec!["sample".to_string()];
+    for k in 1..=np {
+        cols.push(format!("max_dynamic_deflection_{k}"));
+        cols.push(format!("impact_factor_{k}"));
+        cols.push(format!("moment_impact_factor_{k}"));
+    }
+    cols.push("lifted_off".into());
+    let mut out = cols.join(",");
+    out.push('\n');
+    for s in &mc.per_sample {
+        let mut row = vec![s.index.to_string()];
+        for p in 0..np {
+            row.push(csv_number(s.max_dynamic_deflection[p]));
+            row.push(csv_number(s.impact_factor[p]));
+            row.push(csv_number(s.moment_impact_factor[p]));
+        }
+        row.push(u8::from(s.lifted_off).to_string());
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// envelope.csv: time, then mean_k, std_k per probe (deflection, m, down), then
+/// front_axle_position.
+pub fn envelope_csv(mc: &MonteCarloResult) -> String {
+    let np = mc.probes.len();
+    let mut cols = vec!["time".to_string()];
+    for k in 1..=np {
+        cols.push(format!("mean_{k}"));
+        cols.push(format!("std_{k}"));
+    }
+    cols.push("front_axle_position".into());
+    let mut out = cols.join(",");
+    out.push('\n');
+    for n in 0..mc.time.len() {
+        let mut row = vec![format!("{:.6}", mc.time[n])];
+        for p in 0..np {
+            row.push(csv_number(mc.envelope_mean[p][n]));
+            row.push(csv_number(mc.envelope_std[p][n]));
+        }
+        row.push(format!("{:.6}", mc.front_position[n]));
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
