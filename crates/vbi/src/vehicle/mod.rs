@@ -8,9 +8,9 @@
 //! deck **down**, is `P_j = G_j + kt_j (h_j − z_j) + ct_j (ḣ_j − ż_j)`, where `h_j` is
 //! the road surface height under the wheel and `z_j` the DOF the tyre is attached to.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-use crate::error::VbiError;
+mod spec;
 
 /// One contact point.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,9 +57,41 @@ impl VehicleModel {
     /// Static downward axle loads G_j (N), one per wheel, from statics on a rigid road
     /// under gravity `gravity` (m/s²; [`crate::STANDARD_GRAVITY`] by default). For a
     /// moving force these are its constant loads.
+    ///
+    /// The full vehicle is solved at once: `(K + K_t) x = −g·m_g`, where `K_t` holds the
+    /// tyres as springs to rigid ground and `m_g` is [`VehicleModel::gravity_mass`]; the
+    /// load of wheel j is its tyre's compression force `−kt_j·x_{dof_j}` (plus its
+    /// constant load, if any). If the matrices are inconsistent (wrong shapes, or
+    /// `K + K_t` not positive definite, which [`VehicleSpec::build`] never produces)
+    /// every load is NaN.
     pub fn static_axle_loads(&self, gravity: f64) -> Vec<f64> {
-        let _ = gravity;
-        todo!("vehicle helper")
+        let constant = |j: usize| self.constant_loads.get(j).copied().unwrap_or(0.0);
+        if self.dof_count() == 0 {
+            return (0..self.wheels.len()).map(constant).collect();
+        }
+        let nan = || vec![f64::NAN; self.wheels.len()];
+        let Some((_, rigid_road_stiffness)) = self.rigid_road_matrices() else {
+            return nan();
+        };
+        let Some(cholesky) = rigid_road_stiffness.cholesky() else {
+            return nan();
+        };
+        let n = self.dof_count();
+        let gravity_load = DVector::from_fn(n, |i, _| {
+            -gravity * self.gravity_mass.get(i).copied().unwrap_or(0.0)
+        });
+        let displacement = cholesky.solve(&gravity_load);
+        self.wheels
+            .iter()
+            .enumerate()
+            .map(|(j, wheel)| {
+                let tyre = match wheel.dof {
+                    Some(dof) if dof < n => -wheel.tyre_stiffness * displacement[dof],
+                    _ => 0.0,
+                };
+                constant(j) + tyre
+            })
+            .collect()
     }
 
     /// Total weight, N.
@@ -70,6 +102,74 @@ impl VehicleModel {
     /// Distance from the front axle to the last axle, m.
     pub fn wheelbase(&self) -> f64 {
         self.wheels.iter().map(|w| w.offset).fold(0.0, f64::max)
+    }
+
+    /// Stiffness of the tyres as springs from their DOFs to rigid ground, N/m
+    /// (`dof_count` × `dof_count`; wheels without a DOF contribute nothing).
+    pub fn tyre_stiffness_matrix(&self) -> DMatrix<f64> {
+        self.tyre_matrix(|wheel| wheel.tyre_stiffness)
+    }
+
+    /// Damping of the tyres as dampers from their DOFs to rigid ground, N·s/m.
+    pub fn tyre_damping_matrix(&self) -> DMatrix<f64> {
+        self.tyre_matrix(|wheel| wheel.tyre_damping)
+    }
+
+    /// Undamped natural frequencies of the vehicle standing on a rigid road (tyres as
+    /// springs to ground), rad/s, ascending. Empty for a moving force, and empty if the
+    /// matrices are inconsistent (wrong shapes, mass not positive definite). Useful to
+    /// check that the time step resolves the vehicle (e.g. `ω_max·dt` well below 1).
+    pub fn natural_frequencies_on_rigid_road(&self) -> Vec<f64> {
+        let n = self.dof_count();
+        if n == 0 {
+            return Vec::new();
+        }
+        let Some((mass, stiffness)) = self.rigid_road_matrices() else {
+            return Vec::new();
+        };
+        let Some(cholesky) = mass.cholesky() else {
+            return Vec::new();
+        };
+        // Standard form: A = L⁻¹ K L⁻ᵀ with M = L Lᵀ; same eigenvalues ω².
+        let lower = cholesky.l();
+        let Some(left) = lower.solve_lower_triangular(&stiffness) else {
+            return Vec::new();
+        };
+        let Some(reduced) = lower.solve_lower_triangular(&left.transpose()) else {
+            return Vec::new();
+        };
+        let symmetric = (&reduced + reduced.transpose()) * 0.5;
+        let mut frequencies: Vec<f64> = SymmetricEigen::new(symmetric)
+            .eigenvalues
+            .iter()
+            .map(|&lambda| lambda.max(0.0).sqrt())
+            .collect();
+        frequencies.sort_by(f64::total_cmp);
+        frequencies
+    }
+
+    /// Mass matrix and suspension + tyre stiffness, if all shapes agree with the DOFs.
+    fn rigid_road_matrices(&self) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+        let n = self.dof_count();
+        let square = (n, n);
+        if self.mass.shape() != square || self.stiffness.shape() != square {
+            return None;
+        }
+        Some((
+            self.mass.clone(),
+            &self.stiffness + self.tyre_stiffness_matrix(),
+        ))
+    }
+
+    fn tyre_matrix(&self, coefficient: impl Fn(&Wheel) -> f64) -> DMatrix<f64> {
+        let n = self.dof_count();
+        let mut matrix = DMatrix::zeros(n, n);
+        for wheel in &self.wheels {
+            if let Some(dof) = wheel.dof.filter(|&dof| dof < n) {
+                matrix[(dof, dof)] += coefficient(wheel);
+            }
+        }
+        matrix
     }
 }
 
@@ -98,53 +198,57 @@ pub enum VehicleSpec {
     Truck5Dof(TruckParameters),
 }
 
-/// Quarter-car parameters.
+/// Quarter-car parameters. `Default` gives truck-like values (not from the paper):
+/// roughly one axle's share of the paper's truck, with a body bounce of about 2 Hz
+/// and a wheel hop of about 15 Hz on a rigid road.
 #[derive(Debug, Clone, PartialEq)]
 pub struct QuarterCarParameters {
-    /// Sprung mass `ms`, kg.
+    /// Sprung mass `ms`, kg (default 4500).
     pub ms: f64,
-    /// Unsprung mass `mu`, kg.
+    /// Unsprung mass `mu`, kg (default 500).
     pub mu: f64,
-    /// Suspension stiffness `ks`, N/m.
+    /// Suspension stiffness `ks`, N/m (default 1.0e6).
     pub ks: f64,
-    /// Suspension damping `cs`, N·s/m.
+    /// Suspension damping `cs`, N·s/m (default 1.0e4).
     pub cs: f64,
-    /// Tyre stiffness `kt`, N/m.
+    /// Tyre stiffness `kt`, N/m (default 3.5e6).
     pub kt: f64,
-    /// Tyre damping `ct`, N·s/m.
+    /// Tyre damping `ct`, N·s/m (default 0).
     pub ct: f64,
 }
 
-/// Half-car parameters (names as in the model notes).
+/// Half-car parameters (names as in the model notes). `Default` is the paper's truck
+/// without its seat DOF ([`HalfCarParameters::from_truck`] of the default truck): the
+/// seat mass is lumped into the body at its centroid, everything else is the truck's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HalfCarParameters {
-    /// Body mass, kg.
+    /// Body mass `mb`, kg (default 21 865 = truck mb + mp).
     pub mb: f64,
-    /// Body pitch inertia, kg·m².
+    /// Body pitch inertia `J`, kg·m² (default 6.0e4).
     pub j: f64,
-    /// Front axle mass, kg.
+    /// Front axle mass `mf`, kg (default 2500).
     pub mf: f64,
-    /// Rear axle mass, kg.
+    /// Rear axle mass `mr`, kg (default 2500).
     pub mr: f64,
-    /// Front axle ahead of the body centroid, m.
+    /// Front axle ahead of the body centroid `l1`, m (default 1.2).
     pub l1: f64,
-    /// Rear axle behind the body centroid, m.
+    /// Rear axle behind the body centroid `l2`, m (default 3.0).
     pub l2: f64,
-    /// Front suspension stiffness, N/m.
+    /// Front suspension stiffness `kf`, N/m (default 1 932 600).
     pub kf: f64,
-    /// Rear suspension stiffness, N/m.
+    /// Rear suspension stiffness `kr`, N/m (default 2 029 200).
     pub kr: f64,
-    /// Front suspension damping, N·s/m.
+    /// Front suspension damping `cf`, N·s/m (default 1.0e4).
     pub cf: f64,
-    /// Rear suspension damping, N·s/m.
+    /// Rear suspension damping `cr`, N·s/m (default 1.0e4).
     pub cr: f64,
-    /// Front tyre stiffness, N/m.
+    /// Front tyre stiffness `ktf`, N/m (default 2.08e6).
     pub ktf: f64,
-    /// Rear tyre stiffness, N/m.
+    /// Rear tyre stiffness `ktr`, N/m (default 3.7e6).
     pub ktr: f64,
-    /// Front tyre damping, N·s/m.
+    /// Front tyre damping `ctf`, N·s/m (default 0).
     pub ctf: f64,
-    /// Rear tyre damping, N·s/m.
+    /// Rear tyre damping `ctr`, N·s/m (default 0).
     pub ctr: f64,
 }
 
@@ -187,44 +291,4 @@ pub struct TruckParameters {
     pub ctf: f64,
     /// Rear tyre damping, N·s/m (0).
     pub ctr: f64,
-}
-
-impl VehicleSpec {
-    /// The model names accepted in scenarios.
-    pub const MODEL_NAMES: [&'static str; 5] =
-        ["moving-force", "sprung-mass", "quarter-car", "half-car", "truck-5dof"];
-
-    /// The spec of model `name` with its documented defaults; `None` if unknown.
-    pub fn with_defaults(name: &str) -> Option<VehicleSpec> {
-        let _ = name;
-        todo!("vehicle helper")
-    }
-
-    /// Scenario name of this model.
-    pub fn model_name(&self) -> &'static str {
-        todo!()
-    }
-
-    /// Names of the parameters this model accepts as overrides.
-    pub fn parameter_names(&self) -> &'static [&'static str] {
-        todo!()
-    }
-
-    /// Override one parameter by its model-notes name (e.g. "kf", "J", "mass").
-    /// Returns an error naming the allowed names if `name` is unknown.
-    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), VbiError> {
-        let _ = (name, value);
-        todo!()
-    }
-
-    /// Current value of a parameter by name.
-    pub fn parameter(&self, name: &str) -> Option<f64> {
-        let _ = name;
-        todo!()
-    }
-
-    /// Check signs and finiteness, then build the generic model.
-    pub fn build(&self) -> Result<VehicleModel, VbiError> {
-        todo!()
-    }
 }
