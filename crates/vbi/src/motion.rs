@@ -52,22 +52,351 @@ pub struct Motion {
     pub law: SpeedLaw,
 }
 
+/// One piece of the motion on which the jerk is constant:
+/// `s = s0 + v0 τ + a0 τ²/2 + j τ³/6` for `τ = t − start_time` in `[0, duration]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Phase {
+    /// Time at which the phase begins, s.
+    start_time: f64,
+    /// Length of the phase, s (`f64::INFINITY` for the last one).
+    duration: f64,
+    /// Position at the start of the phase, m.
+    position: f64,
+    /// Speed at the start of the phase, m/s.
+    speed: f64,
+    /// Acceleration at the start of the phase, m/s².
+    acceleration: f64,
+    /// Rate of change of the acceleration, m/s³.
+    jerk: f64,
+    /// The vehicle has come to rest (after a deceleration) and stays there.
+    at_rest: bool,
+}
+
+impl Phase {
+    fn kinematics(&self, tau: f64) -> Kinematics {
+        if self.at_rest {
+            return Kinematics {
+                position: self.position,
+                speed: 0.0,
+                acceleration: 0.0,
+            };
+        }
+        let tau = tau.clamp(0.0, self.duration);
+        let (v, a, j) = (self.speed, self.acceleration, self.jerk);
+        Kinematics {
+            position: self.position + tau * (v + tau * (a / 2.0 + tau * j / 6.0)),
+            speed: (v + tau * (a + tau * j / 2.0)).max(0.0),
+            acceleration: a + tau * j,
+        }
+    }
+
+    fn end(&self) -> Kinematics {
+        self.kinematics(self.duration)
+    }
+
+    /// The phase that follows this one, with the given law, starting from its end state.
+    fn then(&self, duration: f64, acceleration: f64, jerk: f64) -> Phase {
+        let end = self.end();
+        Phase {
+            start_time: self.start_time + self.duration,
+            duration,
+            position: end.position,
+            speed: end.speed,
+            acceleration,
+            jerk,
+            at_rest: false,
+        }
+    }
+
+    /// Rest from the end of this phase on.
+    fn then_rest(&self) -> Phase {
+        Phase {
+            speed: 0.0,
+            at_rest: true,
+            ..self.then(f64::INFINITY, 0.0, 0.0)
+        }
+    }
+
+    /// Time into the phase at which the position reaches `x` (> start position), if it
+    /// does within the phase.
+    fn time_to(&self, x: f64) -> Option<f64> {
+        if self.at_rest {
+            return None;
+        }
+        let distance = x - self.position;
+        if distance <= 0.0 {
+            return Some(0.0);
+        }
+        if self.duration.is_finite() && self.end().position < x {
+            return None;
+        }
+        let (v, a) = (self.speed, self.acceleration);
+        if self.jerk == 0.0 {
+            // ½aτ² + vτ − d = 0; the smaller positive root in a cancellation-free form.
+            let root = (v * v + 2.0 * a * distance).max(0.0).sqrt();
+            let denominator = v + root;
+            return (denominator > 0.0).then(|| (2.0 * distance / denominator).min(self.duration));
+        }
+        // Cubic (linearly rising deceleration): s(τ) is non-decreasing on the phase, so
+        // Newton steps kept inside a shrinking bracket (bisection otherwise) converge.
+        let (mut low, mut high) = (0.0, self.duration);
+        let tolerance = 4.0 * f64::EPSILON * high;
+        let mut tau = 0.5 * (low + high);
+        for _ in 0..100 {
+            let state = self.kinematics(tau);
+            let residual = state.position - x;
+            if residual == 0.0 {
+                break;
+            }
+            if residual < 0.0 {
+                low = tau;
+            } else {
+                high = tau;
+            }
+            let newton = tau - residual / state.speed;
+            let next = if state.speed > 0.0 && newton > low && newton < high {
+                newton
+            } else {
+                0.5 * (low + high)
+            };
+            let converged = (next - tau).abs() <= tolerance || high - low <= tolerance;
+            tau = next;
+            if converged {
+                break;
+            }
+        }
+        Some(tau)
+    }
+}
+
+/// The phases of a motion (at most four), in time order; the last one never ends.
+struct Phases {
+    list: [Phase; 4],
+    len: usize,
+}
+
+impl Phases {
+    fn new(first: Phase) -> Self {
+        Self {
+            list: [first; 4],
+            len: 1,
+        }
+    }
+
+    fn last(&self) -> Phase {
+        self.list[self.len - 1]
+    }
+
+    fn push(&mut self, phase: Phase) {
+        if self.len < self.list.len() {
+            self.list[self.len] = phase;
+            self.len += 1;
+        }
+    }
+
+    fn as_slice(&self) -> &[Phase] {
+        &self.list[..self.len]
+    }
+}
+
 impl Motion {
-    /// Kinematics at time `t` ≥ 0, in closed form.
+    /// Kinematics at time `t` ≥ 0, in closed form. A negative (or NaN) `t` is read as 0.
     pub fn at(&self, t: f64) -> Kinematics {
-        let _ = t;
-        todo!("motion helper")
+        let t = t.max(0.0);
+        let phases = self.phases();
+        let phase = phases
+            .as_slice()
+            .iter()
+            .rev()
+            .find(|phase| phase.start_time <= t)
+            .copied()
+            .unwrap_or(phases.list[0]);
+        phase.kinematics(t - phase.start_time)
     }
 
     /// Time at which the vehicle comes to rest, s; `None` if it never stops.
+    ///
+    /// A vehicle that never moves at all (initial speed 0 and no positive acceleration)
+    /// never *comes* to rest either: `None`.
     pub fn stop_time(&self) -> Option<f64> {
-        todo!()
+        let phases = self.phases();
+        let last = phases.last();
+        (phases.len > 1 && last.at_rest).then_some(last.start_time)
     }
 
     /// First time the front axle reaches `x`, s; `None` if never.
+    ///
+    /// The position never decreases, so this is the first `t` with `s(t) ≥ x`: 0 if `x`
+    /// is at or behind `start`.
     pub fn time_at_position(&self, x: f64) -> Option<f64> {
-        let _ = x;
-        todo!()
+        if x.is_nan() {
+            return None;
+        }
+        if x <= self.start {
+            return Some(0.0);
+        }
+        self.phases()
+            .as_slice()
+            .iter()
+            .find_map(|phase| phase.time_to(x).map(|tau| phase.start_time + tau))
+    }
+
+    /// Check that the motion is physically meaningful: every value finite, the initial
+    /// speed ≥ 0, a speed cap > 0 and not below the initial speed, a braking
+    /// deceleration > 0 and a rise time ≥ 0.
+    pub fn validate(&self) -> Result<(), VbiError> {
+        let fail = |message: String| Err(VbiError::Motion(message));
+        if !self.start.is_finite() {
+            return fail(format!("start must be finite (m), got {}", self.start));
+        }
+        if !(self.initial_speed.is_finite() && self.initial_speed >= 0.0) {
+            return fail(format!(
+                "initial_speed must be finite and ≥ 0 (m/s), got {}",
+                self.initial_speed
+            ));
+        }
+        match self.law {
+            SpeedLaw::Constant => {}
+            SpeedLaw::Uniform {
+                acceleration,
+                max_speed,
+            } => {
+                if !acceleration.is_finite() {
+                    return fail(format!(
+                        "acceleration must be finite (m/s²), got {acceleration}"
+                    ));
+                }
+                if let Some(cap) = max_speed {
+                    if !(cap.is_finite() && cap > 0.0) {
+                        return fail(format!("max_speed must be finite and > 0 (m/s), got {cap}"));
+                    }
+                    if cap < self.initial_speed {
+                        return fail(format!(
+                            "max_speed ({cap} m/s) is below initial_speed ({} m/s)",
+                            self.initial_speed
+                        ));
+                    }
+                }
+            }
+            SpeedLaw::Braking {
+                position,
+                deceleration,
+                rise_time,
+            } => {
+                if !position.is_finite() {
+                    return fail(format!(
+                        "braking position must be finite (m), got {position}"
+                    ));
+                }
+                if !(deceleration.is_finite() && deceleration > 0.0) {
+                    return fail(format!(
+                        "braking deceleration must be finite and > 0 (m/s²), got {deceleration}"
+                    ));
+                }
+                if !(rise_time.is_finite() && rise_time >= 0.0) {
+                    return fail(format!(
+                        "braking rise_time must be finite and ≥ 0 (s), got {rise_time}"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The piecewise-polynomial description of the motion.
+    fn phases(&self) -> Phases {
+        let v0 = self.initial_speed;
+        let cruise = |duration: f64| Phase {
+            start_time: 0.0,
+            duration,
+            position: self.start,
+            speed: v0,
+            acceleration: 0.0,
+            jerk: 0.0,
+            at_rest: false,
+        };
+        let parked = Phase {
+            at_rest: true,
+            speed: 0.0,
+            ..cruise(f64::INFINITY)
+        };
+        match self.law {
+            SpeedLaw::Constant => Phases::new(cruise(f64::INFINITY)),
+            SpeedLaw::Uniform {
+                acceleration,
+                max_speed,
+            } => {
+                if acceleration > 0.0 {
+                    match max_speed {
+                        Some(cap) if cap > v0 => {
+                            let accelerating = Phase {
+                                acceleration,
+                                ..cruise((cap - v0) / acceleration)
+                            };
+                            let mut phases = Phases::new(accelerating);
+                            // Exactly the cap (the closed form may round by an ulp).
+                            let capped = Phase {
+                                speed: cap,
+                                ..accelerating.then(f64::INFINITY, 0.0, 0.0)
+                            };
+                            phases.push(capped);
+                            phases
+                        }
+                        Some(_) => Phases::new(cruise(f64::INFINITY)),
+                        None => Phases::new(Phase {
+                            acceleration,
+                            ..cruise(f64::INFINITY)
+                        }),
+                    }
+                } else if acceleration < 0.0 {
+                    if v0 > 0.0 {
+                        let decelerating = Phase {
+                            acceleration,
+                            ..cruise(v0 / -acceleration)
+                        };
+                        let mut phases = Phases::new(decelerating);
+                        phases.push(decelerating.then_rest());
+                        phases
+                    } else {
+                        Phases::new(parked)
+                    }
+                } else {
+                    Phases::new(cruise(f64::INFINITY))
+                }
+            }
+            SpeedLaw::Braking {
+                position,
+                deceleration,
+                rise_time,
+            } => {
+                if v0 <= 0.0 {
+                    return Phases::new(parked);
+                }
+                let braking_start = if self.start >= position {
+                    0.0
+                } else {
+                    (position - self.start) / v0
+                };
+                let mut phases = Phases::new(cruise(braking_start));
+                let mut current = phases.last();
+                if rise_time > 0.0 {
+                    let jerk = -deceleration / rise_time;
+                    // v0 − D τ²/(2 t_r) = 0: the vehicle may stop before the rise ends.
+                    let stop_in_rise = (2.0 * rise_time * v0 / deceleration).sqrt();
+                    current = current.then(stop_in_rise.min(rise_time), 0.0, jerk);
+                    phases.push(current);
+                    if stop_in_rise <= rise_time {
+                        phases.push(current.then_rest());
+                        return phases;
+                    }
+                }
+                let speed = current.end().speed;
+                current = current.then(speed / deceleration, -deceleration, 0.0);
+                phases.push(current);
+                phases.push(current.then_rest());
+                phases
+            }
+        }
     }
 }
 
@@ -85,19 +414,80 @@ pub struct RunLength {
 
 impl Default for RunLength {
     fn default() -> Self {
-        Self { free_vibration: 0.0, hold_after_stop: 2.0, duration: None }
+        Self {
+            free_vibration: 0.0,
+            hold_after_stop: 2.0,
+            duration: None,
+        }
     }
 }
 
 /// Total simulated time, s: until the last axle (`wheelbase` m behind the front)
 /// leaves a deck of length `deck_length`, plus free vibration; or `hold_after_stop`
 /// after a stop; or `duration`. An error if the run would never end.
+///
+/// The last axle has left the deck when the front axle reaches
+/// `deck_length + wheelbase`. If the vehicle comes to rest with its front axle at or
+/// before that point (its last axle still on the deck, or before it) the run ends
+/// `hold_after_stop` after the stop. The motion and the rules are validated first
+/// (`deck_length` > 0, `wheelbase` ≥ 0, times ≥ 0, `duration` > 0, all finite).
 pub fn run_duration(
     motion: &Motion,
     deck_length: f64,
     wheelbase: f64,
     rules: &RunLength,
 ) -> Result<f64, VbiError> {
-    let _ = (motion, deck_length, wheelbase, rules);
-    todo!()
+    motion.validate()?;
+    let fail = |message: String| Err(VbiError::Motion(message));
+    if !(deck_length.is_finite() && deck_length > 0.0) {
+        return fail(format!(
+            "deck length must be finite and > 0 (m), got {deck_length}"
+        ));
+    }
+    if !(wheelbase.is_finite() && wheelbase >= 0.0) {
+        return fail(format!(
+            "wheelbase must be finite and ≥ 0 (m), got {wheelbase}"
+        ));
+    }
+    for (name, value) in [
+        ("free_vibration", rules.free_vibration),
+        ("hold_after_stop", rules.hold_after_stop),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            return fail(format!("{name} must be finite and ≥ 0 (s), got {value}"));
+        }
+    }
+    if let Some(duration) = rules.duration {
+        if !(duration.is_finite() && duration > 0.0) {
+            return fail(format!(
+                "duration must be finite and > 0 (s), got {duration}"
+            ));
+        }
+        return Ok(duration);
+    }
+    let exit_position = deck_length + wheelbase;
+    let total = match motion.stop_time() {
+        Some(stop) if motion.at(stop).position <= exit_position => stop + rules.hold_after_stop,
+        _ => match motion.time_at_position(exit_position) {
+            Some(exit) => exit + rules.free_vibration,
+            None => {
+                let reason = if motion.initial_speed == 0.0 {
+                    "the vehicle never moves (initial speed 0 and no positive acceleration)"
+                } else {
+                    "the vehicle never leaves the deck and never stops"
+                };
+                return fail(format!(
+                    "the run never ends: {reason}; the last axle must pass x = {deck_length} m \
+                     (front axle at {exit_position} m). Set a `duration`"
+                ));
+            }
+        },
+    };
+    if total <= 0.0 {
+        return fail(format!(
+            "the run has zero length: the last axle is already past the deck end \
+             (x = {deck_length} m) at t = 0 and free_vibration is 0"
+        ));
+    }
+    Ok(total)
 }

@@ -7,6 +7,18 @@
 //! rotations are positive nose-up. The contact force of wheel j, positive pushing the
 //! deck **down**, is `P_j = G_j + kt_j (h_j − z_j) + ct_j (ḣ_j − ż_j)`, where `h_j` is
 //! the road surface height under the wheel and `z_j` the DOF the tyre is attached to.
+//!
+//! | model | DOFs (in order) | wheels (offset, DOF) |
+//! |---|---|---|
+//! | `moving-force` | none (0×0 matrices) | `force` (0, none), tyre 0, `constant_loads = [load]` |
+//! | `sprung-mass` | `mass` (1×1 zero suspension matrices: the spring is the tyre) | `wheel` (0, 0) |
+//! | `quarter-car` | `sprung`, `unsprung` | `wheel` (0, 1) |
+//! | `half-car` | `body_bounce`, `body_pitch`, `front_axle`, `rear_axle` | `front` (0, 2), `rear` (l1 + l2, 3) |
+//! | `truck-5dof` | `seat`, `body_bounce`, `body_pitch`, `front_axle`, `rear_axle` | `front` (0, 3), `rear` (l1 + l2, 4) |
+//!
+//! The suspension matrices follow from the potential energy of model notes §3, e.g. for
+//! the truck `V = ½kp(x1 − x2 − l3·x3)² + ½kf(x2 + l1·x3 − x4)² + ½kr(x2 − l2·x3 − x5)²`
+//! (dampers alike); the tyres are **not** in them but on the [`Wheel`]s.
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
