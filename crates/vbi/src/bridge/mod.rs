@@ -9,7 +9,16 @@
 use std::fmt;
 use std::sync::Arc;
 
+use nalgebra::DMatrix;
+
 use crate::error::VbiError;
+
+mod element;
+mod fe;
+mod mesh;
+pub mod paper;
+
+use element::{shape_curvatures, shape_slopes, shape_values};
 
 /// Flexural rigidity and mass per length at one point of the deck.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,19 +136,102 @@ pub struct BridgeSpec {
 }
 
 /// A built bridge: FE matrices, modal basis and static flexibility.
+///
+/// Mesh: a node at every support, `elements_per_span` equal elements per span, and a
+/// node at every segment boundary inside a span. A boundary closer than a quarter of an
+/// element to a regular node moves that node instead of adding a tiny element (which
+/// would only inflate the top of the spectrum), so elements stay within 0.75–1.25 of the
+/// regular length. Element matrices use 6-point Gauss–Legendre quadrature of EI(x) and
+/// m(x). Rigid supports remove the w DOF; springs add to the diagonal of K.
+///
+/// Evaluation: φ, φ', φ'' at any `x` by Hermite interpolation on the element holding `x`
+/// (`x = L` belongs to the last element), zero off the deck `[0, L]`. At an interior
+/// node, where the FE curvature jumps, curvatures and moments are the mean of both sides.
 #[derive(Debug, Clone)]
 pub struct Bridge {
     spec_spans: Vec<f64>,
-    // Filled by the implementation.
-    #[allow(dead_code)]
-    inner: (),
+    /// Node positions, m, ascending; first 0, last the deck length.
+    nodes: Vec<f64>,
+    /// Segment index of each element.
+    element_segment: Vec<usize>,
+    /// Sorted section segments.
+    segments: Vec<Segment>,
+    /// Support positions, m.
+    support_positions: Vec<f64>,
+    /// Global DOF (2·node + {0: w, 1: θ}) → free DOF.
+    dof_map: Vec<Option<usize>>,
+    /// Free-DOF stiffness and consistent mass.
+    stiffness: DMatrix<f64>,
+    mass: DMatrix<f64>,
+    /// K⁻¹ over the free DOFs (static flexibility, m/N and rad/(N·m)).
+    flexibility: DMatrix<f64>,
+    /// Kept mass-normalized shapes, one column per mode, free DOFs.
+    shapes: DMatrix<f64>,
+    /// Nodal mode values laid out `[(node·modes + mode)·2 + {0: w, 1: θ}]`.
+    nodal: Vec<f64>,
+    omegas: Vec<f64>,
+    omega_squared: Vec<f64>,
+    damping_ratios: Vec<f64>,
+    rayleigh: Option<(f64, f64)>,
+    residuals: Vec<f64>,
+}
+
+/// Where a deck position falls in the mesh.
+#[derive(Debug, Clone, Copy)]
+struct Location {
+    element: usize,
+    xi: f64,
+    h: f64,
+    /// `x` is exactly an interior node: the element on its left also touches it.
+    at_interior_node: bool,
 }
 
 impl Bridge {
     /// Build the FE model, solve the eigenproblem, normalize and keep `spec.modes` modes.
     pub fn build(spec: &BridgeSpec) -> Result<Bridge, VbiError> {
-        let _ = spec;
-        todo!("bridge helper")
+        let mesh = mesh::validate_and_mesh(spec)?;
+        let asm = fe::assemble(&mesh, &spec.supports)?;
+        let free = asm.stiffness.nrows();
+        if spec.modes > free {
+            return Err(VbiError::Bridge(format!(
+                "{} modes requested but the FE model has only {free} free DOFs",
+                spec.modes
+            )));
+        }
+        let flexibility = fe::factor_stiffness(&asm.stiffness)?.inverse();
+        let modes = fe::solve_modes(&asm, mesh.nodes.len(), spec.modes)?;
+        let omegas: Vec<f64> = modes.omega_squared.iter().map(|w2| w2.sqrt()).collect();
+        let (damping_ratios, rayleigh) = damping_ratios(&spec.damping, &omegas);
+
+        let count = spec.modes;
+        let mut nodal = vec![0.0; mesh.nodes.len() * count * 2];
+        for node in 0..mesh.nodes.len() {
+            for c in 0..2 {
+                if let Some(d) = asm.dof_map[2 * node + c] {
+                    for i in 0..count {
+                        nodal[(node * count + i) * 2 + c] = modes.shapes[(d, i)];
+                    }
+                }
+            }
+        }
+        Ok(Bridge {
+            spec_spans: spec.spans.clone(),
+            nodes: mesh.nodes,
+            element_segment: mesh.element_segment,
+            segments: mesh.segments,
+            support_positions: mesh.support_positions,
+            dof_map: asm.dof_map,
+            flexibility,
+            stiffness: asm.stiffness,
+            mass: asm.mass,
+            shapes: modes.shapes,
+            nodal,
+            omegas,
+            omega_squared: modes.omega_squared,
+            damping_ratios,
+            rayleigh,
+            residuals: modes.residuals,
+        })
     }
 
     /// Total deck length, m.
@@ -149,79 +241,295 @@ impl Bridge {
 
     /// Support positions, m.
     pub fn support_positions(&self) -> Vec<f64> {
-        todo!()
+        self.support_positions.clone()
     }
 
     /// Number of kept modes.
     pub fn mode_count(&self) -> usize {
-        todo!()
+        self.omegas.len()
     }
 
     /// Angular frequencies ωᵢ of the kept modes, rad/s, ascending.
     pub fn angular_frequencies(&self) -> &[f64] {
-        todo!()
+        &self.omegas
     }
 
     /// Damping ratio ζᵢ of each kept mode.
     pub fn damping_ratios(&self) -> &[f64] {
-        todo!()
+        &self.damping_ratios
     }
 
     /// Number of free FE degrees of freedom (after rigid supports are removed).
     pub fn fe_dof_count(&self) -> usize {
-        todo!()
+        self.stiffness.nrows()
+    }
+
+    /// Rayleigh coefficients (α in 1/s, β in s) of C = αM + βK when the damping is
+    /// Rayleigh; `None` for modal damping.
+    pub fn rayleigh_coefficients(&self) -> Option<(f64, f64)> {
+        self.rayleigh
+    }
+
+    /// Free-DOF FE stiffness matrix K (N/m, N, N·m blocks), DOFs ordered node by node
+    /// (w then θ) with the w of rigid supports removed.
+    pub fn stiffness_matrix(&self) -> &DMatrix<f64> {
+        &self.stiffness
+    }
+
+    /// Free-DOF consistent mass matrix M (kg, kg·m, kg·m²), same ordering as
+    /// [`Bridge::stiffness_matrix`].
+    pub fn mass_matrix(&self) -> &DMatrix<f64> {
+        &self.mass
+    }
+
+    /// Kept mass-normalized mode shapes over the free DOFs, one column per mode
+    /// (ΦᵀMΦ = I, ΦᵀKΦ = diag ωᵢ²).
+    pub fn fe_mode_shapes(&self) -> &DMatrix<f64> {
+        &self.shapes
+    }
+
+    /// FE node positions, m, ascending.
+    pub fn node_positions(&self) -> &[f64] {
+        &self.nodes
+    }
+
+    /// Relative eigen-residual ‖Kφ − ω²Mφ‖/(ω²‖Mφ‖) of each kept mode. The build fails
+    /// above 1e-6 plus 100 times the rounding level of evaluating Kφ (≈ 1e-11 for 20
+    /// elements per span, growing as the fourth power of the mesh density).
+    pub fn eigen_residuals(&self) -> &[f64] {
+        &self.residuals
+    }
+
+    fn locate(&self, x: f64) -> Option<Location> {
+        let last = *self.nodes.last()?;
+        if !(x >= 0.0 && x <= last) {
+            return None;
+        }
+        let elements = self.nodes.len() - 1;
+        let element = self
+            .nodes
+            .partition_point(|&p| p <= x)
+            .saturating_sub(1)
+            .min(elements - 1);
+        let x0 = self.nodes[element];
+        let h = self.nodes[element + 1] - x0;
+        let offset = x - x0;
+        Some(Location {
+            element,
+            xi: (offset / h).clamp(0.0, 1.0),
+            h,
+            at_interior_node: offset == 0.0 && element > 0,
+        })
+    }
+
+    /// Σ_k weights[k]·(nodal DOF k of `element`) for mode `mode`.
+    #[inline]
+    fn combine(&self, element: usize, weights: &[f64; 4], mode: usize) -> f64 {
+        let count = self.omegas.len();
+        let a = (element * count + mode) * 2;
+        let b = ((element + 1) * count + mode) * 2;
+        weights[0] * self.nodal[a]
+            + weights[1] * self.nodal[a + 1]
+            + weights[2] * self.nodal[b]
+            + weights[3] * self.nodal[b + 1]
+    }
+
+    fn fill(&self, x: f64, out: &mut [f64], shape: fn(f64, f64) -> [f64; 4]) {
+        debug_assert_eq!(
+            out.len(),
+            self.mode_count(),
+            "out must hold one value per mode"
+        );
+        match self.locate(x) {
+            None => out.fill(0.0),
+            Some(loc) => {
+                let w = shape(loc.xi, loc.h);
+                for (i, o) in out.iter_mut().enumerate().take(self.omegas.len()) {
+                    *o = self.combine(loc.element, &w, i);
+                }
+            }
+        }
     }
 
     /// φᵢ(x) of every kept mode into `out` (len = mode_count). Zero off the deck.
     pub fn mode_values(&self, x: f64, out: &mut [f64]) {
-        let _ = (x, out);
-        todo!()
+        self.fill(x, out, shape_values);
     }
 
     /// φᵢ'(x), 1/m · kg^-1/2. Zero off the deck.
     pub fn mode_slopes(&self, x: f64, out: &mut [f64]) {
-        let _ = (x, out);
-        todo!()
+        self.fill(x, out, shape_slopes);
     }
 
     /// φᵢ''(x). Zero off the deck.
     pub fn mode_curvatures(&self, x: f64, out: &mut [f64]) {
-        let _ = (x, out);
-        todo!()
+        self.fill(x, out, shape_curvatures);
+        if let Some(loc) = self.locate(x).filter(|l| l.at_interior_node) {
+            let left = loc.element - 1;
+            let w = shape_curvatures(1.0, self.nodes[loc.element] - self.nodes[left]);
+            for (i, o) in out.iter_mut().enumerate().take(self.omegas.len()) {
+                *o = 0.5 * (*o + self.combine(left, &w, i));
+            }
+        }
     }
 
-    /// Section properties at `x`.
+    fn segment_index(&self, x: f64) -> usize {
+        self.segments
+            .partition_point(|s| s.from <= x)
+            .saturating_sub(1)
+    }
+
+    fn section_in_segment(&self, segment: usize, x: f64) -> SectionProperties {
+        let s = &self.segments[segment];
+        let t = ((x - s.from) / (s.to - s.from)).clamp(0.0, 1.0);
+        s.section.at(t, x)
+    }
+
+    /// Section properties at `x` (clamped to the deck; at a segment boundary, the
+    /// segment on the right).
     pub fn section_at(&self, x: f64) -> SectionProperties {
-        let _ = x;
-        todo!()
+        let x = if x.is_nan() {
+            0.0
+        } else {
+            x.clamp(0.0, self.length())
+        };
+        self.section_in_segment(self.segment_index(x), x)
+    }
+
+    /// EI of `element` at `x`, N·m².
+    fn element_rigidity(&self, element: usize, x: f64) -> f64 {
+        self.section_in_segment(self.element_segment[element], x)
+            .flexural_rigidity
+    }
+
+    /// Calls `f(element, EI·N''(x) weights, side weight)` for the element holding `x`,
+    /// or for both elements (weight ½ each) at an interior node.
+    fn moment_weights(&self, loc: Location, x: f64, mut f: impl FnMut(usize, [f64; 4], f64)) {
+        let scaled = |element: usize, xi: f64, h: f64| {
+            let ei = self.element_rigidity(element, x);
+            shape_curvatures(xi, h).map(|b| ei * b)
+        };
+        if loc.at_interior_node {
+            let left = loc.element - 1;
+            let h_left = self.nodes[loc.element] - self.nodes[left];
+            f(left, scaled(left, 1.0, h_left), 0.5);
+            f(loc.element, scaled(loc.element, loc.xi, loc.h), 0.5);
+        } else {
+            f(loc.element, scaled(loc.element, loc.xi, loc.h), 1.0);
+        }
     }
 
     /// Downward static deflection at `probe` (m) per unit downward force (N) at
     /// `load_at`, from the kept modes: Σ φᵢ(probe)φᵢ(load_at)/ωᵢ². Zero if `load_at`
     /// is off the deck.
     pub fn modal_static_deflection(&self, probe: f64, load_at: f64) -> f64 {
-        let _ = (probe, load_at);
-        todo!()
+        let (Some(p), Some(a)) = (self.locate(probe), self.locate(load_at)) else {
+            return 0.0;
+        };
+        let (np, na) = (shape_values(p.xi, p.h), shape_values(a.xi, a.h));
+        (0..self.omegas.len())
+            .map(|i| {
+                self.combine(p.element, &np, i) * self.combine(a.element, &na, i)
+                    / self.omega_squared[i]
+            })
+            .sum()
     }
 
     /// Sagging static moment at `probe` (N·m per N) per unit downward force at
     /// `load_at`, from the kept modes: −EI(probe)·Σ φᵢ''(probe)φᵢ(load_at)/ωᵢ².
     pub fn modal_static_moment(&self, probe: f64, load_at: f64) -> f64 {
-        let _ = (probe, load_at);
-        todo!()
+        let (Some(p), Some(a)) = (self.locate(probe), self.locate(load_at)) else {
+            return 0.0;
+        };
+        let na = shape_values(a.xi, a.h);
+        let mut moment = 0.0;
+        self.moment_weights(p, probe, |element, weights, side| {
+            for i in 0..self.omegas.len() {
+                moment -=
+                    side * self.combine(element, &weights, i) * self.combine(a.element, &na, i)
+                        / self.omega_squared[i];
+            }
+        });
+        moment
+    }
+
+    /// Free DOFs of `element` (None where a rigid support removes w).
+    fn element_dofs(&self, element: usize) -> [Option<usize>; 4] {
+        [0, 1, 2, 3].map(|k| self.dof_map[2 * element + k])
+    }
+
+    /// wᵀ K⁻¹ N(load) for element weights `w` on `element` and a load location.
+    fn flexibility_form(&self, element: usize, w: &[f64; 4], load: Location) -> f64 {
+        let na = shape_values(load.xi, load.h);
+        let (dp, da) = (self.element_dofs(element), self.element_dofs(load.element));
+        let mut sum = 0.0;
+        for (wp, dp) in w.iter().zip(dp) {
+            let Some(dp) = dp else { continue };
+            for (wa, da) in na.iter().zip(da) {
+                let Some(da) = da else { continue };
+                sum += wp * self.flexibility[(dp, da)] * wa;
+            }
+        }
+        sum
     }
 
     /// Downward static deflection at `probe` per unit downward force at `load_at`
     /// from the full FE stiffness (no modal truncation).
+    ///
+    /// The unit load enters as its consistent nodal load vector (the Hermite shape
+    /// functions at `load_at`); the deflection is interpolated at `probe`. Zero if
+    /// either point is off the deck.
     pub fn fe_static_deflection(&self, probe: f64, load_at: f64) -> f64 {
-        let _ = (probe, load_at);
-        todo!()
+        let (Some(p), Some(a)) = (self.locate(probe), self.locate(load_at)) else {
+            return 0.0;
+        };
+        self.flexibility_form(p.element, &shape_values(p.xi, p.h), a)
     }
 
     /// Sagging static moment at `probe` per unit downward force at `load_at` from
     /// the full FE model.
+    ///
+    /// `M = EI·y''` from the interpolated FE solution (linear in each element); at an
+    /// interior node the two sides are averaged. Zero if either point is off the deck.
     pub fn fe_static_moment(&self, probe: f64, load_at: f64) -> f64 {
-        let _ = (probe, load_at);
-        todo!()
+        let (Some(p), Some(a)) = (self.locate(probe), self.locate(load_at)) else {
+            return 0.0;
+        };
+        let mut moment = 0.0;
+        self.moment_weights(p, probe, |element, weights, side| {
+            // y = −K⁻¹N(load); M = EI·N''ᵀy.
+            moment -= side * self.flexibility_form(element, &weights, a);
+        });
+        moment
+    }
+}
+
+/// Damping ratio of every kept mode and, for Rayleigh damping, (α, β).
+fn damping_ratios(damping: &DampingModel, omegas: &[f64]) -> (Vec<f64>, Option<(f64, f64)>) {
+    match damping {
+        DampingModel::Rayleigh { ratio } => {
+            let zeta = *ratio;
+            if omegas.len() < 2 {
+                // One mode: C = αM with α = 2ζω₁ gives exactly ζ₁ = ζ.
+                let alpha = 2.0 * zeta * omegas[0];
+                return (vec![zeta], Some((alpha, 0.0)));
+            }
+            let (w1, w2) = (omegas[0], omegas[1]);
+            let alpha = 2.0 * zeta * w1 * w2 / (w1 + w2);
+            let beta = 2.0 * zeta / (w1 + w2);
+            let ratios = omegas
+                .iter()
+                .map(|&w| alpha / (2.0 * w) + beta * w / 2.0)
+                .collect();
+            (ratios, Some((alpha, beta)))
+        }
+        DampingModel::Modal { ratios } => {
+            let values = if ratios.len() == 1 {
+                vec![ratios[0]; omegas.len()]
+            } else {
+                ratios.clone()
+            };
+            (values, None)
+        }
     }
 }

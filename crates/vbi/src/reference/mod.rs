@@ -1,1 +1,3 @@
 //! Closed-form and published reference solutions used by the tests.
+
+pub mod beams;
