@@ -8,12 +8,12 @@
 /// up to degree 11: the consistent mass of a linearly varying m(x) has degree 7 and the
 /// haunch of Example 3 (EI ∝ d³ with d quadratic) gives integrands of degree ≤ 8.
 const GAUSS_LEGENDRE_6: [(f64, f64); 6] = [
-    (-0.932_469_514_203_152_1, 0.171_324_492_379_170_35),
+    (-0.932_469_514_203_152, 0.171_324_492_379_170_3),
     (-0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
-    (-0.238_619_186_083_196_9, 0.467_913_934_572_691_05),
-    (0.238_619_186_083_196_9, 0.467_913_934_572_691_05),
+    (-0.238_619_186_083_196_9, 0.467_913_934_572_691),
+    (0.238_619_186_083_196_9, 0.467_913_934_572_691),
     (0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
-    (0.932_469_514_203_152_1, 0.171_324_492_379_170_35),
+    (0.932_469_514_203_152, 0.171_324_492_379_170_3),
 ];
 
 /// Gauss points mapped to ξ ∈ [0, 1] with their weights (summing to 1).
@@ -115,6 +115,24 @@ mod tests {
                 assert!((mm[i][j] - m_ref).abs() <= 1e-12 * m * h, "m[{i}][{j}]");
             }
         }
+    }
+
+    /// The 6-point rule integrates ξᵏ over [0, 1] exactly for k ≤ 11 (Gauss–Legendre:
+    /// degree 2n − 1); round-off tolerance 1e-15.
+    #[test]
+    fn gauss_rule_is_exact_to_degree_eleven() {
+        for k in 0..=11 {
+            let sum: f64 = gauss_points_unit().map(|(xi, w)| w * xi.powi(k)).sum();
+            assert!(
+                (sum - 1.0 / (k as f64 + 1.0)).abs() < 1e-15,
+                "degree {k}: {sum}"
+            );
+        }
+        let sum12: f64 = gauss_points_unit().map(|(xi, w)| w * xi.powi(12)).sum();
+        assert!(
+            (sum12 - 1.0 / 13.0).abs() > 1e-9,
+            "degree 12 cannot be exact"
+        );
     }
 
     /// The shape functions interpolate nodal values and slopes (definition of the

@@ -137,11 +137,11 @@ pub(crate) fn factor_stiffness(stiffness: &DMatrix<f64>) -> Result<Cholesky<f64,
     let mut worst = (f64::INFINITY, 0);
     for i in 0..stiffness.nrows() {
         let ratio = l[(i, i)] * l[(i, i)] / stiffness[(i, i)];
-        if !(ratio >= worst.0) {
+        if ratio.is_nan() || ratio < worst.0 {
             worst = (ratio, i);
         }
     }
-    if !(worst.0 >= MECHANISM_PIVOT_RATIO) {
+    if worst.0.is_nan() || worst.0 < MECHANISM_PIVOT_RATIO {
         return Err(mechanism(format!(
             "pivot ratio {:.3e} at free DOF {}",
             worst.0, worst.1
@@ -278,7 +278,7 @@ pub(crate) fn solve_modes(
         let rounding =
             f64::EPSILON * (&abs_k * &abs_phi + &abs_m * &abs_phi * lambda).norm() / scale;
         let tolerance = MAX_EIGEN_RESIDUAL + RESIDUAL_ROUNDING_FACTOR * rounding;
-        if !(residual <= tolerance) {
+        if residual.is_nan() || residual > tolerance {
             return Err(VbiError::Bridge(format!(
                 "eigen-solution of mode {} is inaccurate: relative residual \
                  ‖Kφ − ω²Mφ‖/(ω²‖Mφ‖) = {residual:.3e} exceeds {tolerance:.3e}",

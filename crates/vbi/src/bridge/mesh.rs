@@ -137,7 +137,7 @@ pub(crate) fn validate_and_mesh(spec: &BridgeSpec) -> Result<Mesh, VbiError> {
         support_nodes.push(nodes.len() - 1);
     }
     for pair in nodes.windows(2) {
-        if !(pair[1] - pair[0] > tol) {
+        if pair[1] - pair[0] <= tol {
             return Err(err(format!(
                 "two mesh nodes coincide near x = {:.6} m (segment boundaries closer than \
                  the tolerance {tol:.3e} m)",

@@ -137,17 +137,24 @@ pub struct BridgeSpec {
 
 /// A built bridge: FE matrices, modal basis and static flexibility.
 ///
-/// Mesh: a node at every support, `elements_per_span` equal elements per span, and a
-/// node at every segment boundary inside a span. A boundary closer than a quarter of an
-/// element to a regular node moves that node instead of adding a tiny element (which
-/// would only inflate the top of the spectrum), so elements stay within 0.75–1.25 of the
-/// regular length. Element matrices use 6-point Gauss–Legendre quadrature of EI(x) and
-/// m(x). Rigid supports remove the w DOF; springs add to the diagonal of K.
+/// Mesh: a node at every support, `elements_per_span` equal elements (length h) per
+/// span, and a node at every segment boundary inside a span. A boundary closer than h/4
+/// to a regular interior node moves that node instead of adding a tiny element (which
+/// would only inflate the top of the spectrum); no element is then shorter than h/4
+/// unless a boundary lies that close to a support or to another boundary. Element
+/// matrices use 6-point Gauss–Legendre quadrature of EI(x) and m(x). Rigid supports
+/// remove the w DOF; springs add to the diagonal of K.
+///
+/// Modes: dense M = LLᵀ reduction and symmetric QR (nalgebra), polished by one step of
+/// shifted subspace iteration; sorted ascending; φᵀMφ = 1; the largest nodal w (the
+/// leftmost of peaks equal within 1e-6) is positive; every kept mode's residual is
+/// checked ([`Bridge::eigen_residuals`]). The static flexibility K⁻¹ is formed once at
+/// build, so each static query costs O(1).
 ///
 /// Evaluation: φ, φ', φ'' at any `x` by Hermite interpolation on the element holding `x`
 /// (`x = L` belongs to the last element), zero off the deck `[0, L]`. At an interior
 /// node, where the FE curvature jumps, curvatures and moments are the mean of both sides.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Bridge {
     spec_spans: Vec<f64>,
     /// Node positions, m, ascending; first 0, last the deck length.
@@ -176,6 +183,21 @@ pub struct Bridge {
     residuals: Vec<f64>,
 }
 
+impl fmt::Debug for Bridge {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // The FE matrices are summarized: a model's debug print stays readable.
+        f.debug_struct("Bridge")
+            .field("spans", &self.spec_spans)
+            .field("segments", &self.segments)
+            .field("nodes", &self.nodes.len())
+            .field("free_dofs", &self.stiffness.nrows())
+            .field("angular_frequencies", &self.omegas)
+            .field("damping_ratios", &self.damping_ratios)
+            .field("eigen_residuals", &self.residuals)
+            .finish_non_exhaustive()
+    }
+}
+
 /// Where a deck position falls in the mesh.
 #[derive(Debug, Clone, Copy)]
 struct Location {
@@ -188,6 +210,14 @@ struct Location {
 
 impl Bridge {
     /// Build the FE model, solve the eigenproblem, normalize and keep `spec.modes` modes.
+    ///
+    /// # Errors
+    /// [`VbiError::Bridge`] for an inconsistent spec (spans, segments that do not tile
+    /// `[0, L]` within 1e-9·L, non-positive or non-finite EI, m or spring stiffness,
+    /// wrong support count, zero elements or modes, more modes than free DOFs, damping
+    /// ratios outside [0, 1) or a modal list of the wrong length), for a mechanism
+    /// (supports that leave a rigid-body motion) and for an eigen-solution that fails
+    /// its residual check; [`VbiError::NotPositiveDefinite`] if the mass matrix is not.
     pub fn build(spec: &BridgeSpec) -> Result<Bridge, VbiError> {
         let mesh = mesh::validate_and_mesh(spec)?;
         let asm = fe::assemble(&mesh, &spec.supports)?;
@@ -334,24 +364,22 @@ impl Bridge {
             + weights[3] * self.nodal[b + 1]
     }
 
+    /// Writes one interpolated value per mode; entries of `out` beyond the mode count
+    /// are zeroed, and modes beyond `out.len()` are skipped.
     fn fill(&self, x: f64, out: &mut [f64], shape: fn(f64, f64) -> [f64; 4]) {
-        debug_assert_eq!(
-            out.len(),
-            self.mode_count(),
-            "out must hold one value per mode"
-        );
-        match self.locate(x) {
-            None => out.fill(0.0),
-            Some(loc) => {
-                let w = shape(loc.xi, loc.h);
-                for (i, o) in out.iter_mut().enumerate().take(self.omegas.len()) {
-                    *o = self.combine(loc.element, &w, i);
-                }
+        out.fill(0.0);
+        if let Some(loc) = self.locate(x) {
+            let w = shape(loc.xi, loc.h);
+            for (i, o) in out.iter_mut().enumerate().take(self.omegas.len()) {
+                *o = self.combine(loc.element, &w, i);
             }
         }
     }
 
     /// φᵢ(x) of every kept mode into `out` (len = mode_count). Zero off the deck.
+    ///
+    /// Allocation-free: a binary search for the element and one Hermite combination
+    /// per mode.
     pub fn mode_values(&self, x: f64, out: &mut [f64]) {
         self.fill(x, out, shape_values);
     }

@@ -58,7 +58,8 @@ pub fn spring_supported_beam_frequencies(
     count: usize,
 ) -> Vec<f64> {
     let valid = |v: f64| v.is_finite() && v > 0.0;
-    if !(valid(l) && valid(ei) && valid(m)) || !(k_left > 0.0) || !(k_right > 0.0) {
+    let spring_ok = |k: f64| k > 0.0; // +∞ (rigid) allowed, NaN rejected
+    if !(valid(l) && valid(ei) && valid(m) && spring_ok(k_left) && spring_ok(k_right)) {
         return Vec::new();
     }
     let kappa_left = k_left * l * l * l / ei;
@@ -169,10 +170,11 @@ fn determinant4(mut a: [[f64; 4]; 4]) -> f64 {
             det = -det;
         }
         det *= a[col][col];
-        for row in col + 1..4 {
-            let factor = a[row][col] / a[col][col];
-            for k in col..4 {
-                a[row][k] -= factor * a[col][k];
+        let pivot_row = a[col];
+        for row in a.iter_mut().skip(col + 1) {
+            let factor = row[col] / pivot_row[col];
+            for (entry, &p) in row.iter_mut().zip(&pivot_row).skip(col) {
+                *entry -= factor * p;
             }
         }
     }
