@@ -127,9 +127,9 @@ fn peak_deflection(m: &Model) -> f64 {
 }
 
 /// Convergence: for Example 1 (truck, 10 m/s at 4 m/s², smooth road), halving the
-/// time step from 0.005 s moves the peak mid-span deflection by < 0.2 %, and doubling
-/// the elements from 20 to 40 per span by < 0.05 % (Newmark's error is O(dt²); the
-/// Hermite FE modes converge as h⁴).
+/// time step from 0.005 s moves the peak mid-span deflection by < 1e-4 relative, and
+/// doubling the elements from 20 to 40 per span by < 1e-4 (measured: 8.7e-7 and 1.7e-6;
+/// Newmark's error is O(dt²), the Hermite FE modes converge as h⁴).
 #[test]
 fn peak_converges_in_time_step_and_elements() {
     let base = |dt: f64, elements: usize| {
@@ -139,8 +139,8 @@ fn peak_converges_in_time_step_and_elements() {
     let p_dt = peak_deflection(&base(0.0025, 20));
     let p_el = peak_deflection(&base(0.005, 40));
     println!("peak: {p_ref:.6e}; dt/2: {:.3e} rel; 2× elements: {:.3e} rel", p_dt / p_ref - 1.0, p_el / p_ref - 1.0);
-    assert!((p_dt / p_ref - 1.0).abs() < 2e-3);
-    assert!((p_el / p_ref - 1.0).abs() < 5e-4);
+    assert!((p_dt / p_ref - 1.0).abs() < 1e-4);
+    assert!((p_el / p_ref - 1.0).abs() < 1e-4);
 }
 
 /// Lift-off is reported, never hidden: a light sprung mass (500 kg on 2e6 N/m) crossing

@@ -33,7 +33,7 @@ fn midspan_peak(model: &vbi::model::Model) -> (f64, f64) {
 /// period error.
 #[test]
 fn moving_force_matches_fryba_daf() {
-    let (l, ei, m, p) = (30.0, 9.6e9, 1.5e4, 1.0e5);
+    let (l, ei, m, p): (f64, f64, f64, f64) = (30.0, 9.6e9, 1.5e4, 1.0e5);
     let omega1 = (std::f64::consts::PI / l).powi(2) * (ei / m).sqrt();
     for (alpha, target) in [(0.1, 1.0965), (0.2, 1.0653), (0.3, 1.4105), (0.5, 1.7054), (0.617, 1.7317)] {
         let bridge = uniform_span(l, ei, m, rigid(), 6, 40, DampingModel::Modal { ratios: vec![0.0] });
