@@ -9,6 +9,7 @@
 
 pub mod inputs;
 pub mod profile;
+pub mod spectral;
 pub mod spectrum;
 
 use rand_chacha::ChaCha8Rng;
