@@ -577,13 +577,19 @@ fn to_matrix(values: &[f64], d: usize) -> DMatrix<f64> {
 #[test]
 fn exact_discretization_matches_van_loan_matrix_exponential() {
     // Independent reference: Van Loan (1978): exp([[−A, BBᵀ], [0, Aᵀ]]·ds) = [[·, Φ⁻¹Q],
-    // [0, Φᵀ]], computed with nalgebra's Padé matrix exponential. Checked for two
-    // trailing wheels, one of them at l = 2/Ω_c (α = Ω_c, the degenerate case of the
-    // closed form), at small and large steps. Tolerance 1e-9 relative to σ²: the
+    // [0, Φᵀ]], computed with nalgebra's Padé matrix exponential. Checked for three
+    // trailing wheels: l = 4.2 m, l = 2/Ω_c (α = Ω_c, the degenerate case of the closed
+    // form) and α = 1.001·Ω_c (both sides of the series/direct switch at |α − Ω_c|·ds =
+    // 1e-3), at small and large steps. Tolerance 1e-9 relative to σ²: the
     // reference itself loses a few digits.
     let spectrum = RoadSpectrum::from_class("B").unwrap();
     let omega = spectrum.filter_rate();
-    let space = RoadStateSpace::new(omega, spectrum.filter_gain(), vec![4.2, 2.0 / omega]).unwrap();
+    let space = RoadStateSpace::new(
+        omega,
+        spectrum.filter_gain(),
+        vec![4.2, 2.0 / omega, 2.0 / (1.001 * omega)],
+    )
+    .unwrap();
     let d = space.dimension();
     let a = to_matrix(&space.drift(), d);
     let b = DMatrix::from_column_slice(d, 1, &space.noise_input());

@@ -64,7 +64,7 @@ fn band_ratios(
 }
 
 /// ±10 % on every band. With 16 replicates the measured SE of a band ratio is
-/// 0.5–2 % (printed), so 10 % is 5–20 SE: the check fails on a real bias (a factor 2
+/// 0.3–2.6 % (printed), so 10 % is 4–30 SE: the check fails on a real bias (a factor 2
 /// or 2π in the gain, a wrong bin weight), not on noise. The OU grid samples alias the
 /// n^−2 tail by about +3 % at 2 cycles/m (Σ_{k≠0} n²/(n + 20k)²), included in the
 /// budget.
@@ -83,11 +83,12 @@ fn check_bands(label: &str, bands: &[(f64, f64, f64, f64)]) {
 
 #[test]
 fn ou_profile_psd_matches_target_for_classes_a_and_d() {
-    for class in ["A", "D"] {
+    // Different seeds per class, so the two classes are independent evidence.
+    for (seed, class) in [(11, "A"), (111, "D")] {
         let s = RoadSpectrum::from_class(class).unwrap();
         let bands = band_ratios(
             |r| {
-                let mut rng = sample_rng(11, r);
+                let mut rng = sample_rng(seed, r);
                 let length = (POINTS - 1) as f64 * STEP;
                 let p =
                     ou_profile(&s, 0.0, length, STEP, InitialState::Stationary, &mut rng).unwrap();
@@ -102,7 +103,7 @@ fn ou_profile_psd_matches_target_for_classes_a_and_d() {
 
 #[test]
 fn harmonic_profile_psd_matches_target_for_classes_a_and_d() {
-    for class in ["A", "D"] {
+    for (seed, class) in [(12, "A"), (112, "D")] {
         for shape in [SpectrumShape::default_power_law(), SpectrumShape::default()] {
             let s = RoadSpectrum {
                 shape,
@@ -110,7 +111,7 @@ fn harmonic_profile_psd_matches_target_for_classes_a_and_d() {
             };
             let bands = band_ratios(
                 |r| {
-                    let mut rng = sample_rng(12, r);
+                    let mut rng = sample_rng(seed, r);
                     let length = (POINTS - 1) as f64 * STEP;
                     harmonic_profile(&s, 0.0, length, STEP, &mut rng)
                         .unwrap()
@@ -142,16 +143,16 @@ fn ou_profile_variance_matches_closed_form_within_three_se() {
     // σ² = π·n0²·Gd/(2·n_c) (model notes §6). 200 independent 2 km profiles with a
     // stationary start (each ≈ 140 correlation lengths 1/Ω_c = 14.5 m): measured SE ≈
     // 0.8 % of σ²; tolerance 3 SE.
-    for (class, convention) in [
-        ("A", Convention::Iso),
-        ("D", Convention::Iso),
-        ("C", Convention::Paper),
+    for (seed, class, convention) in [
+        (21, "A", Convention::Iso),
+        (121, "D", Convention::Iso),
+        (221, "C", Convention::Paper),
     ] {
         let s = RoadSpectrum::from_class(class)
             .unwrap()
             .with_convention(convention);
         let (mean, se) = replicate_variance(200, |r| {
-            let mut rng = sample_rng(21, r);
+            let mut rng = sample_rng(seed, r);
             ou_profile(&s, 0.0, 2000.0, STEP, InitialState::Stationary, &mut rng)
                 .unwrap()
                 .elevation

@@ -189,6 +189,9 @@ impl RandomRoad {
                 rate.len()
             )));
         }
+        if size == 0 {
+            return Ok(());
+        }
         match self.model {
             InputModel::Smooth => {
                 elevation.fill(0.0);
@@ -386,6 +389,16 @@ fn check_schedule(schedule: &WheelSchedule) -> Result<(), VbiError> {
             "front-axle position at point {i} is not finite"
         )));
     }
+    if let Some(i) = schedule
+        .speed
+        .iter()
+        .position(|v| !(v.is_finite() && *v >= 0.0))
+    {
+        return Err(VbiError::Road(format!(
+            "speed at point {i} must be finite and ≥ 0, got {}",
+            schedule.speed[i]
+        )));
+    }
     Ok(())
 }
 
@@ -416,7 +429,7 @@ pub fn lower_cholesky(covariance: &[f64], dim: usize, factor: &mut [f64]) {
     for k in 0..dim {
         let diagonal = covariance[k * dim + k];
         let pivot = diagonal - (0..k).map(|m| factor[k * dim + m].powi(2)).sum::<f64>();
-        if !(pivot > 1e-13 * diagonal.abs()) || pivot <= 0.0 {
+        if pivot.is_nan() || pivot <= 0.0 || pivot <= 1e-13 * diagonal.abs() {
             continue;
         }
         let root = pivot.sqrt();

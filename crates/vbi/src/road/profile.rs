@@ -407,9 +407,8 @@ impl MeasuredProfile {
                 }
             }
             let [xi, ri] = values;
-            if let Some(&last) = x.last()
-                && xi <= last
-            {
+            let last = x.last().copied().unwrap_or(f64::NEG_INFINITY);
+            if xi <= last {
                 return Err(VbiError::Road(format!(
                     "line {line_number}: x = {xi} m is not greater than x = {last} m on line \
                      {previous_line} (positions must increase strictly)"

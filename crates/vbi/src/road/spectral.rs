@@ -25,7 +25,7 @@ pub fn welch_psd(
     spacing: f64,
     segment_length: usize,
 ) -> Result<PsdEstimate, VbiError> {
-    if segment_length < 4 || segment_length % 2 != 0 {
+    if segment_length < 4 || segment_length & 1 == 1 {
         return Err(VbiError::Road(format!(
             "Welch segment length must be even and ≥ 4, got {segment_length}"
         )));

@@ -283,7 +283,7 @@ impl RoadSpectrum {
     /// closed form.
     pub fn psd_integral(&self, lo: f64, hi: f64) -> f64 {
         let lo = lo.max(0.0);
-        if !(hi > lo) {
+        if hi.is_nan() || hi <= lo {
             return 0.0;
         }
         match self.shape {
@@ -306,7 +306,7 @@ impl RoadSpectrum {
             } => {
                 let lo = lo.max(n_min);
                 let hi = hi.min(n_max);
-                if !(hi > lo) {
+                if hi.is_nan() || hi <= lo {
                     return 0.0;
                 }
                 let n0 = ISO_REFERENCE_FREQUENCY;
