@@ -88,6 +88,25 @@ enum Command {
         #[arg(long, default_value_t = 3)]
         repeat: usize,
     },
+    /// Reproduce the paper's studies from the built-in examples: writes DIR/index.html
+    /// (figures as inline SVG, PNG copies beside it; tables with CSV copies).
+    Reproduce {
+        /// Output directory.
+        #[arg(long, default_value = "out/report")]
+        out: PathBuf,
+        /// Monte Carlo samples per table cell (default 400).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Draw the standard figures (SVG and PNG) for the outputs in DIR: history,
+    /// envelope and sweep.
+    Plot {
+        /// A directory written by `vbi run --out` or `vbi sweep --out`.
+        dir: PathBuf,
+    },
     /// List the built-in example scenarios, or print one.
     Examples {
         /// Print this example's TOML.
@@ -116,6 +135,8 @@ fn main() -> ExitCode {
         }
         Command::Bench { samples, repeat } => commands::bench::bench(samples, repeat),
         Command::Examples { name } => commands::info::examples(name.as_deref()),
+        Command::Reproduce { out, samples, quiet } => commands::reproduce::reproduce(&out, samples, quiet),
+        Command::Plot { dir } => commands::plot::plot(&dir),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

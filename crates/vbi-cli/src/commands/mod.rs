@@ -2,6 +2,8 @@
 
 pub mod bench;
 pub mod info;
+pub mod plot;
+pub mod reproduce;
 pub mod road;
 pub mod run;
 pub mod sweep;
