@@ -79,9 +79,9 @@ impl Table {
             })
             .collect();
         out.push_str("<thead><tr>");
-        for i in 0..columns {
+        for (i, &is_numeric) in numeric.iter().enumerate() {
             let h = self.header.get(i).map(String::as_str).unwrap_or("");
-            let class = if numeric[i] { " class=\"num\"" } else { "" };
+            let class = if is_numeric { " class=\"num\"" } else { "" };
             out.push_str(&format!("<th scope=\"col\"{class}>{}</th>", escape(h)));
         }
         out.push_str("</tr></thead>\n<tbody>\n");

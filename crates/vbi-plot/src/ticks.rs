@@ -41,11 +41,12 @@ pub(crate) fn format_tick(value: f64, step: f64, magnitude: f64) -> String {
     }
     let value = if (value / step).abs() < 1e-9 { 0.0 } else { value };
     let step_exponent = (step.log10() + 1e-9).floor() as i32;
-    let text = if magnitude >= 1e6 || magnitude < 1e-3 {
+    let text = if !(1e-3..1e6).contains(&magnitude) {
         if value == 0.0 {
             "0".to_string()
         } else {
-            let exponent = value.abs().log10().floor() as i32;
+            // The same number of significant digits on every tick: those the largest needs.
+            let exponent = (magnitude.log10() + 1e-9).floor() as i32;
             let decimals = (exponent - step_exponent).clamp(0, 6) as usize;
             format!("{value:.decimals$e}")
         }
@@ -111,6 +112,9 @@ mod tests {
     fn tiny_and_huge_axes_switch_to_scientific() {
         assert_eq!(format_tick(2e-5, 1e-5, 5e-5), "2e-5");
         assert_eq!(format_tick(1.5e7, 5e6, 2e7), "1.5e7");
+        // Same significant digits on one axis: 5e6 next to 1.0e7 reads as 5.0e6.
+        assert_eq!(format_tick(5e6, 5e6, 1e7), "5.0e6");
+        assert_eq!(format_tick(1e7, 5e6, 1e7), "1.0e7");
     }
 
     #[test]
