@@ -1,1 +1,434 @@
-//! Scenario files (TOML) → validated [`vbi::model::Model`].
+//! Scenario files (TOML) → validated domain types → [`vbi::model::Model`].
+//!
+//! Reading is done in two stages (house style, habit 2):
+//! 1. the TOML text is parsed into spanned raw structs that deny unknown keys;
+//! 2. [`validate`](crate::parse_scenario) turns them into domain types that cannot hold
+//!    an invalid value ([`ScenarioSpec`]).
+//!
+//! Every failure is a [`ScenarioError`], a [`miette::Diagnostic`] that names the key
+//! path (e.g. `bridge.spans[1]`), the value and what is allowed, and underlines the
+//! value in the file. Building the numerical model is a separate step,
+//! [`ScenarioSpec::build`]. Nothing here panics on any input.
+//!
+//! The keys, units and defaults are documented in `docs/scenario.md`.
+#![warn(missing_docs)]
+
+mod document;
+mod error;
+mod raw;
+pub mod road;
+mod schema;
+mod validate;
+mod vehicle_table;
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::Path;
+
+use vbi::VbiError;
+use vbi::bridge::{Bridge, BridgeSpec};
+use vbi::model::{Model, SolverSettings};
+use vbi::motion::{Motion, RunLength};
+use vbi::vehicle::VehicleSpec;
+
+pub use error::{ErrorKind, ScenarioError, ScenarioWarning, render_plain};
+pub use road::RoadSettings;
+pub use schema::SWEEP_PATHS;
+
+use document::Ctx;
+
+/// A validated scenario: every value is in range and consistent.
+#[derive(Debug, Clone)]
+pub struct ScenarioSpec {
+    /// Scenario name (`name`; default: the file stem of the origin, or "scenario").
+    pub name: String,
+    /// The scenario's TOML text, for later diagnostics.
+    pub source: String,
+    /// The bridge (`[bridge]`).
+    pub bridge: BridgeSpec,
+    /// The vehicle (`[vehicle]`, default model "truck-5dof") with its parameter
+    /// overrides applied.
+    pub vehicle: VehicleSpec,
+    /// Gravity for the static axle loads, m/s² (`vehicle.gravity`, default 9.81).
+    pub gravity: f64,
+    /// The speed law (`[motion]`).
+    pub motion: Motion,
+    /// End-of-run rules (`motion.free_vibration`, `hold_after_stop`, `duration`).
+    pub run_length: RunLength,
+    /// Newmark settings (`[solver]`).
+    pub solver: SolverSettings,
+    /// Probe positions along the deck, m (`output.probes`; default mid-span of each span).
+    pub probes: Vec<f64>,
+    /// The road (`[road]`; none: smooth).
+    pub road: RoadSettings,
+    /// Monte Carlo samples (`road.samples`, default 1; always 1 for a deterministic road).
+    pub samples: usize,
+    /// Seed of the random road (`road.seed`, default 1).
+    pub seed: u64,
+    /// Sweep axes (`[sweep]`), in file order.
+    pub sweep: Vec<SweepAxis>,
+    /// The origin (file name) given to the parser.
+    pub origin: String,
+    /// The vehicle model's scenario name (e.g. "truck-5dof").
+    pub vehicle_model: String,
+    /// The `[vehicle.parameters]` overrides (name, value), sorted by name.
+    pub vehicle_parameters: Vec<(String, f64)>,
+    /// Doubtful but legal settings (render them before running).
+    pub warnings: Vec<ScenarioWarning>,
+    /// Spans of the top-level tables, for build-time diagnostics.
+    table_spans: BTreeMap<&'static str, Range<usize>>,
+}
+
+/// One axis of a parameter sweep: a dotted path (one of [`SWEEP_PATHS`]) and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepAxis {
+    /// Dotted path, e.g. "motion.initial_speed".
+    pub path: String,
+    /// The values, in file order (each was checked to give a valid scenario when
+    /// applied alone with [`parse_scenario_with_overrides`]).
+    pub values: Vec<toml::Value>,
+}
+
+impl SweepAxis {
+    /// The override that sets this axis to its `index`-th value.
+    pub fn override_at(&self, index: usize) -> Option<(String, toml::Value)> {
+        self.values
+            .get(index)
+            .map(|v| (self.path.clone(), v.clone()))
+    }
+}
+
+/// Parse and validate a scenario. `origin` is the file name shown in diagnostics
+/// (its stem is the default scenario name).
+pub fn parse_scenario(text: &str, origin: &str) -> Result<ScenarioSpec, ScenarioError> {
+    parse_inner(text, origin, &[], true)
+}
+
+/// Parse and validate a scenario after applying `overrides` to the parsed document.
+///
+/// Each override is a dotted path — any key of the schema, e.g. "motion.initial_speed",
+/// "road.class", "road.samples", "road.seed", "bridge.bearing_stiffness",
+/// "vehicle.parameters.kf" — and a value (a number, string, boolean or array). Missing
+/// tables are created, except that `road.seed` and `road.samples` alone do not create a
+/// `[road]` table (a scenario without one is a smooth road with nothing to seed or
+/// sample). An unknown path is an error ([`ErrorKind::BadOverride`]). Diagnostics about
+/// an overridden value say so.
+pub fn parse_scenario_with_overrides(
+    text: &str,
+    origin: &str,
+    overrides: &[(String, toml::Value)],
+) -> Result<ScenarioSpec, ScenarioError> {
+    parse_inner(text, origin, overrides, true)
+}
+
+fn default_name(origin: &str) -> String {
+    Path::new(origin)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .filter(|s| !s.trim().is_empty())
+        .unwrap_or("scenario")
+        .to_string()
+}
+
+fn parse_inner(
+    text: &str,
+    origin: &str,
+    overrides: &[(String, toml::Value)],
+    check_sweep: bool,
+) -> Result<ScenarioSpec, ScenarioError> {
+    let mut ctx = Ctx::new(origin, text);
+    let rendered = document::render_overrides(&ctx, overrides)?;
+    let mut root = document::parse_text(&ctx, text)?;
+    document::apply_overrides(&mut ctx, root.get_mut(), overrides, &rendered)?;
+    let index = document::SpanIndex::build(root.get_ref());
+    let (sweep_span, raw_sweep) = document::read_sweep(root.get_ref());
+    let raw = document::deserialize_raw(&ctx, root, &index)?;
+
+    let mut table_spans = BTreeMap::new();
+    for (name, span) in [
+        ("bridge", raw.bridge.as_ref().map(|t| t.span())),
+        ("vehicle", raw.vehicle.as_ref().map(|t| t.span())),
+        ("motion", raw.motion.as_ref().map(|t| t.span())),
+        ("road", raw.road.as_ref().map(|t| t.span())),
+    ] {
+        if let Some(span) = span.filter(|s| s.end <= text.len()) {
+            table_spans.insert(name, span);
+        }
+    }
+
+    let name = match &raw.name {
+        Some(n) => {
+            let v = n.get_ref();
+            if v.trim().is_empty() || v.chars().count() > 200 || v.chars().any(char::is_control) {
+                return Err(ctx.error(
+                    ErrorKind::InvalidValue,
+                    "name",
+                    Some(n.span()),
+                    format!(
+                        "`name` = {v:?} is not allowed: a name has 1 to 200 printable characters"
+                    ),
+                    "invalid name",
+                    Some(
+                        "the name labels reports and output files, e.g. `name = \"example1\"`"
+                            .into(),
+                    ),
+                ));
+            }
+            v.clone()
+        }
+        None => default_name(origin),
+    };
+
+    let mut warnings = validate::Warnings::default();
+    let bridge = validate::bridge::validate(&ctx, raw.bridge)?;
+    let vehicle = validate::vehicle::validate(&ctx, raw.vehicle)?;
+    let (motion, run_length) = validate::motion::motion(&ctx, raw.motion)?;
+    let solver = validate::motion::solver(&ctx, raw.solver, &mut warnings)?;
+    let probes = validate::motion::probes(&ctx, raw.output, &bridge.spec.spans, bridge.length)?;
+    let road = validate::road::validate(&ctx, raw.road, &mut warnings)?;
+
+    let sweep = if check_sweep {
+        validate_sweep(&ctx, text, origin, overrides, sweep_span, raw_sweep)?
+    } else {
+        Vec::new()
+    };
+
+    Ok(ScenarioSpec {
+        name,
+        source: text.to_string(),
+        bridge: bridge.spec,
+        vehicle: vehicle.spec,
+        gravity: vehicle.gravity,
+        motion,
+        run_length,
+        solver,
+        probes,
+        road: road.road,
+        samples: road.samples,
+        seed: road.seed,
+        sweep,
+        origin: origin.to_string(),
+        vehicle_model: vehicle.model.to_string(),
+        vehicle_parameters: vehicle.parameters,
+        warnings: warnings.0,
+        table_spans,
+    })
+}
+
+/// Most values on one sweep axis.
+const MAX_SWEEP_VALUES: usize = 10_000;
+
+fn validate_sweep(
+    ctx: &Ctx,
+    text: &str,
+    origin: &str,
+    overrides: &[(String, toml::Value)],
+    sweep_span: Option<Range<usize>>,
+    raw: Vec<document::RawSweepAxis>,
+) -> Result<Vec<SweepAxis>, ScenarioError> {
+    if let Some(span) = &sweep_span
+        && raw.is_empty()
+    {
+        return Err(ctx.error(
+            ErrorKind::InvalidValue,
+            "sweep",
+            Some(span.clone()),
+            "[sweep] is empty: give at least one path with an array of values".to_string(),
+            "empty sweep",
+            Some(format!(
+                "e.g. `motion.initial_speed = [5.0, 10.0, 15.0]`; paths: {}",
+                error::quoted_list(SWEEP_PATHS)
+            )),
+        ));
+    }
+    let mut axes: Vec<SweepAxis> = Vec::new();
+    for axis in raw {
+        let path = format!("sweep.{}", axis.path);
+        if let Some(found) = axis.not_array {
+            return Err(ctx.error(
+                ErrorKind::WrongType,
+                &path,
+                Some(axis.array_span.clone()),
+                format!("`{path}` has the wrong type: expected an array of values, found {found}"),
+                "expected an array",
+                Some(if axis.path.is_empty() {
+                    "[sweep] holds dotted paths with arrays, e.g. `motion.initial_speed = [5.0, 10.0, 15.0]`".to_string()
+                } else {
+                    format!("write `{} = [ … ]` with one value per run", axis.path)
+                }),
+            ));
+        }
+        if !SWEEP_PATHS.contains(&axis.path.as_str()) {
+            let suggestion = error::suggest(&axis.path, SWEEP_PATHS.iter().copied());
+            let mut help = match suggestion {
+                Some(s) => format!("did you mean `{s}`? "),
+                None => String::new(),
+            };
+            help.push_str(&format!(
+                "sweepable paths: {}",
+                error::quoted_list(SWEEP_PATHS)
+            ));
+            return Err(ctx.error(
+                ErrorKind::UnknownKey,
+                &path,
+                Some(axis.key_span.clone()),
+                format!("`{path}`: `{}` cannot be swept", axis.path),
+                match suggestion {
+                    Some(s) => format!("not a sweepable path; did you mean `{s}`?"),
+                    None => "not a sweepable path".to_string(),
+                },
+                Some(help),
+            ));
+        }
+        if axes.iter().any(|a| a.path == axis.path) {
+            return Err(ctx.conflict(
+                &path,
+                Some(axis.key_span.clone()),
+                format!("`{path}` is swept twice"),
+                "second sweep of this path",
+                "a path may appear once in [sweep] (as a nested key or a quoted dotted key, not both)".into(),
+            ));
+        }
+        if axis.values.is_empty() || axis.values.len() > MAX_SWEEP_VALUES {
+            return Err(ctx.error(
+                ErrorKind::InvalidValue,
+                &path,
+                Some(axis.array_span.clone()),
+                format!(
+                    "`{path}` has {} values: a sweep axis takes from 1 to {MAX_SWEEP_VALUES} values",
+                    axis.values.len()
+                ),
+                if axis.values.is_empty() { "empty array" } else { "too many values" },
+                Some(format!("e.g. `{} = [...]` with the values to run", axis.path)),
+            ));
+        }
+        let mut values = Vec::with_capacity(axis.values.len());
+        for (k, (value, span)) in axis.values.into_iter().enumerate() {
+            let item_path = format!("{path}[{k}]");
+            let Some(value) = value else {
+                return Err(ctx.error(
+                    ErrorKind::WrongType,
+                    &item_path,
+                    Some(span),
+                    format!("`{item_path}` is not a usable TOML value"),
+                    "unusable value",
+                    None,
+                ));
+            };
+            let mut with_value = overrides.to_vec();
+            with_value.push((axis.path.clone(), value.clone()));
+            if let Err(inner) = parse_inner(text, origin, &with_value, false) {
+                let inner_message = inner.message.replace(
+                    &format!(" (set by the override `{} = {}`)", axis.path, value),
+                    "",
+                );
+                return Err(ctx.error(
+                    inner.kind,
+                    &item_path,
+                    Some(span),
+                    format!("sweep value `{item_path}` = {value} gives an invalid scenario: {inner_message}"),
+                    "invalid for this path",
+                    inner.help,
+                ));
+            }
+            values.push(value);
+        }
+        axes.push(SweepAxis {
+            path: axis.path,
+            values,
+        });
+    }
+    Ok(axes)
+}
+
+impl ScenarioSpec {
+    /// Build the numerical model: the bridge's FE model and modes
+    /// ([`Bridge::build`]), the vehicle from the library's defaults with the
+    /// scenario's parameter overrides ([`VehicleSpec::with_defaults`],
+    /// [`VehicleSpec::set_parameter`], [`VehicleSpec::build`]), and a check that the
+    /// run ends ([`vbi::motion::run_duration`]). A [`VbiError`] becomes a diagnostic
+    /// pointing at the table it concerns.
+    pub fn build(&self) -> Result<Model, ScenarioError> {
+        let bridge = Bridge::build(&self.bridge).map_err(|e| self.numerics_error("bridge", e))?;
+        let mut vehicle_spec =
+            VehicleSpec::with_defaults(&self.vehicle_model).ok_or_else(|| {
+                self.numerics_error(
+                    "vehicle",
+                    VbiError::Vehicle(format!(
+                        "the library has no vehicle model \"{}\"",
+                        self.vehicle_model
+                    )),
+                )
+            })?;
+        for (name, value) in &self.vehicle_parameters {
+            vehicle_spec
+                .set_parameter(name, *value)
+                .map_err(|e| self.numerics_error("vehicle", e))?;
+        }
+        let vehicle = vehicle_spec
+            .build()
+            .map_err(|e| self.numerics_error("vehicle", e))?;
+        vbi::motion::run_duration(
+            &self.motion,
+            bridge.length(),
+            vehicle.wheelbase(),
+            &self.run_length,
+        )
+        .map_err(|e| self.numerics_error("motion", e))?;
+        Ok(Model {
+            bridge,
+            vehicle,
+            motion: self.motion,
+            run_length: self.run_length,
+            solver: self.solver,
+            probes: self.probes.clone(),
+            gravity: self.gravity,
+        })
+    }
+
+    /// A diagnostic about this scenario at `span` (a byte range of [`Self::source`],
+    /// e.g. the `span` of [`RoadSettings::Measured`]), for errors found after parsing
+    /// (a profile file that cannot be read …). `key_path` names the key.
+    pub fn error_at(
+        &self,
+        kind: ErrorKind,
+        key_path: &str,
+        span: Option<Range<usize>>,
+        message: impl Into<String>,
+        help: Option<String>,
+    ) -> ScenarioError {
+        let ctx = Ctx::new(&self.origin, &self.source);
+        ctx.error(kind, key_path, span, message, "here", help)
+    }
+
+    /// Span of a top-level table ("bridge", "vehicle", "motion", "road") in the source.
+    pub fn table_span(&self, table: &str) -> Option<Range<usize>> {
+        self.table_spans.get(table).cloned()
+    }
+
+    fn numerics_error(&self, table: &'static str, e: VbiError) -> ScenarioError {
+        let kind = match e {
+            VbiError::Bridge(_)
+            | VbiError::Vehicle(_)
+            | VbiError::Motion(_)
+            | VbiError::Road(_)
+            | VbiError::NotPositiveDefinite { .. }
+            | VbiError::TooLarge(_) => ErrorKind::Build,
+            _ => ErrorKind::Numerics,
+        };
+        let help = match table {
+            "bridge" => "check the spans, sections and supports in [bridge]",
+            "vehicle" => "check the model and [vehicle.parameters]",
+            _ => {
+                "check [motion]: the run must end (the vehicle leaves the deck, stops, or `duration` is set)"
+            }
+        };
+        self.error_at(
+            kind,
+            table,
+            self.table_span(table),
+            format!("[{table}] cannot be built: {e}"),
+            Some(help.to_string()),
+        )
+    }
+}

@@ -1,0 +1,162 @@
+//! The key names of every table, used to check override paths and to suggest the
+//! nearest valid key. Keep in step with `raw.rs` (a unit test checks that every key
+//! listed here is accepted by the raw structs, and the bad-scenario corpus checks the
+//! reverse for misspellings).
+
+/// Top-level keys.
+#[cfg(test)]
+pub(crate) const TOP: &[&str] = &[
+    "name", "bridge", "vehicle", "motion", "solver", "output", "road", "sweep",
+];
+
+/// Keys of `[bridge]`.
+pub(crate) const BRIDGE: &[&str] = &[
+    "spans",
+    "modes",
+    "elements_per_span",
+    "bearing_stiffness",
+    "supports",
+    "damping",
+    "segments",
+    "flexural_rigidity",
+    "E",
+    "I",
+    "mass_per_length",
+    "density",
+    "area",
+    "section",
+];
+
+/// Keys of `bridge.damping`.
+pub(crate) const DAMPING: &[&str] = &["ratio", "kind"];
+
+/// Keys of `bridge.section` and `bridge.segments[i].section`.
+pub(crate) const SHAPE: &[&str] = &["shape", "width", "depth", "taper"];
+
+/// Keys of `[vehicle]`.
+pub(crate) const VEHICLE: &[&str] = &["model", "gravity", "parameters"];
+
+/// Keys of `[motion]`.
+pub(crate) const MOTION: &[&str] = &[
+    "start",
+    "initial_speed",
+    "acceleration",
+    "max_speed",
+    "braking",
+    "free_vibration",
+    "hold_after_stop",
+    "duration",
+];
+
+/// Keys of `motion.braking`.
+pub(crate) const BRAKING: &[&str] = &["position", "deceleration", "rise_time"];
+
+/// Keys of `[solver]`.
+pub(crate) const SOLVER: &[&str] = &["time_step", "beta", "gamma"];
+
+/// Keys of `[output]`.
+pub(crate) const OUTPUT: &[&str] = &["probes"];
+
+/// Keys of `[road]`.
+pub(crate) const ROAD: &[&str] = &[
+    "class",
+    "coefficient",
+    "spectrum",
+    "cutoff",
+    "n_min",
+    "n_max",
+    "waviness",
+    "convention",
+    "input",
+    "initial",
+    "seed",
+    "profile_file",
+    "patch_length",
+    "grid_step",
+    "samples",
+    "analysis",
+    "characteristic_k",
+];
+
+/// The paths a `[sweep]` may vary.
+pub const SWEEP_PATHS: &[&str] = &[
+    "motion.initial_speed",
+    "motion.acceleration",
+    "motion.braking.position",
+    "motion.braking.rise_time",
+    "road.class",
+    "road.input",
+    "road.convention",
+    "bridge.bearing_stiffness",
+];
+
+/// Every dotted path an override may set. `vehicle.parameters.<name>` is accepted for
+/// any name here; the name is checked against the vehicle model by the validation.
+pub(crate) fn override_paths() -> Vec<String> {
+    let mut paths: Vec<String> = vec!["name".into()];
+    let mut add = |prefix: &str, keys: &[&str]| {
+        for k in keys {
+            paths.push(format!("{prefix}.{k}"));
+        }
+    };
+    add("bridge", BRIDGE);
+    add("bridge.damping", DAMPING);
+    add("bridge.section", SHAPE);
+    add("vehicle", VEHICLE);
+    add("motion", MOTION);
+    add("motion.braking", BRAKING);
+    add("solver", SOLVER);
+    add("output", OUTPUT);
+    add("road", ROAD);
+    paths
+}
+
+/// True if `path` may be set by an override.
+pub(crate) fn is_override_path(path: &str) -> bool {
+    if let Some(name) = path.strip_prefix("vehicle.parameters.") {
+        return !name.is_empty() && !name.contains('.');
+    }
+    override_paths().iter().any(|p| p == path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ErrorKind, parse_scenario_with_overrides};
+
+    const BASE: &str = "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[motion]\ninitial_speed = 10.0\n";
+
+    /// Every path listed here is a key the raw structs accept: setting it by an
+    /// override may give a wrong-type or range error, never an unknown key.
+    #[test]
+    fn every_listed_path_is_accepted_by_the_raw_structs() {
+        for key in TOP {
+            let text = match *key {
+                "bridge" | "motion" => BASE.to_string(),
+                "name" => format!("name = true\n{BASE}"),
+                other => format!("{BASE}\n[{other}]\n"),
+            };
+            if let Err(e) = crate::parse_scenario(&text, "schema.toml") {
+                assert!(e.kind() != ErrorKind::UnknownKey, "{key}: {e}");
+            }
+        }
+        for path in override_paths() {
+            let value = toml::Value::Boolean(true);
+            if let Err(e) =
+                parse_scenario_with_overrides(BASE, "schema.toml", &[(path.clone(), value)])
+            {
+                assert!(
+                    !matches!(e.kind(), ErrorKind::UnknownKey | ErrorKind::BadOverride),
+                    "{path}: {e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn sweep_paths_are_override_paths() {
+        for p in SWEEP_PATHS {
+            assert!(is_override_path(p), "{p}");
+        }
+    }
+}

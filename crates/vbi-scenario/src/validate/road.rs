@@ -1,0 +1,383 @@
+//! `[road]`: spectrum, wheel-input model, seed, samples and analysis.
+
+use std::path::PathBuf;
+
+use super::{Lower, Quantity, Res, Warnings, q};
+use crate::document::Ctx;
+use crate::error::{ErrorKind, fmt_number, quoted_list, suggest};
+use crate::raw::{RawRoad, S};
+use crate::road::{
+    AnalysisMethod, ConventionSetting, DEFAULT_CHARACTERISTIC_K, DEFAULT_CUTOFF, DEFAULT_GRID_STEP,
+    DEFAULT_N_MAX, DEFAULT_N_MIN, DEFAULT_SEED, DEFAULT_WAVINESS, InitialStateSetting,
+    InputModelSetting, ROAD_CLASSES, RandomRoadSettings, RoadSettings, RoadSpectrumSettings,
+    SpectrumShapeSetting,
+};
+
+const COEFFICIENT: Quantity = q("roughness coefficient Gd(n0)", "m³", Lower::Positive, 1.0);
+const CUTOFF: Quantity = q("cut-off frequency", "cycles/m", Lower::Positive, 10.0);
+const FREQUENCY: Quantity = q("spatial frequency", "cycles/m", Lower::Positive, 100.0);
+const WAVINESS: Quantity = q("waviness", "", Lower::Positive, 10.0);
+const PATCH: Quantity = q("patch length", "m", Lower::Positive, 1e6);
+const GRID: Quantity = q("grid step", "m", Lower::Positive, 0.5)
+    .because("a coarser grid loses the short road waves that excite the axles; 0.05 m is recommended (model notes §6)");
+const K: Quantity = q("characteristic factor k", "", Lower::NonNegative, 10.0);
+
+/// Most Monte Carlo samples.
+const MAX_SAMPLES: i64 = 100_000_000;
+
+pub(crate) struct RoadOut {
+    pub road: RoadSettings,
+    pub samples: usize,
+    pub seed: u64,
+}
+
+const INPUTS: [&str; 4] = ["spatial", "nonstationary", "stationary", "smooth"];
+
+pub(crate) fn validate(
+    ctx: &Ctx,
+    raw: Option<S<RawRoad>>,
+    warnings: &mut Warnings,
+) -> Res<RoadOut> {
+    let Some(raw) = raw else {
+        return Ok(RoadOut {
+            road: RoadSettings::Smooth,
+            samples: 1,
+            seed: DEFAULT_SEED,
+        });
+    };
+    let table_span = raw.span();
+    let r = raw.into_inner();
+
+    let seed = match &r.seed {
+        Some(s) => ctx.int("road.seed", s, 0, i64::MAX, "the seed")? as u64,
+        None => DEFAULT_SEED,
+    };
+    let samples = match &r.samples {
+        Some(s) => ctx.int("road.samples", s, 1, MAX_SAMPLES, "the number of samples")? as usize,
+        None => 1,
+    };
+    let input = ctx.word_or("road.input", r.input.as_ref(), &INPUTS, "spatial")?;
+    let deterministic = |warnings: &mut Warnings, what: &str| {
+        if let Some(s) = &r.samples
+            && *s.get_ref() > 1
+        {
+            warnings.push(
+                ctx,
+                "road.samples",
+                Some(s.span()),
+                format!(
+                    "`road.samples` = {} is ignored: {what} is deterministic, so one run is made",
+                    s.get_ref()
+                ),
+                None,
+            );
+        }
+    };
+
+    // A measured profile.
+    if let Some(file) = &r.profile_file {
+        if file.get_ref().trim().is_empty() {
+            return Err(ctx.error(
+                ErrorKind::InvalidValue,
+                "road.profile_file",
+                Some(file.span()),
+                "`road.profile_file` = \"\" is empty: give the path of a CSV file with columns x,elevation (m)".to_string(),
+                "empty path",
+                None,
+            ));
+        }
+        for (key, span) in [
+            ("class", r.class.as_ref().map(|v| v.span())),
+            ("coefficient", r.coefficient.as_ref().map(|v| v.span())),
+        ] {
+            if let Some(span) = span {
+                return Err(ctx.conflict(
+                    &format!("road.{key}"),
+                    Some(span),
+                    format!("`road.{key}` cannot be given together with `road.profile_file`"),
+                    "conflicts with `profile_file`",
+                    "a measured profile is one deterministic road; remove `class`/`coefficient`, or remove \
+                     `profile_file` for a random road"
+                        .into(),
+                ));
+            }
+        }
+        if let Some(i) = &r.input
+            && input != "spatial"
+        {
+            return Err(ctx.conflict(
+                "road.input",
+                Some(i.span()),
+                format!("`road.input` = \"{input}\" cannot be used with `road.profile_file`"),
+                "conflicts with `profile_file`",
+                "a measured profile is sampled in space under each wheel; remove `input` (or set \"spatial\")".into(),
+            ));
+        }
+        deterministic(warnings, "a measured profile");
+        return Ok(RoadOut {
+            road: RoadSettings::Measured {
+                path: PathBuf::from(file.get_ref()),
+                span: file.span(),
+            },
+            samples: 1,
+            seed,
+        });
+    }
+
+    if input == "smooth" {
+        deterministic(warnings, "a smooth road");
+        return Ok(RoadOut {
+            road: RoadSettings::Smooth,
+            samples: 1,
+            seed,
+        });
+    }
+
+    // The random road's spectrum.
+    let (class, coefficient) = match (&r.class, &r.coefficient) {
+        (Some(c), Some(k)) => {
+            return Err(ctx.conflict(
+                "road.coefficient",
+                Some(k.span()),
+                format!(
+                    "`road.class` = \"{}\" and `road.coefficient` = {} cannot both be given",
+                    c.get_ref(),
+                    fmt_number(*k.get_ref())
+                ),
+                "conflicts with `road.class`",
+                "a class stands for its Gd(n0); give either the class or the coefficient Gd(n0) in m³".into(),
+            ));
+        }
+        (Some(c), None) => {
+            let names: Vec<&str> = ROAD_CLASSES.iter().map(|(n, _)| *n).collect();
+            let v = c.get_ref();
+            match ROAD_CLASSES.iter().find(|(n, _)| n.eq_ignore_ascii_case(v)) {
+                Some(&(name, coefficient)) => (Some(name.to_string()), coefficient),
+                None => {
+                    let suggestion = suggest(v, names.iter().copied());
+                    let mut help = match suggestion {
+                        Some(s) => format!("did you mean \"{s}\"? "),
+                        None => String::new(),
+                    };
+                    help.push_str(
+                        "ISO 8608 classes \"A\" to \"H\" (Gd(n0) = 16e-6·4^k m³), or the paper's \"good\" (A), \
+                         \"average\" (B), \"poor\" (C), \"very-poor\" (D); or give `coefficient` = Gd(n0) in m³",
+                    );
+                    return Err(ctx.error(
+                        ErrorKind::InvalidValue,
+                        "road.class",
+                        Some(c.span()),
+                        format!(
+                            "`road.class` = \"{v}\" is not a known road class: allowed {}",
+                            quoted_list(&names)
+                        ),
+                        match suggestion {
+                            Some(s) => format!("unknown class; did you mean \"{s}\"?"),
+                            None => "unknown class".to_string(),
+                        },
+                        Some(help),
+                    ));
+                }
+            }
+        }
+        (None, Some(k)) => (None, ctx.num("road.coefficient", k, &COEFFICIENT)?),
+        (None, None) => {
+            return Err(ctx.missing(
+                "road.class",
+                Some(table_span),
+                format!(
+                    "[road] with input = \"{input}\" needs the roughness: `road.class` or `road.coefficient` (Gd(n0), m³)"
+                ),
+                "e.g. `class = \"average\"` (ISO B); or `input = \"smooth\"` for a smooth road".into(),
+            ));
+        }
+    };
+    let spectrum_kind = ctx.word_or(
+        "road.spectrum",
+        r.spectrum.as_ref(),
+        &["shaped", "iso"],
+        "shaped",
+    )?;
+    let shape = if spectrum_kind == "shaped" {
+        for (key, span) in [
+            ("n_min", r.n_min.as_ref().map(|v| v.span())),
+            ("n_max", r.n_max.as_ref().map(|v| v.span())),
+            ("waviness", r.waviness.as_ref().map(|v| v.span())),
+        ] {
+            if let Some(span) = span {
+                return Err(ctx.conflict(
+                    &format!("road.{key}"),
+                    Some(span),
+                    format!("`road.{key}` applies to `spectrum = \"iso\"`, but the spectrum is \"shaped\""),
+                    "not used by the shaped spectrum",
+                    "set `spectrum = \"iso\"` for the band-limited power law, or remove the key (the shaped spectrum \
+                     takes `cutoff`)"
+                        .into(),
+                ));
+            }
+        }
+        SpectrumShapeSetting::Shaped {
+            cutoff: ctx.num_or("road.cutoff", r.cutoff.as_ref(), DEFAULT_CUTOFF, &CUTOFF)?,
+        }
+    } else {
+        if let Some(c) = &r.cutoff {
+            return Err(ctx.conflict(
+                "road.cutoff",
+                Some(c.span()),
+                "`road.cutoff` applies to `spectrum = \"shaped\"`, but the spectrum is \"iso\""
+                    .into(),
+                "not used by the ISO spectrum",
+                "the ISO power law is band-limited by `n_min` and `n_max` instead".into(),
+            ));
+        }
+        let n_min = ctx.num_or("road.n_min", r.n_min.as_ref(), DEFAULT_N_MIN, &FREQUENCY)?;
+        let n_max = ctx.num_or("road.n_max", r.n_max.as_ref(), DEFAULT_N_MAX, &FREQUENCY)?;
+        if n_max <= n_min {
+            let span = r.n_max.as_ref().or(r.n_min.as_ref()).map(|v| v.span());
+            return Err(ctx.conflict(
+                if r.n_max.is_some() {
+                    "road.n_max"
+                } else {
+                    "road.n_min"
+                },
+                span,
+                format!(
+                    "`road.n_max` = {} is not above `road.n_min` = {} cycles/m: the band is empty",
+                    fmt_number(n_max),
+                    fmt_number(n_min)
+                ),
+                "empty band",
+                format!("defaults: n_min = {DEFAULT_N_MIN}, n_max = {DEFAULT_N_MAX} cycles/m"),
+            ));
+        }
+        let waviness = ctx.num_or(
+            "road.waviness",
+            r.waviness.as_ref(),
+            DEFAULT_WAVINESS,
+            &WAVINESS,
+        )?;
+        SpectrumShapeSetting::PowerLaw {
+            n_min,
+            n_max,
+            waviness,
+        }
+    };
+    let convention = match ctx.word_or(
+        "road.convention",
+        r.convention.as_ref(),
+        &["iso", "paper"],
+        "iso",
+    )? {
+        "paper" => ConventionSetting::Paper,
+        _ => ConventionSetting::Iso,
+    };
+    let model = match input {
+        "nonstationary" => InputModelSetting::Nonstationary,
+        "stationary" => InputModelSetting::Stationary,
+        _ => InputModelSetting::Spatial,
+    };
+    let initial = match ctx.word_or(
+        "road.initial",
+        r.initial.as_ref(),
+        &["stationary", "zero"],
+        "stationary",
+    )? {
+        "zero" => InitialStateSetting::Zero,
+        _ => InitialStateSetting::Stationary,
+    };
+    let grid_step = ctx.num_or(
+        "road.grid_step",
+        r.grid_step.as_ref(),
+        DEFAULT_GRID_STEP,
+        &GRID,
+    )?;
+    if let Some(g) = &r.grid_step
+        && grid_step > DEFAULT_GRID_STEP
+    {
+        warnings.push(
+            ctx,
+            "road.grid_step",
+            Some(g.span()),
+            format!(
+                "`road.grid_step` = {} m is coarser than {DEFAULT_GRID_STEP} m: the profile loses its short waves",
+                fmt_number(grid_step)
+            ),
+            Some("the model notes (§6) ask for dx ≤ 0.05 m".into()),
+        );
+    }
+    let patch_length = ctx.opt_num("road.patch_length", r.patch_length.as_ref(), &PATCH)?;
+    let analysis = match ctx.word_or(
+        "road.analysis",
+        r.analysis.as_ref(),
+        &["monte-carlo", "covariance"],
+        "monte-carlo",
+    )? {
+        "covariance" => AnalysisMethod::Covariance,
+        _ => AnalysisMethod::MonteCarlo,
+    };
+    if analysis == AnalysisMethod::Covariance {
+        let a_span = r.analysis.as_ref().map(|v| v.span());
+        if model == InputModelSetting::Spatial {
+            return Err(ctx.conflict(
+                "road.analysis",
+                a_span,
+                "`road.analysis` = \"covariance\" needs a time-domain input: `road.input` = \"nonstationary\" or \
+                 \"stationary\", not \"spatial\""
+                    .into(),
+                "needs a time-domain input",
+                "covariance propagation integrates the shaping filters of the wheel inputs in time; set \
+                 `input = \"nonstationary\"`, or use `analysis = \"monte-carlo\"`"
+                    .into(),
+            ));
+        }
+        if spectrum_kind != "shaped" {
+            return Err(ctx.conflict(
+                "road.analysis",
+                a_span,
+                "`road.analysis` = \"covariance\" needs `road.spectrum` = \"shaped\" (a filtered white noise)".into(),
+                "needs the shaped spectrum",
+                "the ISO power law has no finite shaping filter; use the shaped spectrum or Monte Carlo".into(),
+            ));
+        }
+        if let Some(s) = &r.samples
+            && *s.get_ref() > 1
+        {
+            warnings.push(
+                ctx,
+                "road.samples",
+                Some(s.span()),
+                format!(
+                    "`road.samples` = {} is ignored by `analysis = \"covariance\"`",
+                    s.get_ref()
+                ),
+                None,
+            );
+        }
+    }
+    let characteristic_k = ctx.num_or(
+        "road.characteristic_k",
+        r.characteristic_k.as_ref(),
+        DEFAULT_CHARACTERISTIC_K,
+        &K,
+    )?;
+
+    Ok(RoadOut {
+        road: RoadSettings::Random(RandomRoadSettings {
+            spectrum: RoadSpectrumSettings {
+                class,
+                coefficient,
+                convention,
+                shape,
+            },
+            model,
+            initial,
+            seed,
+            grid_step,
+            patch_length,
+            analysis,
+            characteristic_k,
+        }),
+        samples,
+        seed,
+    })
+}
