@@ -10,7 +10,7 @@ use serde::Deserialize;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use crate::error::{ErrorKind, ScenarioError, quoted_list, suggest};
+use crate::error::{ErrorInner, ErrorKind, ScenarioError, quoted_list, suggest};
 use crate::raw::RawScenario;
 use crate::schema;
 
@@ -65,17 +65,15 @@ impl Ctx {
         }
         let span = span.filter(|s| s.end <= self.text_len);
         ScenarioError {
-            kind,
-            key_path: if path.is_empty() {
-                None
-            } else {
-                Some(path.to_string())
-            },
-            message,
-            label: label.into(),
-            help,
-            span,
-            source_code: self.source.clone(),
+            inner: Box::new(ErrorInner {
+                kind,
+                key_path: (!path.is_empty()).then(|| path.to_string()),
+                message,
+                label: label.into(),
+                help,
+                span,
+                source_code: self.source.clone(),
+            }),
         }
     }
 }

@@ -56,6 +56,12 @@ impl ErrorKind {
 /// [`std::fmt::Display`] (the one-line message).
 #[derive(Clone)]
 pub struct ScenarioError {
+    // Boxed: errors travel through every `Result` of the validation.
+    pub(crate) inner: Box<ErrorInner>,
+}
+
+#[derive(Clone)]
+pub(crate) struct ErrorInner {
     pub(crate) kind: ErrorKind,
     pub(crate) key_path: Option<String>,
     pub(crate) message: String,
@@ -68,39 +74,39 @@ pub struct ScenarioError {
 impl ScenarioError {
     /// The class of the error.
     pub fn kind(&self) -> ErrorKind {
-        self.kind
+        self.inner.kind
     }
 
     /// True if the scenario (the user's input) is at fault; false only for
     /// [`ErrorKind::Numerics`].
     pub fn is_input_error(&self) -> bool {
-        self.kind != ErrorKind::Numerics
+        self.inner.kind != ErrorKind::Numerics
     }
 
     /// Dotted key path of the offending value, e.g. `bridge.spans[1]`, when known.
     pub fn key_path(&self) -> Option<&str> {
-        self.key_path.as_deref()
+        self.inner.key_path.as_deref()
     }
 
     /// The one-line message (same as `Display`).
     pub fn message(&self) -> &str {
-        &self.message
+        &self.inner.message
     }
 
     /// The help text, if any.
     pub fn help_text(&self) -> Option<&str> {
-        self.help.as_deref()
+        self.inner.help.as_deref()
     }
 
     /// Byte range of the offending text in the scenario source, when it has one (a
     /// value set by an override has none).
     pub fn span(&self) -> Option<Range<usize>> {
-        self.span.clone()
+        self.inner.span.clone()
     }
 
     /// Name of the scenario file (the `origin` given to the parser).
     pub fn origin(&self) -> &str {
-        self.source_code.name()
+        self.inner.source_code.name()
     }
 
     /// The diagnostic rendered as plain Unicode text without colours (stable; used by
@@ -112,19 +118,19 @@ impl ScenarioError {
 
 impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
+        f.write_str(&self.inner.message)
     }
 }
 
 impl fmt::Debug for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("ScenarioError")
-            .field("kind", &self.kind)
-            .field("key_path", &self.key_path)
-            .field("message", &self.message)
-            .field("help", &self.help)
-            .field("span", &self.span)
-            .field("origin", &self.source_code.name())
+            .field("kind", &self.inner.kind)
+            .field("key_path", &self.inner.key_path)
+            .field("message", &self.inner.message)
+            .field("help", &self.inner.help)
+            .field("span", &self.inner.span)
+            .field("origin", &self.inner.source_code.name())
             .finish()
     }
 }
@@ -133,7 +139,7 @@ impl std::error::Error for ScenarioError {}
 
 impl Diagnostic for ScenarioError {
     fn code<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
-        Some(Box::new(self.kind.code()))
+        Some(Box::new(self.inner.kind.code()))
     }
 
     fn severity(&self) -> Option<Severity> {
@@ -141,19 +147,20 @@ impl Diagnostic for ScenarioError {
     }
 
     fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
-        self.help
+        self.inner
+            .help
             .as_ref()
             .map(|h| Box::new(h) as Box<dyn fmt::Display>)
     }
 
     fn source_code(&self) -> Option<&dyn SourceCode> {
-        Some(&self.source_code)
+        Some(&self.inner.source_code)
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
-        let span = self.span.clone()?;
+        let span = self.inner.span.clone()?;
         Some(Box::new(std::iter::once(
-            LabeledSpan::new_primary_with_span(Some(self.label.clone()), span),
+            LabeledSpan::new_primary_with_span(Some(self.inner.label.clone()), span),
         )))
     }
 }
@@ -185,15 +192,15 @@ impl ScenarioWarning {
 
 impl fmt::Display for ScenarioWarning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.inner.message)
+        f.write_str(self.inner.message())
     }
 }
 
 impl fmt::Debug for ScenarioWarning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("ScenarioWarning")
-            .field("key_path", &self.inner.key_path)
-            .field("message", &self.inner.message)
+            .field("key_path", &self.inner.key_path())
+            .field("message", &self.inner.message())
             .finish()
     }
 }

@@ -2,8 +2,8 @@
 //!
 //! Reading is done in two stages (house style, habit 2):
 //! 1. the TOML text is parsed into spanned raw structs that deny unknown keys;
-//! 2. [`validate`](crate::parse_scenario) turns them into domain types that cannot hold
-//!    an invalid value ([`ScenarioSpec`]).
+//! 2. the validation turns them into domain types that cannot hold an invalid value
+//!    ([`ScenarioSpec`]); [`parse_scenario`] does both.
 //!
 //! Every failure is a [`ScenarioError`], a [`miette::Diagnostic`] that names the key
 //! path (e.g. `bridge.spans[1]`), the value and what is allowed, and underlines the
@@ -318,17 +318,17 @@ fn validate_sweep(
             let mut with_value = overrides.to_vec();
             with_value.push((axis.path.clone(), value.clone()));
             if let Err(inner) = parse_inner(text, origin, &with_value, false) {
-                let inner_message = inner.message.replace(
+                let inner_message = inner.message().replace(
                     &format!(" (set by the override `{} = {}`)", axis.path, value),
                     "",
                 );
                 return Err(ctx.error(
-                    inner.kind,
+                    inner.kind(),
                     &item_path,
                     Some(span),
                     format!("sweep value `{item_path}` = {value} gives an invalid scenario: {inner_message}"),
                     "invalid for this path",
-                    inner.help,
+                    inner.help_text().map(str::to_string),
                 ));
             }
             values.push(value);

@@ -1,7 +1,7 @@
 //! Validated road settings of a scenario (the `[road]` table).
 //!
 //! These mirror the numerics' `vbi::road::spectrum` and `vbi::road::inputs` types
-//! (being written concurrently); [`RandomRoadSettings::to_numerics`] will convert them
+//! (being written concurrently); `RandomRoadSettings::to_numerics` will convert them
 //! once those land (see the `INTEGRATION:` note below).
 
 use std::ops::Range;
@@ -43,12 +43,19 @@ pub const ROAD_CLASSES: [(&str, f64); 12] = [
     ("very-poor", 1024e-6),
 ];
 
-/// Gd(n0) of a class name (case-insensitive), m³; `None` if unknown.
+/// Gd(n0) of a class name, m³; `None` if unknown. Case-insensitive; "very poor" and
+/// "very_poor" are accepted for "very-poor" (as in `vbi::road::spectrum`).
 pub fn class_coefficient(name: &str) -> Option<f64> {
+    class_entry(name).map(|(_, c)| c)
+}
+
+/// The canonical class name and its Gd(n0).
+pub(crate) fn class_entry(name: &str) -> Option<(&'static str, f64)> {
+    let normalized = name.trim().replace([' ', '_'], "-");
     ROAD_CLASSES
         .iter()
-        .find(|(n, _)| n.eq_ignore_ascii_case(name))
-        .map(|&(_, c)| c)
+        .find(|(n, _)| n.eq_ignore_ascii_case(&normalized))
+        .copied()
 }
 
 /// Which constants scale the PSD (model notes §6).
@@ -133,10 +140,10 @@ pub struct RandomRoadSettings {
     pub initial: InitialStateSetting,
     /// Seed of the random streams (default 1; same as [`crate::ScenarioSpec::seed`]).
     pub seed: u64,
-    /// Grid step of the spatial profile, m (default 0.05, at most 0.5).
+    /// Grid step of the spatial profile, m (default 0.05, at most 0.05).
     pub grid_step: f64,
-    /// Length of independently generated road patches, m (`None`: one profile for
-    /// the whole path).
+    /// Tyre contact length of the moving-average filter on the spatial profile, m
+    /// (`None`, the default: no filter; spatial input only).
     pub patch_length: Option<f64>,
     /// Monte Carlo (default) or covariance propagation.
     pub analysis: AnalysisMethod,
@@ -193,9 +200,11 @@ impl RoadSettings {
 // `RoadSettings::Smooth` maps to `vbi::road::ProfileInputs { profile: SmoothRoad, .. }`;
 // `RoadSettings::Measured` to `vbi::road::profile::MeasuredProfile::parse_csv` on the
 // file's text (check `covers(lo, hi)` against `WheelSchedule::path_extent`).
-// Also replace `class_coefficient` above by `vbi::road::spectrum::class_coefficient`
-// (and `ROAD_CLASSES` by `CLASS_NAMES`) if the two lists agree, and the DEFAULT_*
-// constants by the library's.
+// `class_coefficient` above agrees with `vbi::road::spectrum::class_coefficient` (same
+// names and aliases, ISO means 16e-6·4^k) and the DEFAULT_* constants with the
+// library's; they may be replaced by re-exports. `RandomRoad::validate` should pass for
+// every validated `RandomRoadSettings` (grid_step ≤ 0.05, patch_length only with the
+// spatial model): a test after the merge can assert it for the examples.
 //
 // impl RandomRoadSettings {
 //     /// The numerics' description of this random road.
@@ -260,5 +269,7 @@ mod tests {
             assert_eq!(class_coefficient(word), class_coefficient(letter));
         }
         assert_eq!(class_coefficient("I"), None);
+        assert_eq!(class_coefficient("Very Poor"), class_coefficient("D"));
+        assert_eq!(class_coefficient("very_poor"), class_coefficient("D"));
     }
 }

@@ -5,12 +5,12 @@
 //! parameter_names}` are being written concurrently. Once they land, `spec_for` should
 //! call `VehicleSpec::with_defaults(model)` and `set_parameter` instead of
 //! `mirror_defaults` / `set_mirror_parameter`, and `PARAMETERS` should be checked
-//! against `parameter_names()` (a test). Until then the truck, moving-force and
-//! sprung-mass defaults below are the documented ones (model notes §3 and the doc
-//! comments of `vbi::vehicle`); the quarter-car and half-car defaults are placeholders
-//! chosen here (half car = the truck without its seat, whose mass is added to the
-//! body). `ScenarioSpec::build` already uses the library's `with_defaults` +
-//! `set_parameter`, so the numerics are always run with the library's defaults.
+//! against `parameter_names()` (a test). The defaults and value rules below copy
+//! those of the vehicle library as committed on its branch (truck: model notes §3;
+//! half car = the truck with its seat mass lumped into the body; quarter car
+//! 4500/500 kg, 1e6 and 3.5e6 N/m, 1e4 N·s/m). `ScenarioSpec::build` already uses the
+//! library's `with_defaults` + `set_parameter`, so the numerics always run with the
+//! library's defaults.
 
 use vbi::vehicle::{HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleSpec};
 
@@ -21,15 +21,13 @@ pub(crate) enum ParameterKind {
     Mass,
     /// kg·m², > 0.
     Inertia,
-    /// m, > 0 (axle distances from the centroid).
+    /// m, > 0 (axle and seat distances from the centroid).
     Distance,
-    /// m, any sign (the seat may sit behind the centroid).
-    SignedDistance,
     /// N/m, > 0.
     Stiffness,
     /// N·s/m, ≥ 0.
     Damping,
-    /// N, > 0.
+    /// N, any sign (a negative load pulls the deck up).
     Force,
 }
 
@@ -38,7 +36,7 @@ impl ParameterKind {
         match self {
             Self::Mass => "kg",
             Self::Inertia => "kg·m²",
-            Self::Distance | Self::SignedDistance => "m",
+            Self::Distance => "m",
             Self::Stiffness => "N/m",
             Self::Damping => "N·s/m",
             Self::Force => "N",
@@ -99,7 +97,7 @@ pub(crate) const PARAMETERS: &[(&str, &[(&str, ParameterKind)])] = {
                 ("mr", Mass),
                 ("l1", Distance),
                 ("l2", Distance),
-                ("l3", SignedDistance),
+                ("l3", Distance),
                 ("kp", Stiffness),
                 ("kf", Stiffness),
                 ("kr", Stiffness),
@@ -169,8 +167,8 @@ pub(crate) fn mirror_defaults(model: &str) -> Option<VehicleSpec> {
             damping: 0.0,
         },
         "quarter-car" => VehicleSpec::QuarterCar(QuarterCarParameters {
-            ms: 10_000.0,
-            mu: 1000.0,
+            ms: 4500.0,
+            mu: 500.0,
             ks: 1.0e6,
             cs: 1.0e4,
             kt: 3.5e6,

@@ -448,7 +448,7 @@ fn motion_laws() {
 fn road_variants() {
     let iso = format!(
         "{MINIMAL}\n[road]\ncoefficient = 1e-4\nspectrum = \"iso\"\nn_min = 0.05\nwaviness = 2.5\nconvention = \"paper\"\n\
-         input = \"stationary\"\ninitial = \"zero\"\nseed = 42\nsamples = 7\npatch_length = 100.0\ngrid_step = 0.02\n\
+         input = \"spatial\"\ninitial = \"zero\"\nseed = 42\nsamples = 7\npatch_length = 0.2\ngrid_step = 0.02\n\
          characteristic_k = 2.0\n"
     );
     let spec = parse_ok(&iso, "");
@@ -466,13 +466,21 @@ fn road_variants() {
     assert_eq!(r.spectrum.convention, ConventionSetting::Paper);
     assert_eq!(
         (r.model, r.initial),
-        (InputModelSetting::Stationary, InitialStateSetting::Zero)
+        (InputModelSetting::Spatial, InitialStateSetting::Zero)
     );
     assert_eq!((r.seed, spec.seed, spec.samples), (42, 42, 7));
     assert_eq!(
         (r.patch_length, r.grid_step, r.characteristic_k),
-        (Some(100.0), 0.02, 2.0)
+        (Some(0.2), 0.02, 2.0)
     );
+    assert!(spec.warnings.is_empty());
+    // The ISO power law with a time-domain input is allowed, with a warning.
+    let iso_time =
+        format!("{MINIMAL}\n[road]\nclass = \"B\"\nspectrum = \"iso\"\ninput = \"stationary\"\n");
+    let spec = parse_ok(&iso_time, "");
+    assert_eq!(random(&spec).model, InputModelSetting::Stationary);
+    assert_eq!(spec.warnings.len(), 1);
+    assert_eq!(spec.warnings[0].key_path(), Some("road.spectrum"));
     // Letters are case-insensitive and normalized.
     let c = format!("{MINIMAL}\n[road]\nclass = \"c\"\n");
     let r = parse_ok(&c, "");

@@ -784,23 +784,47 @@ fn scalar_required(
     }
 }
 
-/// Segment boundaries that do not fall on a node of the uniform mesh of their span
-/// (the FE mesh gets an extra node there).
+/// Extra FE nodes that the segment boundaries add to the uniform mesh of each span.
+///
+/// This mirrors the mesher of `vbi::bridge` (documented on `Bridge`): a boundary on a
+/// regular node adds nothing; a boundary closer than h/4 to a regular interior node
+/// that has not been moved yet moves that node (nothing added); any other boundary
+/// inside a span adds a node. Boundaries at supports add nothing.
 fn off_node_boundaries(spans: &[f64], elements_per_span: usize, segments: &[Segment]) -> usize {
+    let length: f64 = spans.iter().sum();
+    let tol = 1e-9 * length;
+    let boundaries: Vec<f64> = segments[..segments.len().saturating_sub(1)]
+        .iter()
+        .map(|s| s.to)
+        .collect();
+    let n = elements_per_span;
     let mut count = 0;
-    for seg in segments.iter().skip(1) {
-        let b = seg.from;
-        let mut start = 0.0;
-        for &l in spans {
-            if b >= start - 1e-9 * l && b <= start + l + 1e-9 * l {
-                let rel = (b - start) / (l / elements_per_span as f64);
-                if (rel - rel.round()).abs() > 1e-6 {
-                    count += 1;
-                }
-                break;
+    let mut x0 = 0.0;
+    for &span in spans {
+        let x1 = x0 + span;
+        let h = span / n as f64;
+        // Node j of the span: its position and whether it is a support or has
+        // already been claimed (or moved) by a boundary.
+        let mut nodes: Vec<(f64, bool)> = (0..=n)
+            .map(|j| {
+                (
+                    if j == n { x1 } else { x0 + j as f64 * h },
+                    j == 0 || j == n,
+                )
+            })
+            .collect();
+        for &b in boundaries.iter().filter(|&&b| b > x0 + tol && b < x1 - tol) {
+            let j = (((b - x0) / h).round() as usize).min(n);
+            let (xj, fixed) = nodes[j];
+            if (b - xj).abs() <= tol {
+                nodes[j] = (xj, true);
+            } else if !fixed && (b - xj).abs() < 0.25 * h {
+                nodes[j] = (b, true);
+            } else {
+                count += 1;
             }
-            start += l;
         }
+        x0 = x1;
     }
     count
 }
@@ -940,21 +964,35 @@ mod tests {
     }
 
     #[test]
-    fn off_node_boundaries_counts_only_misaligned_ones() {
-        let seg = |from: f64| Segment {
-            from,
-            to: from + 1.0,
-            section: SectionVariation::Uniform(SectionProperties {
-                flexural_rigidity: 1.0,
-                mass_per_length: 1.0,
-            }),
+    fn off_node_boundaries_follow_the_mesher() {
+        // Contiguous segments between the given boundaries (0 … 80 m deck).
+        let segs = |bounds: &[f64]| -> Vec<Segment> {
+            let mut all = bounds.to_vec();
+            all.push(80.0);
+            all.windows(2)
+                .map(|w| Segment {
+                    from: w[0],
+                    to: w[1],
+                    section: SectionVariation::Uniform(SectionProperties {
+                        flexural_rigidity: 1.0,
+                        mass_per_length: 1.0,
+                    }),
+                })
+                .collect()
         };
-        // Spans 24/32/24 with 20 elements: h = 1.2, 1.6, 1.2. 24 and 56 are supports
-        // (nodes); 17.6 = 14.67 h and 30.4 = 4 h (node); 49.6 = 16 h (node); 62.4 = 5.33 h.
-        let segs: Vec<Segment> = [0.0, 17.6, 24.0, 30.4, 49.6, 56.0, 62.4]
-            .iter()
-            .map(|&x| seg(x))
-            .collect();
-        assert_eq!(off_node_boundaries(&[24.0, 32.0, 24.0], 20, &segs), 2);
+        // Spans 24/32/24 with 20 elements: h = 1.2, 1.6, 1.2 m. 24 and 56 are supports.
+        let example3 = segs(&[0.0, 17.6, 24.0, 30.4, 49.6, 56.0, 62.4]);
+        let segs_near = segs(&[0.0, 17.9]);
+        let segs_two = segs(&[0.0, 17.9, 18.1]);
+        // 17.6 is 0.4 m (> h/4 = 0.3 m) from node 18.0, and 62.4 is 0.4 m from 62.0:
+        // two added nodes; 30.4 and 49.6 are nodes already.
+        assert_eq!(off_node_boundaries(&[24.0, 32.0, 24.0], 20, &example3), 2);
+        // 17.9 is 0.1 m (< h/4) from the regular node 18.0, which is moved: no node added.
+        assert_eq!(off_node_boundaries(&[24.0, 32.0, 24.0], 20, &segs_near), 0);
+        // A second boundary next to the same (already moved) node adds one.
+        assert_eq!(off_node_boundaries(&[24.0, 32.0, 24.0], 20, &segs_two), 1);
+        // A boundary on the regular position of a node that was moved away adds one.
+        let segs_moved = segs(&[0.0, 17.9, 18.0]);
+        assert_eq!(off_node_boundaries(&[24.0, 32.0, 24.0], 20, &segs_moved), 1);
     }
 }

@@ -143,7 +143,7 @@ impl Ctx {
                 path,
                 Some(span),
                 format!("`{path}` = {shown} is out of range: {what} must be {}", quantity.allowed()),
-                "implausibly large",
+                if quantity.why_max.is_some() { "too large" } else { "implausibly large" },
                 Some(match quantity.why_max {
                     Some(why) => why.to_string(),
                     None => format!(

@@ -17,9 +17,12 @@ const COEFFICIENT: Quantity = q("roughness coefficient Gd(n0)", "m³", Lower::Po
 const CUTOFF: Quantity = q("cut-off frequency", "cycles/m", Lower::Positive, 10.0);
 const FREQUENCY: Quantity = q("spatial frequency", "cycles/m", Lower::Positive, 100.0);
 const WAVINESS: Quantity = q("waviness", "", Lower::Positive, 10.0);
-const PATCH: Quantity = q("patch length", "m", Lower::Positive, 1e6);
-const GRID: Quantity = q("grid step", "m", Lower::Positive, 0.5)
-    .because("a coarser grid loses the short road waves that excite the axles; 0.05 m is recommended (model notes §6)");
+const PATCH: Quantity = q("tyre contact length", "m", Lower::Positive, 5.0)
+    .because("a tyre contact patch is a few tenths of a metre long");
+const GRID: Quantity = q("grid step", "m", Lower::Positive, DEFAULT_GRID_STEP).because(
+    "a coarser grid loses the short road waves that excite the axles; the road model needs dx ≤ 0.05 m \
+     (model notes §6)",
+);
 const K: Quantity = q("characteristic factor k", "", Lower::NonNegative, 10.0);
 
 /// Most Monte Carlo samples.
@@ -151,8 +154,8 @@ pub(crate) fn validate(
         (Some(c), None) => {
             let names: Vec<&str> = ROAD_CLASSES.iter().map(|(n, _)| *n).collect();
             let v = c.get_ref();
-            match ROAD_CLASSES.iter().find(|(n, _)| n.eq_ignore_ascii_case(v)) {
-                Some(&(name, coefficient)) => (Some(name.to_string()), coefficient),
+            match crate::road::class_entry(v) {
+                Some((name, coefficient)) => (Some(name.to_string()), coefficient),
                 None => {
                     let suggestion = suggest(v, names.iter().copied());
                     let mut help = match suggestion {
@@ -291,21 +294,35 @@ pub(crate) fn validate(
         DEFAULT_GRID_STEP,
         &GRID,
     )?;
-    if let Some(g) = &r.grid_step
-        && grid_step > DEFAULT_GRID_STEP
+    let patch_length = ctx.opt_num("road.patch_length", r.patch_length.as_ref(), &PATCH)?;
+    if let Some(p) = &r.patch_length
+        && model != InputModelSetting::Spatial
     {
+        return Err(ctx.conflict(
+            "road.patch_length",
+            Some(p.span()),
+            format!(
+                "`road.patch_length` (the tyre contact length of the moving-average filter) applies to \
+                 `road.input` = \"spatial\" only, not \"{input}\""
+            ),
+            "spatial input only",
+            "the time-domain inputs have no tyre-patch filter; remove `patch_length`, or use \
+             `input = \"spatial\"`"
+                .into(),
+        ));
+    }
+    if spectrum_kind == "iso" && model != InputModelSetting::Spatial {
         warnings.push(
             ctx,
-            "road.grid_step",
-            Some(g.span()),
+            "road.spectrum",
+            r.spectrum.as_ref().map(|s| s.span()),
             format!(
-                "`road.grid_step` = {} m is coarser than {DEFAULT_GRID_STEP} m: the profile loses its short waves",
-                fmt_number(grid_step)
+                "`road.spectrum` = \"iso\" with `road.input` = \"{input}\": the time-domain inputs realize \
+                 the shaped spectrum with its cut-off at `n_min`"
             ),
-            Some("the model notes (§6) ask for dx ≤ 0.05 m".into()),
+            Some("a first-order filter cannot produce a band-limited power law; use `input = \"spatial\"` for it".into()),
         );
     }
-    let patch_length = ctx.opt_num("road.patch_length", r.patch_length.as_ref(), &PATCH)?;
     let analysis = match ctx.word_or(
         "road.analysis",
         r.analysis.as_ref(),

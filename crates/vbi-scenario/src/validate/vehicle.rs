@@ -26,11 +26,15 @@ fn quantity_of(kind: ParameterKind) -> Quantity {
     match kind {
         ParameterKind::Mass => q("a mass", unit, Lower::Positive, 1e7),
         ParameterKind::Inertia => q("a pitch inertia", unit, Lower::Positive, 1e9),
-        ParameterKind::Distance => q("an axle distance", unit, Lower::Positive, 100.0),
-        ParameterKind::SignedDistance => q("a seat position", unit, Lower::Symmetric, 100.0),
+        ParameterKind::Distance => q(
+            "a distance from the body centroid",
+            unit,
+            Lower::Positive,
+            100.0,
+        ),
         ParameterKind::Stiffness => q("a stiffness", unit, Lower::Positive, 1e12),
         ParameterKind::Damping => q("a damping coefficient", unit, Lower::NonNegative, 1e10),
-        ParameterKind::Force => q("a load", unit, Lower::Positive, 1e8),
+        ParameterKind::Force => q("a load", unit, Lower::Symmetric, 1e8),
     }
 }
 
