@@ -133,3 +133,38 @@ fn extreme_values_do_not_panic() {
         }
     }
 }
+
+/// Deep nesting (arrays, inline tables, dotted keys, headers, sweep paths) is refused
+/// by the TOML parser's recursion limit with a diagnostic, not a stack overflow.
+#[test]
+fn deep_nesting_is_refused() {
+    let depth = 100_000;
+    let texts = [
+        format!("name = {}{}\n", "[".repeat(depth), "]".repeat(depth)),
+        format!("a = {}1{}\n", "{b = ".repeat(depth), "}".repeat(depth)),
+        format!("a{} = 1\n", ".b".repeat(depth)),
+        format!("[a{}]\nx = 1\n", ".b".repeat(depth)),
+        format!("[sweep]\na{} = [1]\n", ".b".repeat(depth)),
+    ];
+    for text in texts {
+        let e = parse_scenario(&text, "deep.toml").expect_err("deep nesting must be refused");
+        assert_eq!(e.kind(), vbi_scenario::ErrorKind::Syntax, "{e}");
+    }
+}
+
+/// Oversized inputs are refused by their limits before any expensive work.
+#[test]
+fn oversized_lists_are_refused() {
+    let base = "[bridge]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[motion]\ninitial_speed = 10.0\n";
+    let spans = format!("[bridge]\nspans = [{}]\n", vec!["1.0"; 100_000].join(", "));
+    let text = format!("{}{}", spans, &base["[bridge]\n".len()..]);
+    let e = parse_scenario(&text, "big.toml").unwrap_err();
+    assert_eq!(e.key_path(), Some("bridge.spans"), "{e}");
+    let sweep = format!(
+        "[bridge]\nspans = [30.0]\n{}\n[sweep]\nmotion.initial_speed = [{}]\n",
+        &base["[bridge]\n".len()..],
+        vec!["1.0"; 20_000].join(", ")
+    );
+    let e = parse_scenario(&sweep, "big.toml").unwrap_err();
+    assert_eq!(e.key_path(), Some("sweep.motion.initial_speed"), "{e}");
+}
