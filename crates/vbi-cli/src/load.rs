@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use vbi::model::Model;
-use vbi::road::WheelInputGenerator;
+use vbi::road::{ProfileInputs, SmoothRoad, WheelInputGenerator};
 use vbi_scenario::ScenarioSpec;
 
 use crate::embedded;
@@ -80,16 +80,91 @@ pub fn load(arg: &str, overrides: &[(String, toml::Value)]) -> Result<Loaded, Cl
     load_source(read_source(arg)?, overrides)
 }
 
-/// The road generator of a scenario.
+/// The road generator of a scenario, and the facts about it reports print.
 pub fn road_generator(
     spec: &ScenarioSpec,
     base_dir: &Path,
     model: &Model,
 ) -> Result<(Box<dyn WheelInputGenerator>, RoadFacts), CliError> {
-    let _ = (spec, base_dir, model);
-    // INTEGRATION: replaced when the road module lands.
-    Ok((
-        Box::new(vbi::road::ProfileInputs { profile: vbi::road::SmoothRoad, label: "smooth road".into() }),
-        RoadFacts { description: "smooth road".into(), input: "smooth".into(), rms: None, rms_other_convention: None, seed: None },
-    ))
+    use vbi::road::spectrum::Convention;
+    use vbi_scenario::road::RoadSettings;
+    match &spec.road {
+        RoadSettings::Smooth => Ok((
+            Box::new(ProfileInputs { profile: SmoothRoad, label: "smooth road".into() }),
+            RoadFacts { description: "smooth road".into(), input: "smooth".into(), rms: None, rms_other_convention: None, seed: None },
+        )),
+        RoadSettings::Random(settings) => {
+            let road = settings.to_numerics();
+            road.validate().map_err(|e| {
+                CliError::Input(miette::Report::new(spec.error_at(
+                    vbi_scenario::ErrorKind::InvalidValue,
+                    "road",
+                    spec.table_span("road"),
+                    e.to_string(),
+                    None,
+                )))
+            })?;
+            let sp = road.spectrum;
+            let other = match sp.convention {
+                Convention::Iso => Convention::Paper,
+                Convention::Paper => Convention::Iso,
+            };
+            let class = settings.spectrum.class.clone().unwrap_or_else(|| format!("Gd(n0) = {:.3e} m³", sp.coefficient));
+            let description = format!(
+                "random road, class {class}, {} convention, {} spectrum, input `{}`, initial `{}`",
+                sp.convention.name(),
+                match sp.shape {
+                    vbi::road::spectrum::SpectrumShape::Shaped { cutoff } => format!("shaped (n_c = {cutoff} cycles/m)"),
+                    vbi::road::spectrum::SpectrumShape::PowerLaw { n_min, n_max, waviness } =>
+                        format!("ISO power law (w = {waviness}, {n_min}–{n_max} cycles/m)"),
+                },
+                road.model.name(),
+                road.initial.name(),
+            );
+            let facts = RoadFacts {
+                description,
+                input: road.model.name().to_string(),
+                rms: Some(sp.rms()),
+                rms_other_convention: Some((other.name().to_string(), sp.with_convention(other).rms())),
+                seed: Some(road.seed),
+            };
+            Ok((Box::new(road), facts))
+        }
+        RoadSettings::Measured { path, span } => {
+            let full = if path.is_absolute() { path.clone() } else { base_dir.join(path) };
+            let bad = |message: String| {
+                CliError::Input(miette::Report::new(spec.error_at(
+                    vbi_scenario::ErrorKind::InvalidValue,
+                    "road.profile_file",
+                    Some(span.clone()),
+                    message,
+                    Some("a CSV file with the header `x,elevation` (m, m, elevation positive up), sorted by x".into()),
+                )))
+            };
+            let text = std::fs::read_to_string(&full).map_err(|e| bad(format!("cannot read `{}`: {e}", full.display())))?;
+            let profile = vbi::road::profile::MeasuredProfile::parse_csv(&text)
+                .map_err(|e| bad(format!("`{}`: {e}", full.display())))?;
+            let plan_extent = path_extent(model)?;
+            if !profile.covers(plan_extent.0, plan_extent.1) {
+                let (lo, hi) = profile.extent();
+                return Err(bad(format!(
+                    "`{}` covers x = {lo} … {hi} m, but the wheels travel over x = {:.3} … {:.3} m",
+                    full.display(),
+                    plan_extent.0,
+                    plan_extent.1
+                )));
+            }
+            let label = format!("measured profile {}", full.display());
+            let facts = RoadFacts { description: label.clone(), input: "measured".into(), rms: None, rms_other_convention: None, seed: None };
+            Ok((Box::new(ProfileInputs { profile, label }), facts))
+        }
+    }
+}
+
+/// The x range the wheels cover over the run.
+fn path_extent(model: &Model) -> Result<(f64, f64), CliError> {
+    let duration = vbi::motion::run_duration(&model.motion, model.bridge.length(), model.vehicle.wheelbase(), &model.run_length)?;
+    let start = model.motion.at(0.0).position;
+    let end = model.motion.at(duration).position;
+    Ok((start - model.vehicle.wheelbase(), end))
 }

@@ -32,11 +32,6 @@ impl OutputDir {
         Ok(Self { target: target.to_path_buf(), staging, files: Vec::new() })
     }
 
-    /// The directory results will end up in.
-    pub fn target(&self) -> &Path {
-        &self.target
-    }
-
     /// Stage one file.
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> std::io::Result<()> {
         let path = self.staging.join(name);

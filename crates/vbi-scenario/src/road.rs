@@ -195,52 +195,42 @@ impl RoadSettings {
     }
 }
 
-// INTEGRATION: once `vbi::road::{spectrum, inputs}` land, uncomment this conversion
-// (the names follow the road API announced for that module) and delete this note.
-// `RoadSettings::Smooth` maps to `vbi::road::ProfileInputs { profile: SmoothRoad, .. }`;
-// `RoadSettings::Measured` to `vbi::road::profile::MeasuredProfile::parse_csv` on the
-// file's text (check `covers(lo, hi)` against `WheelSchedule::path_extent`).
-// `class_coefficient` above agrees with `vbi::road::spectrum::class_coefficient` (same
-// names and aliases, ISO means 16e-6·4^k) and the DEFAULT_* constants with the
-// library's; they may be replaced by re-exports. `RandomRoad::validate` should pass for
-// every validated `RandomRoadSettings` (grid_step ≤ 0.05, patch_length only with the
-// spatial model): a test after the merge can assert it for the examples.
-//
-// impl RandomRoadSettings {
-//     /// The numerics' description of this random road.
-//     pub fn to_numerics(&self) -> vbi::road::inputs::RandomRoad {
-//         use vbi::road::{inputs, spectrum};
-//         let convention = match self.spectrum.convention {
-//             ConventionSetting::Iso => spectrum::Convention::Iso,
-//             ConventionSetting::Paper => spectrum::Convention::Paper,
-//         };
-//         let shape = match self.spectrum.shape {
-//             SpectrumShapeSetting::Shaped { cutoff } => spectrum::SpectrumShape::Shaped { cutoff },
-//             SpectrumShapeSetting::PowerLaw { n_min, n_max, waviness } => {
-//                 spectrum::SpectrumShape::PowerLaw { n_min, n_max, waviness }
-//             }
-//         };
-//         inputs::RandomRoad {
-//             spectrum: spectrum::RoadSpectrum {
-//                 coefficient: self.spectrum.coefficient,
-//                 convention,
-//                 shape,
-//             },
-//             model: match self.model {
-//                 InputModelSetting::Spatial => inputs::InputModel::Spatial,
-//                 InputModelSetting::Nonstationary => inputs::InputModel::Nonstationary,
-//                 InputModelSetting::Stationary => inputs::InputModel::Stationary,
-//             },
-//             initial: match self.initial {
-//                 InitialStateSetting::Stationary => inputs::InitialState::Stationary,
-//                 InitialStateSetting::Zero => inputs::InitialState::Zero,
-//             },
-//             seed: self.seed,
-//             grid_step: self.grid_step,
-//             patch_length: self.patch_length,
-//         }
-//     }
-// }
+impl RandomRoadSettings {
+    /// The numerics' description of this random road.
+    pub fn to_numerics(&self) -> vbi::road::inputs::RandomRoad {
+        use vbi::road::{inputs, spectrum};
+        let convention = match self.spectrum.convention {
+            ConventionSetting::Iso => spectrum::Convention::Iso,
+            ConventionSetting::Paper => spectrum::Convention::Paper,
+        };
+        let shape = match self.spectrum.shape {
+            SpectrumShapeSetting::Shaped { cutoff } => spectrum::SpectrumShape::Shaped { cutoff },
+            SpectrumShapeSetting::PowerLaw { n_min, n_max, waviness } => {
+                spectrum::SpectrumShape::PowerLaw { n_min, n_max, waviness }
+            }
+        };
+        inputs::RandomRoad {
+            spectrum: spectrum::RoadSpectrum {
+                coefficient: self.spectrum.coefficient,
+                convention,
+                shape,
+            },
+            model: match self.model {
+                InputModelSetting::Spatial => inputs::InputModel::Spatial,
+                InputModelSetting::Nonstationary => inputs::InputModel::Nonstationary,
+                InputModelSetting::Stationary => inputs::InputModel::Stationary,
+            },
+            initial: match self.initial {
+                InitialStateSetting::Stationary => inputs::InitialState::Stationary,
+                InitialStateSetting::Zero => inputs::InitialState::Zero,
+            },
+            seed: self.seed,
+            grid_step: self.grid_step,
+            patch_length: self.patch_length,
+        }
+    }
+}
+
 
 #[cfg(test)]
 mod tests {

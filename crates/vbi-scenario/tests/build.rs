@@ -20,7 +20,6 @@ fn example(name: &str) -> ScenarioSpec {
 }
 
 #[test]
-#[ignore = "needs the numerics branches (remove after merging)"]
 fn every_example_builds() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples");
     let mut names: Vec<String> = std::fs::read_dir(dir)
@@ -57,7 +56,6 @@ fn every_example_builds() {
 /// 47.6, 75.3, 152.1). Tolerance 0.1 %: both are converged FE results of the same
 /// beam, so only the mesh (20 elements per span) differs.
 #[test]
-#[ignore = "needs the numerics branches (remove after merging)"]
 fn example2_frequencies_match_the_model_notes() {
     let model = example("example2.toml").build().unwrap();
     let expected = [38.98, 47.63, 75.24, 152.10];
@@ -74,7 +72,6 @@ fn example2_frequencies_match_the_model_notes() {
 /// §3, 263.5 kN (G1 ≈ 179.7 kN, G2 ≈ 83.8 kN). Tolerance 0.05 %: the notes round to
 /// 0.1 kN.
 #[test]
-#[ignore = "needs the numerics branches (remove after merging)"]
 fn example1_truck_weighs_what_the_model_notes_say() {
     let spec = example("example1.toml");
     let model = spec.build().unwrap();

@@ -4,7 +4,14 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use vbi::road::inputs::InitialState;
+use vbi::road::profile::{MAX_PROFILE_POINTS, generate_profile};
+use vbi::road::sample_rng;
+use vbi::road::spectrum::{CLASS_NAMES, Convention, RoadSpectrum, SpectrumShape, class_coefficient};
+use vbi::solve::StepPlan;
+
 use crate::error::CliError;
+use crate::output::write_atomic;
 
 /// Options of `vbi road`.
 #[derive(Debug, Args)]
@@ -21,9 +28,9 @@ pub struct RoadArgs {
     /// Grid step, m.
     #[arg(long, default_value_t = 0.05)]
     pub dx: f64,
-    /// Seed.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Seed (default 1 for a profile; the scenario's seed for --wheel-inputs).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Convention: iso (default) or paper.
     #[arg(long, default_value = "iso")]
     pub convention: String,
@@ -40,6 +47,100 @@ pub struct RoadArgs {
 
 /// `vbi road ...`.
 pub fn road(args: &RoadArgs) -> Result<(), CliError> {
-    let _ = args;
-    Err(CliError::runtime("INTEGRATION: road command pending"))
+    match &args.wheel_inputs {
+        Some(scenario) => wheel_inputs(scenario, args),
+        None => profile(args),
+    }
+}
+
+fn spectrum_from_args(args: &RoadArgs) -> Result<RoadSpectrum, CliError> {
+    let coefficient = match (&args.class, args.coefficient) {
+        (Some(_), Some(_)) => return Err(CliError::input("give --class or --coefficient, not both")),
+        (None, None) => return Err(CliError::input("give --class (A–H, good, average, poor, very-poor) or --coefficient (m³)")),
+        (Some(c), None) => class_coefficient(c).ok_or_else(|| {
+            CliError::input(format!("--class `{c}` is not a road class; allowed: {}", CLASS_NAMES.join(", ")))
+        })?,
+        (None, Some(v)) => v,
+    };
+    let convention = Convention::from_name(&args.convention).ok_or_else(|| {
+        CliError::input(format!("--convention `{}` is not allowed; use `iso` or `paper`", args.convention))
+    })?;
+    let shape = match args.spectrum.as_str() {
+        "shaped" => SpectrumShape::default(),
+        "iso" => SpectrumShape::default_power_law(),
+        other => return Err(CliError::input(format!("--spectrum `{other}` is not allowed; use `shaped` or `iso`"))),
+    };
+    let spectrum = RoadSpectrum { coefficient, convention, shape };
+    spectrum.validate().map_err(|e| CliError::input(format!("--coefficient: {e}")))?;
+    Ok(spectrum)
+}
+
+fn profile(args: &RoadArgs) -> Result<(), CliError> {
+    let spectrum = spectrum_from_args(args)?;
+    if !(args.length.is_finite() && args.length > 0.0) {
+        return Err(CliError::input(format!("--length must be a positive length in m, got {}", args.length)));
+    }
+    if !(args.dx.is_finite() && args.dx > 0.0 && args.dx <= args.length) {
+        return Err(CliError::input(format!("--dx must be a positive step in m, at most --length, got {}", args.dx)));
+    }
+    let points = args.length / args.dx;
+    if points > MAX_PROFILE_POINTS as f64 {
+        return Err(CliError::input(format!(
+            "--length / --dx = {points:.3e} points, above the limit of {MAX_PROFILE_POINTS}"
+        )));
+    }
+    let seed = args.seed.unwrap_or(1);
+    let mut rng = sample_rng(seed, 0);
+    let profile = generate_profile(&spectrum, 0.0, args.length, args.dx, InitialState::Stationary, &mut rng)
+        .map_err(|e| CliError::input(e.to_string()))?;
+    let n = profile.elevation.len() as f64;
+    let mean = profile.elevation.iter().sum::<f64>() / n;
+    let rms = (profile.elevation.iter().map(|z| (z - mean) * (z - mean)).sum::<f64>() / n).sqrt();
+    let mut text = String::with_capacity(profile.elevation.len() * 28);
+    text.push_str("x,elevation\n");
+    for (k, z) in profile.elevation.iter().enumerate() {
+        text.push_str(&format!("{:.6},{:.9e}\n", profile.start + k as f64 * profile.step, z));
+    }
+    write_atomic(&args.out, text.as_bytes())?;
+    println!("{}", spectrum.summary());
+    println!(
+        "profile: {} points over {} m (dx = {} m), seed {}",
+        profile.elevation.len(),
+        args.length,
+        args.dx,
+        seed
+    );
+    println!("sample RMS {:.4} mm, theoretical RMS {:.4} mm", rms * 1e3, spectrum.rms() * 1e3);
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
+    let overrides = crate::load::overrides(None, args.seed);
+    let loaded = crate::load::load(scenario, &overrides)?;
+    let plan = StepPlan::new(&loaded.model)?;
+    let nw = plan.wheels();
+    let points = plan.schedule.point_count();
+    let (mut e, mut r) = (vec![0.0; points * nw], vec![0.0; points * nw]);
+    loaded.generator.generate(&plan.schedule, 0, &mut e, &mut r);
+    let mut text = String::from("time");
+    for j in 1..=nw {
+        text.push_str(&format!(",wheel_{j}"));
+    }
+    text.push('\n');
+    for n in 0..points {
+        text.push_str(&format!("{:.6}", plan.schedule.times[n]));
+        for j in 0..nw {
+            text.push_str(&format!(",{:.9e}", e[n * nw + j]));
+        }
+        text.push('\n');
+    }
+    write_atomic(&args.out, text.as_bytes())?;
+    println!("road: {}", loaded.road.description);
+    if let Some(rms) = loaded.road.rms {
+        println!("theoretical RMS {:.4} mm, seed {}", rms * 1e3, loaded.road.seed.unwrap_or(0));
+    }
+    println!("wheel inputs of sample 0: {points} time points × {nw} wheels (wheel 1 = front axle), m, positive up");
+    println!("wrote {}", args.out.display());
+    Ok(())
 }

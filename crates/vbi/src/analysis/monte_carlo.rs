@@ -14,11 +14,11 @@ use super::reference::StaticReference;
 use super::single::impact_factor;
 use crate::error::VbiError;
 use crate::model::Model;
-use crate::road::WheelInputGenerator;
+use crate::road::{PreparedInputs, WheelInputGenerator};
 use crate::solve::{StepPlan, simulate};
 
 /// Samples advanced together by one worker.
-pub const BLOCK: usize = 32;
+pub const BLOCK: usize = 64;
 
 /// Summary statistics of one quantity over the samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -166,12 +166,15 @@ pub fn run_monte_carlo(
     }
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let blocks = samples.div_ceil(BLOCK);
+    let prepared = generator.prepare(&plan.schedule);
+    let prepared: &dyn PreparedInputs = prepared.as_ref();
+    let operators = BlockOperators::new(plan);
     let outputs: Vec<BlockOutput> = (0..blocks)
         .into_par_iter()
         .map(|b| {
             let first = b * BLOCK;
             let count = BLOCK.min(samples - first);
-            let out = run_block(plan, &geometry, generator, first, count);
+            let out = run_block(plan, &operators, &geometry, prepared, first, count);
             progress(count);
             out
         })
@@ -183,7 +186,7 @@ pub fn run_monte_carlo(
             let size = plan.schedule.point_count() * plan.wheels();
             for s in 0..out.count {
                 let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
-                generator.generate(&plan.schedule, (out.first + s) as u64, &mut e, &mut r);
+                prepared.fill((out.first + s) as u64, &mut e, &mut r);
                 simulate(plan, &e, &r, &mut ())?;
             }
             return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
@@ -264,11 +267,50 @@ pub fn run_monte_carlo(
     })
 }
 
+/// Lanes of one SIMD-friendly chunk of samples.
+const LANES: usize = 8;
+
+/// The per-step maps rearranged for the block kernel: for each step, the row-major
+/// `dofs × (3·dofs + 2·wheels)` matrix acting on `[u; u̇; ü; r₊; ṙ₊]`, then the load
+/// column. Built once per run, shared by all blocks.
+pub(crate) struct BlockOperators {
+    width: usize,
+    rows: Vec<f64>,
+    loads: Vec<f64>,
+}
+
+impl BlockOperators {
+    pub(crate) fn new(plan: &StepPlan) -> Self {
+        let nd = plan.dofs();
+        let nw = plan.wheels();
+        let width = 3 * nd + 2 * nw;
+        let steps = plan.steps();
+        let mut rows = Vec::with_capacity(steps * nd * width);
+        let mut loads = Vec::with_capacity(steps * nd);
+        for op in &plan.operators {
+            for i in 0..nd {
+                rows.extend_from_slice(&op.from_displacement[i * nd..(i + 1) * nd]);
+                rows.extend_from_slice(&op.from_velocity[i * nd..(i + 1) * nd]);
+                rows.extend_from_slice(&op.from_acceleration[i * nd..(i + 1) * nd]);
+                rows.extend_from_slice(&op.from_elevation[i * nw..(i + 1) * nw]);
+                rows.extend_from_slice(&op.from_elevation_rate[i * nw..(i + 1) * nw]);
+            }
+            loads.extend_from_slice(&op.from_loads);
+        }
+        Self { width, rows, loads }
+    }
+}
+
 /// Advance samples `first..first + count` (count ≤ BLOCK) together.
+///
+/// Layout: `state` holds `[u; u̇; ü; r₊; ṙ₊]`, one row of `BLOCK` samples per entry, so
+/// that one step is a small dense matrix times a `(3·dofs + 2·wheels) × BLOCK` block,
+/// computed `LANES` samples at a time.
 fn run_block(
     plan: &StepPlan,
+    operators: &BlockOperators,
     geometry: &ProbeGeometry,
-    generator: &dyn WheelInputGenerator,
+    inputs: &dyn PreparedInputs,
     first: usize,
     count: usize,
 ) -> BlockOutput {
@@ -280,7 +322,10 @@ fn run_block(
     let np = geometry.positions.len();
     let points = plan.schedule.point_count();
     let c = plan.coefficients;
+    let width = operators.width;
     let damped_tyres = plan.tyre_damping.iter().any(|&ct| ct != 0.0);
+    // Columns of the operator that can be non-zero.
+    let active = if damped_tyres { width } else { 3 * nd + nw };
 
     // Wheel inputs, [point][wheel][sample].
     let size = points * nw;
@@ -289,7 +334,7 @@ fn run_block(
     {
         let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
         for s in 0..count {
-            generator.generate(&plan.schedule, (first + s) as u64, &mut e, &mut r);
+            inputs.fill((first + s) as u64, &mut e, &mut r);
             for k in 0..size {
                 elev[k * B + s] = e[k];
                 rate[k * B + s] = r[k];
@@ -297,21 +342,24 @@ fn run_block(
         }
     }
 
-    let mut u = vec![[0.0f64; B]; nd];
-    let mut v = vec![[0.0f64; B]; nd];
-    let mut a = vec![[0.0f64; B]; nd];
-    let mut un = vec![[0.0f64; B]; nd];
+    // state rows: u (nd), v (nd), a (nd), r₊ (nw), ṙ₊ (nw).
+    let mut state = vec![0.0f64; width * B];
+    let mut un = vec![0.0f64; nd * B];
     for i in 0..nd {
-        a[i] = [plan.initial_acceleration_from_loads[i]; B];
+        let a_row = &mut state[(2 * nd + i) * B..(2 * nd + i + 1) * B];
+        a_row.fill(plan.initial_acceleration_from_loads[i]);
         for j in 0..nw {
-            let ce = plan.initial_from_elevation[i * nw + j];
             let ca = plan.initial_acceleration_from_elevation[i * nw + j];
             let cr = plan.initial_acceleration_from_rate[i * nw + j];
-            let r0 = &elev[j * B..(j + 1) * B];
-            let rd0 = &rate[j * B..(j + 1) * B];
             for s in 0..B {
-                u[i][s] += ce * r0[s];
-                a[i][s] += ca * r0[s] + cr * rd0[s];
+                a_row[s] += ca * elev[j * B + s] + cr * rate[j * B + s];
+            }
+        }
+        let ce: Vec<f64> = (0..nw).map(|j| plan.initial_from_elevation[i * nw + j]).collect();
+        let u_row = &mut state[i * B..(i + 1) * B];
+        for j in 0..nw {
+            for s in 0..B {
+                u_row[s] += ce[j] * elev[j * B + s];
             }
         }
     }
@@ -328,14 +376,16 @@ fn run_block(
         non_finite: false,
     };
 
-    let observe = |n: usize, u: &[[f64; B]], v: &[[f64; B]], out: &mut BlockOutput| {
+    let observe = |n: usize, state: &[f64], out: &mut BlockOutput| {
+        let u = &state[..nd * B];
+        let v = &state[nd * B..2 * nd * B];
         for p in 0..np {
             let mut d = [0.0f64; B];
             let mut m = [0.0f64; B];
             for k in 0..nm {
                 let cd = geometry.deflection_rows[p][k];
                 let cm = geometry.moment_rows[p][k];
-                let xi = &u[nv + k];
+                let xi = &u[(nv + k) * B..(nv + k + 1) * B];
                 for s in 0..B {
                     d[s] += cd * xi[s];
                     m[s] += cm * xi[s];
@@ -361,73 +411,67 @@ fn run_block(
             let g = plan.static_loads[j];
             let kt = plan.tyre_stiffness[j];
             let ct = plan.tyre_damping[j];
-            let r = &elev[(n * nw + j) * B..(n * nw + j + 1) * B];
-            let rd = &rate[(n * nw + j) * B..(n * nw + j + 1) * B];
-            let mut h = [0.0f64; B];
-            let mut hd = [0.0f64; B];
-            h.copy_from_slice(r);
-            hd.copy_from_slice(rd);
+            let base = (n * nw + j) * B;
+            let mut force = [0.0f64; B];
+            for s in 0..B {
+                force[s] = g + kt * (elev[base + s] - u[dof * B + s]) + ct * (rate[base + s] - v[dof * B + s]);
+            }
             if contact.on_deck {
                 for k in 0..nm {
-                    let phi = contact.mode_values[k];
-                    let conv = plan.schedule.speed[n] * contact.mode_slopes[k];
+                    let kphi = kt * contact.mode_values[k];
+                    let cphi = ct * contact.mode_values[k];
+                    let cconv = ct * plan.schedule.speed[n] * contact.mode_slopes[k];
+                    let xi = &u[(nv + k) * B..(nv + k + 1) * B];
+                    let xi_dot = &v[(nv + k) * B..(nv + k + 1) * B];
                     for s in 0..B {
-                        h[s] += phi * u[nv + k][s];
-                        hd[s] += phi * v[nv + k][s] + conv * u[nv + k][s];
+                        force[s] += (kphi + cconv) * xi[s] + cphi * xi_dot[s];
                     }
                 }
             }
             for s in 0..count {
-                let force = g + kt * (h[s] - u[dof][s]) + ct * (hd[s] - v[dof][s]);
-                if force < 0.0 {
+                if force[s] < 0.0 {
                     out.lifted[s] = true;
                 }
             }
         }
     };
-    observe(0, &u, &v, &mut out);
+    observe(0, &state, &mut out);
 
-    for (n, op) in plan.operators.iter().enumerate() {
+    for n in 0..plan.steps() {
         let next = n + 1;
+        // Bring r₊ and ṙ₊ into the state block.
+        for j in 0..nw {
+            let src = (next * nw + j) * B;
+            state[(3 * nd + j) * B..(3 * nd + j + 1) * B].copy_from_slice(&elev[src..src + B]);
+            state[(3 * nd + nw + j) * B..(3 * nd + nw + j + 1) * B].copy_from_slice(&rate[src..src + B]);
+        }
+        let rows = &operators.rows[n * nd * width..(n + 1) * nd * width];
+        let loads = &operators.loads[n * nd..(n + 1) * nd];
         for i in 0..nd {
-            let mut acc = [op.from_loads[i]; B];
-            let row = i * nd;
-            for k in 0..nd {
-                let (cu, cv, ca) =
-                    (op.from_displacement[row + k], op.from_velocity[row + k], op.from_acceleration[row + k]);
-                let (uk, vk, ak) = (&u[k], &v[k], &a[k]);
-                for s in 0..B {
-                    acc[s] += cu * uk[s] + cv * vk[s] + ca * ak[s];
-                }
-            }
-            for j in 0..nw {
-                let ce = op.from_elevation[i * nw + j];
-                let r = &elev[(next * nw + j) * B..(next * nw + j + 1) * B];
-                for s in 0..B {
-                    acc[s] += ce * r[s];
-                }
-                if damped_tyres {
-                    let cr = op.from_elevation_rate[i * nw + j];
-                    let rd = &rate[(next * nw + j) * B..(next * nw + j + 1) * B];
-                    for s in 0..B {
-                        acc[s] += cr * rd[s];
+            let row = &rows[i * width..i * width + active];
+            for chunk in 0..B / LANES {
+                let mut acc = [loads[i]; LANES];
+                for (k, &coef) in row.iter().enumerate() {
+                    let x = &state[k * B + chunk * LANES..k * B + chunk * LANES + LANES];
+                    for l in 0..LANES {
+                        acc[l] += coef * x[l];
                     }
                 }
+                un[i * B + chunk * LANES..i * B + chunk * LANES + LANES].copy_from_slice(&acc);
             }
-            un[i] = acc;
         }
         for i in 0..nd {
-            let (ui, vi, ai, uni) = (&mut u[i], &mut v[i], &mut a[i], &un[i]);
             for s in 0..B {
-                let an = c.a0 * (uni[s] - ui[s]) - c.a2 * vi[s] - c.a3 * ai[s];
-                vi[s] += c.a6 * ai[s] + c.a7 * an;
-                ai[s] = an;
-                ui[s] = uni[s];
+                let (ui, vi, ai) = (i * B + s, (nd + i) * B + s, (2 * nd + i) * B + s);
+                let an = c.a0 * (un[i * B + s] - state[ui]) - c.a2 * state[vi] - c.a3 * state[ai];
+                state[vi] += c.a6 * state[ai] + c.a7 * an;
+                state[ai] = an;
+                state[ui] = un[i * B + s];
             }
         }
-        observe(next, &u, &v, &mut out);
+        observe(next, &state, &mut out);
     }
-    out.non_finite = (0..nd).any(|i| u[i][..count].iter().chain(&v[i][..count]).any(|x| !x.is_finite()))
+    out.non_finite = state[..2 * nd * B].chunks(B).any(|row| row[..count].iter().any(|x| !x.is_finite()))
         || out.max_deflection.iter().any(|x| x.is_nan());
     out
 }

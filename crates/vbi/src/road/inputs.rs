@@ -30,7 +30,7 @@ use rand_distr::StandardNormal;
 
 use super::profile::{GriddedProfile, harmonic_profile, moving_average, ou_profile_anchored};
 use super::spectrum::{RoadSpectrum, SpectrumShape};
-use super::{RoadProfile, WheelInputGenerator, WheelSchedule, sample_rng};
+use super::{PreparedInputs, RoadProfile, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
 use crate::error::VbiError;
 
 /// Default grid step of spatial profiles, m (model notes §6: dx ≤ 0.05 m).
@@ -292,46 +292,36 @@ impl RandomRoad {
         elevation: &mut [f64],
         rate: &mut [f64],
     ) -> Result<(), VbiError> {
+        self.time_domain_plan(schedule)?.fill(sample, elevation, rate);
+        Ok(())
+    }
+
+    /// The per-step exact transitions and noise factors of the time-domain models on
+    /// `schedule`: they depend on the step's Δs only, so every sample shares them.
+    fn time_domain_plan(&self, schedule: &WheelSchedule) -> Result<TimeDomainPlan, VbiError> {
         let (space, index) = self.state_space(schedule)?;
         let dim = space.dimension();
-        let wheels = schedule.wheel_count();
         let points = schedule.point_count();
-        let mut rng = sample_rng(self.seed, sample);
-        let mut state = vec![0.0; dim];
-        let mut noise = vec![0.0; dim];
-        let mut factor = vec![0.0; dim * dim];
         let stationary = space.stationary_covariance();
-        if self.initial == InitialState::Stationary {
-            lower_cholesky(&stationary, dim, &mut factor);
-            draw(&factor, dim, &mut noise, &mut rng);
-            state.copy_from_slice(&noise);
-        }
+        let mut initial_factor = vec![0.0; dim * dim];
+        lower_cholesky(&stationary, dim, &mut initial_factor);
         let stationary_step = match self.model {
-            InputModel::Stationary => {
-                Some(schedule.speed.first().copied().unwrap_or(0.0) * schedule.time_step)
-            }
+            InputModel::Stationary => Some(schedule.speed.first().copied().unwrap_or(0.0) * schedule.time_step),
             _ => None,
         };
         let mut work = vec![0.0; 3 * dim * dim];
         let mut transition = vec![0.0; dim * dim];
         let mut covariance = vec![0.0; dim * dim];
-        let mut next = vec![0.0; dim];
+        let mut factor = vec![0.0; dim * dim];
         let mut cached_step = f64::NAN;
-        for n in 0..points {
-            for (j, &k) in index.iter().enumerate() {
-                elevation[n * wheels + j] = if k == 0 {
-                    state[0]
-                } else {
-                    state[k] - state[0]
-                };
-            }
-            if n + 1 == points {
-                break;
-            }
+        let mut steps = Vec::with_capacity(points.saturating_sub(1));
+        let mut factors: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+        for n in 0..points.saturating_sub(1) {
             let ds = stationary_step
                 .unwrap_or(schedule.front_position[n + 1] - schedule.front_position[n])
                 .max(0.0);
             if ds == 0.0 {
+                steps.push(None);
                 continue;
             }
             // Reuse the last step's factors when Δs repeats (constant speed; to 1e-10
@@ -340,15 +330,82 @@ impl RandomRoad {
                 space.transition_with(ds, &stationary, &mut transition, &mut covariance, &mut work);
                 lower_cholesky(&covariance, dim, &mut factor);
                 cached_step = ds;
+                factors.push((transition.clone(), factor.clone()));
             }
-            draw(&factor, dim, &mut noise, &mut rng);
+            steps.push(Some(factors.len() - 1));
+        }
+        Ok(TimeDomainPlan {
+            dim,
+            index,
+            wheels: schedule.wheel_count(),
+            points,
+            time_step: schedule.time_step,
+            seed: self.seed,
+            initial: self.initial,
+            initial_factor,
+            steps,
+            factors,
+        })
+    }
+}
+
+/// What every sample of a time-domain model shares on one schedule.
+struct TimeDomainPlan {
+    dim: usize,
+    index: Vec<usize>,
+    wheels: usize,
+    points: usize,
+    time_step: f64,
+    seed: u64,
+    initial: InitialState,
+    initial_factor: Vec<f64>,
+    /// Per step: index into `factors`, or `None` when the vehicle does not move.
+    steps: Vec<Option<usize>>,
+    /// Distinct (transition Φ, lower Cholesky factor of Q), row-major dim².
+    factors: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+impl PreparedInputs for TimeDomainPlan {
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
+        let dim = self.dim;
+        let wheels = self.wheels;
+        let points = self.points;
+        let mut rng = sample_rng(self.seed, sample);
+        let mut state = [0.0f64; 8];
+        let mut noise = [0.0f64; 8];
+        let mut next = [0.0f64; 8];
+        let mut heap = Vec::new();
+        let (state, noise, next): (&mut [f64], &mut [f64], &mut [f64]) = if dim <= 8 {
+            (&mut state[..dim], &mut noise[..dim], &mut next[..dim])
+        } else {
+            heap.resize(3 * dim, 0.0);
+            let (a, rest) = heap.split_at_mut(dim);
+            let (b, c) = rest.split_at_mut(dim);
+            (a, b, c)
+        };
+        if self.initial == InitialState::Stationary {
+            draw(&self.initial_factor, dim, noise, &mut rng);
+            state.copy_from_slice(noise);
+        }
+        for n in 0..points {
+            for (j, &k) in self.index.iter().enumerate() {
+                elevation[n * wheels + j] = if k == 0 { state[0] } else { state[k] - state[0] };
+            }
+            if n + 1 == points {
+                break;
+            }
+            let Some(f) = self.steps[n] else { continue };
+            let (transition, factor) = &self.factors[f];
+            draw(factor, dim, noise, &mut rng);
             for i in 0..dim {
                 let row = &transition[i * dim..(i + 1) * dim];
-                next[i] = row.iter().zip(&state).map(|(a, x)| a * x).sum::<f64>() + noise[i];
+                next[i] = row.iter().zip(state.iter()).map(|(a, x)| a * x).sum::<f64>() + noise[i];
             }
-            state.copy_from_slice(&next);
+            for i in 0..dim {
+                state[i] = next[i];
+            }
         }
-        let dt = schedule.time_step;
+        let dt = self.time_step;
         rate[..wheels].fill(0.0);
         for n in 1..points {
             for j in 0..wheels {
@@ -356,7 +413,6 @@ impl RandomRoad {
                 rate[i] = (elevation[i] - elevation[i - wheels]) / dt;
             }
         }
-        Ok(())
     }
 }
 
@@ -689,6 +745,16 @@ impl WheelInputGenerator for RandomRoad {
 
     fn is_random(&self) -> bool {
         self.model != InputModel::Smooth
+    }
+
+    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Box<dyn PreparedInputs + 'a> {
+        let time_domain = matches!(self.model, InputModel::Nonstationary | InputModel::Stationary);
+        if time_domain && self.validate().is_ok() && check_schedule(schedule).is_ok() {
+            if let Ok(plan) = self.time_domain_plan(schedule) {
+                return Box::new(plan);
+            }
+        }
+        Box::new(Unprepared { generator: self, schedule })
     }
 
     fn description(&self) -> String {

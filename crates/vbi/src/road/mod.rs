@@ -68,8 +68,33 @@ pub trait WheelInputGenerator: Send + Sync {
     /// True if different samples differ (a random road).
     fn is_random(&self) -> bool;
 
+    /// Precompute what every sample on `schedule` shares (for the time-domain models:
+    /// the exact per-step transition and noise factors). Filling a sample from the
+    /// prepared form gives exactly what [`WheelInputGenerator::generate`] gives.
+    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Box<dyn PreparedInputs + 'a> {
+        Box::new(Unprepared { generator: self, schedule })
+    }
+
     /// One line describing the road for reports.
     fn description(&self) -> String;
+}
+
+/// Wheel inputs prepared for one schedule (see [`WheelInputGenerator::prepare`]).
+pub trait PreparedInputs: Send + Sync {
+    /// Fill sample `sample`, with the layout of [`WheelInputGenerator::generate`].
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]);
+}
+
+/// The default preparation: nothing is shared, each sample calls `generate`.
+struct Unprepared<'a, G: ?Sized> {
+    generator: &'a G,
+    schedule: &'a WheelSchedule,
+}
+
+impl<G: WheelInputGenerator + ?Sized> PreparedInputs for Unprepared<'_, G> {
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
+        self.generator.generate(self.schedule, sample, elevation, rate);
+    }
 }
 
 /// A deterministic road elevation along x.
