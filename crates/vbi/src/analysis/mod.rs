@@ -16,3 +16,5 @@ mod single;
 pub use single::{ProbeResult, RunReport, impact_factor, probe_references, run_once};
 pub mod monte_carlo;
 pub use monte_carlo::{MonteCarloResult, ProbeStatistics, SampleResult, SummaryStats, run_monte_carlo};
+pub mod covariance;
+pub use covariance::{CovarianceResult, CovarianceSettings, propagate_covariance};
