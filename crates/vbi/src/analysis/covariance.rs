@@ -161,7 +161,7 @@ impl PadeDelay {
         let c: Vec<f64> = (0..=k).map(|i| fact(2 * k - i) * fact(k) / (fact(2 * k) * fact(i) * fact(k - i))).collect();
         // Monic in x: a_i = c_i/c_k.
         let a: Vec<f64> = (0..k).map(|i| c[i] / c[k]).collect();
-        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
         // N/D = (−1)^k + R/D, r_i = a_i·((−1)^i − (−1)^k).
         let r: Vec<f64> = (0..k).map(|i| a[i] * (if i % 2 == 0 { 1.0 } else { -1.0 } - sign)).collect();
         // Scale x = ω·y: monic coefficients ã_i = a_i/ω^{k−i}, r̃_i = r_i/ω^{k−i}.
