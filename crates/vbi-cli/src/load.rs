@@ -52,6 +52,8 @@ pub struct Loaded {
     pub generator: Box<dyn WheelInputGenerator>,
     /// Facts about the road for reports.
     pub road: RoadFacts,
+    /// The random road and its analysis settings, when the road is random.
+    pub random: Option<(vbi::road::inputs::RandomRoad, vbi_scenario::road::RandomRoadSettings)>,
 }
 
 /// Command-line overrides of scenario keys.
@@ -72,7 +74,11 @@ pub fn load_source(source: Source, overrides: &[(String, toml::Value)]) -> Resul
         .map_err(|e| CliError::Input(miette::Report::new(e)))?;
     let model = spec.build().map_err(|e| CliError::Input(miette::Report::new(e)))?;
     let (generator, road) = crate::load::road_generator(&spec, &source.base_dir, &model)?;
-    Ok(Loaded { source, spec, model, generator, road })
+    let random = match &spec.road {
+        vbi_scenario::road::RoadSettings::Random(settings) => Some((settings.to_numerics(), settings.clone())),
+        _ => None,
+    };
+    Ok(Loaded { source, spec, model, generator, road, random })
 }
 
 /// Read and load `arg`.

@@ -45,6 +45,10 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Propagate the exact mean and covariance instead of sampling (as
+        /// `analysis = "covariance"` in [road]).
+        #[arg(long)]
+        covariance: bool,
     },
     /// Natural frequencies of the scenario's bridge.
     Modes {
@@ -124,8 +128,8 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Run { scenario, out, samples, seed, quiet } => {
-            commands::run::run(&scenario, out.as_deref(), samples, seed, quiet)
+        Command::Run { scenario, out, samples, seed, quiet, covariance } => {
+            commands::run::run(&scenario, out.as_deref(), samples, seed, quiet, covariance)
         }
         Command::Modes { scenario, json } => commands::info::modes(&scenario, json),
         Command::Check { scenario } => commands::info::check(&scenario),

@@ -1,7 +1,7 @@
 //! summary.json, history.csv, samples.csv and envelope.csv.
 
 use serde_json::{Value, json};
-use vbi::analysis::{MonteCarloResult, ProbeResult, RunReport, SummaryStats};
+use vbi::analysis::{CovarianceResult, MonteCarloResult, ProbeResult, RunReport, SummaryStats};
 use vbi::model::Model;
 use vbi::solve::StepPlan;
 
@@ -221,8 +221,8 @@ pub fn samples_csv(mc: &MonteCarloResult) -> String {
 
 /// envelope.csv: time, then mean_k, std_k per probe (deflection, m, down), then
 /// front_axle_position.
-pub fn envelope_csv(mc: &MonteCarloResult) -> String {
-    let np = mc.probes.len();
+pub fn envelope_csv(time: &[f64], front_position: &[f64], mean: &[Vec<f64>], std: &[Vec<f64>]) -> String {
+    let np = mean.len();
     let mut cols = vec!["time".to_string()];
     for k in 1..=np {
         cols.push(format!("mean_{k}"));
@@ -231,15 +231,107 @@ pub fn envelope_csv(mc: &MonteCarloResult) -> String {
     cols.push("front_axle_position".into());
     let mut out = cols.join(",");
     out.push('\n');
-    for n in 0..mc.time.len() {
-        let mut row = vec![format!("{:.6}", mc.time[n])];
+    for n in 0..time.len() {
+        let mut row = vec![format!("{:.6}", time[n])];
         for p in 0..np {
-            row.push(csv_number(mc.envelope_mean[p][n]));
-            row.push(csv_number(mc.envelope_std[p][n]));
+            row.push(csv_number(mean[p][n]));
+            row.push(csv_number(std[p][n]));
         }
-        row.push(format!("{:.6}", mc.front_position[n]));
+        row.push(format!("{:.6}", front_position[n]));
         out.push_str(&row.join(","));
         out.push('\n');
     }
     out
+}
+
+/// covariance.csv: time, front_axle_position, then mean/std of the moment (N·m) per
+/// probe and of the contact force (N) per wheel.
+pub fn covariance_csv(cov: &CovarianceResult) -> String {
+    let np = cov.mean_moment.len();
+    let nw = cov.mean_contact_force.len();
+    let mut cols = vec!["time".to_string(), "front_axle_position".to_string()];
+    for k in 1..=np {
+        cols.push(format!("mean_moment_{k}"));
+        cols.push(format!("std_moment_{k}"));
+    }
+    for j in 1..=nw {
+        cols.push(format!("mean_contact_force_{j}"));
+        cols.push(format!("std_contact_force_{j}"));
+    }
+    let mut out = cols.join(",");
+    out.push('\n');
+    for n in 0..cov.time.len() {
+        let mut row = vec![format!("{:.6}", cov.time[n]), format!("{:.6}", cov.front_position[n])];
+        for p in 0..np {
+            row.push(csv_number(cov.mean_moment[p][n]));
+            row.push(csv_number(cov.std_moment[p][n]));
+        }
+        for j in 0..nw {
+            row.push(csv_number(cov.mean_contact_force[j][n]));
+            row.push(csv_number(cov.std_contact_force[j][n]));
+        }
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// The label every report of the characteristic impact factor carries.
+pub const CHARACTERISTIC_NOTE: &str = "characteristic impact factor = max_t(mean(t) + k·std(t))/R_sm − 1: a pointwise envelope of the exact time-varying statistics, not the distribution of the maximum over the run";
+
+/// summary.json of a covariance run.
+pub fn covariance_summary(
+    name: &str,
+    model: &Model,
+    plan: &StepPlan,
+    road: &RoadFacts,
+    cov: &CovarianceResult,
+    references: &[vbi::analysis::StaticReference],
+    first_sample: &RunReport,
+) -> Value {
+    let mut m = header(name, model, plan, road);
+    m.insert("analysis".into(), json!("covariance"));
+    m.insert("samples".into(), json!(0));
+    m.insert("characteristic_k".into(), json!(cov.characteristic_k));
+    m.insert("pade_order".into(), json!(cov.pade_order));
+    m.insert("characteristic_note".into(), json!(CHARACTERISTIC_NOTE));
+    let probes = references
+        .iter()
+        .enumerate()
+        .map(|(p, r)| {
+            let max_mean = cov.mean_deflection[p].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let max_std = cov.std_deflection[p].iter().copied().fold(0.0, f64::max);
+            json!({
+                "position": r.probe,
+                "max_static_deflection": r.max_deflection,
+                "max_static_deflection_fe": r.max_deflection_fe,
+                "static_moment": r.extreme_moment,
+                "max_mean_deflection": max_mean,
+                "max_std_deflection": max_std,
+                "max_std_moment": cov.std_moment[p].iter().copied().fold(0.0, f64::max),
+                "characteristic_impact_factor": cov.characteristic_impact_factor[p],
+                "characteristic_moment_impact_factor": cov.characteristic_moment_impact_factor[p],
+                "mean_impact_factor": vbi::analysis::impact_factor(max_mean, r.max_deflection),
+            })
+        })
+        .collect();
+    m.insert("probes".into(), Value::Array(probes));
+    m.insert(
+        "contact_force".into(),
+        json!({
+            "max_std": cov.std_contact_force.iter().map(|s| s.iter().copied().fold(0.0, f64::max)).collect::<Vec<_>>(),
+            "min_reliability_index": cov.min_contact_reliability_index,
+        }),
+    );
+    m.insert(
+        "lift_off".into(),
+        json!({
+            "occurred": !first_sample.lift_off.is_empty(),
+            "events": first_sample.lift_off.iter().map(|e| json!({
+                "sample": 0, "wheel": e.wheel + 1, "wheel_name": e.wheel_name, "first_time": e.first_time,
+                "steps": e.steps, "min_contact_force": e.min_force})).collect::<Vec<_>>(),
+            "note": "events of one sample (sample 0); see contact_force.min_reliability_index (min over time of mean/std) for the covariance view",
+        }),
+    );
+    Value::Object(m)
 }

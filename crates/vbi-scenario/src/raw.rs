@@ -204,4 +204,5 @@ pub(crate) struct RawRoad {
     pub samples: Option<S<i64>>,
     pub analysis: Option<S<String>>,
     pub characteristic_k: Option<S<f64>>,
+    pub pade_order: Option<S<i64>>,
 }

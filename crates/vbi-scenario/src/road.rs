@@ -149,6 +149,9 @@ pub struct RandomRoadSettings {
     pub analysis: AnalysisMethod,
     /// k of the characteristic value mean + k·σ (default 1.645).
     pub characteristic_k: f64,
+    /// Order (1–3) of the Padé delay that stands for the trailing wheels' exact delay
+    /// when `analysis = "covariance"` is used with `input = "spatial"` (default 1).
+    pub pade_order: usize,
 }
 
 /// The road of a scenario.

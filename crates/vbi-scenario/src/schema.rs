@@ -76,6 +76,7 @@ pub(crate) const ROAD: &[&str] = &[
     "samples",
     "analysis",
     "characteristic_k",
+    "pade_order",
 ];
 
 /// The paths a `[sweep]` may vary.

@@ -147,10 +147,22 @@ fn print_monte_carlo(mc: &MonteCarloResult) {
 }
 
 /// `vbi run SCENARIO [--out DIR] [--samples N] [--seed S] [--quiet]`.
-pub fn run(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u64>, quiet: bool) -> Result<(), CliError> {
+pub fn run(
+    arg: &str,
+    out: Option<&Path>,
+    samples: Option<u64>,
+    seed: Option<u64>,
+    quiet: bool,
+    covariance: bool,
+) -> Result<(), CliError> {
     let loaded = load(arg, &overrides(samples, seed))?;
     let model = &loaded.model;
     let plan = StepPlan::new(model)?;
+    let wants_covariance = covariance
+        || matches!(&loaded.random, Some((_, s)) if s.analysis == vbi_scenario::road::AnalysisMethod::Covariance);
+    if wants_covariance {
+        return run_covariance(&loaded, &plan, out);
+    }
     let samples = loaded.spec.samples;
     check_size(samples, plan.steps(), plan.dofs())?;
     time_step_warnings(&loaded, plan.coefficients.dt);
@@ -185,8 +197,68 @@ pub fn run(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u64
         output.write("history.csv", summary::history_csv(model, &plan, &first).as_bytes())?;
         if let Some(mc) = &mc {
             output.write("samples.csv", summary::samples_csv(mc).as_bytes())?;
-            output.write("envelope.csv", summary::envelope_csv(mc).as_bytes())?;
+            output.write(
+                "envelope.csv",
+                summary::envelope_csv(&mc.time, &mc.front_position, &mc.envelope_mean, &mc.envelope_std).as_bytes(),
+            )?;
         }
+        let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
+        output.write("summary.json", text.as_bytes())?;
+        output.publish(Some(&loaded.source.text), loaded.road.seed)?;
+        println!("wrote {}", dir.display());
+    }
+    Ok(())
+}
+
+/// `vbi run` with `analysis = "covariance"` (or `--covariance`).
+fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<&Path>) -> Result<(), CliError> {
+    use vbi::analysis::{CovarianceSettings, propagate_covariance};
+    let Some((road, settings)) = &loaded.random else {
+        return Err(CliError::input(
+            "covariance analysis needs a random road: add a [road] table with a class or coefficient",
+        ));
+    };
+    let model = &loaded.model;
+    time_step_warnings(loaded, plan.coefficients.dt);
+    for line in describe(loaded, plan) {
+        println!("{line}");
+    }
+    let references = probe_references(model);
+    let cov_settings = CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: settings.pade_order };
+    let started = std::time::Instant::now();
+    let cov = propagate_covariance(model, plan, &references, road, &cov_settings)
+        .map_err(|e| CliError::input(format!("road.analysis = \"covariance\": {e}")))?;
+    let elapsed = started.elapsed().as_secs_f64();
+    println!(
+        "covariance propagation: {} states ({} road-filter states), {} steps in {:.2} ms",
+        cov.state_dimension,
+        cov.filter_dimension,
+        plan.steps(),
+        elapsed * 1e3
+    );
+    for (p, r) in references.iter().enumerate() {
+        let max_std = cov.std_deflection[p].iter().copied().fold(0.0, f64::max);
+        println!(
+            "probe x = {:.3} m: R_sm = {:.4} mm, max std of deflection {:.4} mm; characteristic I (k = {}) = {:.4}; moment {:.4}",
+            r.probe,
+            r.max_deflection * 1e3,
+            max_std * 1e3,
+            cov.characteristic_k,
+            cov.characteristic_impact_factor[p],
+            cov.characteristic_moment_impact_factor[p]
+        );
+    }
+    println!("note: {}", summary::CHARACTERISTIC_NOTE);
+    let first = run_once(model, plan, &references, loaded.generator.as_ref(), 0, true)?;
+    if let Some(dir) = out {
+        let mut output = OutputDir::create(dir)?;
+        output.write("history.csv", summary::history_csv(model, plan, &first).as_bytes())?;
+        output.write(
+            "envelope.csv",
+            summary::envelope_csv(&cov.time, &cov.front_position, &cov.mean_deflection, &cov.std_deflection).as_bytes(),
+        )?;
+        output.write("covariance.csv", summary::covariance_csv(&cov).as_bytes())?;
+        let summary = summary::covariance_summary(&loaded.spec.name, model, plan, &loaded.road, &cov, &references, &first);
         let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         output.write("summary.json", text.as_bytes())?;
         output.publish(Some(&loaded.source.text), loaded.road.seed)?;

@@ -334,19 +334,6 @@ pub(crate) fn validate(
     };
     if analysis == AnalysisMethod::Covariance {
         let a_span = r.analysis.as_ref().map(|v| v.span());
-        if model == InputModelSetting::Spatial {
-            return Err(ctx.conflict(
-                "road.analysis",
-                a_span,
-                "`road.analysis` = \"covariance\" needs a time-domain input: `road.input` = \"nonstationary\" or \
-                 \"stationary\", not \"spatial\""
-                    .into(),
-                "needs a time-domain input",
-                "covariance propagation integrates the shaping filters of the wheel inputs in time; set \
-                 `input = \"nonstationary\"`, or use `analysis = \"monte-carlo\"`"
-                    .into(),
-            ));
-        }
         if spectrum_kind != "shaped" {
             return Err(ctx.conflict(
                 "road.analysis",
@@ -378,6 +365,11 @@ pub(crate) fn validate(
         &K,
     )?;
 
+    let pade_order = match &r.pade_order {
+        Some(p) => ctx.int("road.pade_order", p, 1, 3, "the order of the Padé delay")? as usize,
+        None => 1,
+    };
+
     Ok(RoadOut {
         road: RoadSettings::Random(RandomRoadSettings {
             spectrum: RoadSpectrumSettings {
@@ -393,6 +385,7 @@ pub(crate) fn validate(
             patch_length,
             analysis,
             characteristic_k,
+            pade_order,
         }),
         samples,
         seed,
