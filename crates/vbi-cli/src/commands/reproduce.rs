@@ -243,7 +243,13 @@ fn wheel_input_section(out: &mut OutputDir, study: &mut Study) -> Result<Section
         let (mut e, mut r) = (vec![0.0; points * 2], vec![0.0; points * 2]);
         vbi::road::WheelInputGenerator::generate(&road, &sch, 0, &mut e, &mut r);
         let sigma = theoretical_sigma(&road, &sch)?;
-        let mut chart = Chart::new(caption, "time (s)", "wheel input q (mm)");
+        let title = match id {
+            "fig2ab" => "Fig. 2(a, b): from rest at 2 m/s², non-stationary",
+            "fig2cd" => "Fig. 2(c, d): from 20 m/s at −4 m/s², non-stationary",
+            "fig3a" => "Fig. 3(a): 5 m/s, stationary",
+            _ => "Fig. 3(b): 10 m/s, stationary",
+        };
+        let mut chart = Chart::new(title, "time (s)", "wheel input q (mm)");
         for (w, name) in [(0usize, "front wheel"), (1, "rear wheel")] {
             let y: Vec<f64> = (0..points).map(|n| e[n * 2 + w] * 1e3).collect();
             chart.series.push(Series { label: format!("{name}, one sample"), x: sch.times.clone(), y, style: LineStyle::Solid, color: Some(w) });
@@ -377,7 +383,7 @@ fn overview_section(study: &Study, elapsed: f64) -> Section {
 /// Fig. 5: Example 1 at constant speed for the two bearing stiffnesses.
 fn fig5_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliError> {
     let mut chart = Chart::new(
-        "Fig. 5: Example 1, mid-span deflection at constant speed (smooth road)",
+        "Fig. 5: Example 1, constant speed, smooth road",
         "front-axle position (m)",
         "mid-span deflection, down (mm)",
     );
@@ -654,7 +660,7 @@ fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
         &deflection_chart("Fig. 9(b): Example 2, mid central span (x = 30 m)", &[("stationary", &cells[0]), ("non-stationary", &cells[1])], 1),
     )?;
     let speeds = [2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0];
-    let mut chart = Chart::new("Fig. 10: Example 2, impact factor of the central span against initial speed (a = 4 m/s², Poor road)", "initial speed (m/s)", "impact factor I at x = 30 m");
+    let mut chart = Chart::new("Fig. 10: Example 2, central span, a = 4 m/s², Poor", "initial speed (m/s)", "impact factor I at x = 30 m");
     let mut rows = Vec::new();
     let mut series = Vec::new();
     for (k, input) in ["stationary", "nonstationary", "spatial"].iter().enumerate() {
@@ -702,7 +708,7 @@ fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
 fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliError> {
     let fractions: Vec<f64> = (0..=10).map(|i| i as f64 / 10.0).collect();
     let mut chart = Chart::new(
-        "Fig. 12: Example 3, impact factor at mid central span against braking position (10 m/s, Poor road)",
+        "Fig. 12: Example 3 braking, 10 m/s, Poor road",
         "braking position (fraction of the central span)",
         "impact factor I at x = 40 m",
     );
