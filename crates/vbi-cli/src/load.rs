@@ -100,7 +100,7 @@ pub fn road_generator(
                     vbi_scenario::ErrorKind::InvalidValue,
                     "road",
                     spec.table_span("road"),
-                    e.to_string(),
+                    format!("[road]: {e}"),
                     None,
                 )))
             })?;
@@ -137,7 +137,7 @@ pub fn road_generator(
                     vbi_scenario::ErrorKind::InvalidValue,
                     "road.profile_file",
                     Some(span.clone()),
-                    message,
+                    format!("`road.profile_file` = \"{}\": {message}", path.display()),
                     Some("a CSV file with the header `x,elevation` (m, m, elevation positive up), sorted by x".into()),
                 )))
             };

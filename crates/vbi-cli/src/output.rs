@@ -4,8 +4,10 @@
 //! Files are first written into a staging directory beside the target,
 //! `DIR/.vbi-partial-<pid>/`. When every result is computed they are renamed into
 //! `DIR` one by one (a rename is atomic on one filesystem), with `manifest.json` last.
-//! A run that is killed therefore leaves no truncated file: at most a
-//! `.vbi-partial-*` directory, clearly marked partial, and no new `manifest.json`.
+//! The `manifest.json` of an earlier run is removed before the first rename, and the new
+//! one lists the SHA-256 of every file. A run that is killed therefore leaves no
+//! truncated file: at most a `.vbi-partial-*` directory, clearly marked partial, and
+//! either no `manifest.json` or the earlier one with the earlier files untouched.
 
 use std::fs;
 use std::io::Write;
@@ -47,12 +49,25 @@ impl OutputDir {
     /// Move every staged file into place, then write `manifest.json` (atomically) with
     /// the file list, the scenario text and hash, the vbi version and the seed.
     pub fn publish(self, scenario_text: Option<&str>, seed: Option<u64>) -> std::io::Result<()> {
+        // A manifest of an earlier run must not vouch for a mix of its files and ours if
+        // we are killed between two renames: remove it first (a directory without
+        // manifest.json is incomplete).
+        match fs::remove_file(self.target.join("manifest.json")) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
+        let mut file_sha256 = serde_json::Map::new();
+        for name in &self.files {
+            let bytes = fs::read(self.staging.join(name))?;
+            file_sha256.insert(name.clone(), json!(sha256_hex_bytes(&bytes)));
+        }
         for name in &self.files {
             fs::rename(self.staging.join(name), self.target.join(name))?;
         }
         let manifest = json!({
             "vbi_version": env!("CARGO_PKG_VERSION"),
             "files": self.files,
+            "file_sha256": file_sha256,
             "seed": seed,
             "scenario_sha256": scenario_text.map(sha256_hex),
             "scenario": scenario_text,
@@ -87,6 +102,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// SHA-256 of a text, hex (a small self-contained implementation, FIPS 180-4).
 pub fn sha256_hex(text: &str) -> String {
+    sha256_hex_bytes(text.as_bytes())
+}
+
+/// SHA-256 of bytes, hex.
+pub fn sha256_hex_bytes(bytes: &[u8]) -> String {
     const K: [u32; 64] = [
         0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
         0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
@@ -99,7 +119,7 @@ pub fn sha256_hex(text: &str) -> String {
     ];
     let mut h: [u32; 8] =
         [0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19];
-    let mut msg = text.as_bytes().to_vec();
+    let mut msg = bytes.to_vec();
     let bit_len = (msg.len() as u64).wrapping_mul(8);
     msg.push(0x80);
     while msg.len() % 64 != 56 {

@@ -104,6 +104,8 @@ impl SpanIndex {
 }
 
 fn join(prefix: &str, key: &str) -> String {
+    // An empty quoted key (`"" = 1`) is written `""` in a key path (found by fuzzing).
+    let key = if key.is_empty() { "\"\"" } else { key };
     if prefix.is_empty() {
         key.to_string()
     } else {
@@ -369,6 +371,7 @@ fn display_path(path: &str) -> &str {
 fn unknown_key(ctx: &Ctx, path: &str, span: Option<Range<usize>>, rest: &str) -> ScenarioError {
     // rest = "spnas`, expected one of `spans`, `modes`" | "x`, expected `from`" | "x`, there are no fields"
     let (name, tail) = rest.split_once('`').unwrap_or((rest, ""));
+    let name = if name.is_empty() { "\"\"" } else { name };
     let allowed: Vec<&str> = tail
         .split('`')
         .enumerate()

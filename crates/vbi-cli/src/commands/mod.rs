@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod info;
+pub mod limits;
 pub mod plot;
 pub mod reproduce;
 pub mod road;

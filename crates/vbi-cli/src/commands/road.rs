@@ -118,6 +118,7 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
 fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
     let overrides = crate::load::overrides(None, args.seed);
     let loaded = crate::load::load(scenario, &overrides)?;
+    crate::commands::limits::check_plan_size(&loaded.model)?;
     let plan = StepPlan::new(&loaded.model)?;
     let nw = plan.wheels();
     let points = plan.schedule.point_count();

@@ -150,6 +150,7 @@ fn print_monte_carlo(mc: &MonteCarloResult) {
 pub fn run(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u64>, quiet: bool) -> Result<(), CliError> {
     let loaded = load(arg, &overrides(samples, seed))?;
     let model = &loaded.model;
+    crate::commands::limits::check_plan_size(model)?;
     let plan = StepPlan::new(model)?;
     let samples = loaded.spec.samples;
     check_size(samples, plan.steps(), plan.dofs())?;

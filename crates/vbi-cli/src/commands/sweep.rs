@@ -26,6 +26,7 @@ pub fn sweep(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u
     if axes.is_empty() {
         return Err(CliError::input(format!("`{arg}` has no [sweep] table: nothing to sweep")));
     }
+    crate::commands::limits::check_sweep_cells(&axes)?;
     let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
     for axis in &axes {
         let mut next = Vec::new();
@@ -40,10 +41,15 @@ pub fn sweep(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u
     }
     // Validate every cell before running any.
     let mut loaded_cells = Vec::with_capacity(cells.len());
+    let mut plan_bytes = 0.0;
     for cell in &cells {
         let mut ov = base.clone();
         ov.extend(cell.iter().cloned());
         let loaded = load_source(source.clone(), &ov)?;
+        crate::commands::limits::check_plan_size(&loaded.model)?;
+        // Every cell's plan is held until the runs: bound their sum too.
+        plan_bytes += crate::commands::limits::plan_estimate(&loaded.model)?.0;
+        crate::commands::limits::check_sweep_plan_bytes(plan_bytes, cells.len())?;
         let plan = StepPlan::new(&loaded.model)?;
         crate::commands::run::check_size(loaded.spec.samples, plan.steps(), plan.dofs())?;
         loaded_cells.push((loaded, plan));
