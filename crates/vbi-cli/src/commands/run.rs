@@ -157,6 +157,7 @@ pub fn run(
 ) -> Result<(), CliError> {
     let loaded = load(arg, &overrides(samples, seed))?;
     let model = &loaded.model;
+    crate::commands::limits::check_plan_size(model)?;
     let plan = StepPlan::new(model)?;
     let wants_covariance = covariance
         || matches!(&loaded.random, Some((_, s)) if s.analysis == vbi_scenario::road::AnalysisMethod::Covariance);
