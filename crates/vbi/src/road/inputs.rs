@@ -405,12 +405,12 @@ impl PreparedInputs for TimeDomainPlan {
                 state[i] = next[i];
             }
         }
-        let inverse_dt = 1.0 / self.time_step;
+        let dt = self.time_step;
         rate[..wheels].fill(0.0);
         for n in 1..points {
             for j in 0..wheels {
                 let i = n * wheels + j;
-                rate[i] = (elevation[i] - elevation[i - wheels]) * inverse_dt;
+                rate[i] = (elevation[i] - elevation[i - wheels]) / dt;
             }
         }
     }
