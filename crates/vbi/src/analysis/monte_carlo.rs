@@ -20,6 +20,10 @@ use crate::solve::{StepPlan, simulate};
 /// Samples advanced together by one worker.
 pub const BLOCK: usize = 64;
 
+/// Blocks run in parallel before their partial results are reduced (bounds the memory
+/// of a run with many samples).
+const GROUP_BLOCKS: usize = 64;
+
 /// Summary statistics of one quantity over the samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SummaryStats {
@@ -169,70 +173,72 @@ pub fn run_monte_carlo(
     let prepared = generator.prepare(&plan.schedule);
     let prepared: &dyn PreparedInputs = prepared.as_ref();
     let operators = BlockOperators::new(plan);
-    let outputs: Vec<BlockOutput> = (0..blocks)
-        .into_par_iter()
-        .map(|b| {
-            let first = b * BLOCK;
-            let count = BLOCK.min(samples - first);
-            let out = run_block(plan, &operators, &geometry, prepared, first, count);
-            progress(count);
-            out
-        })
-        .collect();
-
-    // A non-finite state: locate it exactly with the single-sample integrator.
-    for out in &outputs {
-        if out.non_finite {
-            let size = plan.schedule.point_count() * plan.wheels();
-            for s in 0..out.count {
-                let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
-                prepared.fill((out.first + s) as u64, &mut e, &mut r);
-                simulate(plan, &e, &r, &mut ())?;
-            }
-            return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
-        }
-    }
-
     let np = geometry.positions.len();
     let points = plan.schedule.point_count();
     let mut per_sample = Vec::with_capacity(samples);
-    for out in &outputs {
-        for s in 0..out.count {
-            let mut r_dm = Vec::with_capacity(np);
-            let mut ifs = Vec::with_capacity(np);
-            let mut mifs = Vec::with_capacity(np);
-            for (p, reference) in references.iter().enumerate() {
-                let d = out.max_deflection[p * BLOCK + s];
-                r_dm.push(d);
-                ifs.push(impact_factor(d, reference.max_deflection));
-                let m_s = reference.extreme_moment;
-                let m_d = if m_s >= 0.0 { out.max_moment[p * BLOCK + s] } else { out.min_moment[p * BLOCK + s] };
-                mifs.push(impact_factor(m_d, m_s));
-            }
-            per_sample.push(SampleResult {
-                index: (out.first + s) as u64,
-                max_dynamic_deflection: r_dm,
-                impact_factor: ifs,
-                moment_impact_factor: mifs,
-                lifted_off: out.lifted[s],
-            });
-        }
-    }
-
     // Chan et al. pairwise combination of block means and M2, in block order.
     let mut mean = vec![0.0; points * np];
     let mut m2 = vec![0.0; points * np];
     let mut total = 0usize;
-    for out in &outputs {
-        let nb = out.count as f64;
-        let na = total as f64;
-        let n = na + nb;
-        for k in 0..points * np {
-            let delta = out.env_mean[k] - mean[k];
-            mean[k] += delta * nb / n;
-            m2[k] += out.env_m2[k] + delta * delta * na * nb / n;
+    // Blocks run in parallel a group at a time and are reduced in index order, so the
+    // memory held does not grow with the number of samples beyond the per-sample
+    // results, and the result does not depend on the thread count.
+    for group in (0..blocks).collect::<Vec<_>>().chunks(GROUP_BLOCKS) {
+        let outputs: Vec<BlockOutput> = group
+            .par_iter()
+            .map(|&b| {
+                let first = b * BLOCK;
+                let count = BLOCK.min(samples - first);
+                let out = run_block(plan, &operators, &geometry, prepared, first, count);
+                progress(count);
+                out
+            })
+            .collect();
+
+        // A non-finite state: locate it exactly with the single-sample integrator.
+        for out in &outputs {
+            if out.non_finite {
+                let size = plan.schedule.point_count() * plan.wheels();
+                for s in 0..out.count {
+                    let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
+                    prepared.fill((out.first + s) as u64, &mut e, &mut r);
+                    simulate(plan, &e, &r, &mut ())?;
+                }
+                return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
+            }
         }
-        total += out.count;
+
+        for out in &outputs {
+            for s in 0..out.count {
+                let mut r_dm = Vec::with_capacity(np);
+                let mut ifs = Vec::with_capacity(np);
+                let mut mifs = Vec::with_capacity(np);
+                for (p, reference) in references.iter().enumerate() {
+                    let d = out.max_deflection[p * BLOCK + s];
+                    r_dm.push(d);
+                    ifs.push(impact_factor(d, reference.max_deflection));
+                    let m_s = reference.extreme_moment;
+                    let m_d = if m_s >= 0.0 { out.max_moment[p * BLOCK + s] } else { out.min_moment[p * BLOCK + s] };
+                    mifs.push(impact_factor(m_d, m_s));
+                }
+                per_sample.push(SampleResult {
+                    index: (out.first + s) as u64,
+                    max_dynamic_deflection: r_dm,
+                    impact_factor: ifs,
+                    moment_impact_factor: mifs,
+                    lifted_off: out.lifted[s],
+                });
+            }
+            let nb = out.count as f64;
+            let na = total as f64;
+            let n = na + nb;
+            for k in 0..points * np {
+                let delta = out.env_mean[k] - mean[k];
+                mean[k] += delta * nb / n;
+                m2[k] += out.env_m2[k] + delta * delta * na * nb / n;
+            }
+            total += out.count;
+        }
     }
     let denom = if samples > 1 { (samples - 1) as f64 } else { 1.0 };
     let envelope_mean = (0..np).map(|p| (0..points).map(|n| mean[n * np + p]).collect()).collect();
