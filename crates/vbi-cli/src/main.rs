@@ -87,6 +87,13 @@ enum Command {
         /// Repetitions (the best is reported).
         #[arg(long, default_value_t = 3)]
         repeat: usize,
+        /// Time step, s (default: the scenario's, 0.005).
+        #[arg(long)]
+        time_step: Option<f64>,
+        /// Also time 1k, 10k and 100k samples at the time step and at half of it, each
+        /// in a fresh process, with its peak memory (VmHWM).
+        #[arg(long)]
+        scaling: bool,
     },
     /// Reproduce the paper's studies from the built-in examples: writes DIR/index.html
     /// (figures as inline SVG, PNG copies beside it; tables with CSV copies).
@@ -133,7 +140,9 @@ fn main() -> ExitCode {
         Command::Sweep { scenario, out, samples, seed, quiet } => {
             commands::sweep::sweep(&scenario, out.as_deref(), samples, seed, quiet)
         }
-        Command::Bench { samples, repeat } => commands::bench::bench(samples, repeat),
+        Command::Bench { samples, repeat, time_step, scaling } => {
+            commands::bench::bench(samples, repeat, time_step, scaling)
+        }
         Command::Examples { name } => commands::info::examples(name.as_deref()),
         Command::Reproduce { out, samples, quiet } => commands::reproduce::reproduce(&out, samples, quiet),
         Command::Plot { dir } => commands::plot::plot(&dir),

@@ -1,8 +1,16 @@
 //! `vbi bench`: Monte Carlo throughput on Example 1 with the 5-DOF truck.
+//!
+//! `vbi bench --scaling` adds a table of time, throughput and peak memory for 1k, 10k
+//! and 100k samples, at the scenario's time step and at half of it (twice the steps), to
+//! show that the cost is linear in samples and in steps and that memory grows with the
+//! samples only by what each sample keeps. Each cell runs in a fresh `vbi bench`
+//! process, so that its peak RSS (VmHWM) is its own: within one process the allocator
+//! keeps freed memory, and a later, smaller run would reuse it unseen.
 
+use std::process::Command;
 use std::time::Instant;
 
-use vbi::analysis::{probe_references, run_monte_carlo};
+use vbi::analysis::{SampleResult, probe_references, run_monte_carlo};
 use vbi::solve::StepPlan;
 
 use crate::error::CliError;
@@ -24,23 +32,52 @@ pub fn peak_flops() -> (f64, String) {
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) as f64;
     let mhz = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|t| t.lines().find(|l| l.starts_with("cpu MHz")).and_then(|l| l.split(':').nth(1)).and_then(|v| v.trim().parse::<f64>().ok()))
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("cpu MHz"))
+                .and_then(|l| l.split(':').nth(1))
+                .and_then(|v| v.trim().parse::<f64>().ok())
+        })
         .unwrap_or(2000.0);
     let peak = cores * mhz * 1e6 * 16.0;
     (peak, format!("{cores} cores × {mhz:.0} MHz × 16 flop/cycle"))
 }
 
-/// `vbi bench [--samples N] [--repeat R]`.
-pub fn bench(samples: usize, repeat: usize) -> Result<(), CliError> {
+/// A field of /proc/self/status in bytes (`VmHWM`, `VmRSS`), if readable.
+fn status_bytes(key: &str) -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let rest = status.lines().find_map(|l| l.strip_prefix(key)?.strip_prefix(':'))?;
+    let kb: u64 = rest.trim().trim_end_matches("kB").trim().parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn mib(bytes: u64) -> f64 {
+    bytes as f64 / 1_048_576.0
+}
+
+/// Prefix of the output line that reports the peak RSS (parsed by `--scaling`).
+const PEAK_LINE: &str = "peak RSS:";
+
+/// `vbi bench [--samples N] [--repeat R] [--time-step DT] [--scaling]`.
+///
+/// `time_step` overrides the scenario's time step, s (default: the scenario's, 0.005).
+pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: bool) -> Result<(), CliError> {
     if samples == 0 || repeat == 0 {
         return Err(CliError::input("--samples and --repeat must be at least 1"));
     }
+    if let Some(dt) = time_step.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
+        return Err(CliError::input(format!("--time-step must be a positive number of seconds, got {dt}")));
+    }
     let source = read_source("example1")?;
     let start = Instant::now();
-    let loaded = load_source(source, &[])?;
+    let mut loaded = load_source(source, &[])?;
+    if let Some(dt) = time_step {
+        loaded.model.solver.time_step = dt;
+    }
     let plan = StepPlan::new(&loaded.model)?;
     let references = probe_references(&loaded.model);
     let setup = start.elapsed().as_secs_f64();
+    let rss_before = status_bytes("VmRSS");
     let mut best = f64::INFINITY;
     let mut mean_if = 0.0;
     for _ in 0..repeat {
@@ -54,12 +91,117 @@ pub fn bench(samples: usize, repeat: usize) -> Result<(), CliError> {
     let damped = plan.tyre_damping.iter().any(|&c| c != 0.0);
     let flops = flops_per_sample_step(plan.dofs(), plan.modes, plan.wheels(), loaded.model.probes.len(), damped);
     let (peak, how) = peak_flops();
-    println!("vbi bench: {} ({}), {} DOFs, {} steps of {} s", loaded.spec.name, loaded.road.description, plan.dofs(), plan.steps(), plan.coefficients.dt);
+    println!(
+        "vbi bench: {} ({}), {} DOFs, {} steps of {} s",
+        loaded.spec.name,
+        loaded.road.description,
+        plan.dofs(),
+        plan.steps(),
+        plan.coefficients.dt
+    );
     println!("threads:              {}", rayon::current_num_threads());
     println!("setup (parse, modes, plan, R_sm): {:.4} s", setup);
     println!("samples:              {samples} (best of {repeat}: {best:.4} s), mean I = {mean_if:.4}");
     println!("sample-steps/s:       {rate:.3e}");
     println!("flop per sample-step: {flops:.0} (structural solve only; road generation not counted)");
-    println!("achieved:             {:.3e} flop/s = {:.2} % of peak {:.3e} flop/s ({how})", rate * flops, 100.0 * rate * flops / peak, peak);
+    println!(
+        "achieved:             {:.3e} flop/s = {:.2} % of peak {:.3e} flop/s ({how})",
+        rate * flops,
+        100.0 * rate * flops / peak,
+        peak
+    );
+    if let (Some(hwm), Some(before)) = (status_bytes("VmHWM"), rss_before) {
+        println!("{PEAK_LINE:<21} {:.1} MiB (VmHWM; {:.1} MiB before the Monte Carlo runs)", mib(hwm), mib(before));
+    }
+    if scaling {
+        scaling_table(repeat, loaded.model.solver.time_step)?;
+    }
+    Ok(())
+}
+
+/// What one child `vbi bench` reported.
+struct Cell {
+    samples: usize,
+    steps: usize,
+    /// Best wall time of the Monte Carlo call, s.
+    best: f64,
+    /// Peak RSS of the process, bytes.
+    peak: Option<u64>,
+}
+
+/// Run `vbi bench --samples N --repeat R --time-step DT` in a fresh process and read its
+/// step count, best time and peak RSS from its output.
+fn run_cell(samples: usize, repeat: usize, time_step: f64) -> Result<Cell, CliError> {
+    let exe = std::env::current_exe()?;
+    let output = Command::new(exe)
+        .args(["bench", "--samples", &samples.to_string(), "--repeat", &repeat.to_string()])
+        .args(["--time-step", &format!("{time_step:e}")])
+        .output()?;
+    let text = String::from_utf8_lossy(&output.stdout);
+    if !output.status.success() {
+        return Err(CliError::runtime(format!(
+            "vbi bench --samples {samples} --time-step {time_step} failed: {}",
+            String::from_utf8_lossy(&output.stderr)
+        )));
+    }
+    let unreadable = || CliError::runtime(format!("unexpected output of vbi bench:\n{text}"));
+    // "vbi bench: ..., 8 DOFs, 467 steps of 0.005 s"
+    let steps = text
+        .lines()
+        .next()
+        .and_then(|l| l.split(" steps of").next()?.rsplit(' ').next()?.parse().ok())
+        .ok_or_else(unreadable)?;
+    // "samples:              10000 (best of 3: 0.3787 s), mean I = ..."
+    let best = text
+        .lines()
+        .find(|l| l.starts_with("samples:"))
+        .and_then(|l| l.split_once("best of ")?.1.split_once(": ")?.1.split(" s)").next()?.trim().parse().ok())
+        .ok_or_else(unreadable)?;
+    // "peak RSS:             45.9 MiB (VmHWM; ...)"
+    let peak = text
+        .lines()
+        .find_map(|l| l.strip_prefix(PEAK_LINE))
+        .and_then(|l| l.split_whitespace().next()?.parse::<f64>().ok())
+        .map(|m| (m * 1_048_576.0) as u64);
+    Ok(Cell { samples, steps, best, peak })
+}
+
+/// `--scaling`: 1k, 10k and 100k samples at the time step `time_step` (steps ×1) and at
+/// half of it (steps ×2), each in its own process.
+fn scaling_table(repeat: usize, time_step: f64) -> Result<(), CliError> {
+    println!();
+    println!("scaling: each cell a fresh `vbi bench` process, best of {repeat}; peak RSS = its VmHWM");
+    println!(
+        "{:>8} {:>6} {:>10} {:>14} {:>12} {:>11}",
+        "samples", "steps", "time (s)", "sample-steps/s", "ns/smp-step", "peak (MiB)"
+    );
+    let mut cells = Vec::new();
+    for factor in [1.0, 2.0] {
+        for samples in [1_000usize, 10_000, 100_000] {
+            let cell = run_cell(samples, repeat, time_step / factor)?;
+            let sample_steps = cell.samples as f64 * cell.steps as f64;
+            println!(
+                "{:>8} {:>6} {:>10.4} {:>14.3e} {:>12.2} {:>11}",
+                cell.samples,
+                cell.steps,
+                cell.best,
+                sample_steps / cell.best,
+                1e9 * cell.best / sample_steps,
+                cell.peak.map_or("n/a".to_string(), |b| format!("{:.1}", mib(b)))
+            );
+            cells.push(cell);
+        }
+    }
+    let per_sample = std::mem::size_of::<SampleResult>() + 3 * std::mem::size_of::<f64>();
+    for row in cells.chunks(3) {
+        if let (Some(a), Some(b)) = (row[1].peak, row[2].peak) {
+            let growth = (b as f64 - a as f64) / (row[2].samples - row[1].samples) as f64;
+            println!(
+                "memory per added sample, {} steps (10k → 100k): {growth:.0} B \
+                 (a per-sample result holds {per_sample} B for one probe, plus allocator overhead)",
+                row[1].steps
+            );
+        }
+    }
     Ok(())
 }
