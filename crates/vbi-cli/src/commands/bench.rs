@@ -113,9 +113,39 @@ pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: boo
     if let (Some(hwm), Some(before)) = (status_bytes("VmHWM"), rss_before) {
         println!("{PEAK_LINE:<21} {:.1} MiB (VmHWM; {:.1} MiB before the Monte Carlo runs)", mib(hwm), mib(before));
     }
+    deterministic_run(repeat)?;
     if scaling {
         scaling_table(repeat, loaded.model.solver.time_step)?;
     }
+    Ok(())
+}
+
+/// One deterministic run of Example 1 on a smooth road (the truck, 8 DOFs): building
+/// the step plan, and integrating with the history recorder, in steps per second.
+fn deterministic_run(repeat: usize) -> Result<(), CliError> {
+    let loaded = load_source(read_source("example1_smooth")?, &[])?;
+    let references = probe_references(&loaded.model);
+    let runs = 200 * repeat;
+    let (mut plan_time, mut run_time) = (f64::INFINITY, f64::INFINITY);
+    let mut steps = 0;
+    for _ in 0..runs {
+        let t0 = Instant::now();
+        let plan = StepPlan::new(&loaded.model)?;
+        let t1 = Instant::now();
+        let report = vbi::analysis::run_once(&loaded.model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
+        let t2 = Instant::now();
+        steps = report.steps;
+        plan_time = plan_time.min((t1 - t0).as_secs_f64());
+        run_time = run_time.min((t2 - t1).as_secs_f64());
+    }
+    println!(
+        "deterministic run:    {steps} steps, {} DOFs: plan {:.3} ms + integration {:.3} ms = {:.3e} steps/s ({:.3} ms per 1000 steps; best of {runs})",
+        loaded.model.vehicle.dof_count() + loaded.model.bridge.mode_count(),
+        plan_time * 1e3,
+        run_time * 1e3,
+        steps as f64 / (plan_time + run_time),
+        (plan_time + run_time) * 1e3 / steps as f64 * 1000.0
+    );
     Ok(())
 }
 
