@@ -96,7 +96,8 @@ pub fn exercise(text: &str) -> Outcome {
         Ok(d) => d,
         Err(_) => return Outcome::PlanRefused,
     };
-    if !(duration / model.solver.time_step <= MAX_FUZZ_STEPS) {
+    let steps = duration / model.solver.time_step;
+    if steps.is_nan() || steps > MAX_FUZZ_STEPS {
         return Outcome::SkippedLarge;
     }
     match StepPlan::new(&model) {

@@ -75,9 +75,11 @@ pub fn load_source(source: Source, overrides: &[(String, toml::Value)]) -> Resul
     Ok(Loaded { source, spec, model, generator, road })
 }
 
-/// Read and load `arg`.
+/// Read and load `arg`; print the scenario's warnings on stderr.
 pub fn load(arg: &str, overrides: &[(String, toml::Value)]) -> Result<Loaded, CliError> {
-    load_source(read_source(arg)?, overrides)
+    let loaded = load_source(read_source(arg)?, overrides)?;
+    loaded.spec.warnings.iter().for_each(|w| eprint!("{}", w.render_plain()));
+    Ok(loaded)
 }
 
 /// The road generator of a scenario, and the facts about it reports print.

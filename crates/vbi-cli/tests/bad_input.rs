@@ -234,6 +234,20 @@ fn bad_options_exit_2() {
     let r = run(vbi().arg("plot").arg(empty.path()));
     assert_refused(&r, empty.path(), "plot of an empty directory");
     assert!(flat(&stderr(&r)).contains("nothing to plot"));
+    // `vbi plot` on malformed results: a short row, a file that is not a history.
+    for (file, text, needle) in [
+        ("history.csv", "time,front_axle_position\n0,1\n0.1", "history.csv:3"),
+        ("history.csv", "garbage", "history.csv:1"),
+        ("sweep.csv", "a,b\n", "sweep.csv:1"),
+    ] {
+        let bad = TempDir::new("bad-plot");
+        std::fs::write(bad.join(file), text).unwrap();
+        let r = run(vbi().arg("plot").arg(bad.path()));
+        assert_eq!(r.status.code(), Some(2), "{file}: {}", stderr(&r));
+        assert!(!stderr(&r).contains("panicked"));
+        assert!(stderr(&r).contains(needle), "{}", stderr(&r));
+        assert_eq!(entries(bad.path()), [file], "no figure for a malformed {file}");
+    }
 }
 
 /// Snapshots of CLI option errors (stable texts of our own, not clap's usage).

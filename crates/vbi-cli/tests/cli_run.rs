@@ -270,3 +270,33 @@ fn check_figures(dir: &Path, stem: &str) {
         assert!(b.starts_with(b"\x89PNG\r\n\x1a\n") && b.len() > 1000, "{f} is not a PNG");
     }
 }
+
+/// The progress bar is silent when stderr is not a terminal (here a pipe), even without
+/// --quiet: a Monte Carlo run prints nothing on stderr.
+#[test]
+fn progress_bar_is_silent_on_a_pipe() {
+    let o = run(vbi().args(["run", "example1", "--samples", "200"]));
+    assert_code(&o, 0);
+    assert_eq!(stderr(&o), "", "stderr of a piped Monte Carlo run");
+    assert!(stdout(&o).contains("Monte Carlo: 200 samples"));
+}
+
+/// Scenario warnings (doubtful but legal settings) are printed on stderr, and stdout
+/// stays clean: `road.samples` = 5 on a smooth road makes one run and says so.
+#[test]
+fn scenario_warnings_go_to_stderr() {
+    let dir = TempDir::new("warn");
+    let text = example1_text();
+    let road = text.find("[road]").unwrap();
+    let scenario = dir.join("smooth_samples.toml");
+    std::fs::write(&scenario, format!("{}[road]\ninput = \"smooth\"\nsamples = 5\n", &text[..road])).unwrap();
+    let o = run(vbi().arg("run").arg(&scenario));
+    assert_code(&o, 0);
+    let err = flat(&stderr(&o));
+    assert!(err.contains("`road.samples` = 5 is ignored"), "{err}");
+    assert!(!stdout(&o).contains("Monte Carlo"), "{}", stdout(&o));
+    let o = run(vbi().arg("modes").arg(&scenario).arg("--json"));
+    assert_code(&o, 0);
+    assert!(serde_json::from_str::<serde_json::Value>(&stdout(&o)).is_ok(), "stdout: {}", stdout(&o));
+    assert!(flat(&stderr(&o)).contains("is ignored"));
+}

@@ -389,11 +389,11 @@ fn main() {
                 let message = last_panic.lock().map(|m| m.clone()).unwrap_or_default();
                 // One artifact per distinct panic location.
                 let location = message.lines().next().unwrap_or("").to_string();
-                if !panics.contains_key(&location) {
+                if let std::collections::btree_map::Entry::Vacant(slot) = panics.entry(location) {
                     let _ = std::fs::create_dir_all(&artifacts);
                     let path = artifacts.join(format!("panic-{:016x}.toml", fnv1a(&text)));
                     let _ = std::fs::write(&path, &text);
-                    panics.insert(location, (message, path));
+                    slot.insert((message, path));
                 }
             }
         }

@@ -36,7 +36,7 @@ pub fn check_plan_size(model: &Model) -> Result<(), CliError> {
     let cap =
         std::env::var("VBI_MAX_PLAN_BYTES").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(DEFAULT_MAX_PLAN_BYTES);
     let (bytes, steps) = plan_estimate(model)?;
-    if !(bytes <= cap) {
+    if bytes.is_nan() || cap.is_nan() || bytes > cap {
         return Err(CliError::input(format!(
             "the run has {steps:.0} time steps and its step plan would need about {:.1} GB of memory, above the \
              cap of {:.1} GB; raise `solver.time_step` or shorten the run (`motion.duration`), or set \
@@ -68,7 +68,7 @@ pub fn check_sweep_cells(axes: &[vbi_scenario::SweepAxis]) -> Result<(), CliErro
 pub fn check_sweep_plan_bytes(total: f64, cells: usize) -> Result<(), CliError> {
     let cap =
         std::env::var("VBI_MAX_PLAN_BYTES").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(DEFAULT_MAX_PLAN_BYTES);
-    if !(total <= cap) {
+    if total.is_nan() || cap.is_nan() || total > cap {
         return Err(CliError::input(format!(
             "the step plans of the {cells} sweep cells would need more than {:.1} GB of memory together, above the \
              cap of {:.1} GB; sweep fewer values, raise `solver.time_step`, or set VBI_MAX_PLAN_BYTES",

@@ -22,6 +22,7 @@ pub fn sweep(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u
     let source = read_source(arg)?;
     let base = overrides(samples, seed);
     let first = load_source(source.clone(), &base)?;
+    first.spec.warnings.iter().for_each(|w| eprint!("{}", w.render_plain()));
     let axes = first.spec.sweep.clone();
     if axes.is_empty() {
         return Err(CliError::input(format!("`{arg}` has no [sweep] table: nothing to sweep")));
