@@ -109,7 +109,7 @@ fn rms_line(out: &str) -> (f64, f64) {
 /// `vbi road --class C --length 20000 --dx 0.05 --seed 1`: the file has the header
 /// `x,elevation` and one row per printed point; the printed theoretical RMS is the
 /// closed form σ² = π·n0²·Gd(n0)/(2·n_c) (model notes §6) with Gd = 256e-6 m³ (class C),
-/// n0 = 0.1, n_c = 0.011 cycles/m, i.e. 19.1226 mm (printed to 1e-4 mm); the printed
+/// n0 = 0.1, n_c = 0.011 cycles/m, i.e. 19.1198 mm (printed to 1e-4 mm); the printed
 /// sample RMS equals the RMS recomputed from the file (same data, 1e-4 mm print
 /// precision), and lies within 10 % of the theoretical one: the profile is an
 /// Ornstein–Uhlenbeck process in x with rate α = 2π·n_c = 0.0691 /m, so the relative
