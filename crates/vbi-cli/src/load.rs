@@ -31,7 +31,11 @@ pub fn read_source(arg: &str) -> Result<Source, CliError> {
         return Ok(Source { origin: arg.to_string(), text, base_dir });
     }
     if let Some(text) = embedded::example(arg) {
-        return Ok(Source { origin: format!("{arg} (built-in)"), text: text.to_string(), base_dir: PathBuf::from(".") });
+        return Ok(Source {
+            origin: format!("{arg} (built-in)"),
+            text: text.to_string(),
+            base_dir: PathBuf::from("."),
+        });
     }
     let names: Vec<&str> = embedded::EXAMPLES.iter().map(|(n, _)| *n).collect();
     Err(CliError::input(format!(
@@ -99,7 +103,13 @@ pub fn road_generator(
     match &spec.road {
         RoadSettings::Smooth => Ok((
             Box::new(ProfileInputs { profile: SmoothRoad, label: "smooth road".into() }),
-            RoadFacts { description: "smooth road".into(), input: "smooth".into(), rms: None, rms_other_convention: None, seed: None },
+            RoadFacts {
+                description: "smooth road".into(),
+                input: "smooth".into(),
+                rms: None,
+                rms_other_convention: None,
+                seed: None,
+            },
         )),
         RoadSettings::Random(settings) => {
             let road = settings.to_numerics();
@@ -117,12 +127,14 @@ pub fn road_generator(
                 Convention::Iso => Convention::Paper,
                 Convention::Paper => Convention::Iso,
             };
-            let class = settings.spectrum.class.clone().unwrap_or_else(|| format!("Gd(n0) = {:.3e} m³", sp.coefficient));
+            let class =
+                settings.spectrum.class.clone().unwrap_or_else(|| format!("Gd(n0) = {:.3e} m³", sp.coefficient));
             let description = format!(
                 "random road, class {class}, {} convention, {} spectrum, input `{}`, initial `{}`",
                 sp.convention.name(),
                 match sp.shape {
-                    vbi::road::spectrum::SpectrumShape::Shaped { cutoff } => format!("shaped (n_c = {cutoff} cycles/m)"),
+                    vbi::road::spectrum::SpectrumShape::Shaped { cutoff } =>
+                        format!("shaped (n_c = {cutoff} cycles/m)"),
                     vbi::road::spectrum::SpectrumShape::PowerLaw { n_min, n_max, waviness } =>
                         format!("ISO power law (w = {waviness}, {n_min}–{n_max} cycles/m)"),
                 },
@@ -149,7 +161,8 @@ pub fn road_generator(
                     Some("a CSV file with the header `x,elevation` (m, m, elevation positive up), sorted by x".into()),
                 )))
             };
-            let text = std::fs::read_to_string(&full).map_err(|e| bad(format!("cannot read `{}`: {e}", full.display())))?;
+            let text =
+                std::fs::read_to_string(&full).map_err(|e| bad(format!("cannot read `{}`: {e}", full.display())))?;
             let profile = vbi::road::profile::MeasuredProfile::parse_csv(&text)
                 .map_err(|e| bad(format!("`{}`: {e}", full.display())))?;
             let plan_extent = path_extent(model)?;
@@ -163,7 +176,13 @@ pub fn road_generator(
                 )));
             }
             let label = format!("measured profile {}", full.display());
-            let facts = RoadFacts { description: label.clone(), input: "measured".into(), rms: None, rms_other_convention: None, seed: None };
+            let facts = RoadFacts {
+                description: label.clone(),
+                input: "measured".into(),
+                rms: None,
+                rms_other_convention: None,
+                seed: None,
+            };
             Ok((Box::new(ProfileInputs { profile, label }), facts))
         }
     }
@@ -171,7 +190,8 @@ pub fn road_generator(
 
 /// The x range the wheels cover over the run.
 fn path_extent(model: &Model) -> Result<(f64, f64), CliError> {
-    let duration = vbi::motion::run_duration(&model.motion, model.bridge.length(), model.vehicle.wheelbase(), &model.run_length)?;
+    let duration =
+        vbi::motion::run_duration(&model.motion, model.bridge.length(), model.vehicle.wheelbase(), &model.run_length)?;
     let start = model.motion.at(0.0).position;
     let end = model.motion.at(duration).position;
     Ok((start - model.vehicle.wheelbase(), end))

@@ -16,7 +16,6 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-
 /// Vehicle–bridge interaction dynamics under random road roughness.
 #[derive(Debug, Parser)]
 #[command(name = "vbi", version, about, long_about = None)]

@@ -49,10 +49,7 @@ fn header(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts) -> serde
     m.insert("vbi_version".into(), json!(env!("CARGO_PKG_VERSION")));
     m.insert("units".into(), json!("SI: m, kg, N, s; deflection positive down; moment sagging positive"));
     m.insert("angular_frequency".into(), json!(omega));
-    m.insert(
-        "frequency_hz".into(),
-        json!(omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect::<Vec<_>>()),
-    );
+    m.insert("frequency_hz".into(), json!(omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect::<Vec<_>>()));
     m.insert("damping_ratio".into(), json!(model.bridge.damping_ratios()));
     m.insert(
         "vehicle".into(),
@@ -180,7 +177,8 @@ pub fn history_csv(model: &Model, plan: &StepPlan, report: &RunReport) -> String
     out.push_str(&cols.join(","));
     out.push('\n');
     for n in 0..h.time.len() {
-        let mut row = vec![format!("{:.6}", h.time[n]), format!("{:.6}", h.front_position[n]), format!("{:.6}", h.speed[n])];
+        let mut row =
+            vec![format!("{:.6}", h.time[n]), format!("{:.6}", h.front_position[n]), format!("{:.6}", h.speed[n])];
         row.extend(h.deflection.iter().map(|d| csv_number(d[n])));
         row.extend(h.moment.iter().map(|d| csv_number(d[n])));
         row.extend(h.contact_force.iter().map(|d| csv_number(d[n])));

@@ -77,7 +77,9 @@ fn reproduce_writes_a_complete_self_contained_report() {
         svgs += 1;
         rest = &rest[end..];
     }
-    for id in ["fig2ab", "fig2cd", "fig3a", "fig3b", "fig5", "fig6a", "fig6b", "fig7", "fig9a", "fig9b", "fig10", "fig12"] {
+    for id in
+        ["fig2ab", "fig2cd", "fig3a", "fig3b", "fig5", "fig6a", "fig6b", "fig7", "fig9a", "fig9b", "fig10", "fig12"]
+    {
         assert!(ids.contains(id), "figure {id} missing");
         assert!(dir.join(format!("{id}.png")).is_file(), "{id}.png missing");
         let svg = std::fs::read_to_string(dir.join(format!("{id}.svg"))).unwrap();

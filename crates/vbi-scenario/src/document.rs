@@ -24,27 +24,20 @@ pub(crate) struct Ctx {
 
 impl Ctx {
     pub fn new(origin: &str, text: &str) -> Self {
-        Self {
-            source: NamedSource::new(origin, Arc::from(text)),
-            text_len: text.len(),
-            overridden: Vec::new(),
-        }
+        Self { source: NamedSource::new(origin, Arc::from(text)), text_len: text.len(), overridden: Vec::new() }
     }
 
     /// 1-based line of a byte offset.
     pub fn line_of(&self, offset: usize) -> usize {
         let text: &str = self.source.inner();
-        text.get(..offset.min(text.len()))
-            .map_or(1, |t| t.matches('\n').count() + 1)
+        text.get(..offset.min(text.len())).map_or(1, |t| t.matches('\n').count() + 1)
     }
 
     /// The override that set `path` (or a table containing it), if any.
     fn override_of(&self, path: &str) -> Option<&(String, String)> {
         self.overridden.iter().rev().find(|(p, _)| {
             path == p
-                || path
-                    .strip_prefix(p.as_str())
-                    .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+                || path.strip_prefix(p.as_str()).is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
         })
     }
 
@@ -106,11 +99,7 @@ impl SpanIndex {
 fn join(prefix: &str, key: &str) -> String {
     // An empty quoted key (`"" = 1`) is written `""` in a key path (found by fuzzing).
     let key = if key.is_empty() { "\"\"" } else { key };
-    if prefix.is_empty() {
-        key.to_string()
-    } else {
-        format!("{prefix}.{key}")
-    }
+    if prefix.is_empty() { key.to_string() } else { format!("{prefix}.{key}") }
 }
 
 fn index_table(table: &DeTable<'_>, prefix: &str, out: &mut Vec<(String, Range<usize>)>) {
@@ -135,22 +124,13 @@ fn index_value(value: &Spanned<DeValue<'_>>, path: &str, out: &mut Vec<(String, 
 }
 
 /// Parse the text; a syntax error becomes a diagnostic.
-pub(crate) fn parse_text<'a>(
-    ctx: &Ctx,
-    text: &'a str,
-) -> Result<Spanned<DeTable<'a>>, ScenarioError> {
+pub(crate) fn parse_text<'a>(ctx: &Ctx, text: &'a str) -> Result<Spanned<DeTable<'a>>, ScenarioError> {
     DeTable::parse(text).map_err(|e| {
         let mut msg = e.message().trim().to_string();
         // toml reports `key =` followed by nothing as an unquoted string; say what it is.
         if let Some(span) = e.span() {
-            let rest_of_line = text
-                .get(span.start..)
-                .and_then(|r| r.lines().next())
-                .unwrap_or("");
-            let before = text
-                .get(..span.start)
-                .and_then(|b| b.lines().last())
-                .unwrap_or("");
+            let rest_of_line = text.get(span.start..).and_then(|r| r.lines().next()).unwrap_or("");
+            let before = text.get(..span.start).and_then(|b| b.lines().last()).unwrap_or("");
             if before.trim_end().ends_with('=')
                 && (rest_of_line.trim().is_empty() || rest_of_line.trim().starts_with('#'))
             {
@@ -174,22 +154,17 @@ pub(crate) fn parse_text<'a>(
 
 /// Check the override paths and render their values as TOML text (kept alive by the
 /// caller, because the parsed values borrow from it).
-pub(crate) fn render_overrides(
-    ctx: &Ctx,
-    overrides: &[(String, toml::Value)],
-) -> Result<Vec<String>, ScenarioError> {
+pub(crate) fn render_overrides(ctx: &Ctx, overrides: &[(String, toml::Value)]) -> Result<Vec<String>, ScenarioError> {
     let mut rendered = Vec::with_capacity(overrides.len());
     for (path, value) in overrides {
         if !schema::is_override_path(path) {
             let all = schema::override_paths();
             let help = match suggest(path, all.iter().map(String::as_str)) {
                 Some(s) => format!("did you mean `{s}`?"),
-                None => {
-                    "an override path names one key with its tables, e.g. `motion.initial_speed`, \
+                None => "an override path names one key with its tables, e.g. `motion.initial_speed`, \
                          `road.class`, `road.samples`, `road.seed`, `bridge.bearing_stiffness`, \
                          `vehicle.parameters.kf`"
-                        .to_string()
-                }
+                    .to_string(),
             };
             return Err(ctx.error(
                 ErrorKind::BadOverride,
@@ -200,11 +175,7 @@ pub(crate) fn render_overrides(
                 Some(help),
             ));
         }
-        if value.is_table()
-            || value
-                .as_array()
-                .is_some_and(|a| a.iter().any(|v| v.is_table()))
-        {
+        if value.is_table() || value.as_array().is_some_and(|a| a.iter().any(|v| v.is_table())) {
             return Err(ctx.error(
                 ErrorKind::BadOverride,
                 path,
@@ -234,10 +205,7 @@ pub(crate) fn apply_overrides<'a>(
                 ErrorKind::BadOverride,
                 path,
                 None,
-                format!(
-                    "override `{path} = {text}` is not a TOML value: {}",
-                    e.message().trim()
-                ),
+                format!("override `{path} = {text}` is not a TOML value: {}", e.message().trim()),
                 "",
                 None,
             )
@@ -282,10 +250,7 @@ fn set_path<'a>(
         return Ok(());
     }
     if !table.contains_key(*first) {
-        table.insert(
-            key,
-            Spanned::new(sentinel.clone(), DeValue::Table(DeTable::new())),
-        );
+        table.insert(key, Spanned::new(sentinel.clone(), DeValue::Table(DeTable::new())));
     }
     match table.get_mut(*first).map(|v| v.get_mut()) {
         Some(DeValue::Table(inner)) => set_path(ctx, inner, rest, full_path, value, sentinel),
@@ -304,10 +269,8 @@ fn set_path<'a>(
 fn respan<'a>(value: DeValue<'a>, span: &Range<usize>) -> DeValue<'a> {
     match value {
         DeValue::Array(array) => {
-            let items: Vec<Spanned<DeValue<'a>>> = array
-                .into_iter()
-                .map(|item| Spanned::new(span.clone(), respan(item.into_inner(), span)))
-                .collect();
+            let items: Vec<Spanned<DeValue<'a>>> =
+                array.into_iter().map(|item| Spanned::new(span.clone(), respan(item.into_inner(), span))).collect();
             DeValue::Array(items.into_iter().collect())
         }
         other => other,
@@ -328,28 +291,19 @@ pub(crate) fn deserialize_raw(
 fn serde_error(ctx: &Ctx, index: &SpanIndex, e: &toml::de::Error) -> ScenarioError {
     let message = e.message().trim();
     let span = e.span();
-    let path = span
-        .as_ref()
-        .and_then(|s| index.path_at(s))
-        .unwrap_or("")
-        .to_string();
+    let path = span.as_ref().and_then(|s| index.path_at(s)).unwrap_or("").to_string();
     if let Some(rest) = message.strip_prefix("unknown field `") {
         return unknown_key(ctx, &path, span, rest);
     }
     if let Some(rest) = message.strip_prefix("invalid type: ") {
-        let (found, expected) = rest
-            .split_once(", expected ")
-            .unwrap_or((rest, "another type"));
+        let (found, expected) = rest.split_once(", expected ").unwrap_or((rest, "another type"));
         let expected = friendly_type(expected);
         let found = found.replace("floating point", "float");
         return ctx.error(
             ErrorKind::WrongType,
             &path,
             span,
-            format!(
-                "`{}` has the wrong type: expected {expected}, found {found}",
-                display_path(&path)
-            ),
+            format!("`{}` has the wrong type: expected {expected}, found {found}", display_path(&path)),
             format!("expected {expected}"),
             type_help(&expected),
         );
@@ -372,22 +326,10 @@ fn unknown_key(ctx: &Ctx, path: &str, span: Option<Range<usize>>, rest: &str) ->
     // rest = "spnas`, expected one of `spans`, `modes`" | "x`, expected `from`" | "x`, there are no fields"
     let (name, tail) = rest.split_once('`').unwrap_or((rest, ""));
     let name = if name.is_empty() { "\"\"" } else { name };
-    let allowed: Vec<&str> = tail
-        .split('`')
-        .enumerate()
-        .filter(|(i, _)| i % 2 == 1)
-        .map(|(_, s)| s)
-        .collect();
-    let table = path
-        .strip_suffix(name)
-        .map(|t| t.trim_end_matches('.'))
-        .unwrap_or("");
+    let allowed: Vec<&str> = tail.split('`').enumerate().filter(|(i, _)| i % 2 == 1).map(|(_, s)| s).collect();
+    let table = path.strip_suffix(name).map(|t| t.trim_end_matches('.')).unwrap_or("");
     let table = strip_index_suffix(table);
-    let where_ = if table.is_empty() {
-        "at the top level".to_string()
-    } else {
-        format!("in [{table}]")
-    };
+    let where_ = if table.is_empty() { "at the top level".to_string() } else { format!("in [{table}]") };
     let mut help = match suggest(name, allowed.iter().copied()) {
         Some(s) => format!("did you mean `{s}`? "),
         None => String::new(),
@@ -442,9 +384,7 @@ fn type_help(expected: &str) -> Option<String> {
             "an integer" => "write a whole number without quotes or decimal point, e.g. `20`",
             "a string" => "write the word in double quotes, e.g. `\"truck-5dof\"`",
             "an array" => "write an array in brackets, e.g. `[20.0, 20.0, 20.0]`",
-            "a table" => {
-                "write a table: a `[name]` header with `key = value` lines, or `{ key = value }`"
-            }
+            "a table" => "write a table: a `[name]` header with `key = value` lines, or `{ key = value }`",
             _ => return None,
         }
         .to_string(),
@@ -493,10 +433,7 @@ fn collect_sweep(table: &DeTable<'_>, prefix: &str, out: &mut Vec<RawSweepAxis>)
                 let values = items
                     .iter()
                     .map(|item| {
-                        let v = toml::Value::deserialize(toml::de::ValueDeserializer::from(
-                            item.clone(),
-                        ))
-                        .ok();
+                        let v = toml::Value::deserialize(toml::de::ValueDeserializer::from(item.clone())).ok();
                         (v, item.span())
                     })
                     .collect();

@@ -147,10 +147,7 @@ impl Diagnostic for ScenarioError {
     }
 
     fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
-        self.inner
-            .help
-            .as_ref()
-            .map(|h| Box::new(h) as Box<dyn fmt::Display>)
+        self.inner.help.as_ref().map(|h| Box::new(h) as Box<dyn fmt::Display>)
     }
 
     fn source_code(&self) -> Option<&dyn SourceCode> {
@@ -159,9 +156,7 @@ impl Diagnostic for ScenarioError {
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
         let span = self.inner.span.clone()?;
-        Some(Box::new(std::iter::once(
-            LabeledSpan::new_primary_with_span(Some(self.inner.label.clone()), span),
-        )))
+        Some(Box::new(std::iter::once(LabeledSpan::new_primary_with_span(Some(self.inner.label.clone()), span))))
     }
 }
 
@@ -232,10 +227,9 @@ impl Diagnostic for ScenarioWarning {
 /// Render any diagnostic with miette's graphical handler, Unicode, no colour, 100
 /// columns: stable text for snapshots and logs.
 pub fn render_plain(diagnostic: &dyn Diagnostic) -> String {
-    let handler =
-        miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
-            .with_width(100)
-            .with_links(false);
+    let handler = miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
+        .with_width(100)
+        .with_links(false);
     let mut out = String::new();
     if handler.render_report(&mut out, diagnostic).is_err() {
         out = diagnostic.to_string();
@@ -246,21 +240,14 @@ pub fn render_plain(diagnostic: &dyn Diagnostic) -> String {
 /// The closest candidate to `word`, if it is close enough to be a plausible typo
 /// (Damerau–Levenshtein distance, case-insensitive, at most 1 for short words and a
 /// third of the length for longer ones; names of one or two letters only up to case).
-pub(crate) fn suggest<'a>(
-    word: &str,
-    candidates: impl IntoIterator<Item = &'a str>,
-) -> Option<&'a str> {
+pub(crate) fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let lower = word.to_ascii_lowercase();
     let mut best: Option<(usize, &str)> = None;
     for candidate in candidates {
         let distance = strsim::damerau_levenshtein(&lower, &candidate.to_ascii_lowercase());
         let longest = candidate.chars().count().max(word.chars().count());
         // One- and two-letter names (`E`, `I`, `l1`, `kf`) only match up to case.
-        let limit = if longest <= 2 {
-            0
-        } else {
-            (longest / 3).max(1)
-        };
+        let limit = if longest <= 2 { 0 } else { (longest / 3).max(1) };
         if distance <= limit && best.is_none_or(|(d, _)| distance < d) {
             best = Some((distance, candidate));
         }
@@ -283,11 +270,7 @@ pub(crate) fn fmt_number(x: f64) -> String {
     if x.is_nan() {
         "nan".to_string()
     } else if x.is_infinite() {
-        if x > 0.0 {
-            "inf".to_string()
-        } else {
-            "-inf".to_string()
-        }
+        if x > 0.0 { "inf".to_string() } else { "-inf".to_string() }
     } else if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-4) {
         format!("{x:e}")
     } else {
@@ -303,10 +286,7 @@ mod tests {
     fn suggestions_find_typos_and_case() {
         let keys = ["spans", "modes", "elements_per_span", "E", "I"];
         assert_eq!(suggest("spnas", keys), Some("spans"));
-        assert_eq!(
-            suggest("elements_per_spam", keys),
-            Some("elements_per_span")
-        );
+        assert_eq!(suggest("elements_per_spam", keys), Some("elements_per_span"));
         assert_eq!(suggest("e", keys), Some("E"));
         assert_eq!(suggest("colour", keys), None);
     }

@@ -92,9 +92,7 @@ pub struct SweepAxis {
 impl SweepAxis {
     /// The override that sets this axis to its `index`-th value.
     pub fn override_at(&self, index: usize) -> Option<(String, toml::Value)> {
-        self.values
-            .get(index)
-            .map(|v| (self.path.clone(), v.clone()))
+        self.values.get(index).map(|v| (self.path.clone(), v.clone()))
     }
 }
 
@@ -164,14 +162,9 @@ fn parse_inner(
                     ErrorKind::InvalidValue,
                     "name",
                     Some(n.span()),
-                    format!(
-                        "`name` = {v:?} is not allowed: a name has 1 to 200 printable characters"
-                    ),
+                    format!("`name` = {v:?} is not allowed: a name has 1 to 200 printable characters"),
                     "invalid name",
-                    Some(
-                        "the name labels reports and output files, e.g. `name = \"example1\"`"
-                            .into(),
-                    ),
+                    Some("the name labels reports and output files, e.g. `name = \"example1\"`".into()),
                 ));
             }
             v.clone()
@@ -187,11 +180,8 @@ fn parse_inner(
     let probes = validate::motion::probes(&ctx, raw.output, &bridge.spec.spans, bridge.length)?;
     let road = validate::road::validate(&ctx, raw.road, &mut warnings)?;
 
-    let sweep = if check_sweep {
-        validate_sweep(&ctx, text, origin, overrides, sweep_span, raw_sweep)?
-    } else {
-        Vec::new()
-    };
+    let sweep =
+        if check_sweep { validate_sweep(&ctx, text, origin, overrides, sweep_span, raw_sweep)? } else { Vec::new() };
 
     Ok(ScenarioSpec {
         name,
@@ -252,7 +242,8 @@ fn validate_sweep(
                 format!("`{path}` has the wrong type: expected an array of values, found {found}"),
                 "expected an array",
                 Some(if axis.path.is_empty() {
-                    "[sweep] holds dotted paths with arrays, e.g. `motion.initial_speed = [5.0, 10.0, 15.0]`".to_string()
+                    "[sweep] holds dotted paths with arrays, e.g. `motion.initial_speed = [5.0, 10.0, 15.0]`"
+                        .to_string()
                 } else {
                     format!("write `{} = [ … ]` with one value per run", axis.path)
                 }),
@@ -264,10 +255,7 @@ fn validate_sweep(
                 Some(s) => format!("did you mean `{s}`? "),
                 None => String::new(),
             };
-            help.push_str(&format!(
-                "sweepable paths: {}",
-                error::quoted_list(SWEEP_PATHS)
-            ));
+            help.push_str(&format!("sweepable paths: {}", error::quoted_list(SWEEP_PATHS)));
             return Err(ctx.error(
                 ErrorKind::UnknownKey,
                 &path,
@@ -318,10 +306,8 @@ fn validate_sweep(
             let mut with_value = overrides.to_vec();
             with_value.push((axis.path.clone(), value.clone()));
             if let Err(inner) = parse_inner(text, origin, &with_value, false) {
-                let inner_message = inner.message().replace(
-                    &format!(" (set by the override `{} = {}`)", axis.path, value),
-                    "",
-                );
+                let inner_message =
+                    inner.message().replace(&format!(" (set by the override `{} = {}`)", axis.path, value), "");
                 return Err(ctx.error(
                     inner.kind(),
                     &item_path,
@@ -333,10 +319,7 @@ fn validate_sweep(
             }
             values.push(value);
         }
-        axes.push(SweepAxis {
-            path: axis.path,
-            values,
-        });
+        axes.push(SweepAxis { path: axis.path, values });
     }
     Ok(axes)
 }
@@ -350,31 +333,18 @@ impl ScenarioSpec {
     /// pointing at the table it concerns.
     pub fn build(&self) -> Result<Model, ScenarioError> {
         let bridge = Bridge::build(&self.bridge).map_err(|e| self.numerics_error("bridge", e))?;
-        let mut vehicle_spec =
-            VehicleSpec::with_defaults(&self.vehicle_model).ok_or_else(|| {
-                self.numerics_error(
-                    "vehicle",
-                    VbiError::Vehicle(format!(
-                        "the library has no vehicle model \"{}\"",
-                        self.vehicle_model
-                    )),
-                )
-            })?;
+        let mut vehicle_spec = VehicleSpec::with_defaults(&self.vehicle_model).ok_or_else(|| {
+            self.numerics_error(
+                "vehicle",
+                VbiError::Vehicle(format!("the library has no vehicle model \"{}\"", self.vehicle_model)),
+            )
+        })?;
         for (name, value) in &self.vehicle_parameters {
-            vehicle_spec
-                .set_parameter(name, *value)
-                .map_err(|e| self.numerics_error("vehicle", e))?;
+            vehicle_spec.set_parameter(name, *value).map_err(|e| self.numerics_error("vehicle", e))?;
         }
-        let vehicle = vehicle_spec
-            .build()
-            .map_err(|e| self.numerics_error("vehicle", e))?;
-        vbi::motion::run_duration(
-            &self.motion,
-            bridge.length(),
-            vehicle.wheelbase(),
-            &self.run_length,
-        )
-        .map_err(|e| self.numerics_error("motion", e))?;
+        let vehicle = vehicle_spec.build().map_err(|e| self.numerics_error("vehicle", e))?;
+        vbi::motion::run_duration(&self.motion, bridge.length(), vehicle.wheelbase(), &self.run_length)
+            .map_err(|e| self.numerics_error("motion", e))?;
         Ok(Model {
             bridge,
             vehicle,
@@ -419,9 +389,7 @@ impl ScenarioSpec {
         let help = match table {
             "bridge" => "check the spans, sections and supports in [bridge]",
             "vehicle" => "check the model and [vehicle.parameters]",
-            _ => {
-                "check [motion]: the run must end (the vehicle leaves the deck, stops, or `duration` is set)"
-            }
+            _ => "check [motion]: the run must end (the vehicle leaves the deck, stops, or `duration` is set)",
         };
         self.error_at(
             kind,

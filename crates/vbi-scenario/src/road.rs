@@ -52,10 +52,7 @@ pub fn class_coefficient(name: &str) -> Option<f64> {
 /// The canonical class name and its Gd(n0).
 pub(crate) fn class_entry(name: &str) -> Option<(&'static str, f64)> {
     let normalized = name.trim().replace([' ', '_'], "-");
-    ROAD_CLASSES
-        .iter()
-        .find(|(n, _)| n.eq_ignore_ascii_case(&normalized))
-        .copied()
+    ROAD_CLASSES.iter().find(|(n, _)| n.eq_ignore_ascii_case(&normalized)).copied()
 }
 
 /// Which constants scale the PSD (model notes §6).
@@ -188,10 +185,7 @@ impl RoadSettings {
             Self::Measured { path, .. } => Some(if path.is_absolute() {
                 path.clone()
             } else {
-                scenario_path
-                    .parent()
-                    .unwrap_or_else(|| Path::new(""))
-                    .join(path)
+                scenario_path.parent().unwrap_or_else(|| Path::new("")).join(path)
             }),
             _ => None,
         }
@@ -213,11 +207,7 @@ impl RandomRoadSettings {
             }
         };
         inputs::RandomRoad {
-            spectrum: spectrum::RoadSpectrum {
-                coefficient: self.spectrum.coefficient,
-                convention,
-                shape,
-            },
+            spectrum: spectrum::RoadSpectrum { coefficient: self.spectrum.coefficient, convention, shape },
             model: match self.model {
                 InputModelSetting::Spatial => inputs::InputModel::Spatial,
                 InputModelSetting::Nonstationary => inputs::InputModel::Nonstationary,
@@ -234,7 +224,6 @@ impl RandomRoadSettings {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -247,18 +236,10 @@ mod tests {
         for (k, letter) in ["A", "B", "C", "D", "E", "F", "G", "H"].iter().enumerate() {
             let expected = 16e-6 * 4f64.powi(k as i32);
             let got = class_coefficient(letter).unwrap();
-            assert!(
-                (got - expected).abs() <= 1e-12 * expected,
-                "{letter}: {got} vs {expected}"
-            );
+            assert!((got - expected).abs() <= 1e-12 * expected, "{letter}: {got} vs {expected}");
             assert_eq!(class_coefficient(&letter.to_lowercase()), Some(got));
         }
-        for (word, letter) in [
-            ("good", "A"),
-            ("average", "B"),
-            ("poor", "C"),
-            ("very-poor", "D"),
-        ] {
+        for (word, letter) in [("good", "A"), ("average", "B"), ("poor", "C"), ("very-poor", "D")] {
             assert_eq!(class_coefficient(word), class_coefficient(letter));
         }
         assert_eq!(class_coefficient("I"), None);

@@ -5,9 +5,7 @@
 
 /// Top-level keys.
 #[cfg(test)]
-pub(crate) const TOP: &[&str] = &[
-    "name", "bridge", "vehicle", "motion", "solver", "output", "road", "sweep",
-];
+pub(crate) const TOP: &[&str] = &["name", "bridge", "vehicle", "motion", "solver", "output", "road", "sweep"];
 
 /// Keys of `[bridge]`.
 pub(crate) const BRIDGE: &[&str] = &[
@@ -143,13 +141,8 @@ mod tests {
         }
         for path in override_paths() {
             let value = toml::Value::Boolean(true);
-            if let Err(e) =
-                parse_scenario_with_overrides(BASE, "schema.toml", &[(path.clone(), value)])
-            {
-                assert!(
-                    !matches!(e.kind(), ErrorKind::UnknownKey | ErrorKind::BadOverride),
-                    "{path}: {e}"
-                );
+            if let Err(e) = parse_scenario_with_overrides(BASE, "schema.toml", &[(path.clone(), value)]) {
+                assert!(!matches!(e.kind(), ErrorKind::UnknownKey | ErrorKind::BadOverride), "{path}: {e}");
             }
         }
     }

@@ -49,24 +49,10 @@ pub(crate) const PARAMETERS: &[(&str, &[(&str, ParameterKind)])] = {
     use ParameterKind::*;
     &[
         ("moving-force", &[("load", Force)]),
-        (
-            "sprung-mass",
-            &[
-                ("mass", Mass),
-                ("stiffness", Stiffness),
-                ("damping", Damping),
-            ],
-        ),
+        ("sprung-mass", &[("mass", Mass), ("stiffness", Stiffness), ("damping", Damping)]),
         (
             "quarter-car",
-            &[
-                ("ms", Mass),
-                ("mu", Mass),
-                ("ks", Stiffness),
-                ("cs", Damping),
-                ("kt", Stiffness),
-                ("ct", Damping),
-            ],
+            &[("ms", Mass), ("mu", Mass), ("ks", Stiffness), ("cs", Damping), ("kt", Stiffness), ("ct", Damping)],
         ),
         (
             "half-car",
@@ -115,10 +101,7 @@ pub(crate) const PARAMETERS: &[(&str, &[(&str, ParameterKind)])] = {
 
 /// The parameters of `model`; `None` if the model is unknown.
 pub(crate) fn parameters_of(model: &str) -> Option<&'static [(&'static str, ParameterKind)]> {
-    PARAMETERS
-        .iter()
-        .find(|(m, _)| *m == model)
-        .map(|(_, p)| *p)
+    PARAMETERS.iter().find(|(m, _)| *m == model).map(|(_, p)| *p)
 }
 
 /// Scenario name of a spec's model (no call into the numerics).
@@ -161,11 +144,7 @@ pub(crate) fn mirror_defaults(model: &str) -> Option<VehicleSpec> {
     let t = truck_defaults();
     Some(match model {
         "moving-force" => VehicleSpec::MovingForce { load: 1.0e5 },
-        "sprung-mass" => VehicleSpec::SprungMass {
-            mass: 5750.0,
-            stiffness: 1.595e6,
-            damping: 0.0,
-        },
+        "sprung-mass" => VehicleSpec::SprungMass { mass: 5750.0, stiffness: 1.595e6, damping: 0.0 },
         "quarter-car" => VehicleSpec::QuarterCar(QuarterCarParameters {
             ms: 4500.0,
             mu: 500.0,
@@ -202,11 +181,7 @@ pub(crate) fn set_mirror_parameter(spec: &mut VehicleSpec, name: &str, value: f6
             "load" => Some(load),
             _ => None,
         },
-        VehicleSpec::SprungMass {
-            mass,
-            stiffness,
-            damping,
-        } => match name {
+        VehicleSpec::SprungMass { mass, stiffness, damping } => match name {
             "mass" => Some(mass),
             "stiffness" => Some(stiffness),
             "damping" => Some(damping),

@@ -28,11 +28,7 @@ fn corpus() -> Vec<(String, String)> {
 
 #[test]
 fn corpus_is_large_enough() {
-    assert!(
-        corpus().len() >= 40,
-        "only {} bad scenarios",
-        corpus().len()
-    );
+    assert!(corpus().len() >= 40, "only {} bad scenarios", corpus().len());
 }
 
 #[test]
@@ -48,43 +44,28 @@ fn every_bad_scenario_is_rejected_naming_its_key() {
             .to_string();
         let origin = format!("{name}.toml");
         match parse_scenario(&text, &origin) {
-            Ok(_) => failures.push(format!(
-                "{name}: accepted, expected an error about `{expect}`"
-            )),
+            Ok(_) => failures.push(format!("{name}: accepted, expected an error about `{expect}`")),
             Err(e) => {
                 if expect == "syntax" {
                     if e.kind() != ErrorKind::Syntax {
-                        failures.push(format!(
-                            "{name}: expected a syntax error, got {:?}: {e}",
-                            e.kind()
-                        ));
+                        failures.push(format!("{name}: expected a syntax error, got {:?}: {e}", e.kind()));
                     }
                 } else {
                     if e.key_path() != Some(expect.as_str()) {
-                        failures.push(format!(
-                            "{name}: key path {:?}, expected `{expect}`: {e}",
-                            e.key_path()
-                        ));
+                        failures.push(format!("{name}: key path {:?}, expected `{expect}`: {e}", e.key_path()));
                     }
                     if !e.message().contains(&expect) {
                         failures.push(format!("{name}: message does not name `{expect}`: {e}"));
                     }
                 }
-                if e.span().is_none()
-                    && !matches!(name.as_str(), "missing_bridge" | "missing_motion")
-                {
+                if e.span().is_none() && !matches!(name.as_str(), "missing_bridge" | "missing_motion") {
                     failures.push(format!("{name}: no span to point at: {e}"));
                 }
                 assert!(e.is_input_error());
             }
         }
     }
-    assert!(
-        failures.is_empty(),
-        "{} failures:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }
 
 #[test]
@@ -116,11 +97,7 @@ fn misspellings_get_suggestions() {
     ];
     let corpus = corpus();
     for (name, hint) in cases {
-        let text = &corpus
-            .iter()
-            .find(|(n, _)| n == name)
-            .unwrap_or_else(|| panic!("no {name}"))
-            .1;
+        let text = &corpus.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no {name}")).1;
         let e = parse_scenario(text, name).expect_err(name);
         let help = e.help_text().unwrap_or("");
         assert!(help.contains(hint), "{name}: help {help:?} lacks {hint:?}");

@@ -12,9 +12,7 @@ use std::path::PathBuf;
 use vbi_scenario::{ScenarioSpec, parse_scenario};
 
 fn example(name: &str) -> ScenarioSpec {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name);
     let text = std::fs::read_to_string(path).expect("example exists");
     parse_scenario(&text, name).unwrap_or_else(|e| panic!("{}", e.render_plain()))
 }
@@ -30,17 +28,12 @@ fn every_example_builds() {
     names.sort();
     for name in names {
         let spec = example(&name);
-        let model = spec
-            .build()
-            .unwrap_or_else(|e| panic!("{name}: {}", e.render_plain()));
+        let model = spec.build().unwrap_or_else(|e| panic!("{name}: {}", e.render_plain()));
         assert_eq!(model.bridge.mode_count(), spec.bridge.modes, "{name}");
         assert_eq!(model.probes, spec.probes, "{name}");
         assert_eq!(model.vehicle.name, spec.vehicle_model, "{name}");
         let w = model.bridge.angular_frequencies();
-        assert!(
-            w.windows(2).all(|p| p[0] <= p[1]) && w[0] > 0.0,
-            "{name}: {w:?}"
-        );
+        assert!(w.windows(2).all(|p| p[0] <= p[1]) && w[0] > 0.0, "{name}: {w:?}");
         // The scenario's mirror of the vehicle defaults is the library's.
         let library = vbi::vehicle::VehicleSpec::with_defaults(&spec.vehicle_model).unwrap();
         let mut library = library;
@@ -61,10 +54,7 @@ fn example2_frequencies_match_the_model_notes() {
     let expected = [38.98, 47.63, 75.24, 152.10];
     let got = model.bridge.angular_frequencies();
     for (g, e) in got.iter().zip(expected) {
-        assert!(
-            (g - e).abs() <= 1e-3 * e,
-            "ω = {g} rad/s vs {e} (model notes §2)"
-        );
+        assert!((g - e).abs() <= 1e-3 * e, "ω = {g} rad/s vs {e} (model notes §2)");
     }
 }
 

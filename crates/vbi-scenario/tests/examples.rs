@@ -22,11 +22,7 @@ fn every_example_parses() {
         let text = std::fs::read_to_string(&file).expect("readable example");
         let origin = file.file_name().unwrap().to_string_lossy().to_string();
         match parse_scenario(&text, &origin) {
-            Ok(spec) => assert!(
-                spec.warnings.is_empty(),
-                "{origin}: unexpected warnings {:?}",
-                spec.warnings
-            ),
+            Ok(spec) => assert!(spec.warnings.is_empty(), "{origin}: unexpected warnings {:?}", spec.warnings),
             Err(e) => panic!("{origin} does not parse:\n{}", e.render_plain()),
         }
     }

@@ -8,12 +8,9 @@ use vbi::bridge::{DampingModel, SectionProperties, SectionVariation, Support};
 use vbi::motion::{RunLength, SpeedLaw};
 use vbi::vehicle::VehicleSpec;
 use vbi_scenario::road::{
-    AnalysisMethod, ConventionSetting, InitialStateSetting, InputModelSetting, RandomRoadSettings,
-    SpectrumShapeSetting,
+    AnalysisMethod, ConventionSetting, InitialStateSetting, InputModelSetting, RandomRoadSettings, SpectrumShapeSetting,
 };
-use vbi_scenario::{
-    ErrorKind, RoadSettings, ScenarioSpec, parse_scenario, parse_scenario_with_overrides,
-};
+use vbi_scenario::{ErrorKind, RoadSettings, ScenarioSpec, parse_scenario, parse_scenario_with_overrides};
 
 const MINIMAL: &str = "\
 [bridge]
@@ -26,9 +23,7 @@ initial_speed = 10.0
 ";
 
 fn example(name: &str) -> String {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name);
     std::fs::read_to_string(path).expect("example exists")
 }
 
@@ -37,10 +32,7 @@ fn parse_ok(text: &str, origin: &str) -> ScenarioSpec {
 }
 
 fn with(overrides: &[(&str, toml::Value)]) -> Vec<(String, toml::Value)> {
-    overrides
-        .iter()
-        .map(|(p, v)| (p.to_string(), v.clone()))
-        .collect()
+    overrides.iter().map(|(p, v)| (p.to_string(), v.clone())).collect()
 }
 
 fn random(spec: &ScenarioSpec) -> &RandomRoadSettings {
@@ -70,26 +62,13 @@ fn defaults_are_applied() {
     assert_eq!(spec.bridge.spans, vec![30.0]);
     assert_eq!(spec.bridge.modes, 3, "3 modes for one span");
     assert_eq!(spec.bridge.elements_per_span, 20);
-    assert_eq!(
-        spec.bridge.supports,
-        vec![Support::default(); 2],
-        "rigid supports"
-    );
+    assert_eq!(spec.bridge.supports, vec![Support::default(); 2], "rigid supports");
     assert_eq!(spec.bridge.damping, DampingModel::Rayleigh { ratio: 0.02 });
     assert_eq!(spec.bridge.segments.len(), 1);
-    assert_eq!(
-        (spec.bridge.segments[0].from, spec.bridge.segments[0].to),
-        (0.0, 30.0)
-    );
+    assert_eq!((spec.bridge.segments[0].from, spec.bridge.segments[0].to), (0.0, 30.0));
     match &spec.bridge.segments[0].section {
         SectionVariation::Uniform(p) => {
-            assert_eq!(
-                *p,
-                SectionProperties {
-                    flexural_rigidity: 9.6e9,
-                    mass_per_length: 1.5e4
-                }
-            )
+            assert_eq!(*p, SectionProperties { flexural_rigidity: 9.6e9, mass_per_length: 1.5e4 })
         }
         other => panic!("expected a uniform section, got {other:?}"),
     }
@@ -99,14 +78,8 @@ fn defaults_are_applied() {
         VehicleSpec::Truck5Dof(t) => {
             assert_eq!((t.mp, t.mb, t.mf, t.mr), (850.0, 21_015.0, 2500.0, 2500.0));
             assert_eq!((t.l1, t.l2, t.l3, t.j), (1.2, 3.0, 1.0, 6.0e4));
-            assert_eq!(
-                (t.kp, t.kf, t.kr, t.ktf, t.ktr),
-                (230_710.0, 1_932_600.0, 2_029_200.0, 2.08e6, 3.7e6)
-            );
-            assert_eq!(
-                (t.cp, t.cf, t.cr, t.ctf, t.ctr),
-                (8.0e3, 1.0e4, 1.0e4, 0.0, 0.0)
-            );
+            assert_eq!((t.kp, t.kf, t.kr, t.ktf, t.ktr), (230_710.0, 1_932_600.0, 2_029_200.0, 2.08e6, 3.7e6));
+            assert_eq!((t.cp, t.cf, t.cr, t.ctf, t.ctr), (8.0e3, 1.0e4, 1.0e4, 0.0, 0.0));
         }
         other => panic!("expected the truck, got {other:?}"),
     }
@@ -116,19 +89,9 @@ fn defaults_are_applied() {
     assert_eq!(spec.motion.start, 0.0);
     assert_eq!(spec.motion.initial_speed, 10.0);
     assert_eq!(spec.motion.law, SpeedLaw::Constant);
-    assert_eq!(
-        spec.run_length,
-        RunLength {
-            free_vibration: 0.0,
-            hold_after_stop: 2.0,
-            duration: None
-        }
-    );
+    assert_eq!(spec.run_length, RunLength { free_vibration: 0.0, hold_after_stop: 2.0, duration: None });
     // Solver, probes, road.
-    assert_eq!(
-        (spec.solver.time_step, spec.solver.beta, spec.solver.gamma),
-        (0.005, 0.25, 0.5)
-    );
+    assert_eq!((spec.solver.time_step, spec.solver.beta, spec.solver.gamma), (0.005, 0.25, 0.5));
     assert_eq!(spec.probes, vec![15.0], "mid-span");
     assert_eq!(spec.road, RoadSettings::Smooth);
     assert_eq!((spec.samples, spec.seed), (1, 1));
@@ -159,38 +122,20 @@ fn example1_is_the_papers_first_bridge() {
         }
         other => panic!("{other:?}"),
     }
-    let bearing = Support {
-        vertical_stiffness: Some(1e9),
-        rotational_stiffness: None,
-    };
+    let bearing = Support { vertical_stiffness: Some(1e9), rotational_stiffness: None };
     assert_eq!(spec.bridge.supports, vec![bearing; 2]);
     assert_eq!(spec.bridge.modes, 3);
-    assert_eq!(
-        spec.motion.law,
-        SpeedLaw::Uniform {
-            acceleration: 4.0,
-            max_speed: None
-        }
-    );
+    assert_eq!(spec.motion.law, SpeedLaw::Uniform { acceleration: 4.0, max_speed: None });
     assert_eq!(spec.probes, vec![15.0]);
     let road = random(&spec);
     assert_eq!(road.spectrum.class.as_deref(), Some("average"));
-    assert_eq!(
-        road.spectrum.coefficient, 64e-6,
-        "average = ISO B (paper Table 1)"
-    );
+    assert_eq!(road.spectrum.coefficient, 64e-6, "average = ISO B (paper Table 1)");
     assert_eq!(road.spectrum.convention, ConventionSetting::Iso);
-    assert_eq!(
-        road.spectrum.shape,
-        SpectrumShapeSetting::Shaped { cutoff: 0.011 }
-    );
+    assert_eq!(road.spectrum.shape, SpectrumShapeSetting::Shaped { cutoff: 0.011 });
     assert_eq!(road.model, InputModelSetting::Nonstationary);
     assert_eq!(road.initial, InitialStateSetting::Stationary);
     assert_eq!((road.grid_step, road.patch_length), (0.05, None));
-    assert_eq!(
-        (road.analysis, road.characteristic_k),
-        (AnalysisMethod::MonteCarlo, 1.645)
-    );
+    assert_eq!((road.analysis, road.characteristic_k), (AnalysisMethod::MonteCarlo, 1.645));
     assert_eq!((spec.samples, spec.seed, road.seed), (100, 1, 1));
 }
 
@@ -229,43 +174,24 @@ fn example3_haunches_follow_the_model_notes() {
     let spec = parse_ok(&example("example3.toml"), "example3.toml");
     assert_eq!(spec.bridge.spans, vec![24.0, 32.0, 24.0]);
     assert_eq!(spec.bridge.segments.len(), 7);
-    assert_eq!(
-        spec.motion.law,
-        SpeedLaw::Braking {
-            position: 36.8,
-            deceleration: 5.0,
-            rise_time: 0.3
-        }
-    );
+    assert_eq!(spec.motion.law, SpeedLaw::Braking { position: 36.8, deceleration: 5.0, rise_time: 0.3 });
     assert_eq!(spec.probes, vec![40.0]);
     let depth = |x: f64| {
         [24.0, 56.0]
             .iter()
             .map(|xs: &f64| {
                 let u = (x - xs).abs();
-                if u <= 6.4 {
-                    1.0 + 0.8 * (1.0 - u / 6.4).powi(2)
-                } else {
-                    1.0
-                }
+                if u <= 6.4 { 1.0 + 0.8 * (1.0 - u / 6.4).powi(2) } else { 1.0 }
             })
             .fold(1.0, f64::max)
     };
     for k in 0..=800 {
         let x = 0.1 * k as f64;
-        let seg = spec
-            .bridge
-            .segments
-            .iter()
-            .find(|s| s.from <= x && x <= s.to)
-            .expect("segments cover the deck");
+        let seg = spec.bridge.segments.iter().find(|s| s.from <= x && x <= s.to).expect("segments cover the deck");
         let t = (x - seg.from) / (seg.to - seg.from);
         let p = props(&seg.section, t, x);
         let d = depth(x);
-        assert!(
-            close(p.flexural_rigidity, 3e10 * 4.0 * d.powi(3) / 12.0),
-            "EI at x = {x}"
-        );
+        assert!(close(p.flexural_rigidity, 3e10 * 4.0 * d.powi(3) / 12.0), "EI at x = {x}");
         assert!(close(p.mass_per_length, 2400.0 * 4.0 * d), "m at x = {x}");
     }
 }
@@ -293,29 +219,14 @@ initial_speed = 5.0
     let spec = parse_ok(text, "taper.toml");
     match &spec.bridge.segments[0].section {
         SectionVariation::Linear { start, end } => {
-            assert_eq!(
-                *start,
-                SectionProperties {
-                    flexural_rigidity: 1.0e9,
-                    mass_per_length: 1000.0
-                }
-            );
-            assert_eq!(
-                *end,
-                SectionProperties {
-                    flexural_rigidity: 2.0e9,
-                    mass_per_length: 1000.0
-                }
-            );
+            assert_eq!(*start, SectionProperties { flexural_rigidity: 1.0e9, mass_per_length: 1000.0 });
+            assert_eq!(*end, SectionProperties { flexural_rigidity: 2.0e9, mass_per_length: 1000.0 });
         }
         other => panic!("expected linear, got {other:?}"),
     }
     // E and I both tapered: EI is quadratic, sampled as a function of x.
     let second = &spec.bridge.segments[1].section;
-    assert!(
-        matches!(second, SectionVariation::Function(_)),
-        "{second:?}"
-    );
+    assert!(matches!(second, SectionVariation::Function(_)), "{second:?}");
     let mid = props(second, 0.5, 7.0);
     assert!(close(mid.flexural_rigidity, 1.5e11 * 0.15));
     // density constant × area linear: m is linear, but EI forces the function form.
@@ -335,34 +246,14 @@ fn supports_and_modal_damping() {
     assert_eq!(
         spec.bridge.supports,
         vec![
-            Support {
-                vertical_stiffness: None,
-                rotational_stiffness: None
-            },
-            Support {
-                vertical_stiffness: Some(5e8),
-                rotational_stiffness: Some(1e9)
-            },
-            Support {
-                vertical_stiffness: Some(1e9),
-                rotational_stiffness: None
-            },
+            Support { vertical_stiffness: None, rotational_stiffness: None },
+            Support { vertical_stiffness: Some(5e8), rotational_stiffness: Some(1e9) },
+            Support { vertical_stiffness: Some(1e9), rotational_stiffness: None },
         ]
     );
-    assert_eq!(
-        spec.bridge.damping,
-        DampingModel::Modal {
-            ratios: vec![0.01, 0.02, 0.03, 0.04]
-        }
-    );
-    let one = MINIMAL.replace(
-        "spans = [30.0]",
-        "spans = [30.0]\ndamping = { ratio = 0.05, kind = \"modal\" }",
-    );
-    assert_eq!(
-        parse_ok(&one, "").bridge.damping,
-        DampingModel::Modal { ratios: vec![0.05] }
-    );
+    assert_eq!(spec.bridge.damping, DampingModel::Modal { ratios: vec![0.01, 0.02, 0.03, 0.04] });
+    let one = MINIMAL.replace("spans = [30.0]", "spans = [30.0]\ndamping = { ratio = 0.05, kind = \"modal\" }");
+    assert_eq!(parse_ok(&one, "").bridge.damping, DampingModel::Modal { ratios: vec![0.05] });
 }
 
 #[test]
@@ -372,27 +263,14 @@ fn vehicle_models_and_parameters() {
     );
     let spec = parse_ok(&text, "");
     assert_eq!(spec.vehicle_model, "sprung-mass");
-    assert_eq!(
-        spec.vehicle,
-        VehicleSpec::SprungMass {
-            mass: 6000.0,
-            stiffness: 1.595e6,
-            damping: 0.0
-        }
-    );
-    assert_eq!(
-        spec.vehicle_parameters,
-        vec![("damping".to_string(), 0.0), ("mass".to_string(), 6000.0)]
-    );
+    assert_eq!(spec.vehicle, VehicleSpec::SprungMass { mass: 6000.0, stiffness: 1.595e6, damping: 0.0 });
+    assert_eq!(spec.vehicle_parameters, vec![("damping".to_string(), 0.0), ("mass".to_string(), 6000.0)]);
     assert_eq!(spec.gravity, 9.80665);
     // Names are case-sensitive but a case slip is suggested (J is the truck's inertia).
     let bad = format!("{MINIMAL}\n[vehicle.parameters]\nj = 5.0e4\n");
     let e = parse_scenario(&bad, "").unwrap_err();
     assert_eq!(e.key_path(), Some("vehicle.parameters.j"));
-    assert!(
-        e.help_text().unwrap().contains("did you mean `J`?"),
-        "{e:?}"
-    );
+    assert!(e.help_text().unwrap().contains("did you mean `J`?"), "{e:?}");
     for model in VehicleSpec::MODEL_NAMES {
         let text = format!("{MINIMAL}\n[vehicle]\nmodel = \"{model}\"\n");
         assert_eq!(parse_ok(&text, "").vehicle_model, model);
@@ -401,47 +279,19 @@ fn vehicle_models_and_parameters() {
 
 #[test]
 fn motion_laws() {
-    let accel = MINIMAL.replace(
-        "initial_speed = 10.0",
-        "start = -5.0\ninitial_speed = 0.0\nacceleration = 2.0\nmax_speed = 15.0",
-    );
+    let accel = MINIMAL
+        .replace("initial_speed = 10.0", "start = -5.0\ninitial_speed = 0.0\nacceleration = 2.0\nmax_speed = 15.0");
     let spec = parse_ok(&accel, "");
     assert_eq!(spec.motion.start, -5.0);
-    assert_eq!(
-        spec.motion.law,
-        SpeedLaw::Uniform {
-            acceleration: 2.0,
-            max_speed: Some(15.0)
-        }
-    );
+    assert_eq!(spec.motion.law, SpeedLaw::Uniform { acceleration: 2.0, max_speed: Some(15.0) });
     // Braking defaults: 5 m/s², 0.3 s.
-    let brake = MINIMAL.replace(
-        "initial_speed = 10.0",
-        "initial_speed = 10.0\nbraking = { position = 12.0 }",
-    );
+    let brake = MINIMAL.replace("initial_speed = 10.0", "initial_speed = 10.0\nbraking = { position = 12.0 }");
     let spec = parse_ok(&brake, "");
-    assert_eq!(
-        spec.motion.law,
-        SpeedLaw::Braking {
-            position: 12.0,
-            deceleration: 5.0,
-            rise_time: 0.3
-        }
-    );
+    assert_eq!(spec.motion.law, SpeedLaw::Braking { position: 12.0, deceleration: 5.0, rise_time: 0.3 });
     // A parked vehicle is fine with a duration.
-    let parked = MINIMAL.replace(
-        "initial_speed = 10.0",
-        "initial_speed = 0.0\nduration = 3.0\nfree_vibration = 1.0",
-    );
+    let parked = MINIMAL.replace("initial_speed = 10.0", "initial_speed = 0.0\nduration = 3.0\nfree_vibration = 1.0");
     let spec = parse_ok(&parked, "");
-    assert_eq!(
-        spec.run_length,
-        RunLength {
-            free_vibration: 1.0,
-            hold_after_stop: 2.0,
-            duration: Some(3.0)
-        }
-    );
+    assert_eq!(spec.run_length, RunLength { free_vibration: 1.0, hold_after_stop: 2.0, duration: Some(3.0) });
 }
 
 #[test]
@@ -455,28 +305,14 @@ fn road_variants() {
     let r = random(&spec);
     assert_eq!(r.spectrum.class, None);
     assert_eq!(r.spectrum.coefficient, 1e-4);
-    assert_eq!(
-        r.spectrum.shape,
-        SpectrumShapeSetting::PowerLaw {
-            n_min: 0.05,
-            n_max: 2.83,
-            waviness: 2.5
-        }
-    );
+    assert_eq!(r.spectrum.shape, SpectrumShapeSetting::PowerLaw { n_min: 0.05, n_max: 2.83, waviness: 2.5 });
     assert_eq!(r.spectrum.convention, ConventionSetting::Paper);
-    assert_eq!(
-        (r.model, r.initial),
-        (InputModelSetting::Spatial, InitialStateSetting::Zero)
-    );
+    assert_eq!((r.model, r.initial), (InputModelSetting::Spatial, InitialStateSetting::Zero));
     assert_eq!((r.seed, spec.seed, spec.samples), (42, 42, 7));
-    assert_eq!(
-        (r.patch_length, r.grid_step, r.characteristic_k),
-        (Some(0.2), 0.02, 2.0)
-    );
+    assert_eq!((r.patch_length, r.grid_step, r.characteristic_k), (Some(0.2), 0.02, 2.0));
     assert!(spec.warnings.is_empty());
     // The ISO power law with a time-domain input is allowed, with a warning.
-    let iso_time =
-        format!("{MINIMAL}\n[road]\nclass = \"B\"\nspectrum = \"iso\"\ninput = \"stationary\"\n");
+    let iso_time = format!("{MINIMAL}\n[road]\nclass = \"B\"\nspectrum = \"iso\"\ninput = \"stationary\"\n");
     let spec = parse_ok(&iso_time, "");
     assert_eq!(random(&spec).model, InputModelSetting::Stationary);
     assert_eq!(spec.warnings.len(), 1);
@@ -485,19 +321,10 @@ fn road_variants() {
     let c = format!("{MINIMAL}\n[road]\nclass = \"c\"\n");
     let r = parse_ok(&c, "");
     assert_eq!(random(&r).spectrum.class.as_deref(), Some("C"));
-    assert_eq!(
-        random(&r).model,
-        InputModelSetting::Spatial,
-        "spatial is the default input"
-    );
+    assert_eq!(random(&r).model, InputModelSetting::Spatial, "spatial is the default input");
     // Covariance analysis with a time-domain input.
-    let cov = format!(
-        "{MINIMAL}\n[road]\nclass = \"B\"\ninput = \"nonstationary\"\nanalysis = \"covariance\"\n"
-    );
-    assert_eq!(
-        random(&parse_ok(&cov, "")).analysis,
-        AnalysisMethod::Covariance
-    );
+    let cov = format!("{MINIMAL}\n[road]\nclass = \"B\"\ninput = \"nonstationary\"\nanalysis = \"covariance\"\n");
+    assert_eq!(random(&parse_ok(&cov, "")).analysis, AnalysisMethod::Covariance);
     // input = "smooth" needs no class; samples are ignored with a warning.
     let smooth = format!("{MINIMAL}\n[road]\ninput = \"smooth\"\nsamples = 10\n");
     let spec = parse_ok(&smooth, "");
@@ -515,8 +342,7 @@ fn road_variants() {
         other => panic!("{other:?}"),
     }
     assert_eq!(
-        spec.road
-            .resolved_profile_path(Path::new("scenarios/m.toml")),
+        spec.road.resolved_profile_path(Path::new("scenarios/m.toml")),
         Some(PathBuf::from("scenarios/profiles/deck.csv"))
     );
 }
@@ -556,10 +382,7 @@ fn seed_and_samples_overrides_leave_a_smooth_road_smooth() {
     let spec = parse_scenario_with_overrides(
         MINIMAL,
         "",
-        &with(&[
-            ("road.samples", toml::Value::Integer(100)),
-            ("road.seed", toml::Value::Integer(3)),
-        ]),
+        &with(&[("road.samples", toml::Value::Integer(100)), ("road.seed", toml::Value::Integer(3))]),
     )
     .unwrap();
     assert_eq!((spec.road.clone(), spec.samples), (RoadSettings::Smooth, 1));
@@ -567,10 +390,7 @@ fn seed_and_samples_overrides_leave_a_smooth_road_smooth() {
     let spec = parse_scenario_with_overrides(
         MINIMAL,
         "",
-        &with(&[
-            ("road.class", toml::Value::String("A".into())),
-            ("road.samples", toml::Value::Integer(4)),
-        ]),
+        &with(&[("road.class", toml::Value::String("A".into())), ("road.samples", toml::Value::Integer(4))]),
     )
     .unwrap();
     assert!(spec.road.is_random());
@@ -579,34 +399,19 @@ fn seed_and_samples_overrides_leave_a_smooth_road_smooth() {
 
 #[test]
 fn bad_overrides_are_reported() {
-    let e = parse_scenario_with_overrides(
-        MINIMAL,
-        "m.toml",
-        &with(&[("motion.intial_speed", toml::Value::Float(1.0))]),
-    )
-    .unwrap_err();
+    let e =
+        parse_scenario_with_overrides(MINIMAL, "m.toml", &with(&[("motion.intial_speed", toml::Value::Float(1.0))]))
+            .unwrap_err();
     assert_eq!(e.kind(), ErrorKind::BadOverride);
     assert!(e.message().contains("motion.intial_speed"), "{e}");
-    assert!(
-        e.help_text()
-            .unwrap()
-            .contains("did you mean `motion.initial_speed`?"),
-        "{e:?}"
-    );
+    assert!(e.help_text().unwrap().contains("did you mean `motion.initial_speed`?"), "{e:?}");
     // An invalid overriding value names the path and says it came from an override,
     // pointing at the value it replaced.
-    let e = parse_scenario_with_overrides(
-        MINIMAL,
-        "m.toml",
-        &with(&[("motion.initial_speed", toml::Value::Float(-1.0))]),
-    )
-    .unwrap_err();
+    let e =
+        parse_scenario_with_overrides(MINIMAL, "m.toml", &with(&[("motion.initial_speed", toml::Value::Float(-1.0))]))
+            .unwrap_err();
     assert_eq!(e.key_path(), Some("motion.initial_speed"));
-    assert!(
-        e.message()
-            .contains("set by the override `motion.initial_speed = -1.0`"),
-        "{e}"
-    );
+    assert!(e.message().contains("set by the override `motion.initial_speed = -1.0`"), "{e}");
     assert_eq!(e.span().map(|s| &MINIMAL[s]), Some("10.0"));
     // A wrong type in an override of a key that was absent: no span, but the path.
     let e = parse_scenario_with_overrides(
@@ -615,20 +420,13 @@ fn bad_overrides_are_reported() {
         &with(&[("solver.time_step", toml::Value::String("x".into()))]),
     )
     .unwrap_err();
-    assert_eq!(
-        (e.kind(), e.key_path(), e.span()),
-        (ErrorKind::WrongType, Some("solver.time_step"), None)
-    );
+    assert_eq!((e.kind(), e.key_path(), e.span()), (ErrorKind::WrongType, Some("solver.time_step"), None));
     assert!(e.render_plain().contains("solver.time_step"));
     // Tables cannot be set whole.
     let mut table = toml::Table::new();
     table.insert("position".into(), toml::Value::Float(1.0));
-    let e = parse_scenario_with_overrides(
-        MINIMAL,
-        "m.toml",
-        &with(&[("motion.braking", toml::Value::Table(table))]),
-    )
-    .unwrap_err();
+    let e = parse_scenario_with_overrides(MINIMAL, "m.toml", &with(&[("motion.braking", toml::Value::Table(table))]))
+        .unwrap_err();
     assert_eq!(e.kind(), ErrorKind::BadOverride);
 }
 
@@ -636,24 +434,11 @@ fn bad_overrides_are_reported() {
 fn sweeps_are_parsed_in_file_order() {
     let spec = parse_ok(&example("example1_table3.toml"), "example1_table3.toml");
     let paths: Vec<&str> = spec.sweep.iter().map(|a| a.path.as_str()).collect();
-    assert_eq!(
-        paths,
-        vec!["motion.initial_speed", "motion.acceleration", "road.input"]
-    );
-    assert_eq!(
-        spec.sweep[0].values,
-        vec![
-            toml::Value::Float(5.0),
-            toml::Value::Float(10.0),
-            toml::Value::Float(15.0)
-        ]
-    );
+    assert_eq!(paths, vec!["motion.initial_speed", "motion.acceleration", "road.input"]);
+    assert_eq!(spec.sweep[0].values, vec![toml::Value::Float(5.0), toml::Value::Float(10.0), toml::Value::Float(15.0)]);
     assert_eq!(
         spec.sweep[2].override_at(1),
-        Some((
-            "road.input".to_string(),
-            toml::Value::String("nonstationary".into())
-        ))
+        Some(("road.input".to_string(), toml::Value::String("nonstationary".into())))
     );
     assert_eq!(spec.sweep[2].override_at(2), None);
     // Each sweep value, applied as an override, gives a valid scenario.
@@ -664,16 +449,12 @@ fn sweeps_are_parsed_in_file_order() {
         }
     }
     // Quoted dotted keys are accepted too.
-    let quoted = format!(
-        "{MINIMAL}\n[sweep]\n\"motion.initial_speed\" = [5, 10]\n\"bridge.bearing_stiffness\" = [1e8, 1e9]\n"
-    );
+    let quoted =
+        format!("{MINIMAL}\n[sweep]\n\"motion.initial_speed\" = [5, 10]\n\"bridge.bearing_stiffness\" = [1e8, 1e9]\n");
     let spec = parse_ok(&quoted, "");
     assert_eq!(spec.sweep.len(), 2);
     assert_eq!(spec.sweep[1].path, "bridge.bearing_stiffness");
-    assert_eq!(
-        spec.sweep[0].values,
-        vec![toml::Value::Integer(5), toml::Value::Integer(10)]
-    );
+    assert_eq!(spec.sweep[0].values, vec![toml::Value::Integer(5), toml::Value::Integer(10)]);
 }
 
 #[test]
@@ -684,19 +465,14 @@ fn doubtful_solver_settings_warn() {
     assert_eq!(spec.warnings.len(), 1);
     assert_eq!(spec.warnings[0].key_path(), Some("solver.beta"));
     let rendered = spec.warnings[0].render_plain();
-    assert!(
-        rendered.contains("conditionally stable") && rendered.contains("w.toml"),
-        "{rendered}"
-    );
+    assert!(rendered.contains("conditionally stable") && rendered.contains("w.toml"), "{rendered}");
 }
 
 #[test]
 fn error_at_points_into_the_source() {
     let measured = format!("{MINIMAL}\n[road]\nprofile_file = \"missing.csv\"\n");
     let spec = parse_ok(&measured, "m.toml");
-    let RoadSettings::Measured { span, .. } = &spec.road else {
-        panic!()
-    };
+    let RoadSettings::Measured { span, .. } = &spec.road else { panic!() };
     let e = spec.error_at(
         ErrorKind::InvalidValue,
         "road.profile_file",
@@ -705,12 +481,6 @@ fn error_at_points_into_the_source() {
         None,
     );
     let rendered = e.render_plain();
-    assert!(
-        rendered.contains("m.toml") && rendered.contains("cannot read missing.csv"),
-        "{rendered}"
-    );
-    assert_eq!(
-        spec.table_span("road").map(|s| &spec.source[s]),
-        Some("[road]")
-    );
+    assert!(rendered.contains("m.toml") && rendered.contains("cannot read missing.csv"), "{rendered}");
+    assert_eq!(spec.table_span("road").map(|s| &spec.source[s]), Some("[road]"));
 }

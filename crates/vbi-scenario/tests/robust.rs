@@ -17,28 +17,21 @@ fn examples() -> Vec<(String, String)> {
     files.sort();
     files
         .into_iter()
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().to_string(),
-                std::fs::read_to_string(&p).unwrap(),
-            )
-        })
+        .map(|p| (p.file_name().unwrap().to_string_lossy().to_string(), std::fs::read_to_string(&p).unwrap()))
         .collect()
 }
 
 /// Parse and render; report a panic with the input that caused it.
 fn survives(text: &str, what: &str) -> Result<(), String> {
-    catch_unwind(AssertUnwindSafe(|| {
-        match parse_scenario(text, "fuzz.toml") {
-            Ok(spec) => {
-                for w in &spec.warnings {
-                    let _ = w.render_plain();
-                }
+    catch_unwind(AssertUnwindSafe(|| match parse_scenario(text, "fuzz.toml") {
+        Ok(spec) => {
+            for w in &spec.warnings {
+                let _ = w.render_plain();
             }
-            Err(e) => {
-                let rendered = e.render_plain();
-                assert!(!rendered.is_empty());
-            }
+        }
+        Err(e) => {
+            let rendered = e.render_plain();
+            assert!(!rendered.is_empty());
         }
     }))
     .map_err(|_| format!("panic on {what}:\n{text}"))
@@ -47,10 +40,7 @@ fn survives(text: &str, what: &str) -> Result<(), String> {
 #[test]
 fn truncated_examples_do_not_panic() {
     for (name, text) in examples() {
-        let cuts: Vec<usize> = (0..text.len())
-            .step_by(5)
-            .filter(|&i| text.is_char_boundary(i))
-            .collect();
+        let cuts: Vec<usize> = (0..text.len()).step_by(5).filter(|&i| text.is_char_boundary(i)).collect();
         for cut in cuts {
             survives(&text[..cut], &format!("{name} cut at byte {cut}")).unwrap();
         }
@@ -62,9 +52,7 @@ fn corrupted_examples_do_not_panic() {
     // A fixed linear congruential generator: reproducible, no dependency.
     let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
     let mut next = move || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
+        state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
         (state >> 33) as usize
     };
     let alphabet: Vec<char> = "[]{}=\",.-+0123456789eEnaif#\n '_xX".chars().collect();
@@ -118,8 +106,7 @@ fn extreme_values_do_not_panic() {
                 continue;
             };
             let value = rest.split('#').next().unwrap_or("").trim();
-            let numeric =
-                value.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '[' || c == '"');
+            let numeric = value.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '[' || c == '"');
             if !numeric {
                 continue;
             }

@@ -75,11 +75,7 @@ struct Phase {
 impl Phase {
     fn kinematics(&self, tau: f64) -> Kinematics {
         if self.at_rest {
-            return Kinematics {
-                position: self.position,
-                speed: 0.0,
-                acceleration: 0.0,
-            };
+            return Kinematics { position: self.position, speed: 0.0, acceleration: 0.0 };
         }
         let tau = tau.clamp(0.0, self.duration);
         let (v, a, j) = (self.speed, self.acceleration, self.jerk);
@@ -110,11 +106,7 @@ impl Phase {
 
     /// Rest from the end of this phase on.
     fn then_rest(&self) -> Phase {
-        Phase {
-            speed: 0.0,
-            at_rest: true,
-            ..self.then(f64::INFINITY, 0.0, 0.0)
-        }
+        Phase { speed: 0.0, at_rest: true, ..self.then(f64::INFINITY, 0.0, 0.0) }
     }
 
     /// Time into the phase at which the position reaches `x` (> start position), if it
@@ -154,11 +146,7 @@ impl Phase {
                 high = tau;
             }
             let newton = tau - residual / state.speed;
-            let next = if state.speed > 0.0 && newton > low && newton < high {
-                newton
-            } else {
-                0.5 * (low + high)
-            };
+            let next = if state.speed > 0.0 && newton > low && newton < high { newton } else { 0.5 * (low + high) };
             let converged = (next - tau).abs() <= tolerance || high - low <= tolerance;
             tau = next;
             if converged {
@@ -177,10 +165,7 @@ struct Phases {
 
 impl Phases {
     fn new(first: Phase) -> Self {
-        Self {
-            list: [first; 4],
-            len: 1,
-        }
+        Self { list: [first; 4], len: 1 }
     }
 
     fn last(&self) -> Phase {
@@ -204,13 +189,8 @@ impl Motion {
     pub fn at(&self, t: f64) -> Kinematics {
         let t = t.max(0.0);
         let phases = self.phases();
-        let phase = phases
-            .as_slice()
-            .iter()
-            .rev()
-            .find(|phase| phase.start_time <= t)
-            .copied()
-            .unwrap_or(phases.list[0]);
+        let phase =
+            phases.as_slice().iter().rev().find(|phase| phase.start_time <= t).copied().unwrap_or(phases.list[0]);
         phase.kinematics(t - phase.start_time)
     }
 
@@ -235,10 +215,7 @@ impl Motion {
         if x <= self.start {
             return Some(0.0);
         }
-        self.phases()
-            .as_slice()
-            .iter()
-            .find_map(|phase| phase.time_to(x).map(|tau| phase.start_time + tau))
+        self.phases().as_slice().iter().find_map(|phase| phase.time_to(x).map(|tau| phase.start_time + tau))
     }
 
     /// Check that the motion is physically meaningful: every value finite, the initial
@@ -250,21 +227,13 @@ impl Motion {
             return fail(format!("start must be finite (m), got {}", self.start));
         }
         if !(self.initial_speed.is_finite() && self.initial_speed >= 0.0) {
-            return fail(format!(
-                "initial_speed must be finite and ≥ 0 (m/s), got {}",
-                self.initial_speed
-            ));
+            return fail(format!("initial_speed must be finite and ≥ 0 (m/s), got {}", self.initial_speed));
         }
         match self.law {
             SpeedLaw::Constant => {}
-            SpeedLaw::Uniform {
-                acceleration,
-                max_speed,
-            } => {
+            SpeedLaw::Uniform { acceleration, max_speed } => {
                 if !acceleration.is_finite() {
-                    return fail(format!(
-                        "acceleration must be finite (m/s²), got {acceleration}"
-                    ));
+                    return fail(format!("acceleration must be finite (m/s²), got {acceleration}"));
                 }
                 if let Some(cap) = max_speed {
                     if !(cap.is_finite() && cap > 0.0) {
@@ -278,25 +247,15 @@ impl Motion {
                     }
                 }
             }
-            SpeedLaw::Braking {
-                position,
-                deceleration,
-                rise_time,
-            } => {
+            SpeedLaw::Braking { position, deceleration, rise_time } => {
                 if !position.is_finite() {
-                    return fail(format!(
-                        "braking position must be finite (m), got {position}"
-                    ));
+                    return fail(format!("braking position must be finite (m), got {position}"));
                 }
                 if !(deceleration.is_finite() && deceleration > 0.0) {
-                    return fail(format!(
-                        "braking deceleration must be finite and > 0 (m/s²), got {deceleration}"
-                    ));
+                    return fail(format!("braking deceleration must be finite and > 0 (m/s²), got {deceleration}"));
                 }
                 if !(rise_time.is_finite() && rise_time >= 0.0) {
-                    return fail(format!(
-                        "braking rise_time must be finite and ≥ 0 (s), got {rise_time}"
-                    ));
+                    return fail(format!("braking rise_time must be finite and ≥ 0 (s), got {rise_time}"));
                 }
             }
         }
@@ -315,45 +274,26 @@ impl Motion {
             jerk: 0.0,
             at_rest: false,
         };
-        let parked = Phase {
-            at_rest: true,
-            speed: 0.0,
-            ..cruise(f64::INFINITY)
-        };
+        let parked = Phase { at_rest: true, speed: 0.0, ..cruise(f64::INFINITY) };
         match self.law {
             SpeedLaw::Constant => Phases::new(cruise(f64::INFINITY)),
-            SpeedLaw::Uniform {
-                acceleration,
-                max_speed,
-            } => {
+            SpeedLaw::Uniform { acceleration, max_speed } => {
                 if acceleration > 0.0 {
                     match max_speed {
                         Some(cap) if cap > v0 => {
-                            let accelerating = Phase {
-                                acceleration,
-                                ..cruise((cap - v0) / acceleration)
-                            };
+                            let accelerating = Phase { acceleration, ..cruise((cap - v0) / acceleration) };
                             let mut phases = Phases::new(accelerating);
                             // Exactly the cap (the closed form may round by an ulp).
-                            let capped = Phase {
-                                speed: cap,
-                                ..accelerating.then(f64::INFINITY, 0.0, 0.0)
-                            };
+                            let capped = Phase { speed: cap, ..accelerating.then(f64::INFINITY, 0.0, 0.0) };
                             phases.push(capped);
                             phases
                         }
                         Some(_) => Phases::new(cruise(f64::INFINITY)),
-                        None => Phases::new(Phase {
-                            acceleration,
-                            ..cruise(f64::INFINITY)
-                        }),
+                        None => Phases::new(Phase { acceleration, ..cruise(f64::INFINITY) }),
                     }
                 } else if acceleration < 0.0 {
                     if v0 > 0.0 {
-                        let decelerating = Phase {
-                            acceleration,
-                            ..cruise(v0 / -acceleration)
-                        };
+                        let decelerating = Phase { acceleration, ..cruise(v0 / -acceleration) };
                         let mut phases = Phases::new(decelerating);
                         phases.push(decelerating.then_rest());
                         phases
@@ -364,19 +304,11 @@ impl Motion {
                     Phases::new(cruise(f64::INFINITY))
                 }
             }
-            SpeedLaw::Braking {
-                position,
-                deceleration,
-                rise_time,
-            } => {
+            SpeedLaw::Braking { position, deceleration, rise_time } => {
                 if v0 <= 0.0 {
                     return Phases::new(parked);
                 }
-                let braking_start = if self.start >= position {
-                    0.0
-                } else {
-                    (position - self.start) / v0
-                };
+                let braking_start = if self.start >= position { 0.0 } else { (position - self.start) / v0 };
                 let mut phases = Phases::new(cruise(braking_start));
                 let mut current = phases.last();
                 if rise_time > 0.0 {
@@ -414,11 +346,7 @@ pub struct RunLength {
 
 impl Default for RunLength {
     fn default() -> Self {
-        Self {
-            free_vibration: 0.0,
-            hold_after_stop: 2.0,
-            duration: None,
-        }
+        Self { free_vibration: 0.0, hold_after_stop: 2.0, duration: None }
     }
 }
 
@@ -431,37 +359,23 @@ impl Default for RunLength {
 /// before that point (its last axle still on the deck, or before it) the run ends
 /// `hold_after_stop` after the stop. The motion and the rules are validated first
 /// (`deck_length` > 0, `wheelbase` ≥ 0, times ≥ 0, `duration` > 0, all finite).
-pub fn run_duration(
-    motion: &Motion,
-    deck_length: f64,
-    wheelbase: f64,
-    rules: &RunLength,
-) -> Result<f64, VbiError> {
+pub fn run_duration(motion: &Motion, deck_length: f64, wheelbase: f64, rules: &RunLength) -> Result<f64, VbiError> {
     motion.validate()?;
     let fail = |message: String| Err(VbiError::Motion(message));
     if !(deck_length.is_finite() && deck_length > 0.0) {
-        return fail(format!(
-            "deck length must be finite and > 0 (m), got {deck_length}"
-        ));
+        return fail(format!("deck length must be finite and > 0 (m), got {deck_length}"));
     }
     if !(wheelbase.is_finite() && wheelbase >= 0.0) {
-        return fail(format!(
-            "wheelbase must be finite and ≥ 0 (m), got {wheelbase}"
-        ));
+        return fail(format!("wheelbase must be finite and ≥ 0 (m), got {wheelbase}"));
     }
-    for (name, value) in [
-        ("free_vibration", rules.free_vibration),
-        ("hold_after_stop", rules.hold_after_stop),
-    ] {
+    for (name, value) in [("free_vibration", rules.free_vibration), ("hold_after_stop", rules.hold_after_stop)] {
         if !(value.is_finite() && value >= 0.0) {
             return fail(format!("{name} must be finite and ≥ 0 (s), got {value}"));
         }
     }
     if let Some(duration) = rules.duration {
         if !(duration.is_finite() && duration > 0.0) {
-            return fail(format!(
-                "duration must be finite and > 0 (s), got {duration}"
-            ));
+            return fail(format!("duration must be finite and > 0 (s), got {duration}"));
         }
         return Ok(duration);
     }

@@ -3,12 +3,8 @@
 
 use std::f64::consts::PI;
 
-use vbi::bridge::{
-    Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper,
-};
-use vbi::reference::beams::{
-    simply_supported_deflection, simply_supported_frequency, simply_supported_moment,
-};
+use vbi::bridge::{Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper};
+use vbi::reference::beams::{simply_supported_deflection, simply_supported_frequency, simply_supported_moment};
 
 const L: f64 = 30.0;
 const EI: f64 = 9.6e9;
@@ -20,10 +16,7 @@ fn simply_supported(elements: usize, modes: usize) -> Bridge {
         segments: vec![Segment {
             from: 0.0,
             to: L,
-            section: SectionVariation::Uniform(SectionProperties {
-                flexural_rigidity: EI,
-                mass_per_length: M,
-            }),
+            section: SectionVariation::Uniform(SectionProperties { flexural_rigidity: EI, mass_per_length: M }),
         }],
         supports: vec![Support::default(); 2],
         elements_per_span: elements,
@@ -44,10 +37,7 @@ fn frequencies_match_closed_form() {
         for (n, &w) in bridge.angular_frequencies().iter().enumerate() {
             let exact = simply_supported_frequency(n + 1, L, EI, M);
             let rel = (w - exact) / exact;
-            println!(
-                "{elements} elements, mode {}: {w:.6} vs {exact:.6} ({rel:.2e})",
-                n + 1
-            );
+            println!("{elements} elements, mode {}: {w:.6} vs {exact:.6} ({rel:.2e})", n + 1);
             // The FE model is stiffer than the continuum (Rayleigh–Ritz upper bound).
             assert!(rel > 0.0 && rel < tol, "mode {}: {w} vs {exact}", n + 1);
         }
@@ -80,15 +70,8 @@ fn mode_shapes_match_closed_form() {
         .collect();
     for n in 0..4 {
         let peak = nodal.iter().map(|v| v[n].abs()).fold(0.0, f64::max);
-        let leading = nodal
-            .iter()
-            .find(|v| v[n].abs() >= (1.0 - 1e-6) * peak)
-            .unwrap();
-        assert!(
-            leading[n] > 0.0,
-            "mode {}: leading peak must be positive",
-            n + 1
-        );
+        let leading = nodal.iter().find(|v| v[n].abs() >= (1.0 - 1e-6) * peak).unwrap();
+        assert!(leading[n] > 0.0, "mode {}: leading peak must be positive", n + 1);
     }
     for k in 0..=97 {
         let x = L * k as f64 / 97.0;
@@ -103,16 +86,8 @@ fn mode_shapes_match_closed_form() {
             let mut at_lobe = [0.0; 4];
             bridge.mode_values(lobe, &mut at_lobe);
             let sg = at_lobe[n].signum();
-            assert!(
-                (sg * values[n] - amplitude * s).abs() < 1e-4 * amplitude,
-                "φ{} at {x}",
-                n + 1
-            );
-            assert!(
-                (sg * slopes[n] - amplitude * kn * c).abs() < 1e-3 * amplitude * kn,
-                "φ{}' at {x}",
-                n + 1
-            );
+            assert!((sg * values[n] - amplitude * s).abs() < 1e-4 * amplitude, "φ{} at {x}", n + 1);
+            assert!((sg * slopes[n] - amplitude * kn * c).abs() < 1e-3 * amplitude * kn, "φ{}' at {x}", n + 1);
             assert!(
                 (sg * curvatures[n] + amplitude * kn * kn * s).abs() < 1e-2 * amplitude * kn * kn,
                 "φ{}'' at {x}",
@@ -140,18 +115,12 @@ fn fe_static_matches_closed_form() {
     for &(a, p) in &[(4.4, 20.3), (21.1, 7.77), (9.0, 9.0), (0.3, 29.0)] {
         let d = bridge.fe_static_deflection(p, a);
         let d_exact = simply_supported_deflection(L, EI, a, p);
-        assert!(
-            (d - d_exact).abs() < 1e-3 * exact,
-            "δ({p}; {a}) = {d} vs {d_exact}"
-        );
+        assert!((d - d_exact).abs() < 1e-3 * exact, "δ({p}; {a}) = {d} vs {d_exact}");
         // Maxwell–Betti reciprocity holds to round-off for the symmetric K⁻¹.
         assert!((d - bridge.fe_static_deflection(a, p)).abs() < 1e-12 * exact);
         let m = bridge.fe_static_moment(p, a);
         let m_exact = simply_supported_moment(L, a, p);
-        assert!(
-            (m - m_exact).abs() < 0.02 * L / 4.0,
-            "M({p}; {a}) = {m} vs {m_exact}"
-        );
+        assert!((m - m_exact).abs() < 0.02 * L / 4.0, "M({p}; {a}) = {m} vs {m_exact}");
     }
     // Off the deck: zero.
     assert_eq!(bridge.fe_static_deflection(15.0, -1.0), 0.0);
@@ -171,10 +140,7 @@ fn modal_flexibility_with_all_modes_equals_fe() {
         let modal = bridge.modal_static_deflection(p, a);
         let fe = bridge.fe_static_deflection(p, a);
         assert!((modal - fe).abs() < 1e-8 * exact, "{modal} vs {fe}");
-        let (mm, mf) = (
-            bridge.modal_static_moment(p, a),
-            bridge.fe_static_moment(p, a),
-        );
+        let (mm, mf) = (bridge.modal_static_moment(p, a), bridge.fe_static_moment(p, a));
         assert!((mm - mf).abs() < 1e-8 * L / 4.0, "{mm} vs {mf}");
     }
 }
@@ -199,10 +165,7 @@ fn modal_truncation_matches_series() {
     );
     assert!((modal / series - 1.0).abs() < 1e-4);
     let truncation = 1.0 - modal / exact;
-    assert!(
-        truncation > 0.0022 && truncation < 0.0024,
-        "truncation {truncation}"
-    );
+    assert!(truncation > 0.0022 && truncation < 0.0024, "truncation {truncation}");
 
     let moment_series = 2.0 * L / (PI * PI) * (1.0 + 1.0 / 9.0);
     let moment = bridge.modal_static_moment(15.0, 15.0);
@@ -220,8 +183,5 @@ fn modal_truncation_matches_series() {
     let fine = Bridge::build(&fine).unwrap();
     let fine_error = fine.modal_static_moment(15.0, 15.0) / moment_series - 1.0;
     println!("  with 40 elements: {:.3} %", 100.0 * fine_error);
-    assert!(
-        (fine_error / error - 0.25).abs() < 0.02,
-        "h² convergence: {fine_error} vs {error}"
-    );
+    assert!((fine_error / error - 0.25).abs() < 0.02, "h² convergence: {fine_error} vs {error}");
 }

@@ -11,11 +11,7 @@ use vbi::bridge::{Bridge, paper};
 /// (exact for cubics and quadratics up to round-off ε/δ).
 #[test]
 fn interpolation_is_smooth_and_consistent() {
-    for spec in [
-        paper::example1_spec(Some(1e8)),
-        paper::example2_spec(),
-        paper::example3_spec(),
-    ] {
+    for spec in [paper::example1_spec(Some(1e8)), paper::example2_spec(), paper::example3_spec()] {
         let bridge = Bridge::build(&spec).unwrap();
         let n = bridge.mode_count();
         let peak: Vec<f64> = (0..n)
@@ -44,10 +40,7 @@ fn interpolation_is_smooth_and_consistent() {
             bridge.mode_slopes(x - d, &mut a);
             bridge.mode_slopes(x + d, &mut b);
             for i in 0..n {
-                assert!(
-                    (a[i] - b[i]).abs() < 1e-6 * peak[i] / span_scale,
-                    "φ' jump at {x}"
-                );
+                assert!((a[i] - b[i]).abs() < 1e-6 * peak[i] / span_scale, "φ' jump at {x}");
             }
         }
         // Derivatives at interior points of elements.
@@ -60,20 +53,14 @@ fn interpolation_is_smooth_and_consistent() {
             bridge.mode_slopes(x, &mut mid);
             for i in 0..n {
                 let fd = (hi[i] - lo[i]) / (2.0 * d);
-                assert!(
-                    (fd - mid[i]).abs() < 1e-6 * peak[i] / span_scale,
-                    "φ' at {x}"
-                );
+                assert!((fd - mid[i]).abs() < 1e-6 * peak[i] / span_scale, "φ' at {x}");
             }
             bridge.mode_slopes(x - d, &mut lo);
             bridge.mode_slopes(x + d, &mut hi);
             bridge.mode_curvatures(x, &mut mid);
             for i in 0..n {
                 let fd = (hi[i] - lo[i]) / (2.0 * d);
-                assert!(
-                    (fd - mid[i]).abs() < 1e-6 * peak[i] / (span_scale * span_scale),
-                    "φ'' at {x}"
-                );
+                assert!((fd - mid[i]).abs() < 1e-6 * peak[i] / (span_scale * span_scale), "φ'' at {x}");
             }
         }
     }
@@ -87,11 +74,7 @@ fn off_deck_and_ends() {
     let n = bridge.mode_count();
     let mut out = vec![1.0; n];
     for x in [-1e-12, -5.0, 30.0 + 1e-9, 100.0, f64::NAN, f64::INFINITY] {
-        for f in [
-            Bridge::mode_values,
-            Bridge::mode_slopes,
-            Bridge::mode_curvatures,
-        ] {
+        for f in [Bridge::mode_values, Bridge::mode_slopes, Bridge::mode_curvatures] {
             out.fill(1.0);
             f(&bridge, x, &mut out);
             assert!(out.iter().all(|&v| v == 0.0), "x = {x}: {out:?}");
@@ -100,10 +83,7 @@ fn off_deck_and_ends() {
         assert_eq!(bridge.modal_static_moment(x, 15.0), 0.0);
     }
     bridge.mode_values(30.0, &mut out);
-    assert!(
-        out.iter().all(|&v| v.abs() > 0.0),
-        "bearing end moves: {out:?}"
-    );
+    assert!(out.iter().all(|&v| v.abs() > 0.0), "bearing end moves: {out:?}");
     // Symmetric beam: |φ(0)| = |φ(L)| to round-off.
     let mut left = vec![0.0; n];
     bridge.mode_values(0.0, &mut left);

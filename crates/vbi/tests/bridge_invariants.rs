@@ -4,9 +4,7 @@
 
 use nalgebra::{Cholesky, DMatrix};
 use proptest::prelude::*;
-use vbi::bridge::{
-    Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper,
-};
+use vbi::bridge::{Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper};
 
 /// Checks the invariants. Tolerances: symmetry exact to round-off (1e-14 of the largest
 /// entry: both triangles are assembled from the same element terms); |ΦᵀMΦ − I| < 1e-10
@@ -16,48 +14,28 @@ fn check_invariants(bridge: &Bridge, name: &str) {
     let (k, m) = (bridge.stiffness_matrix(), bridge.mass_matrix());
     for (what, a) in [("K", k), ("M", m)] {
         let scale = a.amax();
-        assert!(
-            (a - a.transpose()).amax() <= 1e-14 * scale,
-            "{name}: {what} not symmetric"
-        );
-        assert!(
-            Cholesky::new(a.clone()).is_some(),
-            "{name}: {what} not positive definite"
-        );
+        assert!((a - a.transpose()).amax() <= 1e-14 * scale, "{name}: {what} not symmetric");
+        assert!(Cholesky::new(a.clone()).is_some(), "{name}: {what} not positive definite");
     }
     let phi = bridge.fe_mode_shapes();
     let n = bridge.mode_count();
     assert_eq!(phi.ncols(), n);
     assert_eq!(phi.nrows(), bridge.fe_dof_count());
     let orth_m = phi.transpose() * m * phi - DMatrix::identity(n, n);
-    assert!(
-        orth_m.amax() < 1e-10,
-        "{name}: |ΦᵀMΦ − I| = {:e}",
-        orth_m.amax()
-    );
+    assert!(orth_m.amax() < 1e-10, "{name}: |ΦᵀMΦ − I| = {:e}", orth_m.amax());
     let kk = phi.transpose() * k * phi;
     let w = bridge.angular_frequencies();
     let w2_max = w[n - 1] * w[n - 1];
     for i in 0..n {
         for j in 0..n {
             if i == j {
-                assert!(
-                    (kk[(i, i)] / (w[i] * w[i]) - 1.0).abs() < 1e-10,
-                    "{name}: ΦᵀKΦ diag {i}"
-                );
+                assert!((kk[(i, i)] / (w[i] * w[i]) - 1.0).abs() < 1e-10, "{name}: ΦᵀKΦ diag {i}");
             } else {
-                assert!(
-                    kk[(i, j)].abs() < 1e-10 * w2_max,
-                    "{name}: ΦᵀKΦ[{i},{j}] = {}",
-                    kk[(i, j)]
-                );
+                assert!(kk[(i, j)].abs() < 1e-10 * w2_max, "{name}: ΦᵀKΦ[{i},{j}] = {}", kk[(i, j)]);
             }
         }
     }
-    assert!(
-        w.windows(2).all(|p| p[1] >= p[0]),
-        "{name}: frequencies not ascending"
-    );
+    assert!(w.windows(2).all(|p| p[1] >= p[0]), "{name}: frequencies not ascending");
 }
 
 #[test]
@@ -75,10 +53,7 @@ fn paper_bridges_satisfy_invariants() {
 }
 
 fn props(ei: f64, m: f64) -> SectionProperties {
-    SectionProperties {
-        flexural_rigidity: ei,
-        mass_per_length: m,
-    }
+    SectionProperties { flexural_rigidity: ei, mass_per_length: m }
 }
 
 prop_compose! {

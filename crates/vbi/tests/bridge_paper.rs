@@ -5,10 +5,7 @@ use vbi::bridge::{Bridge, paper};
 use vbi::reference::beams::{simply_supported_frequency, spring_supported_beam_frequencies};
 
 fn frequencies(spec: &vbi::bridge::BridgeSpec) -> Vec<f64> {
-    Bridge::build(spec)
-        .expect("paper bridge builds")
-        .angular_frequencies()
-        .to_vec()
+    Bridge::build(spec).expect("paper bridge builds").angular_frequencies().to_vec()
 }
 
 /// Example 2, three-span stepped beam. Source: the paper (§4.2) gives ω = 38.9, 47.6,
@@ -25,27 +22,9 @@ fn example2_matches_published_frequencies() {
     assert_eq!(w.len(), 4);
     for i in 0..4 {
         let rel = (w[i] - paper_values[i]).abs() / paper_values[i];
-        println!(
-            "  mode {}: {:.3} rad/s vs paper {} ({:.2} %)",
-            i + 1,
-            w[i],
-            paper_values[i],
-            100.0 * rel
-        );
-        assert!(
-            rel < 0.01,
-            "mode {}: {} vs paper {}",
-            i + 1,
-            w[i],
-            paper_values[i]
-        );
-        assert!(
-            (w[i] - independent_fe[i]).abs() < 0.015,
-            "mode {}: {} vs FE {}",
-            i + 1,
-            w[i],
-            independent_fe[i]
-        );
+        println!("  mode {}: {:.3} rad/s vs paper {} ({:.2} %)", i + 1, w[i], paper_values[i], 100.0 * rel);
+        assert!(rel < 0.01, "mode {}: {} vs paper {}", i + 1, w[i], paper_values[i]);
+        assert!((w[i] - independent_fe[i]).abs() < 0.015, "mode {}: {} vs FE {}", i + 1, w[i], independent_fe[i]);
     }
 }
 
@@ -79,19 +58,8 @@ fn example1_on_bearings_matches_exact_spring_beam() {
         assert_eq!(exact.len(), 3);
         for i in 0..3 {
             let rel = (w[i] - exact[i]) / exact[i];
-            println!(
-                "  mode {}: {:.5} vs {:.5} ({rel:.2e})",
-                i + 1,
-                w[i],
-                exact[i]
-            );
-            assert!(
-                rel.abs() < 1e-3,
-                "k = {k}: mode {} {} vs {}",
-                i + 1,
-                w[i],
-                exact[i]
-            );
+            println!("  mode {}: {:.5} vs {:.5} ({rel:.2e})", i + 1, w[i], exact[i]);
+            assert!(rel.abs() < 1e-3, "k = {k}: mode {} {} vs {}", i + 1, w[i], exact[i]);
         }
     }
 }
@@ -110,12 +78,7 @@ fn example3_stand_in_converges() {
     println!("Example 3 stand-in ω (20/span) = {coarse:?}\n  (40/span) = {fine:?}");
     for i in 0..4 {
         let rel = (coarse[i] - fine[i]) / fine[i];
-        println!(
-            "  mode {}: {:.4} vs {:.4} ({rel:.2e})",
-            i + 1,
-            coarse[i],
-            fine[i]
-        );
+        println!("  mode {}: {:.4} vs {:.4} ({rel:.2e})", i + 1, coarse[i], fine[i]);
         assert!(rel.abs() < 1e-3);
     }
     // Frequencies ascend and are distinct (no spurious or duplicated mode).

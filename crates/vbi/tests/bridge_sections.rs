@@ -3,9 +3,7 @@
 
 use std::sync::Arc;
 
-use vbi::bridge::{
-    Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper,
-};
+use vbi::bridge::{Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper};
 use vbi::reference::beams::simply_supported_frequency;
 
 const L: f64 = 30.0;
@@ -13,29 +11,15 @@ const EI: f64 = 9.6e9;
 const M: f64 = 1.5e4;
 
 fn props(ei: f64, m: f64) -> SectionProperties {
-    SectionProperties {
-        flexural_rigidity: ei,
-        mass_per_length: m,
-    }
+    SectionProperties { flexural_rigidity: ei, mass_per_length: m }
 }
 
 fn single_span(segments: Vec<Segment>, supports: Vec<Support>) -> BridgeSpec {
-    BridgeSpec {
-        spans: vec![L],
-        segments,
-        supports,
-        elements_per_span: 20,
-        modes: 4,
-        damping: DampingModel::default(),
-    }
+    BridgeSpec { spans: vec![L], segments, supports, elements_per_span: 20, modes: 4, damping: DampingModel::default() }
 }
 
 fn whole(section: SectionVariation) -> Vec<Segment> {
-    vec![Segment {
-        from: 0.0,
-        to: L,
-        section,
-    }]
+    vec![Segment { from: 0.0, to: L, section }]
 }
 
 fn max_relative_difference(a: &Bridge, b: &Bridge) -> f64 {
@@ -43,10 +27,7 @@ fn max_relative_difference(a: &Bridge, b: &Bridge) -> f64 {
     for (x, y) in a.angular_frequencies().iter().zip(b.angular_frequencies()) {
         worst = worst.max((x - y).abs() / x);
     }
-    for (ma, mb) in [
-        (a.stiffness_matrix(), b.stiffness_matrix()),
-        (a.mass_matrix(), b.mass_matrix()),
-    ] {
+    for (ma, mb) in [(a.stiffness_matrix(), b.stiffness_matrix()), (a.mass_matrix(), b.mass_matrix())] {
         worst = worst.max((ma - mb).amax() / ma.amax());
     }
     worst
@@ -59,33 +40,21 @@ fn max_relative_difference(a: &Bridge, b: &Bridge) -> f64 {
 #[test]
 fn equivalent_section_laws_agree() {
     let supports = vec![Support::default(); 2];
-    let uniform = Bridge::build(&single_span(
-        whole(SectionVariation::Uniform(props(EI, M))),
-        supports.clone(),
-    ))
-    .unwrap();
+    let uniform =
+        Bridge::build(&single_span(whole(SectionVariation::Uniform(props(EI, M))), supports.clone())).unwrap();
     let linear_flat = Bridge::build(&single_span(
-        whole(SectionVariation::Linear {
-            start: props(EI, M),
-            end: props(EI, M),
-        }),
+        whole(SectionVariation::Linear { start: props(EI, M), end: props(EI, M) }),
         supports.clone(),
     ))
     .unwrap();
-    let function_flat = Bridge::build(&single_span(
-        whole(SectionVariation::Function(Arc::new(|_| props(EI, M)))),
-        supports.clone(),
-    ))
-    .unwrap();
+    let function_flat =
+        Bridge::build(&single_span(whole(SectionVariation::Function(Arc::new(|_| props(EI, M)))), supports.clone()))
+            .unwrap();
     assert!(max_relative_difference(&uniform, &linear_flat) < 1e-12);
     assert!(max_relative_difference(&uniform, &function_flat) < 1e-12);
 
     let (start, end) = (props(EI, M), props(2.5 * EI, 0.6 * M));
-    let linear = Bridge::build(&single_span(
-        whole(SectionVariation::Linear { start, end }),
-        supports.clone(),
-    ))
-    .unwrap();
+    let linear = Bridge::build(&single_span(whole(SectionVariation::Linear { start, end }), supports.clone())).unwrap();
     let function = Bridge::build(&single_span(
         whole(SectionVariation::Function(Arc::new(move |x| {
             let t = x / L;
@@ -113,40 +82,19 @@ fn consistent_mass_conserves_total_mass() {
     let total_mass = |bridge: &Bridge| {
         let m = bridge.mass_matrix();
         let n = m.nrows();
-        assert_eq!(
-            n,
-            2 * bridge.node_positions().len(),
-            "all w DOFs must be free"
-        );
+        assert_eq!(n, 2 * bridge.node_positions().len(), "all w DOFs must be free");
         let u = nalgebra::DVector::from_fn(n, |i, _| if i % 2 == 0 { 1.0 } else { 0.0 });
         u.dot(&(m * &u))
     };
-    let springs = vec![
-        Support {
-            vertical_stiffness: Some(1e9),
-            rotational_stiffness: None
-        };
-        2
-    ];
-    let taper = single_span(
-        whole(SectionVariation::Linear {
-            start: props(EI, M),
-            end: props(EI, 0.3 * M),
-        }),
-        springs.clone(),
-    );
+    let springs = vec![Support { vertical_stiffness: Some(1e9), rotational_stiffness: None }; 2];
+    let taper =
+        single_span(whole(SectionVariation::Linear { start: props(EI, M), end: props(EI, 0.3 * M) }), springs.clone());
     let exact = 0.5 * (M + 0.3 * M) * L;
     let got = total_mass(&Bridge::build(&taper).unwrap());
     assert!((got / exact - 1.0).abs() < 1e-12, "{got} vs {exact}");
 
     let mut ex3 = paper::example3_spec();
-    ex3.supports = vec![
-        Support {
-            vertical_stiffness: Some(1e10),
-            rotational_stiffness: None
-        };
-        4
-    ];
+    ex3.supports = vec![Support { vertical_stiffness: Some(1e10), rotational_stiffness: None }; 4];
     let exact = 2400.0 * 4.0 * (80.0 + 4.0 * 6.4 * 0.8 / 3.0);
     let got = total_mass(&Bridge::build(&ex3).unwrap());
     println!("Example 3 stand-in mass {got:.3} kg vs {exact:.3} kg");
@@ -161,42 +109,22 @@ fn consistent_mass_conserves_total_mass() {
 fn segment_boundaries_become_nodes() {
     let uniform = SectionVariation::Uniform(props(EI, M));
     let cuts = [0.0, 7.3, 7.55, 16.0, 22.2, L];
-    let segments = cuts
-        .windows(2)
-        .map(|c| Segment {
-            from: c[0],
-            to: c[1],
-            section: uniform.clone(),
-        })
-        .collect();
+    let segments = cuts.windows(2).map(|c| Segment { from: c[0], to: c[1], section: uniform.clone() }).collect();
     let bridge = Bridge::build(&single_span(segments, vec![Support::default(); 2])).unwrap();
     let nodes = bridge.node_positions();
     for &c in &cuts {
-        assert!(
-            nodes.iter().any(|&x| (x - c).abs() < 1e-9),
-            "no node at {c}"
-        );
+        assert!(nodes.iter().any(|&x| (x - c).abs() < 1e-9), "no node at {c}");
     }
     // h = 1.5 m. 7.3 is 0.2 m (< h/4) from the regular node 7.5, which moves to 7.3;
     // 7.55 is then inserted (its nearest node is taken); 16.0 is 0.5 m (> h/4) from 16.5:
     // inserted; 22.2 is 0.3 m from 22.5: moved. 21 regular nodes + 2 inserted.
     assert_eq!(nodes.len(), 23, "nodes {nodes:?}");
-    let shortest = nodes
-        .windows(2)
-        .map(|p| p[1] - p[0])
-        .fold(f64::INFINITY, f64::min);
-    assert!(
-        (shortest - 0.25).abs() < 1e-9,
-        "shortest element {shortest}"
-    );
+    let shortest = nodes.windows(2).map(|p| p[1] - p[0]).fold(f64::INFINITY, f64::min);
+    assert!((shortest - 0.25).abs() < 1e-9, "shortest element {shortest}");
     assert!(nodes.windows(2).all(|p| p[1] > p[0]));
     for (n, &w) in bridge.angular_frequencies().iter().enumerate() {
         let exact = simply_supported_frequency(n + 1, L, EI, M);
-        assert!(
-            ((w - exact) / exact).abs() < 2e-4,
-            "mode {}: {w} vs {exact}",
-            n + 1
-        );
+        assert!(((w - exact) / exact).abs() < 2e-4, "mode {}: {w} vs {exact}", n + 1);
     }
 }
 

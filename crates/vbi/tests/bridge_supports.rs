@@ -11,10 +11,7 @@ fn with_supports(mut spec: BridgeSpec, supports: Vec<Support>) -> BridgeSpec {
 }
 
 fn spring(k: f64) -> Support {
-    Support {
-        vertical_stiffness: Some(k),
-        rotational_stiffness: None,
-    }
+    Support { vertical_stiffness: Some(k), rotational_stiffness: None }
 }
 
 /// Example 1 on bearings k = 1e8 … 1e14 N/m tends monotonically to the rigid case on the
@@ -34,11 +31,7 @@ fn bearings_tend_to_rigid_supports() {
         for i in 0..3 {
             let w = bridge.angular_frequencies()[i];
             let error = (rigid_w[i] - w) / rigid_w[i];
-            println!(
-                "k = {k:e}: mode {} ω = {w:.6}, rigid {:.6}, error {error:.2e}",
-                i + 1,
-                rigid_w[i]
-            );
+            println!("k = {k:e}: mode {} ω = {w:.6}, rigid {:.6}, error {error:.2e}", i + 1, rigid_w[i]);
             assert!(error >= -1e-12, "a spring cannot stiffen the bridge");
             assert!(error < previous[i], "convergence must be monotone");
             assert!(((w - exact[i]) / exact[i]).abs() < 1e-3);
@@ -54,21 +47,14 @@ fn bearings_tend_to_rigid_supports() {
 /// elements ≈ 1e-5, spring shift EI/(k_θ L) ≈ 3e-5 with k_θ = 1e16 N·m/rad).
 #[test]
 fn rotational_springs_tend_to_clamped() {
-    let clamp = Support {
-        vertical_stiffness: None,
-        rotational_stiffness: Some(1e16),
-    };
+    let clamp = Support { vertical_stiffness: None, rotational_stiffness: Some(1e16) };
     let spec = with_supports(paper::example1_spec(None), vec![clamp; 2]);
     let bridge = Bridge::build(&spec).unwrap();
     let scale = (9.6e9f64 / 1.5e4).sqrt() / (30.0 * 30.0);
     for (i, lambda) in [4.730_040_745, 7.853_204_624].iter().enumerate() {
         let exact = lambda * lambda * scale;
         let w = bridge.angular_frequencies()[i];
-        assert!(
-            ((w - exact) / exact).abs() < 1e-4,
-            "mode {}: {w} vs {exact}",
-            i + 1
-        );
+        assert!(((w - exact) / exact).abs() < 1e-4, "mode {}: {w} vs {exact}", i + 1);
     }
 }
 
@@ -86,29 +72,17 @@ fn assert_mechanism(spec: &BridgeSpec) {
 #[test]
 fn mechanisms_are_rejected() {
     // A single spring support only (the other end free: k = 0).
-    assert_mechanism(&with_supports(
-        paper::example1_spec(None),
-        vec![spring(1e9), spring(0.0)],
-    ));
+    assert_mechanism(&with_supports(paper::example1_spec(None), vec![spring(1e9), spring(0.0)]));
     // A single rigid support (rotation about it).
-    assert_mechanism(&with_supports(
-        paper::example1_spec(None),
-        vec![Support::default(), spring(0.0)],
-    ));
+    assert_mechanism(&with_supports(paper::example1_spec(None), vec![Support::default(), spring(0.0)]));
     // Both ends free.
-    assert_mechanism(&with_supports(
-        paper::example1_spec(None),
-        vec![spring(0.0); 2],
-    ));
+    assert_mechanism(&with_supports(paper::example1_spec(None), vec![spring(0.0); 2]));
     // Three spans held only at one interior support.
     let mut supports = vec![spring(0.0); 4];
     supports[1] = Support::default();
     assert_mechanism(&with_supports(paper::example2_spec(), supports));
     // A rigid support with a clamp and a free far end is a cantilever: not a mechanism.
-    let clamp = Support {
-        vertical_stiffness: None,
-        rotational_stiffness: Some(1e14),
-    };
+    let clamp = Support { vertical_stiffness: None, rotational_stiffness: Some(1e14) };
     let cantilever = with_supports(paper::example1_spec(None), vec![clamp, spring(0.0)]);
     let bridge = Bridge::build(&cantilever).unwrap();
     // Cantilever: λ₁ = 1.875104069 (Blevins Table 8-1), within 1e-4.

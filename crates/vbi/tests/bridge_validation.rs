@@ -4,9 +4,7 @@
 use std::sync::Arc;
 
 use vbi::VbiError;
-use vbi::bridge::{
-    Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper,
-};
+use vbi::bridge::{Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper};
 
 fn rejected(spec: &BridgeSpec, needle: &str) {
     match Bridge::build(spec) {
@@ -21,10 +19,7 @@ fn uniform(from: f64, to: f64) -> Segment {
     Segment {
         from,
         to,
-        section: SectionVariation::Uniform(SectionProperties {
-            flexural_rigidity: 9.6e9,
-            mass_per_length: 1.5e4,
-        }),
+        section: SectionVariation::Uniform(SectionProperties { flexural_rigidity: 9.6e9, mass_per_length: 1.5e4 }),
     }
 }
 
@@ -76,10 +71,7 @@ fn invalid_sections_and_supports_are_rejected() {
         s.segments = vec![Segment {
             from: 0.0,
             to: 30.0,
-            section: SectionVariation::Uniform(SectionProperties {
-                flexural_rigidity: ei,
-                mass_per_length: m,
-            }),
+            section: SectionVariation::Uniform(SectionProperties { flexural_rigidity: ei, mass_per_length: m }),
         }];
         s
     };
@@ -88,28 +80,15 @@ fn invalid_sections_and_supports_are_rejected() {
     rejected(&with(f64::NAN, 1.5e4), "positive and finite");
     // A linear taper reaching zero at its end, and a function going negative mid-span.
     let mut s = base.clone();
-    let p = SectionProperties {
-        flexural_rigidity: 9.6e9,
-        mass_per_length: 1.5e4,
-    };
+    let p = SectionProperties { flexural_rigidity: 9.6e9, mass_per_length: 1.5e4 };
     s.segments = vec![Segment {
         from: 0.0,
         to: 30.0,
-        section: SectionVariation::Linear {
-            start: p,
-            end: SectionProperties {
-                flexural_rigidity: 0.0,
-                ..p
-            },
-        },
+        section: SectionVariation::Linear { start: p, end: SectionProperties { flexural_rigidity: 0.0, ..p } },
     }];
     rejected(&s, "x = 30");
     s.segments[0].section = SectionVariation::Function(Arc::new(move |x| SectionProperties {
-        mass_per_length: if (14.0..16.0).contains(&x) {
-            -1.0
-        } else {
-            1.5e4
-        },
+        mass_per_length: if (14.0..16.0).contains(&x) { -1.0 } else { 1.5e4 },
         ..p
     }));
     rejected(&s, "must be positive");
@@ -140,15 +119,11 @@ fn invalid_modes_and_damping_are_rejected() {
         let mut s = base.clone();
         s.damping = DampingModel::Rayleigh { ratio };
         rejected(&s, "must lie in [0, 1)");
-        s.damping = DampingModel::Modal {
-            ratios: vec![0.02, ratio, 0.02],
-        };
+        s.damping = DampingModel::Modal { ratios: vec![0.02, ratio, 0.02] };
         rejected(&s, "mode 2 damping ratio");
     }
     let mut s = base.clone();
-    s.damping = DampingModel::Modal {
-        ratios: vec![0.02, 0.03],
-    };
+    s.damping = DampingModel::Modal { ratios: vec![0.02, 0.03] };
     rejected(&s, "2 modal damping ratios given for 3 modes");
     s.damping = DampingModel::Modal { ratios: vec![] };
     rejected(&s, "0 modal damping ratios");
@@ -182,11 +157,6 @@ fn modal_damping_ratios_are_applied() {
     let bridge = Bridge::build(&s).unwrap();
     assert_eq!(bridge.damping_ratios(), &[0.03; 4]);
     assert!(bridge.rayleigh_coefficients().is_none());
-    s.damping = DampingModel::Modal {
-        ratios: vec![0.01, 0.02, 0.0, 0.04],
-    };
-    assert_eq!(
-        Bridge::build(&s).unwrap().damping_ratios(),
-        &[0.01, 0.02, 0.0, 0.04]
-    );
+    s.damping = DampingModel::Modal { ratios: vec![0.01, 0.02, 0.0, 0.04] };
+    assert_eq!(Bridge::build(&s).unwrap().damping_ratios(), &[0.01, 0.02, 0.0, 0.04]);
 }

@@ -5,44 +5,22 @@ use vbi::VbiError;
 use vbi::motion::{Kinematics, Motion, SpeedLaw};
 
 fn uniform(start: f64, initial_speed: f64, acceleration: f64, max_speed: Option<f64>) -> Motion {
-    Motion {
-        start,
-        initial_speed,
-        law: SpeedLaw::Uniform {
-            acceleration,
-            max_speed,
-        },
-    }
+    Motion { start, initial_speed, law: SpeedLaw::Uniform { acceleration, max_speed } }
 }
 
 fn braking(initial_speed: f64, position: f64, deceleration: f64, rise_time: f64) -> Motion {
-    Motion {
-        start: 0.0,
-        initial_speed,
-        law: SpeedLaw::Braking {
-            position,
-            deceleration,
-            rise_time,
-        },
-    }
+    Motion { start: 0.0, initial_speed, law: SpeedLaw::Braking { position, deceleration, rise_time } }
 }
 
 /// Closed-form values are evaluated with a handful of flops: 1e-12 relative (or 1e-12
 /// absolute near zero) is rounding only.
 fn assert_close(actual: f64, expected: f64, what: &str) {
     let tolerance = 1e-12 * expected.abs().max(1.0);
-    assert!(
-        (actual - expected).abs() <= tolerance,
-        "{what}: {actual} vs {expected}"
-    );
+    assert!((actual - expected).abs() <= tolerance, "{what}: {actual} vs {expected}");
 }
 
 fn assert_state(motion: &Motion, t: f64, position: f64, speed: f64, acceleration: f64) {
-    let Kinematics {
-        position: s,
-        speed: v,
-        acceleration: a,
-    } = motion.at(t);
+    let Kinematics { position: s, speed: v, acceleration: a } = motion.at(t);
     assert_close(s, position, &format!("s({t})"));
     assert_close(v, speed, &format!("v({t})"));
     assert_close(a, acceleration, &format!("a({t})"));
@@ -50,11 +28,7 @@ fn assert_state(motion: &Motion, t: f64, position: f64, speed: f64, acceleration
 
 #[test]
 fn constant_speed() {
-    let motion = Motion {
-        start: -12.0,
-        initial_speed: 15.0,
-        law: SpeedLaw::Constant,
-    };
+    let motion = Motion { start: -12.0, initial_speed: 15.0, law: SpeedLaw::Constant };
     assert_state(&motion, 0.0, -12.0, 15.0, 0.0);
     assert_state(&motion, 2.0, 18.0, 15.0, 0.0);
     assert_eq!(motion.stop_time(), None);
@@ -73,11 +47,7 @@ fn uniform_acceleration_without_cap() {
     assert_close(motion.time_at_position(32.5).unwrap(), 2.5, "t(32.5)");
     // From rest: s = a·t²/2, so x = 18 is reached at t = 3.
     let from_rest = uniform(0.0, 0.0, 4.0, None);
-    assert_close(
-        from_rest.time_at_position(18.0).unwrap(),
-        3.0,
-        "t(18) from rest",
-    );
+    assert_close(from_rest.time_at_position(18.0).unwrap(), 3.0, "t(18) from rest");
 }
 
 #[test]
@@ -106,11 +76,7 @@ fn uniform_deceleration_to_rest() {
     assert_close(motion.stop_time().unwrap(), 5.0, "stop");
     assert_close(motion.time_at_position(60.0).unwrap(), 5.0, "t(60)");
     assert_close(motion.time_at_position(52.0).unwrap(), 3.0, "t(52)");
-    assert_eq!(
-        motion.time_at_position(60.001),
-        None,
-        "never goes past the stop"
-    );
+    assert_eq!(motion.time_at_position(60.001), None, "never goes past the stop");
     check_continuity(&motion, &[5.0]);
     // Already at rest at t = 0: it never moves, so it never *comes* to rest.
     let parked = uniform(0.0, 0.0, -1.0, None);
@@ -181,11 +147,7 @@ fn braking_may_stop_during_the_rise() {
     let motion = Motion {
         start: 5.0,
         initial_speed: 1.0,
-        law: SpeedLaw::Braking {
-            position: 3.0,
-            deceleration: 5.0,
-            rise_time: 0.6,
-        },
+        law: SpeedLaw::Braking { position: 3.0, deceleration: 5.0, rise_time: 0.6 },
     };
     // start ≥ position: braking begins at t = 0.
     assert_eq!(motion.at(0.0).acceleration, 0.0);
@@ -196,10 +158,7 @@ fn braking_may_stop_during_the_rise() {
     assert_state(&motion, 1.0, stop_position, 0.0, 0.0);
     let just_before = motion.at(tau - 1e-9);
     assert!(just_before.acceleration > -5.0 * tau / 0.6 - 1e-6);
-    assert!(
-        just_before.acceleration < -0.5 * 5.0,
-        "deceleration not yet full but large"
-    );
+    assert!(just_before.acceleration < -0.5 * 5.0, "deceleration not yet full but large");
     check_continuity(&motion, &[tau]);
 }
 
@@ -220,10 +179,7 @@ fn check_continuity(motion: &Motion, boundaries: &[f64]) {
         let drift = after.position - before.position - 2.0 * epsilon * at.speed;
         assert!(drift.abs() < 1e-10, "s jumps by {drift} at t = {t}");
         let jump = after.speed - before.speed;
-        assert!(
-            jump.abs() < 2.0 * epsilon * 10.0,
-            "v jumps by {jump} at t = {t}"
-        );
+        assert!(jump.abs() < 2.0 * epsilon * 10.0, "v jumps by {jump} at t = {t}");
     }
 }
 
@@ -236,11 +192,7 @@ fn check_against_integrated_acceleration(motion: &Motion, boundaries: &[f64], en
     // ≤ h²/12·max|v''|·T ≈ 1e-8/12·(D/t_r)·6 ≈ 1e-7 < 1e-6.
     let step = 1e-4;
     let one_sided = 1e-12;
-    let mut knots: Vec<f64> = boundaries
-        .iter()
-        .copied()
-        .filter(|&t| t > 0.0 && t < end)
-        .collect();
+    let mut knots: Vec<f64> = boundaries.iter().copied().filter(|&t| t > 0.0 && t < end).collect();
     knots.push(0.0);
     knots.push(end);
     knots.sort_by(f64::total_cmp);
@@ -266,16 +218,8 @@ fn check_against_integrated_acceleration(motion: &Motion, boundaries: &[f64], en
             speed += 0.5 * h * (acceleration_at(i) + acceleration_at(i + 1));
             position += 0.5 * h * (previous_speed + speed);
             let reference = motion.at(from + (i + 1) as f64 * h);
-            assert!(
-                (speed - reference.speed).abs() < 1e-6,
-                "v: {speed} vs {}",
-                reference.speed
-            );
-            assert!(
-                (position - reference.position).abs() < 1e-6,
-                "s: {position} vs {}",
-                reference.position
-            );
+            assert!((speed - reference.speed).abs() < 1e-6, "v: {speed} vs {}", reference.speed);
+            assert!((position - reference.position).abs() < 1e-6, "s: {position} vs {}", reference.position);
         }
     }
 }
@@ -326,19 +270,11 @@ fn time_at_position_inverts_the_position() {
         let furthest = motion.stop_time().map_or(200.0, |t| motion.at(t).position);
         for i in 1..=400 {
             let x = motion.start + (furthest - motion.start) * i as f64 / 400.0;
-            let t = motion
-                .time_at_position(x)
-                .unwrap_or_else(|| panic!("{motion:?}: x = {x}"));
+            let t = motion.time_at_position(x).unwrap_or_else(|| panic!("{motion:?}: x = {x}"));
             let reached = motion.at(t).position;
-            assert!(
-                (reached - x).abs() < 1e-9,
-                "{motion:?}: s(t({x})) = {reached}"
-            );
+            assert!((reached - x).abs() < 1e-9, "{motion:?}: s(t({x})) = {reached}");
             if motion.at(t).speed > 1e-3 {
-                assert!(
-                    motion.at(t - 1e-6).position < x,
-                    "{motion:?}: t({x}) not the first"
-                );
+                assert!(motion.at(t - 1e-6).position < x, "{motion:?}: t({x}) not the first");
             }
         }
         if motion.stop_time().is_some() {
@@ -358,30 +294,9 @@ fn negative_or_nan_time_reads_as_zero() {
 #[test]
 fn validate_rejects_impossible_laws_naming_the_value() {
     let cases = [
-        (
-            Motion {
-                start: f64::NAN,
-                initial_speed: 1.0,
-                law: SpeedLaw::Constant,
-            },
-            "start",
-        ),
-        (
-            Motion {
-                start: 0.0,
-                initial_speed: -1.0,
-                law: SpeedLaw::Constant,
-            },
-            "initial_speed",
-        ),
-        (
-            Motion {
-                start: 0.0,
-                initial_speed: f64::INFINITY,
-                law: SpeedLaw::Constant,
-            },
-            "initial_speed",
-        ),
+        (Motion { start: f64::NAN, initial_speed: 1.0, law: SpeedLaw::Constant }, "start"),
+        (Motion { start: 0.0, initial_speed: -1.0, law: SpeedLaw::Constant }, "initial_speed"),
+        (Motion { start: 0.0, initial_speed: f64::INFINITY, law: SpeedLaw::Constant }, "initial_speed"),
         (uniform(0.0, 1.0, f64::NAN, None), "acceleration"),
         (uniform(0.0, 1.0, 2.0, Some(0.0)), "max_speed"),
         (uniform(0.0, 1.0, 2.0, Some(-3.0)), "max_speed"),
@@ -396,10 +311,7 @@ fn validate_rejects_impossible_laws_naming_the_value() {
     for (motion, needle) in cases {
         match motion.validate() {
             Err(VbiError::Motion(message)) => {
-                assert!(
-                    message.contains(needle),
-                    "{message} should mention {needle}"
-                )
+                assert!(message.contains(needle), "{message} should mention {needle}")
             }
             other => panic!("{motion:?}: expected a motion error, got {other:?}"),
         }
@@ -408,11 +320,7 @@ fn validate_rejects_impossible_laws_naming_the_value() {
         uniform(0.0, 0.0, -2.0, None),
         uniform(0.0, 10.0, 2.0, Some(10.0)),
         braking(0.0, 5.0, 5.0, 0.0),
-        Motion {
-            start: -50.0,
-            initial_speed: 0.0,
-            law: SpeedLaw::Constant,
-        },
+        Motion { start: -50.0, initial_speed: 0.0, law: SpeedLaw::Constant },
     ] {
         assert_eq!(valid.validate(), Ok(()), "{valid:?}");
     }

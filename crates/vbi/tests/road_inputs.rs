@@ -11,8 +11,7 @@ use std::f64::consts::PI;
 use nalgebra::DMatrix;
 use road_common::{distance, mean_and_se, uniform_schedule};
 use vbi::road::inputs::{
-    InitialState, InputModel, RandomRoad, RoadStateSpace, pade_stationary_covariance,
-    pade_transition,
+    InitialState, InputModel, RandomRoad, RoadStateSpace, pade_stationary_covariance, pade_transition,
 };
 use vbi::road::spectrum::{Convention, RoadSpectrum, SpectrumShape};
 use vbi::road::{WheelInputGenerator, WheelSchedule};
@@ -36,20 +35,9 @@ fn ensemble_moment(samples: &[Vec<f64>], a: usize, b: usize) -> (f64, f64) {
     mean_and_se(&products)
 }
 
-fn road(
-    class: &str,
-    convention: Convention,
-    model: InputModel,
-    initial: InitialState,
-    seed: u64,
-) -> RandomRoad {
-    let spectrum = RoadSpectrum::from_class(class)
-        .unwrap()
-        .with_convention(convention);
-    RandomRoad {
-        initial,
-        ..RandomRoad::new(spectrum, model, seed)
-    }
+fn road(class: &str, convention: Convention, model: InputModel, initial: InitialState, seed: u64) -> RandomRoad {
+    let spectrum = RoadSpectrum::from_class(class).unwrap().with_convention(convention);
+    RandomRoad { initial, ..RandomRoad::new(spectrum, model, seed) }
 }
 
 /// Closed form of dV/ds = −4π·n_c·V + b² from V(0) = 0: V(s) = σ²·(1 − e^{−2Ω_c s}).
@@ -66,15 +54,7 @@ fn zero_start_variance(spectrum: &RoadSpectrum, s: f64) -> f64 {
 const SAMPLES: u64 = 4000;
 const Z_MAX: f64 = 3.5;
 
-fn check_front_variance(
-    label: &str,
-    road: &RandomRoad,
-    v0: f64,
-    a: f64,
-    dt: f64,
-    steps: usize,
-    times: &[f64],
-) {
+fn check_front_variance(label: &str, road: &RandomRoad, v0: f64, a: f64, dt: f64, steps: usize, times: &[f64]) {
     let schedule = uniform_schedule(0.0, v0, a, dt, steps, &[0.0, 4.2]);
     let samples = ensemble(road, &schedule, SAMPLES);
     let wheels = 2;
@@ -97,13 +77,7 @@ fn front_wheel_nonstationary_variance_accelerating_from_rest() {
     // Model notes §6: in terms of distance, Var q_f obeys dV/ds = −4π·n_c·V + b²
     // whatever the speed; zero initial state (the paper's Fig. 2(a): v0 = 0, a = 2 m/s²).
     for convention in [Convention::Iso, Convention::Paper] {
-        let r = road(
-            "B",
-            convention,
-            InputModel::Nonstationary,
-            InitialState::Zero,
-            101,
-        );
+        let r = road("B", convention, InputModel::Nonstationary, InitialState::Zero, 101);
         check_front_variance(
             &format!("accelerate {convention:?}"),
             &r,
@@ -120,22 +94,8 @@ fn front_wheel_nonstationary_variance_accelerating_from_rest() {
 fn front_wheel_nonstationary_variance_braking_to_rest_then_frozen() {
     // v0 = 10 m/s, −4 m/s²: rest at t = 2.5 s after 12.5 m; the variance then stays at
     // V(12.5 m), and each sample's input is frozen (exactly: Δs = 0 is the identity).
-    let r = road(
-        "C",
-        Convention::Iso,
-        InputModel::Nonstationary,
-        InitialState::Zero,
-        102,
-    );
-    check_front_variance(
-        "brake",
-        &r,
-        10.0,
-        -4.0,
-        0.01,
-        350,
-        &[0.25, 0.5, 1.0, 2.0, 2.5, 3.5],
-    );
+    let r = road("C", Convention::Iso, InputModel::Nonstationary, InitialState::Zero, 102);
+    check_front_variance("brake", &r, 10.0, -4.0, 0.01, 350, &[0.25, 0.5, 1.0, 2.0, 2.5, 3.5]);
     let schedule = uniform_schedule(0.0, 10.0, -4.0, 0.01, 350, &[0.0, 4.2]);
     for sample in ensemble(&r, &schedule, 20) {
         for n in 251..=350 {
@@ -177,10 +137,7 @@ fn front_wheel_nonstationary_agrees_in_law_with_spatial_at_s_of_t() {
                     println!(
                         "{model:?}/{initial:?}: Cov(q_f({t1}), q_f({t2})) = {c:.4e} vs {target:.4e} (z = {z:+.2})"
                     );
-                    assert!(
-                        z.abs() < Z_MAX,
-                        "{model:?} {initial:?} t = {t1}, {t2}: z = {z}"
-                    );
+                    assert!(z.abs() < Z_MAX, "{model:?} {initial:?} t = {t1}, {t2}: z = {z}");
                 }
             }
         }
@@ -192,22 +149,13 @@ fn rear_wheel_spatial_is_the_front_wheel_delayed_exactly() {
     // Constant speed 10.5 m/s, wheelbase 4.2 m: τ = 0.4 s = 40 steps of 0.01 s. The
     // trailing wheel reads the same profile at the same x: equal to rounding of x
     // (tolerance 1e-12·σ).
-    let r = road(
-        "D",
-        Convention::Iso,
-        InputModel::Spatial,
-        InitialState::Stationary,
-        104,
-    );
+    let r = road("D", Convention::Iso, InputModel::Spatial, InitialState::Stationary, 104);
     let schedule = uniform_schedule(-10.0, 10.5, 0.0, 0.01, 300, &[0.0, 4.2]);
     let sigma = r.spectrum.rms();
     for sample in ensemble(&r, &schedule, 5) {
         for n in 40..=300 {
             let (rear, front) = (sample[2 * n + 1], sample[2 * (n - 40)]);
-            assert!(
-                (rear - front).abs() < 1e-12 * sigma,
-                "n = {n}: {rear} vs {front}"
-            );
+            assert!((rear - front).abs() < 1e-12 * sigma, "n = {n}: {rear} vs {front}");
         }
     }
 }
@@ -241,8 +189,7 @@ fn pade_cross_correlation(omega: f64, l: f64, x: f64) -> f64 {
     -(-omega * x).exp()
         + 2.0
             * alpha
-            * (((-omega * x).exp() - (-alpha * x).exp()) / (alpha - omega)
-                + (-alpha * x).exp() / (alpha + omega))
+            * (((-omega * x).exp() - (-alpha * x).exp()) / (alpha - omega) + (-alpha * x).exp() / (alpha + omega))
 }
 
 #[test]
@@ -278,10 +225,8 @@ fn rear_wheel_pade_error_against_the_exact_delay() {
         let schedule = uniform_schedule(0.0, v, 0.0, dt, steps, &[0.0, l]);
         let samples = ensemble(&r, &schedule, 400);
         let average = |f: &dyn Fn(&[f64], usize) -> f64| -> (f64, f64) {
-            let per_sample: Vec<f64> = samples
-                .iter()
-                .map(|s| (first..=steps).map(|n| f(s, n)).sum::<f64>() / (count * sigma2))
-                .collect();
+            let per_sample: Vec<f64> =
+                samples.iter().map(|s| (first..=steps).map(|n| f(s, n)).sum::<f64>() / (count * sigma2)).collect();
             mean_and_se(&per_sample)
         };
         let (mse, se) = average(&|s, n| (s[2 * n + 1] - s[2 * (n - lag)]).powi(2));
@@ -294,10 +239,7 @@ fn rear_wheel_pade_error_against_the_exact_delay() {
             1.0 - mse / 2.0
         );
         assert!(z.abs() < Z_MAX, "v = {v}: z = {z}");
-        assert!(
-            ((rv - 1.0) / rv_se).abs() < Z_MAX,
-            "rear variance {rv} ± {rv_se}"
-        );
+        assert!(((rv - 1.0) / rv_se).abs() < Z_MAX, "rear variance {rv} ± {rv_se}");
         let peak = (0.652 * lag as f64).round() as usize;
         for k in [0, peak, lag, 3 * lag / 2, 2 * lag] {
             let (c, c_se) = average(&|s, n| s[2 * n + 1] * s[2 * (n - k)]);
@@ -319,13 +261,7 @@ fn rear_wheel_pade_error_against_the_exact_delay() {
 fn stationary_model_variance_is_constant_whatever_the_acceleration() {
     // v frozen at v0 = 10 m/s while the vehicle accelerates at 4 m/s²; stationary
     // start: Var q_f = Var q_r = σ² at every time (3.5 SE, 4000 samples).
-    let r = road(
-        "C",
-        Convention::Iso,
-        InputModel::Stationary,
-        InitialState::Stationary,
-        106,
-    );
+    let r = road("C", Convention::Iso, InputModel::Stationary, InitialState::Stationary, 106);
     let sigma2 = r.spectrum.variance();
     let schedule = uniform_schedule(0.0, 10.0, 4.0, 0.01, 400, &[0.0, 4.2]);
     let samples = ensemble(&r, &schedule, SAMPLES);
@@ -334,9 +270,7 @@ fn stationary_model_variance_is_constant_whatever_the_acceleration() {
         for wheel in 0..2 {
             let (v, se) = ensemble_moment(&samples, 2 * n + wheel, 2 * n + wheel);
             let z = (v - sigma2) / se;
-            println!(
-                "stationary model: t = {t} s, wheel {wheel}: Var = {v:.4e} vs σ² = {sigma2:.4e} (z = {z:+.2})"
-            );
+            println!("stationary model: t = {t} s, wheel {wheel}: Var = {v:.4e} vs σ² = {sigma2:.4e} (z = {z:+.2})");
             assert!(z.abs() < Z_MAX, "t = {t}, wheel {wheel}: z = {z}");
         }
     }
@@ -381,13 +315,7 @@ fn zero_speed_freezes_time_domain_inputs() {
 
 #[test]
 fn time_domain_rate_is_the_backward_difference() {
-    let r = road(
-        "B",
-        Convention::Iso,
-        InputModel::Nonstationary,
-        InitialState::Stationary,
-        9,
-    );
+    let r = road("B", Convention::Iso, InputModel::Nonstationary, InitialState::Stationary, 9);
     let schedule = uniform_schedule(0.0, 12.0, 1.0, 0.005, 100, &[0.0, 3.0, 4.2]);
     let size = schedule.point_count() * 3;
     let (mut e, mut rate) = (vec![0.0; size], vec![0.0; size]);
@@ -400,13 +328,7 @@ fn time_domain_rate_is_the_backward_difference() {
 
 #[test]
 fn spatial_rate_is_slope_times_speed() {
-    let r = road(
-        "B",
-        Convention::Iso,
-        InputModel::Spatial,
-        InitialState::Stationary,
-        10,
-    );
+    let r = road("B", Convention::Iso, InputModel::Spatial, InitialState::Stationary, 10);
     let schedule = uniform_schedule(-2.0, 8.0, 2.0, 0.005, 200, &[0.0, 4.2]);
     let profile = r.spatial_profile(&schedule, 4).unwrap();
     let size = schedule.point_count() * 2;
@@ -446,15 +368,9 @@ fn same_seed_gives_identical_inputs_in_any_order_and_thread_count() {
     let schedule = uniform_schedule(-5.0, 15.0, -3.0, 0.005, 600, &[0.0, 4.2]);
     let forward: Vec<u64> = (0..24).collect();
     let reverse: Vec<u64> = (0..24).rev().collect();
-    let power_law = RoadSpectrum {
-        shape: SpectrumShape::default_power_law(),
-        ..RoadSpectrum::from_class("C").unwrap()
-    };
-    for model in [
-        InputModel::Spatial,
-        InputModel::Nonstationary,
-        InputModel::Stationary,
-    ] {
+    let power_law =
+        RoadSpectrum { shape: SpectrumShape::default_power_law(), ..RoadSpectrum::from_class("C").unwrap() };
+    for model in [InputModel::Spatial, InputModel::Nonstationary, InputModel::Stationary] {
         for spectrum in [RoadSpectrum::from_class("C").unwrap(), power_law] {
             let r = RandomRoad {
                 patch_length: (model == InputModel::Spatial).then_some(0.2),
@@ -463,24 +379,14 @@ fn same_seed_gives_identical_inputs_in_any_order_and_thread_count() {
             let a = bits(&r, &schedule, &forward);
             assert_eq!(a, bits(&r, &schedule, &reverse));
             for threads in [1, 2] {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .unwrap();
-                let mut b: Vec<(u64, Vec<u64>)> = pool.install(|| {
-                    forward
-                        .par_iter()
-                        .map(|&i| bits(&r, &schedule, &[i]).remove(0))
-                        .collect()
-                });
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let mut b: Vec<(u64, Vec<u64>)> =
+                    pool.install(|| forward.par_iter().map(|&i| bits(&r, &schedule, &[i]).remove(0)).collect());
                 b.sort_by_key(|(i, _)| *i);
                 assert_eq!(a, b, "{model:?}, {threads} threads");
             }
             // A different seed changes the inputs.
-            let other = RandomRoad {
-                seed: 78,
-                ..r.clone()
-            };
+            let other = RandomRoad { seed: 78, ..r.clone() };
             assert_ne!(a[0], bits(&other, &schedule, &[0])[0]);
         }
     }
@@ -496,17 +402,9 @@ fn different_sample_indices_give_uncorrelated_inputs() {
         let samples = ensemble(&r, &schedule, 4001);
         for index in [0, 2 * 50, 2 * 100 + 1] {
             let xs: Vec<f64> = samples.iter().step_by(2).map(|s| s[index]).collect();
-            let ys: Vec<f64> = samples
-                .iter()
-                .skip(1)
-                .step_by(2)
-                .map(|s| s[index])
-                .collect();
+            let ys: Vec<f64> = samples.iter().skip(1).step_by(2).map(|s| s[index]).collect();
             let n = xs.len().min(ys.len());
-            let (mx, my) = (
-                xs[..n].iter().sum::<f64>() / n as f64,
-                ys[..n].iter().sum::<f64>() / n as f64,
-            );
+            let (mx, my) = (xs[..n].iter().sum::<f64>() / n as f64, ys[..n].iter().sum::<f64>() / n as f64);
             let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
             for k in 0..n {
                 sxy += (xs[k] - mx) * (ys[k] - my);
@@ -514,9 +412,7 @@ fn different_sample_indices_give_uncorrelated_inputs() {
                 syy += (ys[k] - my).powi(2);
             }
             let rho = sxy / (sxx * syy).sqrt();
-            println!(
-                "{model:?}: correlation between neighbouring samples at index {index}: {rho:+.4}"
-            );
+            println!("{model:?}: correlation between neighbouring samples at index {index}: {rho:+.4}");
             assert!(rho.abs() < 3.0 / (n as f64).sqrt(), "{model:?}: {rho}");
         }
     }
@@ -524,45 +420,24 @@ fn different_sample_indices_give_uncorrelated_inputs() {
 
 #[test]
 fn smooth_model_and_invalid_roads() {
-    let r = RandomRoad::new(
-        RoadSpectrum::from_class("A").unwrap(),
-        InputModel::Smooth,
-        1,
-    );
+    let r = RandomRoad::new(RoadSpectrum::from_class("A").unwrap(), InputModel::Smooth, 1);
     assert!(!r.is_random());
     let schedule = uniform_schedule(0.0, 10.0, 0.0, 0.01, 10, &[0.0, 4.2]);
     let (mut e, mut rate) = (vec![1.0; 22], vec![1.0; 22]);
     r.generate(&schedule, 0, &mut e, &mut rate);
     assert!(e.iter().chain(&rate).all(|&x| x == 0.0));
 
-    let mut bad = RandomRoad::new(
-        RoadSpectrum::from_class("A").unwrap(),
-        InputModel::Spatial,
-        1,
-    );
+    let mut bad = RandomRoad::new(RoadSpectrum::from_class("A").unwrap(), InputModel::Spatial, 1);
     assert!(bad.is_random() && bad.description().contains("spatial"));
     bad.grid_step = 0.1;
-    assert!(
-        bad.validate()
-            .unwrap_err()
-            .to_string()
-            .contains("grid_step")
-    );
+    assert!(bad.validate().unwrap_err().to_string().contains("grid_step"));
     bad.generate(&schedule, 0, &mut e, &mut rate);
     assert!(e.iter().all(|x| x.is_nan()));
     bad.grid_step = 0.05;
     bad.model = InputModel::Nonstationary;
     bad.patch_length = Some(0.2);
-    assert!(
-        bad.validate()
-            .unwrap_err()
-            .to_string()
-            .contains("patch_length")
-    );
-    assert_eq!(
-        InputModel::from_name("Non-Stationary"),
-        Some(InputModel::Nonstationary)
-    );
+    assert!(bad.validate().unwrap_err().to_string().contains("patch_length"));
+    assert_eq!(InputModel::from_name("Non-Stationary"), Some(InputModel::Nonstationary));
     for name in InputModel::NAMES {
         assert_eq!(InputModel::from_name(name).unwrap().name(), *name);
     }
@@ -584,12 +459,8 @@ fn exact_discretization_matches_van_loan_matrix_exponential() {
     // reference itself loses a few digits.
     let spectrum = RoadSpectrum::from_class("B").unwrap();
     let omega = spectrum.filter_rate();
-    let space = RoadStateSpace::new(
-        omega,
-        spectrum.filter_gain(),
-        vec![4.2, 2.0 / omega, 2.0 / (1.001 * omega)],
-    )
-    .unwrap();
+    let space =
+        RoadStateSpace::new(omega, spectrum.filter_gain(), vec![4.2, 2.0 / omega, 2.0 / (1.001 * omega)]).unwrap();
     let d = space.dimension();
     let a = to_matrix(&space.drift(), d);
     let b = DMatrix::from_column_slice(d, 1, &space.noise_input());
@@ -597,12 +468,8 @@ fn exact_discretization_matches_van_loan_matrix_exponential() {
     for ds in [1e-4, 0.05, 0.7, 6.0, 40.0] {
         let mut block = DMatrix::zeros(2 * d, 2 * d);
         block.view_mut((0, 0), (d, d)).copy_from(&(-&a * ds));
-        block
-            .view_mut((0, d), (d, d))
-            .copy_from(&(&b * b.transpose() * ds));
-        block
-            .view_mut((d, d), (d, d))
-            .copy_from(&(a.transpose() * ds));
+        block.view_mut((0, d), (d, d)).copy_from(&(&b * b.transpose() * ds));
+        block.view_mut((d, d), (d, d)).copy_from(&(a.transpose() * ds));
         let e = block.exp();
         let phi_ref = e.view((d, d), (d, d)).transpose();
         let q_ref = &phi_ref * e.view((0, d), (d, d));
@@ -610,14 +477,8 @@ fn exact_discretization_matches_van_loan_matrix_exponential() {
         space.transition(ds, &mut phi, &mut q);
         let phi = to_matrix(&phi, d);
         let q = to_matrix(&q, d);
-        assert!(
-            (&phi - &phi_ref).amax() < 1e-10,
-            "ds = {ds}: Φ\n{phi}\n{phi_ref}"
-        );
-        assert!(
-            (&q - &q_ref).amax() < 1e-9 * sigma2,
-            "ds = {ds}: Q\n{q}\n{q_ref}"
-        );
+        assert!((&phi - &phi_ref).amax() < 1e-10, "ds = {ds}: Φ\n{phi}\n{phi_ref}");
+        assert!((&q - &q_ref).amax() < 1e-9 * sigma2, "ds = {ds}: Q\n{q}\n{q_ref}");
     }
     // ds = 0: identity and no noise, exactly.
     let (mut phi, mut q) = (vec![0.0; d * d], vec![0.0; d * d]);
@@ -648,21 +509,12 @@ fn stationary_covariance_solves_the_lyapunov_equation() {
     let two = RoadStateSpace::new(omega, b, vec![4.2]).unwrap();
     let (mut phi, mut q) = ([0.0; 4], [0.0; 4]);
     two.transition(0.3, &mut phi, &mut q);
-    assert_eq!(
-        [p2[0][0], p2[0][1], p2[1][0], p2[1][1]].to_vec(),
-        two.stationary_covariance()
-    );
+    assert_eq!([p2[0][0], p2[0][1], p2[1][0], p2[1][1]].to_vec(), two.stationary_covariance());
     assert_eq!([phi2[0][0], phi2[0][1], phi2[1][0], phi2[1][1]], phi);
     assert_eq!([q2[0][0], q2[0][1], q2[1][0], q2[1][1]], q);
     // Semigroup: Q(s1 + s2) = Φ(s2)·Q(s1)·Φ(s2)ᵀ + Q(s2).
-    let (mut pa, mut qa, mut pb, mut qb, mut pc, mut qc) = (
-        vec![0.0; 16],
-        vec![0.0; 16],
-        vec![0.0; 16],
-        vec![0.0; 16],
-        vec![0.0; 16],
-        vec![0.0; 16],
-    );
+    let (mut pa, mut qa, mut pb, mut qb, mut pc, mut qc) =
+        (vec![0.0; 16], vec![0.0; 16], vec![0.0; 16], vec![0.0; 16], vec![0.0; 16], vec![0.0; 16]);
     space.transition(0.4, &mut pa, &mut qa);
     space.transition(1.1, &mut pb, &mut qb);
     space.transition(1.5, &mut pc, &mut qc);

@@ -8,9 +8,7 @@ use std::f64::consts::PI;
 use road_common::mean_and_se;
 use vbi::road::RoadProfile;
 use vbi::road::inputs::InitialState;
-use vbi::road::profile::{
-    GriddedProfile, MeasuredProfile, harmonic_profile, moving_average, ou_profile,
-};
+use vbi::road::profile::{GriddedProfile, MeasuredProfile, harmonic_profile, moving_average, ou_profile};
 use vbi::road::sample_rng;
 use vbi::road::spectral::welch_psd;
 use vbi::road::spectrum::{Convention, RoadSpectrum, SpectrumShape};
@@ -31,10 +29,7 @@ fn sinc(x: f64) -> f64 {
 
 /// For each band: the mean over replicates of (band-mean Welch PSD / band-mean target),
 /// and its standard error from the replicate spread.
-fn band_ratios(
-    make: impl Fn(u64) -> Vec<f64>,
-    target: impl Fn(f64) -> f64,
-) -> Vec<(f64, f64, f64, f64)> {
+fn band_ratios(make: impl Fn(u64) -> Vec<f64>, target: impl Fn(f64) -> f64) -> Vec<(f64, f64, f64, f64)> {
     let mut per_band: Vec<Vec<f64>> = vec![Vec::new(); BANDS.len() - 1];
     for r in 0..REPLICATES {
         let profile = make(r);
@@ -74,10 +69,7 @@ fn check_bands(label: &str, bands: &[(f64, f64, f64, f64)]) {
             "{label}: band {lo:.2}–{hi:.2} cycles/m: PSD ratio {ratio:.4} ± {se:.4} (error {:+.2} %)",
             (ratio - 1.0) * 100.0
         );
-        assert!(
-            (ratio - 1.0).abs() < 0.10,
-            "{label}: band {lo}–{hi}: ratio {ratio} (SE {se})"
-        );
+        assert!((ratio - 1.0).abs() < 0.10, "{label}: band {lo}–{hi}: ratio {ratio} (SE {se})");
     }
 }
 
@@ -90,8 +82,7 @@ fn ou_profile_psd_matches_target_for_classes_a_and_d() {
             |r| {
                 let mut rng = sample_rng(seed, r);
                 let length = (POINTS - 1) as f64 * STEP;
-                let p =
-                    ou_profile(&s, 0.0, length, STEP, InitialState::Stationary, &mut rng).unwrap();
+                let p = ou_profile(&s, 0.0, length, STEP, InitialState::Stationary, &mut rng).unwrap();
                 assert_eq!(p.elevation.len(), POINTS);
                 p.elevation
             },
@@ -105,17 +96,12 @@ fn ou_profile_psd_matches_target_for_classes_a_and_d() {
 fn harmonic_profile_psd_matches_target_for_classes_a_and_d() {
     for (seed, class) in [(12, "A"), (112, "D")] {
         for shape in [SpectrumShape::default_power_law(), SpectrumShape::default()] {
-            let s = RoadSpectrum {
-                shape,
-                ..RoadSpectrum::from_class(class).unwrap()
-            };
+            let s = RoadSpectrum { shape, ..RoadSpectrum::from_class(class).unwrap() };
             let bands = band_ratios(
                 |r| {
                     let mut rng = sample_rng(seed, r);
                     let length = (POINTS - 1) as f64 * STEP;
-                    harmonic_profile(&s, 0.0, length, STEP, &mut rng)
-                        .unwrap()
-                        .elevation
+                    harmonic_profile(&s, 0.0, length, STEP, &mut rng).unwrap().elevation
                 },
                 |n| s.psd(n),
             );
@@ -143,19 +129,13 @@ fn ou_profile_variance_matches_closed_form_within_three_se() {
     // σ² = π·n0²·Gd/(2·n_c) (model notes §6). 200 independent 2 km profiles with a
     // stationary start (each ≈ 140 correlation lengths 1/Ω_c = 14.5 m): measured SE ≈
     // 0.8 % of σ²; tolerance 3 SE.
-    for (seed, class, convention) in [
-        (21, "A", Convention::Iso),
-        (121, "D", Convention::Iso),
-        (221, "C", Convention::Paper),
-    ] {
-        let s = RoadSpectrum::from_class(class)
-            .unwrap()
-            .with_convention(convention);
+    for (seed, class, convention) in
+        [(21, "A", Convention::Iso), (121, "D", Convention::Iso), (221, "C", Convention::Paper)]
+    {
+        let s = RoadSpectrum::from_class(class).unwrap().with_convention(convention);
         let (mean, se) = replicate_variance(200, |r| {
             let mut rng = sample_rng(seed, r);
-            ou_profile(&s, 0.0, 2000.0, STEP, InitialState::Stationary, &mut rng)
-                .unwrap()
-                .elevation
+            ou_profile(&s, 0.0, 2000.0, STEP, InitialState::Stationary, &mut rng).unwrap().elevation
         });
         let target = match convention {
             Convention::Iso => PI * 0.01 * s.coefficient / (2.0 * 0.011),
@@ -178,22 +158,15 @@ fn harmonic_profile_variance_matches_closed_form_within_three_se() {
     // over a period is Σ (a_k² + b_k²)/2); SE ≈ 3–5 % (few low-frequency bins carry most
     // of the variance); tolerance 3 SE.
     for shape in [SpectrumShape::default_power_law(), SpectrumShape::default()] {
-        let s = RoadSpectrum {
-            shape,
-            ..RoadSpectrum::from_class("B").unwrap()
-        };
+        let s = RoadSpectrum { shape, ..RoadSpectrum::from_class("B").unwrap() };
         let target = match shape {
-            SpectrumShape::PowerLaw { n_min, n_max, .. } => {
-                s.coefficient * 0.01 * (1.0 / n_min - 1.0 / n_max)
-            }
+            SpectrumShape::PowerLaw { n_min, n_max, .. } => s.coefficient * 0.01 * (1.0 / n_min - 1.0 / n_max),
             SpectrumShape::Shaped { cutoff } => PI * 0.01 * s.coefficient / (2.0 * cutoff),
         };
         let (mean, se) = replicate_variance(200, |r| {
             let mut rng = sample_rng(22, r);
             let period = 16384.0 * STEP;
-            harmonic_profile(&s, 0.0, period - STEP, STEP, &mut rng)
-                .unwrap()
-                .elevation
+            harmonic_profile(&s, 0.0, period - STEP, STEP, &mut rng).unwrap().elevation
         });
         let z = (mean - target) / se;
         println!(
@@ -213,9 +186,7 @@ fn paper_convention_profile_is_the_iso_profile_scaled_by_sqrt_0_128() {
     let paper = iso.with_convention(Convention::Paper);
     let generate = |s: &RoadSpectrum| {
         let mut rng = sample_rng(5, 0);
-        ou_profile(s, 0.0, 5000.0, STEP, InitialState::Stationary, &mut rng)
-            .unwrap()
-            .elevation
+        ou_profile(s, 0.0, 5000.0, STEP, InitialState::Stationary, &mut rng).unwrap().elevation
     };
     let (a, b) = (generate(&iso), generate(&paper));
     let ms = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
@@ -235,26 +206,14 @@ fn tyre_patch_filters_the_psd_by_sinc_squared() {
     let bands = band_ratios(
         |r| {
             let mut rng = sample_rng(31, r);
-            let p = ou_profile(
-                &s,
-                0.0,
-                (POINTS - 1) as f64 * STEP,
-                STEP,
-                InitialState::Stationary,
-                &mut rng,
-            )
-            .unwrap();
+            let p = ou_profile(&s, 0.0, (POINTS - 1) as f64 * STEP, STEP, InitialState::Stationary, &mut rng).unwrap();
             moving_average(&p, a).elevation
         },
         |n| s.psd(n) * sinc(PI * n * a).powi(2) * sinc(PI * n * STEP).powi(4),
     );
     check_bands("tyre patch 0.3 m", &bands);
     // No patch: unchanged.
-    let p = GriddedProfile {
-        start: 0.0,
-        step: 0.1,
-        elevation: vec![1.0, 2.0, 0.0],
-    };
+    let p = GriddedProfile { start: 0.0, step: 0.1, elevation: vec![1.0, 2.0, 0.0] };
     assert_eq!(moving_average(&p, 0.0), p);
 }
 
@@ -262,11 +221,7 @@ fn tyre_patch_filters_the_psd_by_sinc_squared() {
 fn moving_average_is_exact_on_a_linear_profile() {
     // The mean of a linear function over a centred window is its value at the centre;
     // away from the clamped ends the result equals the input to rounding (1e-12).
-    let p = GriddedProfile {
-        start: -1.0,
-        step: 0.05,
-        elevation: (0..200).map(|k| 0.01 * k as f64 - 0.3).collect(),
-    };
+    let p = GriddedProfile { start: -1.0, step: 0.05, elevation: (0..200).map(|k| 0.01 * k as f64 - 0.3).collect() };
     let m = moving_average(&p, 0.27);
     for k in 10..190 {
         assert!((m.elevation[k] - p.elevation[k]).abs() < 1e-12, "k = {k}");
@@ -275,11 +230,7 @@ fn moving_average_is_exact_on_a_linear_profile() {
 
 #[test]
 fn gridded_profile_interpolates_linearly_and_clamps_outside() {
-    let p = GriddedProfile {
-        start: 2.0,
-        step: 0.5,
-        elevation: vec![0.0, 1.0, -1.0, 3.0],
-    };
+    let p = GriddedProfile { start: 2.0, step: 0.5, elevation: vec![0.0, 1.0, -1.0, 3.0] };
     assert_eq!(p.end(), 3.5);
     assert_eq!(p.elevation(2.0), 0.0);
     assert_eq!(p.elevation(2.25), 0.5);

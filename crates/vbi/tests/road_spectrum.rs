@@ -2,9 +2,7 @@
 
 use std::f64::consts::PI;
 
-use vbi::road::spectrum::{
-    CLASS_NAMES, Convention, DEFAULT_CUTOFF, RoadSpectrum, SpectrumShape, class_coefficient,
-};
+use vbi::road::spectrum::{CLASS_NAMES, Convention, DEFAULT_CUTOFF, RoadSpectrum, SpectrumShape, class_coefficient};
 
 /// Composite Simpson on a log grid of `n` (even) intervals over [lo, hi].
 fn integrate_log(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: usize) -> f64 {
@@ -31,12 +29,7 @@ fn iso_classes_are_geometric_means_and_paper_names_map_to_a_to_d() {
         assert!((got - expected).abs() <= 1e-15 * expected, "{letter}");
         assert_eq!(class_coefficient(&letter.to_lowercase()), Some(got));
     }
-    let table1 = [
-        ("good", 16e-6),
-        ("average", 64e-6),
-        ("poor", 256e-6),
-        ("very-poor", 1024e-6),
-    ];
+    let table1 = [("good", 16e-6), ("average", 64e-6), ("poor", 256e-6), ("very-poor", 1024e-6)];
     for (name, value) in table1 {
         let got = class_coefficient(name).unwrap();
         assert!((got - value).abs() <= 1e-15 * value, "{name}");
@@ -59,13 +52,9 @@ fn shaped_variance_matches_numeric_integral_of_the_psd() {
         let closed = PI * 0.01 * s.coefficient / (2.0 * DEFAULT_CUTOFF);
         assert!((s.variance() - closed).abs() <= 1e-12 * closed);
         let k = s.coefficient * 0.01;
-        let numeric = integrate_log(|n| s.psd(n), 1e-7, 1e5, 20_000)
-            + k * 1e-7 / (DEFAULT_CUTOFF * DEFAULT_CUTOFF)
-            + k / 1e5;
-        assert!(
-            (numeric - closed).abs() <= 1e-7 * closed,
-            "{numeric} vs {closed}"
-        );
+        let numeric =
+            integrate_log(|n| s.psd(n), 1e-7, 1e5, 20_000) + k * 1e-7 / (DEFAULT_CUTOFF * DEFAULT_CUTOFF) + k / 1e5;
+        assert!((numeric - closed).abs() <= 1e-7 * closed, "{numeric} vs {closed}");
         // The filter's own variance b²/(2Ω_c) is the same number.
         assert!((s.filter_variance() - closed).abs() <= 1e-12 * closed);
     }
@@ -125,11 +114,7 @@ fn power_law_variance_and_band_integrals_match_numeric_integration() {
         let s = RoadSpectrum {
             coefficient: 64e-6,
             convention: Convention::Iso,
-            shape: SpectrumShape::PowerLaw {
-                n_min: 0.011,
-                n_max: 2.83,
-                waviness: w,
-            },
+            shape: SpectrumShape::PowerLaw { n_min: 0.011, n_max: 2.83, waviness: w },
         };
         s.validate().unwrap();
         let numeric = integrate_log(|n| s.coefficient * (n / 0.1).powf(-w), 0.011, 2.83, 4000);
@@ -144,20 +129,11 @@ fn power_law_variance_and_band_integrals_match_numeric_integration() {
 #[test]
 fn invalid_spectra_are_rejected_with_a_message() {
     let mut s = RoadSpectrum::iso(0.0);
-    assert!(
-        s.validate()
-            .unwrap_err()
-            .to_string()
-            .contains("coefficient")
-    );
+    assert!(s.validate().unwrap_err().to_string().contains("coefficient"));
     s.coefficient = 16e-6;
     s.shape = SpectrumShape::Shaped { cutoff: f64::NAN };
     assert!(s.validate().is_err());
-    s.shape = SpectrumShape::PowerLaw {
-        n_min: 1.0,
-        n_max: 0.5,
-        waviness: 2.0,
-    };
+    s.shape = SpectrumShape::PowerLaw { n_min: 1.0, n_max: 0.5, waviness: 2.0 };
     assert!(s.validate().unwrap_err().to_string().contains("n_max"));
     assert!(RoadSpectrum::from_class("Z").is_err());
 }
@@ -167,12 +143,6 @@ fn summary_prints_both_rms_values() {
     let s = RoadSpectrum::from_class("B").unwrap();
     let text = s.summary();
     let iso_mm = format!("{:.3} mm (iso)", s.rms() * 1e3);
-    let paper_mm = format!(
-        "{:.3} mm (paper)",
-        s.with_convention(Convention::Paper).rms() * 1e3
-    );
-    assert!(
-        text.contains(&iso_mm) && text.contains(&paper_mm) && text.contains("class B"),
-        "{text}"
-    );
+    let paper_mm = format!("{:.3} mm (paper)", s.with_convention(Convention::Paper).rms() * 1e3);
+    assert!(text.contains(&iso_mm) && text.contains(&paper_mm) && text.contains("class B"), "{text}");
 }

@@ -48,9 +48,18 @@ fn quad(m: &DMatrix<f64>, x: &DVector<f64>) -> f64 {
 /// constant to round-off (1e-9 relative over 2000 steps).
 #[test]
 fn parked_undamped_truck_conserves_energy() {
-    let bridge = uniform_span(30.0, 9.6e9, 1.5e4, Support { vertical_stiffness: Some(1e9), rotational_stiffness: None }, 3, 20, DampingModel::Modal { ratios: vec![0.0] });
+    let bridge = uniform_span(
+        30.0,
+        9.6e9,
+        1.5e4,
+        Support { vertical_stiffness: Some(1e9), rotational_stiffness: None },
+        3,
+        20,
+        DampingModel::Modal { ratios: vec![0.0] },
+    );
     let truck = vehicle("truck-5dof", &[("cp", 0.0), ("cf", 0.0), ("cr", 0.0)]);
-    let mut m = model(bridge, truck, Motion { start: 17.0, initial_speed: 0.0, law: SpeedLaw::Constant }, 0.005, vec![15.0]);
+    let mut m =
+        model(bridge, truck, Motion { start: 17.0, initial_speed: 0.0, law: SpeedLaw::Constant }, 0.005, vec![15.0]);
     m.run_length = RunLength { duration: Some(10.0), ..RunLength::default() };
     let plan = StepPlan::new(&m).unwrap();
     let (e, r) = inputs(&plan);
@@ -110,7 +119,13 @@ fn moving_force_energy_balances_work() {
 /// connected spring system), checked by Cholesky.
 #[test]
 fn coupled_matrices_are_symmetric_positive_definite() {
-    let m = model(example1_bridge(Some(1e9), 3, 20), vehicle("truck-5dof", &[]), accelerating(10.0, 4.0), 0.005, vec![15.0]);
+    let m = model(
+        example1_bridge(Some(1e9), 3, 20),
+        vehicle("truck-5dof", &[]),
+        accelerating(10.0, 4.0),
+        0.005,
+        vec![15.0],
+    );
     let plan = StepPlan::new(&m).unwrap();
     for n in (0..plan.schedule.point_count()).step_by(7) {
         let (mass, _, k) = plan.matrices_at(&m, n);
@@ -133,7 +148,13 @@ fn peak_deflection(m: &Model) -> f64 {
 #[test]
 fn peak_converges_in_time_step_and_elements() {
     let base = |dt: f64, elements: usize| {
-        model(example1_bridge(Some(1e9), 3, elements), vehicle("truck-5dof", &[]), accelerating(10.0, 4.0), dt, vec![15.0])
+        model(
+            example1_bridge(Some(1e9), 3, elements),
+            vehicle("truck-5dof", &[]),
+            accelerating(10.0, 4.0),
+            dt,
+            vec![15.0],
+        )
     };
     let p_ref = peak_deflection(&base(0.005, 20));
     let p_dt = peak_deflection(&base(0.0025, 20));
@@ -160,7 +181,10 @@ fn light_vehicle_over_bump_reports_lift_off() {
     let high = run(0.04);
     assert_eq!(high.lift_off.len(), 1, "{:?}", high.lift_off);
     let e = &high.lift_off[0];
-    println!("lift-off: wheel {} first at {:.4} s for {} steps, min force {:.1} N", e.wheel, e.first_time, e.steps, e.min_force);
+    println!(
+        "lift-off: wheel {} first at {:.4} s for {} steps, min force {:.1} N",
+        e.wheel, e.first_time, e.steps, e.min_force
+    );
     // The bump starts at x = 9.8 m, reached at t = 0.49 s.
     assert!(e.first_time > 0.49 && e.first_time < 0.6, "first {}", e.first_time);
     assert!(e.steps > 0 && e.min_force < 0.0);

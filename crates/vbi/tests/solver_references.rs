@@ -22,7 +22,8 @@ fn midspan_peak(model: &vbi::model::Model) -> (f64, f64) {
     let refs = probe_references(model);
     let report = run_once(model, &plan, &refs, &smooth(), 0, true).expect("run");
     let d = &report.history.deflection[0];
-    let (k, peak) = d.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |b, (k, x)| if x > b.1 { (k, x) } else { b });
+    let (k, peak) =
+        d.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |b, (k, x)| if x > b.1 { (k, x) } else { b });
     (peak, report.history.time[k])
 }
 
@@ -53,7 +54,8 @@ fn moving_force_matches_fryba_daf() {
 /// issue's) and one time step on its time.
 #[test]
 fn sprung_mass_matches_vbi2d_verification() {
-    let bridge = uniform_span(25.0, 3.5e10 * 1.3901, 18_358.0, rigid(), 5, 40, DampingModel::Modal { ratios: vec![0.0] });
+    let bridge =
+        uniform_span(25.0, 3.5e10 * 1.3901, 18_358.0, rigid(), 5, 40, DampingModel::Modal { ratios: vec![0.0] });
     let car = vehicle("sprung-mass", &[("mass", 5750.0), ("stiffness", 1.595e6), ("damping", 0.0)]);
     let dt = 0.001;
     let model = model(bridge, car, constant(25.0), dt, vec![12.5]);

@@ -3,15 +3,10 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use proptest::prelude::*;
-use vbi::vehicle::{
-    HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleModel, VehicleSpec,
-};
+use vbi::vehicle::{HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleModel, VehicleSpec};
 
 fn build(name: &str) -> VehicleModel {
-    VehicleSpec::with_defaults(name)
-        .expect("known model")
-        .build()
-        .expect("defaults are valid")
+    VehicleSpec::with_defaults(name).expect("known model").build().expect("defaults are valid")
 }
 
 fn asymmetry(matrix: &DMatrix<f64>) -> f64 {
@@ -19,11 +14,7 @@ fn asymmetry(matrix: &DMatrix<f64>) -> f64 {
 }
 
 fn eigenvalues(matrix: &DMatrix<f64>) -> Vec<f64> {
-    let mut values: Vec<f64> = SymmetricEigen::new(matrix.clone())
-        .eigenvalues
-        .iter()
-        .copied()
-        .collect();
+    let mut values: Vec<f64> = SymmetricEigen::new(matrix.clone()).eigenvalues.iter().copied().collect();
     values.sort_by(f64::total_cmp);
     values
 }
@@ -36,10 +27,7 @@ fn frequencies(stiffness: &DMatrix<f64>, mass: &DMatrix<f64>) -> Vec<f64> {
     let transform = &mass_eigen.eigenvectors * inverse_root * mass_eigen.eigenvectors.transpose();
     let reduced = &transform * stiffness * &transform;
     let symmetric = (&reduced + reduced.transpose()) * 0.5;
-    eigenvalues(&symmetric)
-        .into_iter()
-        .map(|lambda| lambda.max(0.0).sqrt())
-        .collect()
+    eigenvalues(&symmetric).into_iter().map(|lambda| lambda.max(0.0).sqrt()).collect()
 }
 
 /// Checks M SPD, K and C symmetric PSD, K + tyres SPD, shapes and wheel bookkeeping.
@@ -51,62 +39,28 @@ fn check_structure(model: &VehicleModel) {
     assert_eq!(model.gravity_mass.len(), n, "{}", model.name);
     assert!(!model.wheels.is_empty(), "{}", model.name);
     for pair in model.wheels.windows(2) {
-        assert!(
-            pair[0].offset <= pair[1].offset,
-            "{}: offsets must not decrease",
-            model.name
-        );
+        assert!(pair[0].offset <= pair[1].offset, "{}: offsets must not decrease", model.name);
     }
-    assert_eq!(
-        model.wheels[0].offset, 0.0,
-        "{}: the first wheel is the front axle",
-        model.name
-    );
+    assert_eq!(model.wheels[0].offset, 0.0, "{}: the first wheel is the front axle", model.name);
     if n == 0 {
         return;
     }
     // Symmetry is exact by construction (k·a·aᵀ); allow only rounding of the sums.
     let scale = model.stiffness.amax().max(1.0);
-    assert!(
-        asymmetry(&model.mass) == 0.0,
-        "{}: M not symmetric",
-        model.name
-    );
-    assert!(
-        asymmetry(&model.stiffness) <= 1e-12 * scale,
-        "{}: K not symmetric",
-        model.name
-    );
-    assert!(
-        asymmetry(&model.damping) <= 1e-12 * scale,
-        "{}: C not symmetric",
-        model.name
-    );
-    assert!(
-        model.mass.clone().cholesky().is_some(),
-        "{}: M not positive definite",
-        model.name
-    );
+    assert!(asymmetry(&model.mass) == 0.0, "{}: M not symmetric", model.name);
+    assert!(asymmetry(&model.stiffness) <= 1e-12 * scale, "{}: K not symmetric", model.name);
+    assert!(asymmetry(&model.damping) <= 1e-12 * scale, "{}: C not symmetric", model.name);
+    assert!(model.mass.clone().cholesky().is_some(), "{}: M not positive definite", model.name);
     // PSD: eigenvalues ≥ −1e-9·max|K| (rounding of a dense eigen-solver on O(1e6) entries).
     for (what, matrix) in [("K", &model.stiffness), ("C", &model.damping)] {
         let floor = -1e-9 * matrix.amax().max(1.0);
         let lowest = eigenvalues(matrix)[0];
-        assert!(
-            lowest >= floor,
-            "{}: {what} has eigenvalue {lowest}",
-            model.name
-        );
+        assert!(lowest >= floor, "{}: {what} has eigenvalue {lowest}", model.name);
     }
     let rigid_road = &model.stiffness + model.tyre_stiffness_matrix();
-    assert!(
-        rigid_road.cholesky().is_some(),
-        "{}: K + tyres not positive definite",
-        model.name
-    );
+    assert!(rigid_road.cholesky().is_some(), "{}: K + tyres not positive definite", model.name);
     for wheel in &model.wheels {
-        let dof = wheel
-            .dof
-            .expect("every model but the moving force puts its wheels on DOFs");
+        let dof = wheel.dof.expect("every model but the moving force puts its wheels on DOFs");
         assert!(dof < n);
         assert!(wheel.tyre_stiffness > 0.0);
     }
@@ -141,20 +95,12 @@ fn sprung_mass_frequency_is_root_k_over_m() {
     // Closed form ω = √(k/m) of a single-DOF oscillator; tolerance 1e-12 relative
     // (one Cholesky, one 1×1 eigenvalue: rounding only).
     let model = build("sprung-mass");
-    assert_eq!(
-        model.stiffness,
-        DMatrix::zeros(1, 1),
-        "the spring is the tyre"
-    );
+    assert_eq!(model.stiffness, DMatrix::zeros(1, 1), "the spring is the tyre");
     assert_eq!(model.wheels[0].tyre_stiffness, 1.595e6);
     let omega = model.natural_frequencies_on_rigid_road();
     let expected = (1.595e6_f64 / 5750.0).sqrt();
     assert_eq!(omega.len(), 1);
-    assert!(
-        (omega[0] / expected - 1.0).abs() < 1e-12,
-        "ω = {} vs {expected}",
-        omega[0]
-    );
+    assert!((omega[0] / expected - 1.0).abs() < 1e-12, "ω = {} vs {expected}", omega[0]);
 }
 
 #[test]
@@ -164,14 +110,7 @@ fn quarter_car_frequencies_match_the_two_dof_quadratic() {
     // Tolerance 1e-10 relative: the roots are well separated (λ2/λ1 ≈ 50).
     for parameters in [
         QuarterCarParameters::default(),
-        QuarterCarParameters {
-            ms: 300.0,
-            mu: 40.0,
-            ks: 2.0e4,
-            cs: 1.5e3,
-            kt: 2.0e5,
-            ct: 10.0,
-        },
+        QuarterCarParameters { ms: 300.0, mu: 40.0, ks: 2.0e4, cs: 1.5e3, kt: 2.0e5, ct: 10.0 },
     ] {
         let QuarterCarParameters { ms, mu, ks, kt, .. } = parameters;
         let model = VehicleSpec::QuarterCar(parameters.clone()).build().unwrap();
@@ -183,16 +122,8 @@ fn quarter_car_frequencies_match_the_two_dof_quadratic() {
         let high = ((b + root) / (2.0 * a)).sqrt();
         let omega = model.natural_frequencies_on_rigid_road();
         assert_eq!(omega.len(), 2);
-        assert!(
-            (omega[0] / low - 1.0).abs() < 1e-10,
-            "ω1 = {} vs {low}",
-            omega[0]
-        );
-        assert!(
-            (omega[1] / high - 1.0).abs() < 1e-10,
-            "ω2 = {} vs {high}",
-            omega[1]
-        );
+        assert!((omega[0] / low - 1.0).abs() < 1e-10, "ω1 = {} vs {low}", omega[0]);
+        assert!((omega[1] / high - 1.0).abs() < 1e-10, "ω2 = {} vs {high}", omega[1]);
     }
 }
 
@@ -241,10 +172,7 @@ fn assert_same_frequencies(actual: &[f64], expected: &[f64], what: &str) {
     // a frequency by percents.
     assert_eq!(actual.len(), expected.len(), "{what}");
     for (a, e) in actual.iter().zip(expected) {
-        assert!(
-            (a / e - 1.0).abs() < 1e-9,
-            "{what}: ω = {a} vs independent {e}"
-        );
+        assert!((a / e - 1.0).abs() < 1e-9, "{what}: ω = {a} vs independent {e}");
     }
 }
 
@@ -253,17 +181,8 @@ fn half_car_frequencies_match_axle_point_coordinates() {
     let unbalanced = HalfCarParameters::default();
     // kf·l1 ≠ kr·l2 in the defaults, so bounce and pitch are coupled: a real test.
     assert!((unbalanced.kf * unbalanced.l1 - unbalanced.kr * unbalanced.l2).abs() > 1e5);
-    let parameter_sets = [
-        unbalanced.clone(),
-        HalfCarParameters {
-            l1: 2.5,
-            l2: 1.5,
-            j: 3.0e4,
-            mr: 900.0,
-            ktr: 1.0e6,
-            ..unbalanced
-        },
-    ];
+    let parameter_sets =
+        [unbalanced.clone(), HalfCarParameters { l1: 2.5, l2: 1.5, j: 3.0e4, mr: 900.0, ktr: 1.0e6, ..unbalanced }];
     for p in parameter_sets {
         let model = VehicleSpec::HalfCar(p.clone()).build().unwrap();
         let (mass, stiffness) = half_car_in_axle_coordinates(&p);
@@ -287,11 +206,7 @@ fn half_car_bounce_and_pitch_decouple_when_kf_l1_equals_kr_l2() {
     p.kr = p.kf * p.l1 / p.l2;
     let model = VehicleSpec::HalfCar(p.clone()).build().unwrap();
     // Exact up to rounding of kf·l1 − (kf·l1/l2)·l2: a few ulps of kf·l1 ≈ 2.3e6.
-    assert!(
-        coupling(&model).abs() <= 1e-9 * p.kf * p.l1,
-        "coupling {}",
-        coupling(&model)
-    );
+    assert!(coupling(&model).abs() <= 1e-9 * p.kf * p.l1, "coupling {}", coupling(&model));
     // Same for the damping when cf·l1 = cr·l2.
     p.cr = p.cf * p.l1 / p.l2;
     let model = VehicleSpec::HalfCar(p.clone()).build().unwrap();
@@ -300,16 +215,9 @@ fn half_car_bounce_and_pitch_decouple_when_kf_l1_equals_kr_l2() {
     // two independent oscillators: ω_bounce² = (kf + kr)/mb, ω_pitch² = (kf·l1² + kr·l2²)/J.
     let body_stiffness = model.stiffness.view((0, 0), (2, 2)).clone_owned();
     let body_mass = model.mass.view((0, 0), (2, 2)).clone_owned();
-    let mut expected = vec![
-        ((p.kf + p.kr) / p.mb).sqrt(),
-        ((p.kf * p.l1 * p.l1 + p.kr * p.l2 * p.l2) / p.j).sqrt(),
-    ];
+    let mut expected = vec![((p.kf + p.kr) / p.mb).sqrt(), ((p.kf * p.l1 * p.l1 + p.kr * p.l2 * p.l2) / p.j).sqrt()];
     expected.sort_by(f64::total_cmp);
-    assert_same_frequencies(
-        &frequencies(&body_stiffness, &body_mass),
-        &expected,
-        "body block",
-    );
+    assert_same_frequencies(&frequencies(&body_stiffness, &body_mass), &expected, "body block");
 }
 
 /// The truck in coordinates (x1, zf, zr, x4, x5): body points above the axles. The seat
@@ -330,37 +238,17 @@ fn truck_in_axle_coordinates(p: &TruckParameters) -> (DMatrix<f64>, DMatrix<f64>
     let mut spring = |k: f64, a: DVector<f64>| stiffness += k * &a * a.transpose();
     let seat = DVector::from_column_slice(&[1.0, -(p.l2 + p.l3) / l, -(p.l1 - p.l3) / l, 0.0, 0.0]);
     spring(p.kp, seat);
-    spring(
-        p.kf,
-        DVector::from_column_slice(&[0.0, 1.0, 0.0, -1.0, 0.0]),
-    );
-    spring(
-        p.kr,
-        DVector::from_column_slice(&[0.0, 0.0, 1.0, 0.0, -1.0]),
-    );
-    spring(
-        p.ktf,
-        DVector::from_column_slice(&[0.0, 0.0, 0.0, 1.0, 0.0]),
-    );
-    spring(
-        p.ktr,
-        DVector::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 1.0]),
-    );
+    spring(p.kf, DVector::from_column_slice(&[0.0, 1.0, 0.0, -1.0, 0.0]));
+    spring(p.kr, DVector::from_column_slice(&[0.0, 0.0, 1.0, 0.0, -1.0]));
+    spring(p.ktf, DVector::from_column_slice(&[0.0, 0.0, 0.0, 1.0, 0.0]));
+    spring(p.ktr, DVector::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 1.0]));
     (mass, stiffness)
 }
 
 #[test]
 fn truck_frequencies_match_axle_point_coordinates() {
     let defaults = TruckParameters::default();
-    for p in [
-        defaults.clone(),
-        TruckParameters {
-            l3: 2.0,
-            j: 9.0e4,
-            kp: 5.0e5,
-            ..defaults
-        },
-    ] {
+    for p in [defaults.clone(), TruckParameters { l3: 2.0, j: 9.0e4, kp: 5.0e5, ..defaults }] {
         let model = VehicleSpec::Truck5Dof(p.clone()).build().unwrap();
         let (mass, stiffness) = truck_in_axle_coordinates(&p);
         let omega = model.natural_frequencies_on_rigid_road();
@@ -386,16 +274,7 @@ fn truck_pitch_sign_convention() {
     assert_eq!(model.stiffness[(0, 2)], -p.kp * p.l3);
     assert_eq!(model.stiffness[(3, 2)], -p.kf * p.l1);
     assert_eq!(model.stiffness[(4, 2)], p.kr * p.l2);
-    assert_eq!(
-        model.dof_names,
-        [
-            "seat",
-            "body_bounce",
-            "body_pitch",
-            "front_axle",
-            "rear_axle"
-        ]
-    );
+    assert_eq!(model.dof_names, ["seat", "body_bounce", "body_pitch", "front_axle", "rear_axle"]);
     assert_eq!(model.wheels[0].dof, Some(3));
     assert_eq!(model.wheels[1].dof, Some(4));
     assert_eq!(model.wheelbase(), p.l1 + p.l2);
@@ -409,10 +288,7 @@ fn frequencies_are_ascending_and_one_per_dof() {
         let omega = model.natural_frequencies_on_rigid_road();
         assert_eq!(omega.len(), model.dof_count(), "{name}");
         assert!(omega.windows(2).all(|w| w[0] <= w[1]), "{name}: {omega:?}");
-        assert!(
-            omega.iter().all(|w| w.is_finite() && *w > 0.0),
-            "{name}: {omega:?}"
-        );
+        assert!(omega.iter().all(|w| w.is_finite() && *w > 0.0), "{name}: {omega:?}");
     }
 }
 

@@ -21,18 +21,12 @@ fn parameter_names_are_those_of_the_model_notes() {
         ("moving-force", &["load"]),
         ("sprung-mass", &["mass", "stiffness", "damping"]),
         ("quarter-car", &["ms", "mu", "ks", "cs", "kt", "ct"]),
-        (
-            "half-car",
-            &[
-                "mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf",
-                "ctr",
-            ],
-        ),
+        ("half-car", &["mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf", "ctr"]),
         (
             "truck-5dof",
             &[
-                "mp", "mb", "J", "mf", "mr", "l1", "l2", "l3", "kp", "kf", "kr", "ktf", "ktr",
-                "cp", "cf", "cr", "ctf", "ctr",
+                "mp", "mb", "J", "mf", "mr", "l1", "l2", "l3", "kp", "kf", "kr", "ktf", "ktr", "cp", "cf", "cr", "ctf",
+                "ctr",
             ],
         ),
     ];
@@ -74,14 +68,7 @@ fn documented_defaults_are_readable_by_name() {
     assert_eq!(sprung.parameter("stiffness"), Some(1.595e6));
     assert_eq!(sprung.parameter("damping"), Some(0.0));
     let quarter = defaults("quarter-car");
-    for (name, value) in [
-        ("ms", 4500.0),
-        ("mu", 500.0),
-        ("ks", 1.0e6),
-        ("cs", 1.0e4),
-        ("kt", 3.5e6),
-        ("ct", 0.0),
-    ] {
+    for (name, value) in [("ms", 4500.0), ("mu", 500.0), ("ks", 1.0e6), ("cs", 1.0e4), ("kt", 3.5e6), ("ct", 0.0)] {
         assert_eq!(quarter.parameter(name), Some(value), "{name}");
     }
     let half = defaults("half-car");
@@ -101,22 +88,11 @@ fn every_parameter_override_is_stored_and_changes_the_model() {
             let mut spec = base.clone();
             spec.set_parameter(name, new).unwrap();
             assert_eq!(spec.parameter(name), Some(new), "{model_name}.{name}");
-            for &other in base
-                .parameter_names()
-                .iter()
-                .filter(|&&other| other != name)
-            {
-                assert_eq!(
-                    spec.parameter(other),
-                    base.parameter(other),
-                    "{model_name}.{other}"
-                );
+            for &other in base.parameter_names().iter().filter(|&&other| other != name) {
+                assert_eq!(spec.parameter(other), base.parameter(other), "{model_name}.{other}");
             }
             let model = spec.build().unwrap();
-            assert_ne!(
-                model, base_model,
-                "{model_name}.{name} has no effect on the model"
-            );
+            assert_ne!(model, base_model, "{model_name}.{name} has no effect on the model");
         }
     }
 }
@@ -129,10 +105,7 @@ fn rank_one(k: f64, a: &[f64]) -> DMatrix<f64> {
 fn assert_matrix_close(actual: &DMatrix<f64>, expected: &DMatrix<f64>, what: &str) {
     // Differences of sums of O(1e6) entries: allow rounding, 1e-9 of the largest entry.
     let tolerance = 1e-9 * expected.amax().max(1.0);
-    assert!(
-        (actual - expected).amax() <= tolerance,
-        "{what}:\n{actual}\nvs\n{expected}"
-    );
+    assert!((actual - expected).amax() <= tolerance, "{what}:\n{actual}\nvs\n{expected}");
 }
 
 #[test]
@@ -149,10 +122,7 @@ fn truck_overrides_change_the_right_entries() {
     let model = build("kf", 3.0e6);
     let expected = &base.stiffness + rank_one(3.0e6 - p.kf, &[0.0, 1.0, p.l1, -1.0, 0.0]);
     assert_matrix_close(&model.stiffness, &expected, "kf");
-    assert_eq!(
-        (&model.mass, &model.damping, &model.wheels),
-        (&base.mass, &base.damping, &base.wheels)
-    );
+    assert_eq!((&model.mass, &model.damping, &model.wheels), (&base.mass, &base.damping, &base.wheels));
 
     // cr: C changes by Δcr·a·aᵀ with a = ∂(x2 − l2·x3 − x5)/∂x.
     let model = build("cr", 2.5e4);
@@ -163,17 +133,9 @@ fn truck_overrides_change_the_right_entries() {
     // kp, cp: the seat spring on x1 − x2 − l3·x3.
     let seat = [1.0, -1.0, -p.l3, 0.0, 0.0];
     let model = build("kp", 1.0e5);
-    assert_matrix_close(
-        &model.stiffness,
-        &(&base.stiffness + rank_one(1.0e5 - p.kp, &seat)),
-        "kp",
-    );
+    assert_matrix_close(&model.stiffness, &(&base.stiffness + rank_one(1.0e5 - p.kp, &seat)), "kp");
     let model = build("cp", 0.0);
-    assert_matrix_close(
-        &model.damping,
-        &(&base.damping + rank_one(-p.cp, &seat)),
-        "cp",
-    );
+    assert_matrix_close(&model.damping, &(&base.damping + rank_one(-p.cp, &seat)), "cp");
 
     // Tyres live on the wheels only.
     let model = build("ktr", 5.0e6);
@@ -249,10 +211,7 @@ fn bad_values_are_rejected_by_build_naming_parameter_and_value() {
             let mut spec = base.clone();
             if is_damping {
                 spec.set_parameter(name, 0.0).unwrap();
-                assert!(
-                    spec.build().is_ok(),
-                    "{model_name}.{name} = 0 is a valid damping"
-                );
+                assert!(spec.build().is_ok(), "{model_name}.{name} = 0 is a valid damping");
             }
             if is_load {
                 spec.set_parameter(name, -3.0e4).unwrap();

@@ -28,19 +28,8 @@ fn truck_static_loads_match_the_lever_rule() {
     let defaults = TruckParameters::default();
     let variants = [
         defaults.clone(),
-        TruckParameters {
-            l3: 2.5,
-            mp: 1500.0,
-            kp: 5.0e4,
-            ..defaults.clone()
-        },
-        TruckParameters {
-            l1: 2.0,
-            l2: 1.0,
-            kf: 4.0e5,
-            ktr: 9.0e6,
-            ..defaults
-        },
+        TruckParameters { l3: 2.5, mp: 1500.0, kp: 5.0e4, ..defaults.clone() },
+        TruckParameters { l1: 2.0, l2: 1.0, kf: 4.0e5, ktr: 9.0e6, ..defaults },
     ];
     for p in variants {
         let model = VehicleSpec::Truck5Dof(p.clone()).build().unwrap();
@@ -48,16 +37,8 @@ fn truck_static_loads_match_the_lever_rule() {
             let loads = model.static_axle_loads(g);
             let (front, rear) = truck_lever_rule(&p, g);
             assert_eq!(loads.len(), 2);
-            assert!(
-                relative_error(loads[0], front) < 1e-9,
-                "G1 = {} vs {front}",
-                loads[0]
-            );
-            assert!(
-                relative_error(loads[1], rear) < 1e-9,
-                "G2 = {} vs {rear}",
-                loads[1]
-            );
+            assert!(relative_error(loads[0], front) < 1e-9, "G1 = {} vs {front}", loads[0]);
+            assert!(relative_error(loads[1], rear) < 1e-9, "G2 = {} vs {rear}", loads[1]);
         }
     }
 }
@@ -66,51 +47,30 @@ fn truck_static_loads_match_the_lever_rule() {
 fn truck_static_loads_match_the_model_notes() {
     // Model notes §3: G1 ≈ 179.7 kN, G2 ≈ 83.8 kN, total 263.5 kN (rounded to 0.1 kN,
     // i.e. ≤ 0.03 % for G1; tolerance 0.1 % covers the rounding).
-    let model = VehicleSpec::with_defaults("truck-5dof")
-        .unwrap()
-        .build()
-        .unwrap();
+    let model = VehicleSpec::with_defaults("truck-5dof").unwrap().build().unwrap();
     let loads = model.static_axle_loads(G);
     for (actual, published) in [(loads[0], 179.7e3), (loads[1], 83.8e3)] {
-        assert!(
-            relative_error(actual, published) < 1e-3,
-            "{actual} vs {published}"
-        );
+        assert!(relative_error(actual, published) < 1e-3, "{actual} vs {published}");
     }
     let total = model.total_weight(G);
     assert!(relative_error(total, 263.5e3) < 1e-3, "total {total}");
     // Conservation of vertical force: the tyres carry the total mass exactly.
     let p = TruckParameters::default();
     let weight = (p.mp + p.mb + p.mf + p.mr) * G;
-    assert!(
-        relative_error(total, weight) < 1e-12,
-        "total {total} vs weight {weight}"
-    );
+    assert!(relative_error(total, weight) < 1e-12, "total {total} vs weight {weight}");
 }
 
 #[test]
 fn half_car_static_loads_match_the_lever_rule() {
     // Lever rule: front = (mb·l2/L + mf)·g, rear = (mb·l1/L + mr)·g. Tolerance as above.
-    let p = HalfCarParameters {
-        l1: 1.7,
-        l2: 2.2,
-        ..HalfCarParameters::default()
-    };
+    let p = HalfCarParameters { l1: 1.7, l2: 2.2, ..HalfCarParameters::default() };
     let model = VehicleSpec::HalfCar(p.clone()).build().unwrap();
     let loads = model.static_axle_loads(G);
     let l = p.l1 + p.l2;
     let front = (p.mb * p.l2 / l + p.mf) * G;
     let rear = (p.mb * p.l1 / l + p.mr) * G;
-    assert!(
-        relative_error(loads[0], front) < 1e-9,
-        "{} vs {front}",
-        loads[0]
-    );
-    assert!(
-        relative_error(loads[1], rear) < 1e-9,
-        "{} vs {rear}",
-        loads[1]
-    );
+    assert!(relative_error(loads[0], front) < 1e-9, "{} vs {front}", loads[0]);
+    assert!(relative_error(loads[1], rear) < 1e-9, "{} vs {rear}", loads[1]);
 }
 
 #[test]
@@ -120,10 +80,7 @@ fn half_car_defaults_lump_the_truck_seat_into_the_body() {
     assert_eq!(half, HalfCarParameters::from_truck(&truck));
     assert_eq!(half.mb, truck.mb + truck.mp);
     let half_weight = VehicleSpec::HalfCar(half).build().unwrap().total_weight(G);
-    let truck_weight = VehicleSpec::Truck5Dof(truck)
-        .build()
-        .unwrap()
-        .total_weight(G);
+    let truck_weight = VehicleSpec::Truck5Dof(truck).build().unwrap().total_weight(G);
     assert!(relative_error(half_weight, truck_weight) < 1e-12);
 }
 
@@ -132,21 +89,11 @@ fn single_wheel_models_carry_their_whole_weight() {
     // One wheel: statics give P = (total mass)·g, or the constant load of a moving force.
     let quarter = QuarterCarParameters::default();
     let expected = (quarter.ms + quarter.mu) * G;
-    let loads = VehicleSpec::QuarterCar(quarter)
-        .build()
-        .unwrap()
-        .static_axle_loads(G);
+    let loads = VehicleSpec::QuarterCar(quarter).build().unwrap().static_axle_loads(G);
     assert_eq!(loads.len(), 1);
-    assert!(
-        relative_error(loads[0], expected) < 1e-12,
-        "{} vs {expected}",
-        loads[0]
-    );
+    assert!(relative_error(loads[0], expected) < 1e-12, "{} vs {expected}", loads[0]);
 
-    let sprung = VehicleSpec::with_defaults("sprung-mass")
-        .unwrap()
-        .build()
-        .unwrap();
+    let sprung = VehicleSpec::with_defaults("sprung-mass").unwrap().build().unwrap();
     let loads = sprung.static_axle_loads(G);
     assert!(relative_error(loads[0], 5750.0 * G) < 1e-12, "{}", loads[0]);
 
@@ -160,10 +107,7 @@ fn single_wheel_models_carry_their_whole_weight() {
 
 #[test]
 fn inconsistent_hand_built_models_give_nan_loads_not_a_panic() {
-    let mut model = VehicleSpec::with_defaults("truck-5dof")
-        .unwrap()
-        .build()
-        .unwrap();
+    let mut model = VehicleSpec::with_defaults("truck-5dof").unwrap().build().unwrap();
     model.wheels[0].tyre_stiffness = 0.0;
     model.wheels[1].tyre_stiffness = 0.0; // free-floating: K + K_t singular
     assert!(model.static_axle_loads(G).iter().all(|load| load.is_nan()));

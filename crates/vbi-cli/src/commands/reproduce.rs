@@ -168,7 +168,8 @@ fn deflection_chart(title: &str, cells: &[(&str, &Cell)], probe: usize) -> Chart
 
 /// The exact mean and covariance of a cell's model and road.
 fn covariance_of(cell: &Cell) -> Result<vbi::analysis::CovarianceResult, CliError> {
-    let (road, settings) = cell.loaded.random.as_ref().ok_or_else(|| CliError::runtime("covariance needs a random road"))?;
+    let (road, settings) =
+        cell.loaded.random.as_ref().ok_or_else(|| CliError::runtime("covariance needs a random road"))?;
     let plan = StepPlan::new(&cell.loaded.model)?;
     let references = probe_references(&cell.loaded.model);
     let cs = vbi::analysis::CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: 1 };
@@ -252,7 +253,13 @@ fn wheel_input_section(out: &mut OutputDir, study: &mut Study) -> Result<Section
         let mut chart = Chart::new(title, "time (s)", "wheel input q (mm)");
         for (w, name) in [(0usize, "front wheel"), (1, "rear wheel")] {
             let y: Vec<f64> = (0..points).map(|n| e[n * 2 + w] * 1e3).collect();
-            chart.series.push(Series { label: format!("{name}, one sample"), x: sch.times.clone(), y, style: LineStyle::Solid, color: Some(w) });
+            chart.series.push(Series {
+                label: format!("{name}, one sample"),
+                x: sch.times.clone(),
+                y,
+                style: LineStyle::Solid,
+                color: Some(w),
+            });
             let sg: Vec<f64> = sigma[w].iter().map(|v| v * 1e3).collect();
             chart.bands.push(Band {
                 label: format!("{name}, theoretical ±σ(t)"),
@@ -393,7 +400,11 @@ fn fig5_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliEr
         for (bearing, label) in [(1e9, "k = 1e9 N/m"), (1e8, "k = 1e8 N/m")] {
             let (loaded, report) = study.deterministic(
                 "example1_smooth",
-                ov(&[("motion.initial_speed", f(speed)), ("motion.acceleration", f(0.0)), ("bridge.bearing_stiffness", f(bearing))]),
+                ov(&[
+                    ("motion.initial_speed", f(speed)),
+                    ("motion.acceleration", f(0.0)),
+                    ("bridge.bearing_stiffness", f(bearing)),
+                ]),
             )?;
             let h = &report.history;
             chart.series.push(Series {
@@ -415,13 +426,25 @@ fn fig5_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliEr
             ]);
         }
     }
-    let fig = figure(out, "fig5", "Fig. 5: Example 1 mid-span deflection at constant speed, two bearing stiffnesses", &chart)?;
+    let fig = figure(
+        out,
+        "fig5",
+        "Fig. 5: Example 1 mid-span deflection at constant speed, two bearing stiffnesses",
+        &chart,
+    )?;
     let t = table(
         out,
         Table {
             id: "fig5_table".into(),
             caption: "Example 1, smooth road, constant speed: R_sm, R_dm and I".into(),
-            header: vec!["bearing k (N/m)".into(), "speed (m/s)".into(), "ω1 (rad/s)".into(), "R_sm (mm)".into(), "R_dm (mm)".into(), "I".into()],
+            header: vec![
+                "bearing k (N/m)".into(),
+                "speed (m/s)".into(),
+                "ω1 (rad/s)".into(),
+                "R_sm (mm)".into(),
+                "R_dm (mm)".into(),
+                "I".into(),
+            ],
             rows,
         },
     )?;
@@ -446,7 +469,12 @@ fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section, ())
         for input in ["stationary", "nonstationary"] {
             cells.push(study.cell(
                 "example1",
-                ov(&[("motion.initial_speed", f(10.0)), ("motion.acceleration", f(a)), ("road.class", s(class)), ("road.input", s(input))]),
+                ov(&[
+                    ("motion.initial_speed", f(10.0)),
+                    ("motion.acceleration", f(a)),
+                    ("road.class", s(class)),
+                    ("road.input", s(input)),
+                ]),
             )?);
         }
         let mut chart = deflection_chart(caption, &[("stationary", &cells[0]), ("non-stationary", &cells[1])], 0);
@@ -481,7 +509,15 @@ fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section, ())
         Table {
             id: "fig67_table".into(),
             caption: "Impact factors of Figs. 6–7: Monte Carlo mean [95 % CI] and the single sample drawn".into(),
-            header: vec!["figure".into(), "a (m/s²)".into(), "road".into(), "stationary I".into(), "non-stationary I".into(), "stationary, sample 0".into(), "non-stationary, sample 0".into()],
+            header: vec![
+                "figure".into(),
+                "a (m/s²)".into(),
+                "road".into(),
+                "stationary I".into(),
+                "non-stationary I".into(),
+                "stationary, sample 0".into(),
+                "non-stationary, sample 0".into(),
+            ],
             rows,
         },
     )?;
@@ -516,7 +552,11 @@ fn tables_2_4_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section
                 let stat = run(study, "stationary")?;
                 let non = run(study, "nonstationary")?;
                 let spat = run(study, "spatial")?;
-                let (ss, sn, sp) = (&stat.mc.probes[0].impact_factor, &non.mc.probes[0].impact_factor, &spat.mc.probes[0].impact_factor);
+                let (ss, sn, sp) = (
+                    &stat.mc.probes[0].impact_factor,
+                    &non.mc.probes[0].impact_factor,
+                    &spat.mc.probes[0].impact_factor,
+                );
                 in_stat += usize::from(inside(ss, paper_stat[k]) == "yes");
                 in_non += usize::from(inside(sn, paper_non[k]) == "yes");
                 rows.push(vec![
@@ -593,7 +633,13 @@ fn scaling_section(out: &mut OutputDir, study: &mut Study, iso: &[[Cell; 2]]) ->
             for input in ["stationary", "nonstationary"] {
                 let cell = study.cell(
                     "example1",
-                    ov(&[("motion.initial_speed", f(v0)), ("motion.acceleration", f(a)), ("road.class", s("average")), ("road.input", s(input)), ("road.convention", s("paper"))]),
+                    ov(&[
+                        ("motion.initial_speed", f(v0)),
+                        ("motion.acceleration", f(a)),
+                        ("road.class", s("average")),
+                        ("road.input", s(input)),
+                        ("road.convention", s("paper")),
+                    ]),
                 )?;
                 paper_rms = cell.loaded.road.rms.unwrap_or(f64::NAN);
                 paper.push(cell);
@@ -651,16 +697,28 @@ fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
         out,
         "fig9a",
         "Fig. 9(a): Example 2, deflection at mid first span (x = 10 m), 10 m/s at 4 m/s², Poor road",
-        &deflection_chart("Fig. 9(a): Example 2, mid first span (x = 10 m)", &[("stationary", &cells[0]), ("non-stationary", &cells[1])], 0),
+        &deflection_chart(
+            "Fig. 9(a): Example 2, mid first span (x = 10 m)",
+            &[("stationary", &cells[0]), ("non-stationary", &cells[1])],
+            0,
+        ),
     )?;
     let fig9b = figure(
         out,
         "fig9b",
         "Fig. 9(b): Example 2, deflection at mid central span (x = 30 m)",
-        &deflection_chart("Fig. 9(b): Example 2, mid central span (x = 30 m)", &[("stationary", &cells[0]), ("non-stationary", &cells[1])], 1),
+        &deflection_chart(
+            "Fig. 9(b): Example 2, mid central span (x = 30 m)",
+            &[("stationary", &cells[0]), ("non-stationary", &cells[1])],
+            1,
+        ),
     )?;
     let speeds = [2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0];
-    let mut chart = Chart::new("Fig. 10: Example 2, central span, a = 4 m/s², Poor", "initial speed (m/s)", "impact factor I at x = 30 m");
+    let mut chart = Chart::new(
+        "Fig. 10: Example 2, central span, a = 4 m/s², Poor",
+        "initial speed (m/s)",
+        "impact factor I at x = 30 m",
+    );
     let mut rows = Vec::new();
     let mut series = Vec::new();
     for (k, input) in ["stationary", "nonstationary", "spatial"].iter().enumerate() {
@@ -679,8 +737,20 @@ fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
                 rows[i].push(ci(&st));
             }
         }
-        chart.bands.push(Band { label: format!("{input}: 95 % CI"), x: speeds.to_vec(), lower: lo, upper: hi, color: Some(k) });
-        series.push(Series { label: format!("{input}: Monte Carlo mean"), x: speeds.to_vec(), y: means, style: LineStyle::Solid, color: Some(k) });
+        chart.bands.push(Band {
+            label: format!("{input}: 95 % CI"),
+            x: speeds.to_vec(),
+            lower: lo,
+            upper: hi,
+            color: Some(k),
+        });
+        series.push(Series {
+            label: format!("{input}: Monte Carlo mean"),
+            x: speeds.to_vec(),
+            y: means,
+            style: LineStyle::Solid,
+            color: Some(k),
+        });
     }
     chart.series = series;
     let fig10 = figure(out, "fig10", "Fig. 10: Example 2, impact factor of the central span against speed", &chart)?;
@@ -697,7 +767,15 @@ fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
         heading: "Figs. 9 and 10 — Example 2, three-span stepped beam".into(),
         paragraphs: vec![format!(
             "Three 20 m spans, EI = 1.96e9 N·m² (side) and 3.92e9 (centre), ρA = 1000 kg/m, 4 modes: ω = [{}] rad/s against the paper's 38.9, 47.6, 75.3, 152.1. The paper reports maximum mid-span deflections of 0.96 mm (stationary) and 1.25 mm (non-stationary) for the first span from one realization.",
-            cells[0].loaded.model.bridge.angular_frequencies().iter().map(|w| format!("{w:.2}")).collect::<Vec<_>>().join(", ")
+            cells[0]
+                .loaded
+                .model
+                .bridge
+                .angular_frequencies()
+                .iter()
+                .map(|w| format!("{w:.2}"))
+                .collect::<Vec<_>>()
+                .join(", ")
         )],
         figures: vec![fig9a, fig9b, fig10],
         tables: vec![t],
@@ -723,7 +801,11 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
             for (i, fr) in fractions.iter().enumerate() {
                 let c = study.cell(
                     "example3",
-                    ov(&[("road.input", s(input)), ("motion.braking.position", f(24.0 + fr * 32.0)), ("motion.braking.rise_time", f(rise))]),
+                    ov(&[
+                        ("road.input", s(input)),
+                        ("motion.braking.position", f(24.0 + fr * 32.0)),
+                        ("motion.braking.rise_time", f(rise)),
+                    ]),
                 )?;
                 let st = c.mc.probes[0].impact_factor;
                 means.push(st.mean);
@@ -732,7 +814,13 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
                 rows[i].push(ci(&st));
             }
             header.push(format!("{input}, rise {rise} s"));
-            chart.bands.push(Band { label: format!("{input}, rise {rise} s: 95 % CI"), x: fractions.clone(), lower: lo, upper: hi, color: Some(k / 2) });
+            chart.bands.push(Band {
+                label: format!("{input}, rise {rise} s: 95 % CI"),
+                x: fractions.clone(),
+                lower: lo,
+                upper: hi,
+                color: Some(k / 2),
+            });
             chart.series.push(Series {
                 label: format!("{input}, rise {rise} s"),
                 x: fractions.clone(),
@@ -744,7 +832,15 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
         }
     }
     let fig12 = figure(out, "fig12", "Fig. 12: Example 3, impact factor against braking position", &chart)?;
-    let t12 = table(out, Table { id: "fig12_table".into(), caption: "Fig. 12 data: impact factor at mid central span, mean [95 % CI]".into(), header, rows })?;
+    let t12 = table(
+        out,
+        Table {
+            id: "fig12_table".into(),
+            caption: "Fig. 12 data: impact factor at mid central span, mean [95 % CI]".into(),
+            header,
+            rows,
+        },
+    )?;
 
     let classes = ["good", "average", "poor", "very-poor"];
     let mut rows5 = Vec::new();
@@ -752,9 +848,16 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
         for (ci_idx, class) in classes.iter().enumerate() {
             let mut cells = Vec::new();
             for input in ["stationary", "nonstationary", "spatial"] {
-                cells.push(study.cell("example3", ov(&[("road.input", s(input)), ("road.class", s(class)), ("motion.initial_speed", f(v0))]))?);
+                cells.push(study.cell(
+                    "example3",
+                    ov(&[("road.input", s(input)), ("road.class", s(class)), ("motion.initial_speed", f(v0))]),
+                )?);
             }
-            let (st, nn, sp) = (&cells[0].mc.probes[0].impact_factor, &cells[1].mc.probes[0].impact_factor, &cells[2].mc.probes[0].impact_factor);
+            let (st, nn, sp) = (
+                &cells[0].mc.probes[0].impact_factor,
+                &cells[1].mc.probes[0].impact_factor,
+                &cells[2].mc.probes[0].impact_factor,
+            );
             rows5.push(vec![
                 format!("{v0}"),
                 class.to_string(),
@@ -772,7 +875,10 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
         out,
         Table {
             id: "table5".into(),
-            caption: format!("Table 5: Example 3, braking at 2/5 of the central span, rise time 0.3 s; impact factor at mid central span, mean [95 % CI], {} samples", study.samples),
+            caption: format!(
+                "Table 5: Example 3, braking at 2/5 of the central span, rise time 0.3 s; impact factor at mid central span, mean [95 % CI], {} samples",
+                study.samples
+            ),
             header: vec![
                 "v0 (m/s)".into(),
                 "road".into(),

@@ -56,7 +56,9 @@ pub fn road(args: &RoadArgs) -> Result<(), CliError> {
 fn spectrum_from_args(args: &RoadArgs) -> Result<RoadSpectrum, CliError> {
     let coefficient = match (&args.class, args.coefficient) {
         (Some(_), Some(_)) => return Err(CliError::input("give --class or --coefficient, not both")),
-        (None, None) => return Err(CliError::input("give --class (A–H, good, average, poor, very-poor) or --coefficient (m³)")),
+        (None, None) => {
+            return Err(CliError::input("give --class (A–H, good, average, poor, very-poor) or --coefficient (m³)"));
+        }
         (Some(c), None) => class_coefficient(c).ok_or_else(|| {
             CliError::input(format!("--class `{c}` is not a road class; allowed: {}", CLASS_NAMES.join(", ")))
         })?,
@@ -103,13 +105,7 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
     }
     write_atomic(&args.out, text.as_bytes())?;
     println!("{}", spectrum.summary());
-    println!(
-        "profile: {} points over {} m (dx = {} m), seed {}",
-        profile.elevation.len(),
-        args.length,
-        args.dx,
-        seed
-    );
+    println!("profile: {} points over {} m (dx = {} m), seed {}", profile.elevation.len(), args.length, args.dx, seed);
     println!("sample RMS {:.4} mm, theoretical RMS {:.4} mm", rms * 1e3, spectrum.rms() * 1e3);
     println!("wrote {}", args.out.display());
     Ok(())

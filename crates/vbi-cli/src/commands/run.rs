@@ -82,7 +82,9 @@ pub fn time_step_warnings(loaded: &Loaded, dt: f64) {
     let model = &loaded.model;
     let highest_bridge = model.bridge.angular_frequencies().iter().copied().fold(0.0, f64::max);
     let highest_vehicle = model.vehicle.natural_frequencies_on_rigid_road().iter().copied().fold(0.0, f64::max);
-    for (what, omega) in [("the highest kept bridge mode", highest_bridge), ("the vehicle's highest mode", highest_vehicle)] {
+    for (what, omega) in
+        [("the highest kept bridge mode", highest_bridge), ("the vehicle's highest mode", highest_vehicle)]
+    {
         if omega > 0.0 {
             let period = 2.0 * std::f64::consts::PI / omega;
             if dt > period / 10.0 {
@@ -174,9 +176,8 @@ pub fn run(
     let first = run_once(model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
     let mc = if samples > 1 {
         let bar = progress::bar(samples as u64, quiet, "samples");
-        let result = run_monte_carlo(model, &plan, &references, loaded.generator.as_ref(), samples, &|n| {
-            bar.inc(n as u64)
-        });
+        let result =
+            run_monte_carlo(model, &plan, &references, loaded.generator.as_ref(), samples, &|n| bar.inc(n as u64));
         bar.finish_and_clear();
         Some(result?)
     } else {
@@ -225,7 +226,8 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<&Path>) -> Resul
         println!("{line}");
     }
     let references = probe_references(model);
-    let cov_settings = CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: settings.pade_order };
+    let cov_settings =
+        CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: settings.pade_order };
     let started = std::time::Instant::now();
     let cov = propagate_covariance(model, plan, &references, road, &cov_settings)
         .map_err(|e| CliError::input(format!("road.analysis = \"covariance\": {e}")))?;
@@ -259,7 +261,8 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<&Path>) -> Resul
             summary::envelope_csv(&cov.time, &cov.front_position, &cov.mean_deflection, &cov.std_deflection).as_bytes(),
         )?;
         output.write("covariance.csv", summary::covariance_csv(&cov).as_bytes())?;
-        let summary = summary::covariance_summary(&loaded.spec.name, model, plan, &loaded.road, &cov, &references, &first);
+        let summary =
+            summary::covariance_summary(&loaded.spec.name, model, plan, &loaded.road, &cov, &references, &first);
         let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         output.write("summary.json", text.as_bytes())?;
         output.publish(Some(&loaded.source.text), loaded.road.seed)?;

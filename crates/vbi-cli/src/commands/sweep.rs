@@ -18,7 +18,13 @@ fn value_text(v: &toml::Value) -> String {
 }
 
 /// `vbi sweep SCENARIO [--out DIR] [--samples N] [--seed S] [--quiet]`.
-pub fn sweep(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u64>, quiet: bool) -> Result<(), CliError> {
+pub fn sweep(
+    arg: &str,
+    out: Option<&Path>,
+    samples: Option<u64>,
+    seed: Option<u64>,
+    quiet: bool,
+) -> Result<(), CliError> {
     let source = read_source(arg)?;
     let base = overrides(samples, seed);
     let first = load_source(source.clone(), &base)?;
@@ -61,7 +67,17 @@ pub fn sweep(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u
     let mut header: Vec<String> = axes.iter().map(|a| a.path.clone()).collect();
     header.push("samples".into());
     for k in 1..=np {
-        for f in ["impact_factor_mean", "impact_factor_sem", "impact_factor_std", "impact_factor_p05", "impact_factor_p95", "moment_impact_factor_mean", "moment_impact_factor_sem", "max_dynamic_deflection_mean", "max_static_deflection"] {
+        for f in [
+            "impact_factor_mean",
+            "impact_factor_sem",
+            "impact_factor_std",
+            "impact_factor_p05",
+            "impact_factor_p95",
+            "moment_impact_factor_mean",
+            "moment_impact_factor_sem",
+            "max_dynamic_deflection_mean",
+            "max_static_deflection",
+        ] {
             header.push(format!("{f}_{k}"));
         }
     }
@@ -76,16 +92,27 @@ pub fn sweep(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u
     );
     for (cell, (loaded, plan)) in cells.iter().zip(&loaded_cells) {
         let references = probe_references(&loaded.model);
-        let mc = run_monte_carlo(&loaded.model, plan, &references, loaded.generator.as_ref(), loaded.spec.samples, &|n| {
-            bar.inc(n as u64)
-        })?;
+        let mc =
+            run_monte_carlo(&loaded.model, plan, &references, loaded.generator.as_ref(), loaded.spec.samples, &|n| {
+                bar.inc(n as u64)
+            })?;
         let mut row: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
         row.push(mc.samples.to_string());
         let mut md_row: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
         md_row.push(mc.samples.to_string());
         for p in &mc.probes {
             let s = &p.impact_factor;
-            for x in [s.mean, s.sem, s.std, s.p05, s.p95, p.moment_impact_factor.mean, p.moment_impact_factor.sem, p.max_dynamic_deflection.mean, p.reference.max_deflection] {
+            for x in [
+                s.mean,
+                s.sem,
+                s.std,
+                s.p05,
+                s.p95,
+                p.moment_impact_factor.mean,
+                p.moment_impact_factor.sem,
+                p.max_dynamic_deflection.mean,
+                p.reference.max_deflection,
+            ] {
                 row.push(format!("{x:.6e}"));
             }
             md_row.push(format!("{:.4} ± {:.4} ({:.4})", s.mean, s.sem, s.std));
@@ -97,7 +124,8 @@ pub fn sweep(arg: &str, out: Option<&Path>, samples: Option<u64>, seed: Option<u
     }
     bar.finish_and_clear();
     print!("{md}");
-    let dir: PathBuf = out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(format!("sweep-{}", sanitize(&first.spec.name))));
+    let dir: PathBuf =
+        out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(format!("sweep-{}", sanitize(&first.spec.name))));
     let mut output = OutputDir::create(&dir)?;
     output.write("sweep.csv", csv.as_bytes())?;
     output.write("sweep.md", md.as_bytes())?;

@@ -3,9 +3,7 @@
 use std::ops::Range;
 use std::sync::Arc;
 
-use vbi::bridge::{
-    BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support,
-};
+use vbi::bridge::{BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support};
 
 use super::{Ends, Lower, Quantity, Res, q};
 use crate::document::Ctx;
@@ -85,13 +83,7 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawBridge>>) -> Res<BridgeOut> {
 
     // Mesh.
     let elements_per_span = match &raw.elements_per_span {
-        Some(v) => ctx.int(
-            "bridge.elements_per_span",
-            v,
-            1,
-            MAX_ELEMENTS_PER_SPAN,
-            "elements per span",
-        )? as usize,
+        Some(v) => ctx.int("bridge.elements_per_span", v, 1, MAX_ELEMENTS_PER_SPAN, "elements per span")? as usize,
         None => 20,
     };
 
@@ -134,18 +126,11 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawBridge>>) -> Res<BridgeOut> {
     };
 
     // Modes: at most the number of free FE DOFs.
-    let nodes =
-        n_spans * elements_per_span + 1 + off_node_boundaries(&spans, elements_per_span, &segments);
-    let rigid = supports
-        .iter()
-        .filter(|s| s.vertical_stiffness.is_none())
-        .count();
+    let nodes = n_spans * elements_per_span + 1 + off_node_boundaries(&spans, elements_per_span, &segments);
+    let rigid = supports.iter().filter(|s| s.vertical_stiffness.is_none()).count();
     let dofs = 2 * nodes - rigid;
     if dofs > MAX_DOFS {
-        let span = raw
-            .elements_per_span
-            .as_ref()
-            .map_or(spans_raw.span(), |v| v.span());
+        let span = raw.elements_per_span.as_ref().map_or(spans_raw.span(), |v| v.span());
         return Err(ctx.error(
             ErrorKind::InvalidValue,
             "bridge.elements_per_span",
@@ -179,39 +164,20 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawBridge>>) -> Res<BridgeOut> {
 
     let damping = damping(ctx, &raw, modes)?;
 
-    Ok(BridgeOut {
-        spec: BridgeSpec {
-            spans,
-            segments,
-            supports,
-            elements_per_span,
-            modes,
-            damping,
-        },
-        length,
-    })
+    Ok(BridgeOut { spec: BridgeSpec { spans, segments, supports, elements_per_span, modes, damping }, length })
 }
 
 fn first_section_key(s: &RawSection) -> (&'static str, Range<usize>) {
     let candidates: [(&str, Option<Range<usize>>); 7] = [
-        (
-            "flexural_rigidity",
-            s.flexural_rigidity.as_ref().map(|v| v.span()),
-        ),
+        ("flexural_rigidity", s.flexural_rigidity.as_ref().map(|v| v.span())),
         ("E", s.e.as_ref().map(|v| v.span())),
         ("I", s.i.as_ref().map(|v| v.span())),
-        (
-            "mass_per_length",
-            s.mass_per_length.as_ref().map(|v| v.span()),
-        ),
+        ("mass_per_length", s.mass_per_length.as_ref().map(|v| v.span())),
         ("density", s.density.as_ref().map(|v| v.span())),
         ("area", s.area.as_ref().map(|v| v.span())),
         ("section", s.section.as_ref().map(|v| v.span())),
     ];
-    candidates
-        .into_iter()
-        .find_map(|(k, s)| s.map(|s| (k, s)))
-        .unwrap_or(("flexural_rigidity", 0..0))
+    candidates.into_iter().find_map(|(k, s)| s.map(|s| (k, s))).unwrap_or(("flexural_rigidity", 0..0))
 }
 
 fn supports(ctx: &Ctx, raw: &RawBridge, n_spans: usize) -> Res<Vec<Support>> {
@@ -252,7 +218,8 @@ fn supports(ctx: &Ctx, raw: &RawBridge, n_spans: usize) -> Res<Vec<Support>> {
             let mut out = Vec::with_capacity(n);
             for (k, s) in list.get_ref().iter().enumerate() {
                 let s = s.get_ref();
-                let vertical = ctx.opt_num(&format!("bridge.supports[{k}].stiffness"), s.stiffness.as_ref(), &STIFFNESS)?;
+                let vertical =
+                    ctx.opt_num(&format!("bridge.supports[{k}].stiffness"), s.stiffness.as_ref(), &STIFFNESS)?;
                 let rotational = ctx.opt_num(
                     &format!("bridge.supports[{k}].rotational_stiffness"),
                     s.rotational_stiffness.as_ref(),
@@ -394,19 +361,8 @@ fn segments(ctx: &Ctx, segs: S<Vec<S<crate::raw::RawSegment>>>, length: f64) -> 
         let span = seg.span();
         let mut seg = seg.into_inner();
         let end = if k == last { length } else { b };
-        let section = section_variation(
-            ctx,
-            &format!("bridge.segments[{k}]"),
-            seg.take_section(),
-            start,
-            end,
-            span,
-        )?;
-        out.push(Segment {
-            from: start,
-            to: end,
-            section,
-        });
+        let section = section_variation(ctx, &format!("bridge.segments[{k}]"), seg.take_section(), start, end, span)?;
+        out.push(Segment { from: start, to: end, section });
         start = end;
     }
     Ok(out)
@@ -420,11 +376,7 @@ enum Law {
     /// Product of two linear laws (E·I or ρ·A with both tapered).
     Product(Ends, Ends),
     /// Rectangular section: c·d(t)^p with the depth law.
-    Depth {
-        factor: f64,
-        power: i32,
-        depth: DepthLaw,
-    },
+    Depth { factor: f64, power: i32, depth: DepthLaw },
 }
 
 #[derive(Clone, Copy)]
@@ -454,11 +406,7 @@ impl Law {
         match self {
             Self::Linear(a, b) => a + t * (b - a),
             Self::Product(u, v) => u.at(t) * v.at(t),
-            Self::Depth {
-                factor,
-                power,
-                depth,
-            } => factor * depth.at(t).powi(power),
+            Self::Depth { factor, power, depth } => factor * depth.at(t).powi(power),
         }
     }
     fn linear_ends(self) -> Option<(f64, f64)> {
@@ -488,15 +436,9 @@ fn section_variation(
     let (ei, mass) = if let Some(shape) = &s.section {
         // Rectangular section with E and density.
         for (key, present) in [
-            (
-                "flexural_rigidity",
-                s.flexural_rigidity.as_ref().map(|v| v.span()),
-            ),
+            ("flexural_rigidity", s.flexural_rigidity.as_ref().map(|v| v.span())),
             ("I", s.i.as_ref().map(|v| v.span())),
-            (
-                "mass_per_length",
-                s.mass_per_length.as_ref().map(|v| v.span()),
-            ),
+            ("mass_per_length", s.mass_per_length.as_ref().map(|v| v.span())),
             ("area", s.area.as_ref().map(|v| v.span())),
         ] {
             if let Some(span) = present {
@@ -517,10 +459,7 @@ fn section_variation(
                 return Err(ctx.missing(
                     &p("section.width"),
                     Some(shape.span()),
-                    format!(
-                        "`{}` is required for a rectangular section (m)",
-                        p("section.width")
-                    ),
+                    format!("`{}` is required for a rectangular section (m)", p("section.width")),
                     "e.g. `section = { shape = \"rectangular\", width = 4.0, depth = 1.0 }`".into(),
                 ));
             }
@@ -541,23 +480,14 @@ fn section_variation(
             &owner_span,
             "with a rectangular `section`, give `density` (kg/m³)",
         )?;
-        let ei = Law::Depth {
-            factor: e * width / 12.0,
-            power: 3,
-            depth,
-        };
-        let mass = Law::Depth {
-            factor: rho * width,
-            power: 1,
-            depth,
-        };
+        let ei = Law::Depth { factor: e * width / 12.0, power: 3, depth };
+        let mass = Law::Depth { factor: rho * width, power: 1, depth };
         (collapse(ei), collapse(mass))
     } else {
         let ei = match (&s.flexural_rigidity, &s.e, &s.i) {
             (Some(fr), e, i) => {
-                if let Some((key, span)) = [("E", e), ("I", i)]
-                    .into_iter()
-                    .find_map(|(k, v)| v.as_ref().map(|v| (k, v.span())))
+                if let Some((key, span)) =
+                    [("E", e), ("I", i)].into_iter().find_map(|(k, v)| v.as_ref().map(|v| (k, v.span())))
                 {
                     return Err(ctx.conflict(
                         &p(key),
@@ -571,19 +501,12 @@ fn section_variation(
                 let v = ctx.ends(&p("flexural_rigidity"), fr, &EI)?;
                 Law::Linear(v.start(), v.end())
             }
-            (None, Some(e), Some(i)) => Law::product(
-                ctx.ends(&p("E"), e, &YOUNG)?,
-                ctx.ends(&p("I"), i, &INERTIA)?,
-            ),
+            (None, Some(e), Some(i)) => Law::product(ctx.ends(&p("E"), e, &YOUNG)?, ctx.ends(&p("I"), i, &INERTIA)?),
             (None, Some(e), None) => {
                 return Err(ctx.missing(
                     &p("I"),
                     Some(e.span()),
-                    format!(
-                        "`{}` is given without `{}`: EI needs both (m⁴)",
-                        p("E"),
-                        p("I")
-                    ),
+                    format!("`{}` is given without `{}`: EI needs both (m⁴)", p("E"), p("I")),
                     SECTION_HELP.into(),
                 ));
             }
@@ -591,11 +514,7 @@ fn section_variation(
                 return Err(ctx.missing(
                     &p("E"),
                     Some(i.span()),
-                    format!(
-                        "`{}` is given without `{}`: EI needs both (N/m²)",
-                        p("I"),
-                        p("E")
-                    ),
+                    format!("`{}` is given without `{}`: EI needs both (N/m²)", p("I"), p("E")),
                     SECTION_HELP.into(),
                 ));
             }
@@ -610,9 +529,8 @@ fn section_variation(
         };
         let mass = match (&s.mass_per_length, &s.density, &s.area) {
             (Some(m), d, a) => {
-                if let Some((key, span)) = [("density", d), ("area", a)]
-                    .into_iter()
-                    .find_map(|(k, v)| v.as_ref().map(|v| (k, v.span())))
+                if let Some((key, span)) =
+                    [("density", d), ("area", a)].into_iter().find_map(|(k, v)| v.as_ref().map(|v| (k, v.span())))
                 {
                     return Err(ctx.conflict(
                         &p(key),
@@ -625,19 +543,14 @@ fn section_variation(
                 let v = ctx.ends(&p("mass_per_length"), m, &MASS)?;
                 Law::Linear(v.start(), v.end())
             }
-            (None, Some(d), Some(a)) => Law::product(
-                ctx.ends(&p("density"), d, &DENSITY)?,
-                ctx.ends(&p("area"), a, &AREA)?,
-            ),
+            (None, Some(d), Some(a)) => {
+                Law::product(ctx.ends(&p("density"), d, &DENSITY)?, ctx.ends(&p("area"), a, &AREA)?)
+            }
             (None, Some(d), None) => {
                 return Err(ctx.missing(
                     &p("area"),
                     Some(d.span()),
-                    format!(
-                        "`{}` is given without `{}`: the mass per length needs both (m²)",
-                        p("density"),
-                        p("area")
-                    ),
+                    format!("`{}` is given without `{}`: the mass per length needs both (m²)", p("density"), p("area")),
                     SECTION_HELP.into(),
                 ));
             }
@@ -666,28 +579,15 @@ fn section_variation(
     };
     Ok(match (ei.linear_ends(), mass.linear_ends()) {
         (Some((e0, e1)), Some((m0, m1))) => {
-            let start = SectionProperties {
-                flexural_rigidity: e0,
-                mass_per_length: m0,
-            };
-            let end = SectionProperties {
-                flexural_rigidity: e1,
-                mass_per_length: m1,
-            };
-            if start == end {
-                SectionVariation::Uniform(start)
-            } else {
-                SectionVariation::Linear { start, end }
-            }
+            let start = SectionProperties { flexural_rigidity: e0, mass_per_length: m0 };
+            let end = SectionProperties { flexural_rigidity: e1, mass_per_length: m1 };
+            if start == end { SectionVariation::Uniform(start) } else { SectionVariation::Linear { start, end } }
         }
         _ => {
             let length = to - from;
             SectionVariation::Function(Arc::new(move |x: f64| {
                 let t = ((x - from) / length).clamp(0.0, 1.0);
-                SectionProperties {
-                    flexural_rigidity: ei.at(t),
-                    mass_per_length: mass.at(t),
-                }
+                SectionProperties { flexural_rigidity: ei.at(t), mass_per_length: mass.at(t) }
             }))
         }
     })
@@ -696,11 +596,7 @@ fn section_variation(
 /// A rectangular law with a constant depth is just a constant.
 fn collapse(law: Law) -> Law {
     match law {
-        Law::Depth {
-            factor,
-            power,
-            depth: DepthLaw::Linear(a, b),
-        } if a == b => {
+        Law::Depth { factor, power, depth: DepthLaw::Linear(a, b) } if a == b => {
             let v = factor * a.powi(power);
             Law::Linear(v, v)
         }
@@ -728,8 +624,7 @@ fn shape_depth(ctx: &Ctx, path: &str, shape: &S<RawShape>) -> Res<DepthLaw> {
             &format!("{path}.depth"),
             Some(shape.span()),
             format!("`{path}.depth` is required (m), one value or [start, end]"),
-            "e.g. `depth = 1.0`, or `depth = [1.0, 1.8], taper = \"parabolic\"` for a haunch"
-                .into(),
+            "e.g. `depth = 1.0`, or `depth = [1.0, 1.8], taper = \"parabolic\"` for a haunch".into(),
         ));
     };
     let d = ctx.ends(&format!("{path}.depth"), depth, &DEPTH)?;
@@ -793,10 +688,7 @@ fn scalar_required(
 fn off_node_boundaries(spans: &[f64], elements_per_span: usize, segments: &[Segment]) -> usize {
     let length: f64 = spans.iter().sum();
     let tol = 1e-9 * length;
-    let boundaries: Vec<f64> = segments[..segments.len().saturating_sub(1)]
-        .iter()
-        .map(|s| s.to)
-        .collect();
+    let boundaries: Vec<f64> = segments[..segments.len().saturating_sub(1)].iter().map(|s| s.to).collect();
     let n = elements_per_span;
     let mut count = 0;
     let mut x0 = 0.0;
@@ -805,14 +697,8 @@ fn off_node_boundaries(spans: &[f64], elements_per_span: usize, segments: &[Segm
         let h = span / n as f64;
         // Node j of the span: its position and whether it is a support or has
         // already been claimed (or moved) by a boundary.
-        let mut nodes: Vec<(f64, bool)> = (0..=n)
-            .map(|j| {
-                (
-                    if j == n { x1 } else { x0 + j as f64 * h },
-                    j == 0 || j == n,
-                )
-            })
-            .collect();
+        let mut nodes: Vec<(f64, bool)> =
+            (0..=n).map(|j| (if j == n { x1 } else { x0 + j as f64 * h }, j == 0 || j == n)).collect();
         for &b in boundaries.iter().filter(|&&b| b > x0 + tol && b < x1 - tol) {
             let j = (((b - x0) / h).round() as usize).min(n);
             let (xj, fixed) = nodes[j];
@@ -834,12 +720,7 @@ fn damping(ctx: &Ctx, raw: &RawBridge, modes: usize) -> Res<DampingModel> {
         return Ok(DampingModel::default());
     };
     let d = d.get_ref();
-    let kind = ctx.word_or(
-        "bridge.damping.kind",
-        d.kind.as_ref(),
-        &["rayleigh", "modal"],
-        "rayleigh",
-    )?;
+    let kind = ctx.word_or("bridge.damping.kind", d.kind.as_ref(), &["rayleigh", "modal"], "rayleigh")?;
     let ratios: Vec<f64> = match &d.ratio {
         None => vec![0.02],
         Some(v) => match v.get_ref() {
@@ -880,10 +761,7 @@ fn damping(ctx: &Ctx, raw: &RawBridge, modes: usize) -> Res<DampingModel> {
                                 ErrorKind::WrongType,
                                 &path,
                                 Some(v.span()),
-                                format!(
-                                    "`{path}` has the wrong type: expected a number, found {}",
-                                    other.type_str()
-                                ),
+                                format!("`{path}` has the wrong type: expected a number, found {}", other.type_str()),
                                 "expected numbers",
                                 None,
                             ));
@@ -929,10 +807,7 @@ fn check_ratio(ctx: &Ctx, path: &str, span: Range<usize>, x: f64) -> Res<f64> {
             ErrorKind::InvalidValue,
             path,
             Some(span),
-            format!(
-                "`{path}` = {} is out of range: a damping ratio must be ≥ 0 and < 1",
-                fmt_number(x)
-            ),
+            format!("`{path}` = {} is out of range: a damping ratio must be ≥ 0 and < 1", fmt_number(x)),
             "must be < 1",
             Some("ratios are fractions of critical damping: 0.02 is 2 %".into()),
         ));

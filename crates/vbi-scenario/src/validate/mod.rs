@@ -39,33 +39,20 @@ pub(crate) struct Quantity {
 }
 
 pub(crate) const fn q(what: &'static str, unit: &'static str, lower: Lower, max: f64) -> Quantity {
-    Quantity {
-        what,
-        unit,
-        lower,
-        max,
-        why_max: None,
-    }
+    Quantity { what, unit, lower, max, why_max: None }
 }
 
 impl Quantity {
     /// The same quantity with a specific reason for its upper limit.
     pub const fn because(self, why_max: &'static str) -> Quantity {
-        Quantity {
-            why_max: Some(why_max),
-            ..self
-        }
+        Quantity { why_max: Some(why_max), ..self }
     }
 }
 
 impl Quantity {
     /// "> 0 and ≤ 5000 m".
     pub fn allowed(&self) -> String {
-        let unit = if self.unit.is_empty() {
-            String::new()
-        } else {
-            format!(" {}", self.unit)
-        };
+        let unit = if self.unit.is_empty() { String::new() } else { format!(" {}", self.unit) };
         let max = fmt_number(self.max);
         match self.lower {
             Lower::Positive => format!("> 0 and ≤ {max}{unit}"),
@@ -81,14 +68,7 @@ impl Quantity {
 pub(crate) struct Warnings(pub Vec<ScenarioWarning>);
 
 impl Warnings {
-    pub fn push(
-        &mut self,
-        ctx: &Ctx,
-        path: &str,
-        span: Option<Range<usize>>,
-        message: String,
-        help: Option<String>,
-    ) {
+    pub fn push(&mut self, ctx: &Ctx, path: &str, span: Option<Range<usize>>, message: String, help: Option<String>) {
         let inner = ctx.error(ErrorKind::InvalidValue, path, span, message, "here", help);
         self.0.push(ScenarioWarning { inner });
     }
@@ -104,10 +84,7 @@ impl Ctx {
                 ErrorKind::InvalidValue,
                 path,
                 Some(span),
-                format!(
-                    "`{path}` = {shown} is not a finite number: {what} must be {}",
-                    quantity.allowed()
-                ),
+                format!("`{path}` = {shown} is not a finite number: {what} must be {}", quantity.allowed()),
                 "not a finite number",
                 Some("nan and inf are valid TOML but not valid here; give a finite number".into()),
             ));
@@ -129,10 +106,7 @@ impl Ctx {
                 ErrorKind::InvalidValue,
                 path,
                 Some(span),
-                format!(
-                    "`{path}` = {shown} is out of range: {what} must be {}",
-                    quantity.allowed()
-                ),
+                format!("`{path}` = {shown} is out of range: {what} must be {}", quantity.allowed()),
                 label,
                 None,
             ));
@@ -163,13 +137,7 @@ impl Ctx {
     }
 
     /// Check an optional number, or take its default.
-    pub fn num_or(
-        &self,
-        path: &str,
-        value: Option<&S<f64>>,
-        default: f64,
-        quantity: &Quantity,
-    ) -> Res<f64> {
+    pub fn num_or(&self, path: &str, value: Option<&S<f64>>, default: f64, quantity: &Quantity) -> Res<f64> {
         match value {
             Some(v) => self.num(path, v, quantity),
             None => Ok(default),
@@ -177,12 +145,7 @@ impl Ctx {
     }
 
     /// Check an optional number.
-    pub fn opt_num(
-        &self,
-        path: &str,
-        value: Option<&S<f64>>,
-        quantity: &Quantity,
-    ) -> Res<Option<f64>> {
+    pub fn opt_num(&self, path: &str, value: Option<&S<f64>>, quantity: &Quantity) -> Res<Option<f64>> {
         value.map(|v| self.num(path, v, quantity)).transpose()
     }
 
@@ -200,11 +163,7 @@ impl Ctx {
                 path,
                 Some(value.span()),
                 format!("`{path}` = {x} is out of range: {what} must be {allowed}"),
-                if x < min {
-                    format!("must be ≥ {min}")
-                } else {
-                    format!("must be ≤ {max}")
-                },
+                if x < min { format!("must be ≥ {min}") } else { format!("must be ≤ {max}") },
                 None,
             ));
         }
@@ -215,10 +174,7 @@ impl Ctx {
     /// nearest word suggested.
     pub fn word<'w>(&self, path: &str, value: &S<String>, allowed: &[&'w str]) -> Res<&'w str> {
         let v = value.get_ref();
-        if let Some(w) = allowed
-            .iter()
-            .find(|w| **w == v.as_str() || w.eq_ignore_ascii_case(v))
-        {
+        if let Some(w) = allowed.iter().find(|w| **w == v.as_str() || w.eq_ignore_ascii_case(v)) {
             return Ok(w);
         }
         let suggestion = suggest(v, allowed.iter().copied());
@@ -231,10 +187,7 @@ impl Ctx {
             ErrorKind::InvalidValue,
             path,
             Some(value.span()),
-            format!(
-                "`{path}` = \"{v}\" is not one of the allowed values {}",
-                quoted_list(allowed)
-            ),
+            format!("`{path}` = \"{v}\" is not one of the allowed values {}", quoted_list(allowed)),
             match suggestion {
                 Some(s) => format!("unknown value; did you mean \"{s}\"?"),
                 None => "unknown value".to_string(),
@@ -265,14 +218,7 @@ impl Ctx {
         message: String,
         help: String,
     ) -> ScenarioError {
-        self.error(
-            ErrorKind::MissingKey,
-            path,
-            table_span,
-            message,
-            format!("`{path}` is missing here"),
-            Some(help),
-        )
+        self.error(ErrorKind::MissingKey, path, table_span, message, format!("`{path}` is missing here"), Some(help))
     }
 
     /// Two keys contradict each other.
@@ -362,12 +308,7 @@ impl Ctx {
                 Ok(Ends::Taper(pair[0], pair[1]))
             }
             other => match value_as_number(other) {
-                Some(x) => Ok(Ends::Constant(self.check(
-                    path,
-                    span.clone(),
-                    x,
-                    quantity,
-                )?)),
+                Some(x) => Ok(Ends::Constant(self.check(path, span.clone(), x, quantity)?)),
                 None => Err(wrong(format!("{} {}", type_name(other), other))),
             },
         }

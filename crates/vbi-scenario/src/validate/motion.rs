@@ -34,8 +34,7 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
         return Err(ctx.missing(
             "motion",
             None,
-            "the scenario has no [motion] table: at least `motion.initial_speed` (m/s) is required"
-                .into(),
+            "the scenario has no [motion] table: at least `motion.initial_speed` (m/s) is required".into(),
             "add e.g.\n[motion]\ninitial_speed = 10.0".into(),
         ));
     };
@@ -51,11 +50,7 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
         ));
     };
     let initial_speed = ctx.num("motion.initial_speed", v0, &SPEED)?;
-    let acceleration = ctx.opt_num(
-        "motion.acceleration",
-        raw.acceleration.as_ref(),
-        &ACCELERATION,
-    )?;
+    let acceleration = ctx.opt_num("motion.acceleration", raw.acceleration.as_ref(), &ACCELERATION)?;
     let max_speed = ctx.opt_num("motion.max_speed", raw.max_speed.as_ref(), &MAX_SPEED)?;
 
     let law = match (&raw.braking, acceleration) {
@@ -99,12 +94,8 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
                 DEFAULT_DECELERATION,
                 &DECELERATION,
             )?;
-            let rise_time = ctx.num_or(
-                "motion.braking.rise_time",
-                b.rise_time.as_ref(),
-                DEFAULT_RISE_TIME,
-                &RISE_TIME,
-            )?;
+            let rise_time =
+                ctx.num_or("motion.braking.rise_time", b.rise_time.as_ref(), DEFAULT_RISE_TIME, &RISE_TIME)?;
             if initial_speed <= 0.0 {
                 return Err(ctx.error(
                     ErrorKind::Conflict,
@@ -130,11 +121,7 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
                     "the vehicle moves in +x from `start`; put the braking position ahead of it".into(),
                 ));
             }
-            SpeedLaw::Braking {
-                position,
-                deceleration,
-                rise_time,
-            }
+            SpeedLaw::Braking { position, deceleration, rise_time }
         }
         (None, Some(a)) => {
             if let (Some(cap), Some(m)) = (max_speed, &raw.max_speed) {
@@ -164,10 +151,7 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
                     ));
                 }
             }
-            SpeedLaw::Uniform {
-                acceleration: a,
-                max_speed,
-            }
+            SpeedLaw::Uniform { acceleration: a, max_speed }
         }
         (None, None) => {
             if let Some(m) = &raw.max_speed {
@@ -183,18 +167,8 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
         }
     };
 
-    let free_vibration = ctx.num_or(
-        "motion.free_vibration",
-        raw.free_vibration.as_ref(),
-        0.0,
-        &TIME,
-    )?;
-    let hold_after_stop = ctx.num_or(
-        "motion.hold_after_stop",
-        raw.hold_after_stop.as_ref(),
-        2.0,
-        &TIME,
-    )?;
+    let free_vibration = ctx.num_or("motion.free_vibration", raw.free_vibration.as_ref(), 0.0, &TIME)?;
+    let hold_after_stop = ctx.num_or("motion.hold_after_stop", raw.hold_after_stop.as_ref(), 2.0, &TIME)?;
     let duration = ctx.opt_num("motion.duration", raw.duration.as_ref(), &DURATION)?;
 
     let moves = initial_speed > 0.0 || acceleration.is_some_and(|a| a > 0.0);
@@ -214,34 +188,14 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
             Some("give a positive `initial_speed` or `acceleration`, or a `duration` (s) for a parked vehicle".into()),
         ));
     }
-    Ok((
-        Motion {
-            start,
-            initial_speed,
-            law,
-        },
-        RunLength {
-            free_vibration,
-            hold_after_stop,
-            duration,
-        },
-    ))
+    Ok((Motion { start, initial_speed, law }, RunLength { free_vibration, hold_after_stop, duration }))
 }
 
-pub(crate) fn solver(
-    ctx: &Ctx,
-    raw: Option<S<RawSolver>>,
-    warnings: &mut Warnings,
-) -> Res<SolverSettings> {
+pub(crate) fn solver(ctx: &Ctx, raw: Option<S<RawSolver>>, warnings: &mut Warnings) -> Res<SolverSettings> {
     let defaults = SolverSettings::default();
     let Some(raw) = raw else { return Ok(defaults) };
     let raw = raw.into_inner();
-    let time_step = ctx.num_or(
-        "solver.time_step",
-        raw.time_step.as_ref(),
-        defaults.time_step,
-        &TIME_STEP,
-    )?;
+    let time_step = ctx.num_or("solver.time_step", raw.time_step.as_ref(), defaults.time_step, &TIME_STEP)?;
     if let Some(g) = &raw.gamma
         && g.get_ref().is_finite()
         && *g.get_ref() < 0.5
@@ -275,19 +229,10 @@ pub(crate) fn solver(
             Some("the time step must then resolve the highest kept bridge and vehicle frequencies; β = 0.25, γ = 0.5 is unconditionally stable".into()),
         );
     }
-    Ok(SolverSettings {
-        time_step,
-        beta,
-        gamma,
-    })
+    Ok(SolverSettings { time_step, beta, gamma })
 }
 
-pub(crate) fn probes(
-    ctx: &Ctx,
-    raw: Option<S<RawOutput>>,
-    spans: &[f64],
-    length: f64,
-) -> Res<Vec<f64>> {
+pub(crate) fn probes(ctx: &Ctx, raw: Option<S<RawOutput>>, spans: &[f64], length: f64) -> Res<Vec<f64>> {
     let Some(list) = raw.and_then(|r| r.into_inner().probes) else {
         // Mid-span of each span.
         let mut start = 0.0;

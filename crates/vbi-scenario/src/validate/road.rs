@@ -7,18 +7,17 @@ use crate::document::Ctx;
 use crate::error::{ErrorKind, fmt_number, quoted_list, suggest};
 use crate::raw::{RawRoad, S};
 use crate::road::{
-    AnalysisMethod, ConventionSetting, DEFAULT_CHARACTERISTIC_K, DEFAULT_CUTOFF, DEFAULT_GRID_STEP,
-    DEFAULT_N_MAX, DEFAULT_N_MIN, DEFAULT_SEED, DEFAULT_WAVINESS, InitialStateSetting,
-    InputModelSetting, ROAD_CLASSES, RandomRoadSettings, RoadSettings, RoadSpectrumSettings,
-    SpectrumShapeSetting,
+    AnalysisMethod, ConventionSetting, DEFAULT_CHARACTERISTIC_K, DEFAULT_CUTOFF, DEFAULT_GRID_STEP, DEFAULT_N_MAX,
+    DEFAULT_N_MIN, DEFAULT_SEED, DEFAULT_WAVINESS, InitialStateSetting, InputModelSetting, ROAD_CLASSES,
+    RandomRoadSettings, RoadSettings, RoadSpectrumSettings, SpectrumShapeSetting,
 };
 
 const COEFFICIENT: Quantity = q("roughness coefficient Gd(n0)", "m³", Lower::Positive, 1.0);
 const CUTOFF: Quantity = q("cut-off frequency", "cycles/m", Lower::Positive, 10.0);
 const FREQUENCY: Quantity = q("spatial frequency", "cycles/m", Lower::Positive, 100.0);
 const WAVINESS: Quantity = q("waviness", "", Lower::Positive, 10.0);
-const PATCH: Quantity = q("tyre contact length", "m", Lower::Positive, 5.0)
-    .because("a tyre contact patch is a few tenths of a metre long");
+const PATCH: Quantity =
+    q("tyre contact length", "m", Lower::Positive, 5.0).because("a tyre contact patch is a few tenths of a metre long");
 const GRID: Quantity = q("grid step", "m", Lower::Positive, DEFAULT_GRID_STEP).because(
     "a coarser grid loses the short road waves that excite the axles; the road model needs dx ≤ 0.05 m \
      (model notes §6)",
@@ -36,17 +35,9 @@ pub(crate) struct RoadOut {
 
 const INPUTS: [&str; 4] = ["spatial", "nonstationary", "stationary", "smooth"];
 
-pub(crate) fn validate(
-    ctx: &Ctx,
-    raw: Option<S<RawRoad>>,
-    warnings: &mut Warnings,
-) -> Res<RoadOut> {
+pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawRoad>>, warnings: &mut Warnings) -> Res<RoadOut> {
     let Some(raw) = raw else {
-        return Ok(RoadOut {
-            road: RoadSettings::Smooth,
-            samples: 1,
-            seed: DEFAULT_SEED,
-        });
+        return Ok(RoadOut { road: RoadSettings::Smooth, samples: 1, seed: DEFAULT_SEED });
     };
     let table_span = raw.span();
     let r = raw.into_inner();
@@ -68,10 +59,7 @@ pub(crate) fn validate(
                 ctx,
                 "road.samples",
                 Some(s.span()),
-                format!(
-                    "`road.samples` = {} is ignored: {what} is deterministic, so one run is made",
-                    s.get_ref()
-                ),
+                format!("`road.samples` = {} is ignored: {what} is deterministic, so one run is made", s.get_ref()),
                 None,
             );
         }
@@ -84,15 +72,15 @@ pub(crate) fn validate(
                 ErrorKind::InvalidValue,
                 "road.profile_file",
                 Some(file.span()),
-                "`road.profile_file` = \"\" is empty: give the path of a CSV file with columns x,elevation (m)".to_string(),
+                "`road.profile_file` = \"\" is empty: give the path of a CSV file with columns x,elevation (m)"
+                    .to_string(),
                 "empty path",
                 None,
             ));
         }
-        for (key, span) in [
-            ("class", r.class.as_ref().map(|v| v.span())),
-            ("coefficient", r.coefficient.as_ref().map(|v| v.span())),
-        ] {
+        for (key, span) in
+            [("class", r.class.as_ref().map(|v| v.span())), ("coefficient", r.coefficient.as_ref().map(|v| v.span()))]
+        {
             if let Some(span) = span {
                 return Err(ctx.conflict(
                     &format!("road.{key}"),
@@ -118,10 +106,7 @@ pub(crate) fn validate(
         }
         deterministic(warnings, "a measured profile");
         return Ok(RoadOut {
-            road: RoadSettings::Measured {
-                path: PathBuf::from(file.get_ref()),
-                span: file.span(),
-            },
+            road: RoadSettings::Measured { path: PathBuf::from(file.get_ref()), span: file.span() },
             samples: 1,
             seed,
         });
@@ -129,11 +114,7 @@ pub(crate) fn validate(
 
     if input == "smooth" {
         deterministic(warnings, "a smooth road");
-        return Ok(RoadOut {
-            road: RoadSettings::Smooth,
-            samples: 1,
-            seed,
-        });
+        return Ok(RoadOut { road: RoadSettings::Smooth, samples: 1, seed });
     }
 
     // The random road's spectrum.
@@ -170,10 +151,7 @@ pub(crate) fn validate(
                         ErrorKind::InvalidValue,
                         "road.class",
                         Some(c.span()),
-                        format!(
-                            "`road.class` = \"{v}\" is not a known road class: allowed {}",
-                            quoted_list(&names)
-                        ),
+                        format!("`road.class` = \"{v}\" is not a known road class: allowed {}", quoted_list(&names)),
                         match suggestion {
                             Some(s) => format!("unknown class; did you mean \"{s}\"?"),
                             None => "unknown class".to_string(),
@@ -195,12 +173,7 @@ pub(crate) fn validate(
             ));
         }
     };
-    let spectrum_kind = ctx.word_or(
-        "road.spectrum",
-        r.spectrum.as_ref(),
-        &["shaped", "iso"],
-        "shaped",
-    )?;
+    let spectrum_kind = ctx.word_or("road.spectrum", r.spectrum.as_ref(), &["shaped", "iso"], "shaped")?;
     let shape = if spectrum_kind == "shaped" {
         for (key, span) in [
             ("n_min", r.n_min.as_ref().map(|v| v.span())),
@@ -219,16 +192,13 @@ pub(crate) fn validate(
                 ));
             }
         }
-        SpectrumShapeSetting::Shaped {
-            cutoff: ctx.num_or("road.cutoff", r.cutoff.as_ref(), DEFAULT_CUTOFF, &CUTOFF)?,
-        }
+        SpectrumShapeSetting::Shaped { cutoff: ctx.num_or("road.cutoff", r.cutoff.as_ref(), DEFAULT_CUTOFF, &CUTOFF)? }
     } else {
         if let Some(c) = &r.cutoff {
             return Err(ctx.conflict(
                 "road.cutoff",
                 Some(c.span()),
-                "`road.cutoff` applies to `spectrum = \"shaped\"`, but the spectrum is \"iso\""
-                    .into(),
+                "`road.cutoff` applies to `spectrum = \"shaped\"`, but the spectrum is \"iso\"".into(),
                 "not used by the ISO spectrum",
                 "the ISO power law is band-limited by `n_min` and `n_max` instead".into(),
             ));
@@ -238,11 +208,7 @@ pub(crate) fn validate(
         if n_max <= n_min {
             let span = r.n_max.as_ref().or(r.n_min.as_ref()).map(|v| v.span());
             return Err(ctx.conflict(
-                if r.n_max.is_some() {
-                    "road.n_max"
-                } else {
-                    "road.n_min"
-                },
+                if r.n_max.is_some() { "road.n_max" } else { "road.n_min" },
                 span,
                 format!(
                     "`road.n_max` = {} is not above `road.n_min` = {} cycles/m: the band is empty",
@@ -253,24 +219,10 @@ pub(crate) fn validate(
                 format!("defaults: n_min = {DEFAULT_N_MIN}, n_max = {DEFAULT_N_MAX} cycles/m"),
             ));
         }
-        let waviness = ctx.num_or(
-            "road.waviness",
-            r.waviness.as_ref(),
-            DEFAULT_WAVINESS,
-            &WAVINESS,
-        )?;
-        SpectrumShapeSetting::PowerLaw {
-            n_min,
-            n_max,
-            waviness,
-        }
+        let waviness = ctx.num_or("road.waviness", r.waviness.as_ref(), DEFAULT_WAVINESS, &WAVINESS)?;
+        SpectrumShapeSetting::PowerLaw { n_min, n_max, waviness }
     };
-    let convention = match ctx.word_or(
-        "road.convention",
-        r.convention.as_ref(),
-        &["iso", "paper"],
-        "iso",
-    )? {
+    let convention = match ctx.word_or("road.convention", r.convention.as_ref(), &["iso", "paper"], "iso")? {
         "paper" => ConventionSetting::Paper,
         _ => ConventionSetting::Iso,
     };
@@ -279,21 +231,11 @@ pub(crate) fn validate(
         "stationary" => InputModelSetting::Stationary,
         _ => InputModelSetting::Spatial,
     };
-    let initial = match ctx.word_or(
-        "road.initial",
-        r.initial.as_ref(),
-        &["stationary", "zero"],
-        "stationary",
-    )? {
+    let initial = match ctx.word_or("road.initial", r.initial.as_ref(), &["stationary", "zero"], "stationary")? {
         "zero" => InitialStateSetting::Zero,
         _ => InitialStateSetting::Stationary,
     };
-    let grid_step = ctx.num_or(
-        "road.grid_step",
-        r.grid_step.as_ref(),
-        DEFAULT_GRID_STEP,
-        &GRID,
-    )?;
+    let grid_step = ctx.num_or("road.grid_step", r.grid_step.as_ref(), DEFAULT_GRID_STEP, &GRID)?;
     let patch_length = ctx.opt_num("road.patch_length", r.patch_length.as_ref(), &PATCH)?;
     if let Some(p) = &r.patch_length
         && model != InputModelSetting::Spatial
@@ -320,18 +262,16 @@ pub(crate) fn validate(
                 "`road.spectrum` = \"iso\" with `road.input` = \"{input}\": the time-domain inputs realize \
                  the shaped spectrum with its cut-off at `n_min`"
             ),
-            Some("a first-order filter cannot produce a band-limited power law; use `input = \"spatial\"` for it".into()),
+            Some(
+                "a first-order filter cannot produce a band-limited power law; use `input = \"spatial\"` for it".into(),
+            ),
         );
     }
-    let analysis = match ctx.word_or(
-        "road.analysis",
-        r.analysis.as_ref(),
-        &["monte-carlo", "covariance"],
-        "monte-carlo",
-    )? {
-        "covariance" => AnalysisMethod::Covariance,
-        _ => AnalysisMethod::MonteCarlo,
-    };
+    let analysis =
+        match ctx.word_or("road.analysis", r.analysis.as_ref(), &["monte-carlo", "covariance"], "monte-carlo")? {
+            "covariance" => AnalysisMethod::Covariance,
+            _ => AnalysisMethod::MonteCarlo,
+        };
     if analysis == AnalysisMethod::Covariance {
         let a_span = r.analysis.as_ref().map(|v| v.span());
         if spectrum_kind != "shaped" {
@@ -350,20 +290,13 @@ pub(crate) fn validate(
                 ctx,
                 "road.samples",
                 Some(s.span()),
-                format!(
-                    "`road.samples` = {} is ignored by `analysis = \"covariance\"`",
-                    s.get_ref()
-                ),
+                format!("`road.samples` = {} is ignored by `analysis = \"covariance\"`", s.get_ref()),
                 None,
             );
         }
     }
-    let characteristic_k = ctx.num_or(
-        "road.characteristic_k",
-        r.characteristic_k.as_ref(),
-        DEFAULT_CHARACTERISTIC_K,
-        &K,
-    )?;
+    let characteristic_k =
+        ctx.num_or("road.characteristic_k", r.characteristic_k.as_ref(), DEFAULT_CHARACTERISTIC_K, &K)?;
 
     let pade_order = match &r.pade_order {
         Some(p) => ctx.int("road.pade_order", p, 1, 3, "the order of the Padé delay")? as usize,
@@ -372,12 +305,7 @@ pub(crate) fn validate(
 
     Ok(RoadOut {
         road: RoadSettings::Random(RandomRoadSettings {
-            spectrum: RoadSpectrumSettings {
-                class,
-                coefficient,
-                convention,
-                shape,
-            },
+            spectrum: RoadSpectrumSettings { class, coefficient, convention, shape },
             model,
             initial,
             seed,

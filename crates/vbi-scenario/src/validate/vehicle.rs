@@ -26,12 +26,7 @@ fn quantity_of(kind: ParameterKind) -> Quantity {
     match kind {
         ParameterKind::Mass => q("a mass", unit, Lower::Positive, 1e7),
         ParameterKind::Inertia => q("a pitch inertia", unit, Lower::Positive, 1e9),
-        ParameterKind::Distance => q(
-            "a distance from the body centroid",
-            unit,
-            Lower::Positive,
-            100.0,
-        ),
+        ParameterKind::Distance => q("a distance from the body centroid", unit, Lower::Positive, 100.0),
         ParameterKind::Stiffness => q("a stiffness", unit, Lower::Positive, 1e12),
         ParameterKind::Damping => q("a damping coefficient", unit, Lower::NonNegative, 1e10),
         ParameterKind::Force => q("a load", unit, Lower::Symmetric, 1e8),
@@ -41,29 +36,13 @@ fn quantity_of(kind: ParameterKind) -> Quantity {
 pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>) -> Res<VehicleOut> {
     let raw = raw.map(S::into_inner);
     let model_raw = raw.as_ref().and_then(|r| r.model.as_ref());
-    let model: &'static str = ctx.word_or(
-        "vehicle.model",
-        model_raw,
-        &VehicleSpec::MODEL_NAMES,
-        DEFAULT_MODEL,
-    )?;
-    let gravity = ctx.num_or(
-        "vehicle.gravity",
-        raw.as_ref().and_then(|r| r.gravity.as_ref()),
-        vbi::STANDARD_GRAVITY,
-        &GRAVITY,
-    )?;
+    let model: &'static str = ctx.word_or("vehicle.model", model_raw, &VehicleSpec::MODEL_NAMES, DEFAULT_MODEL)?;
+    let gravity =
+        ctx.num_or("vehicle.gravity", raw.as_ref().and_then(|r| r.gravity.as_ref()), vbi::STANDARD_GRAVITY, &GRAVITY)?;
     let allowed = parameters_of(model).unwrap_or(&[]);
     let names: Vec<&str> = allowed.iter().map(|(n, _)| *n).collect();
     let mut spec = mirror_defaults(model).ok_or_else(|| {
-        ctx.error(
-            ErrorKind::InvalidValue,
-            "vehicle.model",
-            None,
-            format!("no defaults for model `{model}`"),
-            "",
-            None,
-        )
+        ctx.error(ErrorKind::InvalidValue, "vehicle.model", None, format!("no defaults for model `{model}`"), "", None)
     })?;
     let mut parameters = Vec::new();
     if let Some(table) = raw.as_ref().and_then(|r| r.parameters.as_ref()) {
@@ -76,10 +55,7 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>) -> Res<VehicleOut>
                     Some(s) => format!("did you mean `{s}`? "),
                     None => String::new(),
                 };
-                help.push_str(&format!(
-                    "parameters of \"{model}\": {}",
-                    quoted_list(&names)
-                ));
+                help.push_str(&format!("parameters of \"{model}\": {}", quoted_list(&names)));
                 return Err(ctx.error(
                     ErrorKind::UnknownKey,
                     &path,
@@ -97,10 +73,5 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>) -> Res<VehicleOut>
             parameters.push((canonical.to_string(), x));
         }
     }
-    Ok(VehicleOut {
-        spec,
-        model,
-        gravity,
-        parameters,
-    })
+    Ok(VehicleOut { spec, model, gravity, parameters })
 }

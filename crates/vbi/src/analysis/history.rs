@@ -158,8 +158,7 @@ pub(crate) fn contact_force(plan: &StepPlan, state: &StepState<'_>, j: usize) ->
         h += dot(&contact.mode_values, xi);
         h_dot += dot(&contact.mode_values, xi_dot) + state.speed * dot(&contact.mode_slopes, xi);
     }
-    g + plan.tyre_stiffness[j] * (h - state.displacement[d])
-        + plan.tyre_damping[j] * (h_dot - state.velocity[d])
+    g + plan.tyre_stiffness[j] * (h - state.displacement[d]) + plan.tyre_damping[j] * (h_dot - state.velocity[d])
 }
 
 impl Recorder for HistoryRecorder {

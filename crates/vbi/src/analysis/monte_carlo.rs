@@ -62,11 +62,8 @@ impl SummaryStats {
             };
         }
         let mean = values.iter().sum::<f64>() / n as f64;
-        let var = if n > 1 {
-            values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64
-        } else {
-            0.0
-        };
+        let var =
+            if n > 1 { values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
         let std = var.sqrt();
         let mut sorted = values.to_vec();
         sorted.sort_by(f64::total_cmp);
@@ -242,9 +239,8 @@ pub fn run_monte_carlo(
     }
     let denom = if samples > 1 { (samples - 1) as f64 } else { 1.0 };
     let envelope_mean = (0..np).map(|p| (0..points).map(|n| mean[n * np + p]).collect()).collect();
-    let envelope_std = (0..np)
-        .map(|p| (0..points).map(|n| (m2[n * np + p] / denom).max(0.0).sqrt()).collect())
-        .collect();
+    let envelope_std =
+        (0..np).map(|p| (0..points).map(|n| (m2[n * np + p] / denom).max(0.0).sqrt()).collect()).collect();
 
     let probes = references
         .iter()

@@ -18,9 +18,7 @@ const GAUSS_LEGENDRE_6: [(f64, f64); 6] = [
 
 /// Gauss points mapped to ξ ∈ [0, 1] with their weights (summing to 1).
 pub(crate) fn gauss_points_unit() -> impl Iterator<Item = (f64, f64)> {
-    GAUSS_LEGENDRE_6
-        .iter()
-        .map(|&(s, w)| (0.5 * (1.0 + s), 0.5 * w))
+    GAUSS_LEGENDRE_6.iter().map(|&(s, w)| (0.5 * (1.0 + s), 0.5 * w))
 }
 
 /// Hermite shape functions N(ξ) for an element of length `h`, m.
@@ -28,44 +26,26 @@ pub(crate) fn gauss_points_unit() -> impl Iterator<Item = (f64, f64)> {
 pub(crate) fn shape_values(xi: f64, h: f64) -> [f64; 4] {
     let xi2 = xi * xi;
     let xi3 = xi2 * xi;
-    [
-        1.0 - 3.0 * xi2 + 2.0 * xi3,
-        h * (xi - 2.0 * xi2 + xi3),
-        3.0 * xi2 - 2.0 * xi3,
-        h * (xi3 - xi2),
-    ]
+    [1.0 - 3.0 * xi2 + 2.0 * xi3, h * (xi - 2.0 * xi2 + xi3), 3.0 * xi2 - 2.0 * xi3, h * (xi3 - xi2)]
 }
 
 /// dN/dx, 1/m (for the w entries) and dimensionless (θ entries).
 #[inline]
 pub(crate) fn shape_slopes(xi: f64, h: f64) -> [f64; 4] {
     let xi2 = xi * xi;
-    [
-        (6.0 * xi2 - 6.0 * xi) / h,
-        1.0 - 4.0 * xi + 3.0 * xi2,
-        (6.0 * xi - 6.0 * xi2) / h,
-        3.0 * xi2 - 2.0 * xi,
-    ]
+    [(6.0 * xi2 - 6.0 * xi) / h, 1.0 - 4.0 * xi + 3.0 * xi2, (6.0 * xi - 6.0 * xi2) / h, 3.0 * xi2 - 2.0 * xi]
 }
 
 /// d²N/dx², 1/m² (w entries) and 1/m (θ entries).
 #[inline]
 pub(crate) fn shape_curvatures(xi: f64, h: f64) -> [f64; 4] {
-    [
-        (12.0 * xi - 6.0) / (h * h),
-        (6.0 * xi - 4.0) / h,
-        (6.0 - 12.0 * xi) / (h * h),
-        (6.0 * xi - 2.0) / h,
-    ]
+    [(12.0 * xi - 6.0) / (h * h), (6.0 * xi - 4.0) / h, (6.0 - 12.0 * xi) / (h * h), (6.0 * xi - 2.0) / h]
 }
 
 /// Consistent element stiffness and mass, 4×4 each, by Gauss quadrature.
 ///
 /// `section(ξ)` returns `(EI, m)` at local coordinate ξ (N·m², kg/m).
-pub(crate) fn element_matrices(
-    h: f64,
-    mut section: impl FnMut(f64) -> (f64, f64),
-) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+pub(crate) fn element_matrices(h: f64, mut section: impl FnMut(f64) -> (f64, f64)) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
     let mut stiffness = [[0.0; 4]; 4];
     let mut mass = [[0.0; 4]; 4];
     for (xi, weight) in gauss_points_unit() {
@@ -123,16 +103,10 @@ mod tests {
     fn gauss_rule_is_exact_to_degree_eleven() {
         for k in 0..=11 {
             let sum: f64 = gauss_points_unit().map(|(xi, w)| w * xi.powi(k)).sum();
-            assert!(
-                (sum - 1.0 / (k as f64 + 1.0)).abs() < 1e-15,
-                "degree {k}: {sum}"
-            );
+            assert!((sum - 1.0 / (k as f64 + 1.0)).abs() < 1e-15, "degree {k}: {sum}");
         }
         let sum12: f64 = gauss_points_unit().map(|(xi, w)| w * xi.powi(12)).sum();
-        assert!(
-            (sum12 - 1.0 / 13.0).abs() > 1e-9,
-            "degree 12 cannot be exact"
-        );
+        assert!((sum12 - 1.0 / 13.0).abs() > 1e-9, "degree 12 cannot be exact");
     }
 
     /// The shape functions interpolate nodal values and slopes (definition of the

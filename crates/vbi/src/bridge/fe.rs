@@ -108,11 +108,7 @@ pub(crate) fn assemble(mesh: &Mesh, supports: &[Support]) -> Result<Assembly, Vb
     // Exact symmetry (the element loops add identical terms, but keep it explicit).
     stiffness = (&stiffness + stiffness.transpose()) * 0.5;
     mass = (&mass + mass.transpose()) * 0.5;
-    Ok(Assembly {
-        dof_map,
-        stiffness,
-        mass,
-    })
+    Ok(Assembly { dof_map, stiffness, mass })
 }
 
 fn bad_section(x: f64, p: SectionProperties) -> VbiError {
@@ -131,8 +127,7 @@ pub(crate) fn factor_stiffness(stiffness: &DMatrix<f64>) -> Result<Cholesky<f64,
              (mechanism; e.g. fewer than two vertical restraints); {detail}"
         ))
     };
-    let chol = Cholesky::new(stiffness.clone())
-        .ok_or_else(|| mechanism("Cholesky factorization failed".into()))?;
+    let chol = Cholesky::new(stiffness.clone()).ok_or_else(|| mechanism("Cholesky factorization failed".into()))?;
     let l = chol.l_dirty();
     let mut worst = (f64::INFINITY, 0);
     for i in 0..stiffness.nrows() {
@@ -142,10 +137,7 @@ pub(crate) fn factor_stiffness(stiffness: &DMatrix<f64>) -> Result<Cholesky<f64,
         }
     }
     if worst.0.is_nan() || worst.0 < MECHANISM_PIVOT_RATIO {
-        return Err(mechanism(format!(
-            "pivot ratio {:.3e} at free DOF {}",
-            worst.0, worst.1
-        )));
+        return Err(mechanism(format!("pivot ratio {:.3e} at free DOF {}", worst.0, worst.1)));
     }
     Ok(chol)
 }
@@ -173,21 +165,13 @@ fn dense_generalized_eigen(
     let not_pd = || VbiError::NotPositiveDefinite { what: what.into() };
     let l = Cholesky::new(mass.clone()).ok_or_else(not_pd)?.l();
     let x = l.solve_lower_triangular(stiffness).ok_or_else(not_pd)?;
-    let a = l
-        .solve_lower_triangular(&x.transpose())
-        .ok_or_else(not_pd)?;
+    let a = l.solve_lower_triangular(&x.transpose()).ok_or_else(not_pd)?;
     let a = (&a + a.transpose()) * 0.5;
-    let eigen = SymmetricEigen::try_new(a, f64::EPSILON, 1000 + 100 * n).ok_or_else(|| {
-        VbiError::Bridge(format!(
-            "the {n}×{n} symmetric eigensolver did not converge"
-        ))
-    })?;
+    let eigen = SymmetricEigen::try_new(a, f64::EPSILON, 1000 + 100 * n)
+        .ok_or_else(|| VbiError::Bridge(format!("the {n}×{n} symmetric eigensolver did not converge")))?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&i, &j| eigen.eigenvalues[i].total_cmp(&eigen.eigenvalues[j]));
-    let values = order[..count]
-        .iter()
-        .map(|&i| eigen.eigenvalues[i])
-        .collect();
+    let values = order[..count].iter().map(|&i| eigen.eigenvalues[i]).collect();
     let u = DMatrix::from_fn(n, count, |r, c| eigen.eigenvectors[(r, order[c])]);
     let vectors = l.tr_solve_lower_triangular(&u).ok_or_else(not_pd)?;
     Ok((values, vectors))
@@ -205,24 +189,16 @@ fn dense_generalized_eigen(
 ///
 /// Then φᵀMφ = 1, ω² is the Rayleigh quotient, and the largest nodal w (leftmost of
 /// near-equal peaks) is made positive.
-pub(crate) fn solve_modes(
-    asm: &Assembly,
-    node_count: usize,
-    count: usize,
-) -> Result<Modes, VbiError> {
+pub(crate) fn solve_modes(asm: &Assembly, node_count: usize, count: usize) -> Result<Modes, VbiError> {
     let n = asm.mass.nrows();
     let subspace = n.min((2 * count).max(count + 8));
-    let (rough_values, rough) =
-        dense_generalized_eigen(&asm.stiffness, &asm.mass, subspace, "bridge mass matrix")?;
+    let (rough_values, rough) = dense_generalized_eigen(&asm.stiffness, &asm.mass, subspace, "bridge mass matrix")?;
     // Shifted operator (K + σM)⁻¹M with σ = the largest kept ω²: it damps mode j
     // relative to mode i ≤ count by (λᵢ + σ)/(λⱼ + σ), and K + σM stays well conditioned
     // even when soft bearings make K nearly singular.
     let sigma = rough_values[count - 1].abs();
-    let shifted = Cholesky::new(&asm.stiffness + &asm.mass * sigma).ok_or_else(|| {
-        VbiError::NotPositiveDefinite {
-            what: "shifted bridge stiffness K + σM".into(),
-        }
-    })?;
+    let shifted = Cholesky::new(&asm.stiffness + &asm.mass * sigma)
+        .ok_or_else(|| VbiError::NotPositiveDefinite { what: "shifted bridge stiffness K + σM".into() })?;
     let mut x = shifted.solve(&(&asm.mass * &rough));
     // Unit M-norm columns keep the projected matrices well scaled.
     for mut col in x.column_iter_mut() {
@@ -237,12 +213,8 @@ pub(crate) fn solve_modes(
     let reduced_k = x.transpose() * &k_x;
     let reduced_m = (&reduced_m + reduced_m.transpose()) * 0.5;
     let reduced_k = (&reduced_k + reduced_k.transpose()) * 0.5;
-    let (_, q) = dense_generalized_eigen(
-        &reduced_k,
-        &reduced_m,
-        count,
-        "projected bridge mass matrix (subspace iteration)",
-    )?;
+    let (_, q) =
+        dense_generalized_eigen(&reduced_k, &reduced_m, count, "projected bridge mass matrix (subspace iteration)")?;
     let mut shapes = x * q;
 
     // Free indices of the w DOFs, left to right, for the sign convention.
@@ -256,10 +228,7 @@ pub(crate) fn solve_modes(
         let m_phi = &asm.mass * &phi;
         let norm2 = phi.dot(&m_phi);
         if !(norm2.is_finite() && norm2 > 0.0) {
-            return Err(VbiError::Bridge(format!(
-                "mode {} has a non-positive modal mass",
-                c + 1
-            )));
+            return Err(VbiError::Bridge(format!("mode {} has a non-positive modal mass", c + 1)));
         }
         let scale = 1.0 / norm2.sqrt();
         phi *= scale;
@@ -267,16 +236,12 @@ pub(crate) fn solve_modes(
         let k_phi = &asm.stiffness * &phi;
         let lambda = phi.dot(&k_phi);
         if !(lambda.is_finite() && lambda > 0.0) {
-            return Err(VbiError::Bridge(format!(
-                "mode {} has ω² = {lambda:e}: the structure is a mechanism",
-                c + 1
-            )));
+            return Err(VbiError::Bridge(format!("mode {} has ω² = {lambda:e}: the structure is a mechanism", c + 1)));
         }
         let scale = lambda * m_phi.norm();
         let residual = (&k_phi - &m_phi * lambda).norm() / scale;
         let abs_phi = phi.abs();
-        let rounding =
-            f64::EPSILON * (&abs_k * &abs_phi + &abs_m * &abs_phi * lambda).norm() / scale;
+        let rounding = f64::EPSILON * (&abs_k * &abs_phi + &abs_m * &abs_phi * lambda).norm() / scale;
         let tolerance = MAX_EIGEN_RESIDUAL + RESIDUAL_ROUNDING_FACTOR * rounding;
         if residual.is_nan() || residual > tolerance {
             return Err(VbiError::Bridge(format!(
@@ -286,9 +251,7 @@ pub(crate) fn solve_modes(
             )));
         }
         let peak = w_dofs.iter().map(|&d| phi[d].abs()).fold(0.0, f64::max);
-        let leading = w_dofs
-            .iter()
-            .find(|&&d| phi[d].abs() >= (1.0 - 1e-6) * peak);
+        let leading = w_dofs.iter().find(|&&d| phi[d].abs() >= (1.0 - 1e-6) * peak);
         if leading.is_some_and(|&d| phi[d] < 0.0) {
             phi.neg_mut();
         }
@@ -296,9 +259,5 @@ pub(crate) fn solve_modes(
         omega_squared.push(lambda);
         residuals.push(residual);
     }
-    Ok(Modes {
-        omega_squared,
-        shapes,
-        residuals,
-    })
+    Ok(Modes { omega_squared, shapes, residuals })
 }

@@ -31,10 +31,7 @@ pub(crate) fn validate_and_mesh(spec: &BridgeSpec) -> Result<Mesh, VbiError> {
     }
     for (i, &span) in spec.spans.iter().enumerate() {
         if !(span.is_finite() && span > 0.0) {
-            return Err(err(format!(
-                "span {} has length {span} m; span lengths must be positive and finite",
-                i + 1
-            )));
+            return Err(err(format!("span {} has length {span} m; span lengths must be positive and finite", i + 1)));
         }
     }
     if spec.supports.len() != spec.spans.len() + 1 {
@@ -46,20 +43,14 @@ pub(crate) fn validate_and_mesh(spec: &BridgeSpec) -> Result<Mesh, VbiError> {
         )));
     }
     for (i, support) in spec.supports.iter().enumerate() {
-        if let Some(k) = support
-            .vertical_stiffness
-            .filter(|k| !(k.is_finite() && *k >= 0.0))
-        {
+        if let Some(k) = support.vertical_stiffness.filter(|k| !(k.is_finite() && *k >= 0.0)) {
             return Err(err(format!(
                 "support {} has vertical stiffness {k} N/m; it must be finite and >= 0 \
                  (omit it for a rigid support)",
                 i + 1
             )));
         }
-        if let Some(k) = support
-            .rotational_stiffness
-            .filter(|k| !(k.is_finite() && *k >= 0.0))
-        {
+        if let Some(k) = support.rotational_stiffness.filter(|k| !(k.is_finite() && *k >= 0.0)) {
             return Err(err(format!(
                 "support {} has rotational stiffness {k} N·m/rad; it must be finite and >= 0",
                 i + 1
@@ -92,10 +83,7 @@ pub(crate) fn validate_and_mesh(spec: &BridgeSpec) -> Result<Mesh, VbiError> {
     }
 
     // Interior segment boundaries (the ends of all segments but the last).
-    let boundaries: Vec<f64> = segments[..segments.len() - 1]
-        .iter()
-        .map(|s| s.to)
-        .collect();
+    let boundaries: Vec<f64> = segments[..segments.len() - 1].iter().map(|s| s.to).collect();
 
     let mut nodes = Vec::new();
     let mut support_nodes = Vec::with_capacity(spec.supports.len());
@@ -156,13 +144,7 @@ pub(crate) fn validate_and_mesh(spec: &BridgeSpec) -> Result<Mesh, VbiError> {
         })
         .collect();
 
-    Ok(Mesh {
-        nodes,
-        element_segment,
-        support_nodes,
-        support_positions,
-        segments,
-    })
+    Ok(Mesh { nodes, element_segment, support_nodes, support_positions, segments })
 }
 
 fn validate_damping(damping: &DampingModel, modes: usize) -> Result<(), VbiError> {
@@ -183,41 +165,26 @@ fn validate_damping(damping: &DampingModel, modes: usize) -> Result<(), VbiError
                     ratios.len()
                 )));
             }
-            ratios
-                .iter()
-                .enumerate()
-                .try_for_each(|(i, &z)| check(&format!("mode {}", i + 1), z))
+            ratios.iter().enumerate().try_for_each(|(i, &z)| check(&format!("mode {}", i + 1), z))
         }
     }
 }
 
 /// Sorted copy of the segments, checked to tile [0, length] within `tol`.
-fn validate_segments(
-    segments: &[Segment],
-    length: f64,
-    tol: f64,
-) -> Result<Vec<Segment>, VbiError> {
+fn validate_segments(segments: &[Segment], length: f64, tol: f64) -> Result<Vec<Segment>, VbiError> {
     if segments.is_empty() {
-        return Err(err(format!(
-            "no section segments given; they must cover the deck [0, {length}] m"
-        )));
+        return Err(err(format!("no section segments given; they must cover the deck [0, {length}] m")));
     }
     for s in segments {
         if !(s.from.is_finite() && s.to.is_finite()) || s.to <= s.from {
-            return Err(err(format!(
-                "segment [{}, {}] m is empty or not finite (need from < to)",
-                s.from, s.to
-            )));
+            return Err(err(format!("segment [{}, {}] m is empty or not finite (need from < to)", s.from, s.to)));
         }
     }
     let mut sorted = segments.to_vec();
     sorted.sort_by(|a, b| a.from.total_cmp(&b.from));
     let first = &sorted[0];
     if first.from.abs() > tol {
-        return Err(err(format!(
-            "segments start at x = {} m; they must start at the left end x = 0",
-            first.from
-        )));
+        return Err(err(format!("segments start at x = {} m; they must start at the left end x = 0", first.from)));
     }
     let last = &sorted[sorted.len() - 1];
     if (last.to - length).abs() > tol {
@@ -229,17 +196,10 @@ fn validate_segments(
     for pair in sorted.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
         if b.from > a.to + tol {
-            return Err(err(format!(
-                "gap between segments: nothing covers ({}, {}) m",
-                a.to, b.from
-            )));
+            return Err(err(format!("gap between segments: nothing covers ({}, {}) m", a.to, b.from)));
         }
         if b.from < a.to - tol {
-            return Err(err(format!(
-                "segments overlap on ({}, {}) m",
-                b.from,
-                a.to.min(b.to)
-            )));
+            return Err(err(format!("segments overlap on ({}, {}) m", b.from, a.to.min(b.to))));
         }
     }
     Ok(sorted)

@@ -50,11 +50,7 @@ impl fmt::Debug for SectionVariation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Uniform(p) => f.debug_tuple("Uniform").field(p).finish(),
-            Self::Linear { start, end } => f
-                .debug_struct("Linear")
-                .field("start", start)
-                .field("end", end)
-                .finish(),
+            Self::Linear { start, end } => f.debug_struct("Linear").field("start", start).field("end", end).finish(),
             Self::Function(_) => f.write_str("Function(..)"),
         }
     }
@@ -66,10 +62,8 @@ impl SectionVariation {
         match self {
             Self::Uniform(p) => *p,
             Self::Linear { start, end } => SectionProperties {
-                flexural_rigidity: start.flexural_rigidity
-                    + t * (end.flexural_rigidity - start.flexural_rigidity),
-                mass_per_length: start.mass_per_length
-                    + t * (end.mass_per_length - start.mass_per_length),
+                flexural_rigidity: start.flexural_rigidity + t * (end.flexural_rigidity - start.flexural_rigidity),
+                mass_per_length: start.mass_per_length + t * (end.mass_per_length - start.mass_per_length),
             },
             Self::Function(f) => f(x),
         }
@@ -336,20 +330,11 @@ impl Bridge {
             return None;
         }
         let elements = self.nodes.len() - 1;
-        let element = self
-            .nodes
-            .partition_point(|&p| p <= x)
-            .saturating_sub(1)
-            .min(elements - 1);
+        let element = self.nodes.partition_point(|&p| p <= x).saturating_sub(1).min(elements - 1);
         let x0 = self.nodes[element];
         let h = self.nodes[element + 1] - x0;
         let offset = x - x0;
-        Some(Location {
-            element,
-            xi: (offset / h).clamp(0.0, 1.0),
-            h,
-            at_interior_node: offset == 0.0 && element > 0,
-        })
+        Some(Location { element, xi: (offset / h).clamp(0.0, 1.0), h, at_interior_node: offset == 0.0 && element > 0 })
     }
 
     /// Σ_k weights[k]·(nodal DOF k of `element`) for mode `mode`.
@@ -402,9 +387,7 @@ impl Bridge {
     }
 
     fn segment_index(&self, x: f64) -> usize {
-        self.segments
-            .partition_point(|s| s.from <= x)
-            .saturating_sub(1)
+        self.segments.partition_point(|s| s.from <= x).saturating_sub(1)
     }
 
     fn section_in_segment(&self, segment: usize, x: f64) -> SectionProperties {
@@ -416,18 +399,13 @@ impl Bridge {
     /// Section properties at `x` (clamped to the deck; at a segment boundary, the
     /// segment on the right).
     pub fn section_at(&self, x: f64) -> SectionProperties {
-        let x = if x.is_nan() {
-            0.0
-        } else {
-            x.clamp(0.0, self.length())
-        };
+        let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, self.length()) };
         self.section_in_segment(self.segment_index(x), x)
     }
 
     /// EI of `element` at `x`, N·m².
     fn element_rigidity(&self, element: usize, x: f64) -> f64 {
-        self.section_in_segment(self.element_segment[element], x)
-            .flexural_rigidity
+        self.section_in_segment(self.element_segment[element], x).flexural_rigidity
     }
 
     /// Calls `f(element, EI·N''(x) weights, side weight)` for the element holding `x`,
@@ -456,10 +434,7 @@ impl Bridge {
         };
         let (np, na) = (shape_values(p.xi, p.h), shape_values(a.xi, a.h));
         (0..self.omegas.len())
-            .map(|i| {
-                self.combine(p.element, &np, i) * self.combine(a.element, &na, i)
-                    / self.omega_squared[i]
-            })
+            .map(|i| self.combine(p.element, &np, i) * self.combine(a.element, &na, i) / self.omega_squared[i])
             .sum()
     }
 
@@ -474,8 +449,7 @@ impl Bridge {
         self.moment_weights(p, probe, |element, weights, side| {
             for i in 0..self.omegas.len() {
                 moment -=
-                    side * self.combine(element, &weights, i) * self.combine(a.element, &na, i)
-                        / self.omega_squared[i];
+                    side * self.combine(element, &weights, i) * self.combine(a.element, &na, i) / self.omega_squared[i];
             }
         });
         moment
@@ -545,18 +519,11 @@ fn damping_ratios(damping: &DampingModel, omegas: &[f64]) -> (Vec<f64>, Option<(
             let (w1, w2) = (omegas[0], omegas[1]);
             let alpha = 2.0 * zeta * w1 * w2 / (w1 + w2);
             let beta = 2.0 * zeta / (w1 + w2);
-            let ratios = omegas
-                .iter()
-                .map(|&w| alpha / (2.0 * w) + beta * w / 2.0)
-                .collect();
+            let ratios = omegas.iter().map(|&w| alpha / (2.0 * w) + beta * w / 2.0).collect();
             (ratios, Some((alpha, beta)))
         }
         DampingModel::Modal { ratios } => {
-            let values = if ratios.len() == 1 {
-                vec![ratios[0]; omegas.len()]
-            } else {
-                ratios.clone()
-            };
+            let values = if ratios.len() == 1 { vec![ratios[0]; omegas.len()] } else { ratios.clone() };
             (values, None)
         }
     }

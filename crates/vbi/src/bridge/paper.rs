@@ -12,19 +12,13 @@ use super::{BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segme
 /// value: the model notes take 1e9 N/m as default, 1e8 N/m as the soft case);
 /// `None` gives rigid supports.
 pub fn example1_spec(bearing_stiffness: Option<f64>) -> BridgeSpec {
-    let support = Support {
-        vertical_stiffness: bearing_stiffness,
-        rotational_stiffness: None,
-    };
+    let support = Support { vertical_stiffness: bearing_stiffness, rotational_stiffness: None };
     BridgeSpec {
         spans: vec![30.0],
         segments: vec![Segment {
             from: 0.0,
             to: 30.0,
-            section: SectionVariation::Uniform(SectionProperties {
-                flexural_rigidity: 9.6e9,
-                mass_per_length: 1.5e4,
-            }),
+            section: SectionVariation::Uniform(SectionProperties { flexural_rigidity: 9.6e9, mass_per_length: 1.5e4 }),
         }],
         supports: vec![support; 2],
         elements_per_span: 20,
@@ -36,30 +30,14 @@ pub fn example1_spec(bearing_stiffness: Option<f64>) -> BridgeSpec {
 /// Example 2: three 20 m spans, ρA = 1000 kg/m, EI = 1.96e9 N·m² in the side spans and
 /// 3.92e9 N·m² in the centre span, rigid supports, 4 modes.
 pub fn example2_spec() -> BridgeSpec {
-    let section = |ei: f64| {
-        SectionVariation::Uniform(SectionProperties {
-            flexural_rigidity: ei,
-            mass_per_length: 1000.0,
-        })
-    };
+    let section =
+        |ei: f64| SectionVariation::Uniform(SectionProperties { flexural_rigidity: ei, mass_per_length: 1000.0 });
     BridgeSpec {
         spans: vec![20.0; 3],
         segments: vec![
-            Segment {
-                from: 0.0,
-                to: 20.0,
-                section: section(1.96e9),
-            },
-            Segment {
-                from: 20.0,
-                to: 40.0,
-                section: section(3.92e9),
-            },
-            Segment {
-                from: 40.0,
-                to: 60.0,
-                section: section(1.96e9),
-            },
+            Segment { from: 0.0, to: 20.0, section: section(1.96e9) },
+            Segment { from: 20.0, to: 40.0, section: section(3.92e9) },
+            Segment { from: 40.0, to: 60.0, section: section(1.96e9) },
         ],
         supports: vec![Support::default(); 4],
         elements_per_span: 20,
@@ -76,11 +54,7 @@ pub fn example3_depth(x: f64) -> f64 {
         .iter()
         .map(|&xs: &f64| {
             let r = (x - xs).abs() / 6.4;
-            if r <= 1.0 {
-                0.8 * (1.0 - r) * (1.0 - r)
-            } else {
-                0.0
-            }
+            if r <= 1.0 { 0.8 * (1.0 - r) * (1.0 - r) } else { 0.0 }
         })
         .fold(1.0, |d, bump| d + bump)
 }
@@ -90,10 +64,7 @@ pub fn example3_depth(x: f64) -> f64 {
 pub fn example3_section(x: f64) -> SectionProperties {
     let (e, rho, b) = (3e10, 2400.0, 4.0);
     let d = example3_depth(x);
-    SectionProperties {
-        flexural_rigidity: e * b * d * d * d / 12.0,
-        mass_per_length: rho * b * d,
-    }
+    SectionProperties { flexural_rigidity: e * b * d * d * d / 12.0, mass_per_length: rho * b * d }
 }
 
 /// Example 3 **stand-in** (model notes §2): a three-span continuous haunched deck,

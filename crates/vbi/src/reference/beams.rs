@@ -18,11 +18,7 @@ pub fn simply_supported_frequency(n: usize, l: f64, ei: f64, m: f64) -> f64 {
 /// line (e.g. Roark's *Formulas for Stress and Strain*, Table 8.1 case 1e):
 /// δ = P·b·x·(L² − b² − x²)/(6·L·EI) for x ≤ a, with b = L − a, mirrored for x > a.
 pub fn simply_supported_deflection(l: f64, ei: f64, load_at: f64, probe: f64) -> f64 {
-    let (a, x) = if probe <= load_at {
-        (load_at, probe)
-    } else {
-        (l - load_at, l - probe)
-    };
+    let (a, x) = if probe <= load_at { (load_at, probe) } else { (l - load_at, l - probe) };
     let b = l - a;
     b * x * (l * l - b * b - x * x) / (6.0 * l * ei)
 }
@@ -30,11 +26,7 @@ pub fn simply_supported_deflection(l: f64, ei: f64, load_at: f64, probe: f64) ->
 /// Sagging static moment (N·m per N) at `probe` of a simply supported beam under a unit
 /// downward point load at `load_at`: a·(L − x)/L for x ≥ a, x·(L − a)/L for x ≤ a.
 pub fn simply_supported_moment(l: f64, load_at: f64, probe: f64) -> f64 {
-    if probe <= load_at {
-        probe * (l - load_at) / l
-    } else {
-        load_at * (l - probe) / l
-    }
+    if probe <= load_at { probe * (l - load_at) / l } else { load_at * (l - probe) / l }
 }
 
 /// Exact natural angular frequencies (rad/s, ascending, `count` of them) of a uniform
@@ -49,14 +41,7 @@ pub fn simply_supported_moment(l: f64, load_at: f64, probe: f64) -> f64 {
 /// machine precision. Returns an empty vector for non-positive or non-finite inputs.
 /// Meant for springs with k·L³/EI ≳ 1e-6 (softer pairs put the first root where the
 /// basis is numerically degenerate).
-pub fn spring_supported_beam_frequencies(
-    l: f64,
-    ei: f64,
-    m: f64,
-    k_left: f64,
-    k_right: f64,
-    count: usize,
-) -> Vec<f64> {
+pub fn spring_supported_beam_frequencies(l: f64, ei: f64, m: f64, k_left: f64, k_right: f64, count: usize) -> Vec<f64> {
     let valid = |v: f64| v.is_finite() && v > 0.0;
     let spring_ok = |k: f64| k > 0.0; // +∞ (rigid) allowed, NaN rejected
     if !(valid(l) && valid(ei) && valid(m) && spring_ok(k_left) && spring_ok(k_right)) {
@@ -79,11 +64,7 @@ pub fn spring_supported_beam_frequencies(
     let mut lo = (0.5 * lambda_low).min(1.0);
     let mut f_lo = det(lo);
     while roots.len() < count && lo < lambda_max {
-        let hi = if lo < 1.0 {
-            (lo * 1.01).min(1.0)
-        } else {
-            lo + 2e-3
-        };
+        let hi = if lo < 1.0 { (lo * 1.01).min(1.0) } else { lo + 2e-3 };
         let f_hi = det(hi);
         if f_lo == 0.0 {
             roots.push(lo);
@@ -94,10 +75,7 @@ pub fn spring_supported_beam_frequencies(
         f_lo = f_hi;
     }
     let scale = (ei / m).sqrt() / (l * l);
-    roots
-        .iter()
-        .map(|&lambda| lambda * lambda * scale)
-        .collect()
+    roots.iter().map(|&lambda| lambda * lambda * scale).collect()
 }
 
 fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, mut f_lo: f64) -> f64 {
@@ -134,12 +112,7 @@ fn spring_beam_determinant(lambda: f64, kappa_left: f64, kappa_right: f64) -> f6
         [1.0, 0.0, 1.0, e]
     } else {
         let d = l3 + kappa_left;
-        [
-            kappa_left / d,
-            -l3 / d,
-            (kappa_left - l3) / d,
-            (l3 + kappa_left) * e / d,
-        ]
+        [kappa_left / d, -l3 / d, (kappa_left - l3) / d, (l3 + kappa_left) * e / d]
     };
     let r4 = if kappa_right.is_infinite() {
         [c, s, e, 1.0]
@@ -159,9 +132,7 @@ fn spring_beam_determinant(lambda: f64, kappa_left: f64, kappa_right: f64) -> f6
 fn determinant4(mut a: [[f64; 4]; 4]) -> f64 {
     let mut det = 1.0;
     for col in 0..4 {
-        let pivot = (col..4)
-            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
-            .unwrap_or(col);
+        let pivot = (col..4).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap_or(col);
         if a[pivot][col] == 0.0 {
             return 0.0;
         }
@@ -195,11 +166,7 @@ mod tests {
         assert_eq!(w.len(), 4);
         for (n, &wn) in w.iter().enumerate() {
             let exact = simply_supported_frequency(n + 1, l, ei, m);
-            assert!(
-                ((wn - exact) / exact).abs() < 1e-12,
-                "mode {}: {wn} vs {exact}",
-                n + 1
-            );
+            assert!(((wn - exact) / exact).abs() < 1e-12, "mode {}: {wn} vs {exact}", n + 1);
         }
     }
 
@@ -219,11 +186,7 @@ mod tests {
         let k = 1e3;
         let soft = spring_supported_beam_frequencies(l, ei, m, k, k, 1);
         let bounce = (2.0 * k / (m * l)).sqrt();
-        assert!(
-            ((soft[0] - bounce) / bounce).abs() < 1e-3,
-            "{} vs {bounce}",
-            soft[0]
-        );
+        assert!(((soft[0] - bounce) / bounce).abs() < 1e-3, "{} vs {bounce}", soft[0]);
     }
 
     /// The simply supported influence lines satisfy Maxwell reciprocity and the mid-span
@@ -234,10 +197,7 @@ mod tests {
         let mid = simply_supported_deflection(l, ei, 15.0, 15.0);
         assert!((mid / (l * l * l / (48.0 * ei)) - 1.0).abs() < 1e-14);
         assert!((simply_supported_moment(l, 15.0, 15.0) / (l / 4.0) - 1.0).abs() < 1e-14);
-        let (a, b) = (
-            simply_supported_deflection(l, ei, 7.0, 21.0),
-            simply_supported_deflection(l, ei, 21.0, 7.0),
-        );
+        let (a, b) = (simply_supported_deflection(l, ei, 7.0, 21.0), simply_supported_deflection(l, ei, 21.0, 7.0));
         assert!(((a - b) / a).abs() < 1e-14);
     }
 }

@@ -145,9 +145,7 @@ impl RandomRoad {
     /// > 0, spatial model only).
     pub fn validate(&self) -> Result<(), VbiError> {
         self.spectrum.validate()?;
-        if !(self.grid_step.is_finite()
-            && self.grid_step > 0.0
-            && self.grid_step <= DEFAULT_GRID_STEP * (1.0 + 1e-12))
+        if !(self.grid_step.is_finite() && self.grid_step > 0.0 && self.grid_step <= DEFAULT_GRID_STEP * (1.0 + 1e-12))
         {
             return Err(VbiError::Road(format!(
                 "grid_step must be in (0, {DEFAULT_GRID_STEP}] m, got {}",
@@ -156,9 +154,7 @@ impl RandomRoad {
         }
         if let Some(patch) = self.patch_length {
             if !(patch.is_finite() && patch > 0.0) {
-                return Err(VbiError::Road(format!(
-                    "patch_length must be finite and > 0 m, got {patch}"
-                )));
+                return Err(VbiError::Road(format!("patch_length must be finite and > 0 m, got {patch}")));
             }
             if self.model != InputModel::Spatial {
                 return Err(VbiError::Road(format!(
@@ -210,20 +206,14 @@ impl RandomRoad {
                 }
                 Ok(())
             }
-            InputModel::Nonstationary | InputModel::Stationary => {
-                self.time_domain(schedule, sample, elevation, rate)
-            }
+            InputModel::Nonstationary | InputModel::Stationary => self.time_domain(schedule, sample, elevation, rate),
         }
     }
 
     /// The profile that sample `sample` of the spatial model uses on `schedule`: it
     /// covers `schedule.path_extent()` with a margin of two grid steps (plus half the
     /// tyre patch), on a grid through the front axle's starting position.
-    pub fn spatial_profile(
-        &self,
-        schedule: &WheelSchedule,
-        sample: u64,
-    ) -> Result<GriddedProfile, VbiError> {
+    pub fn spatial_profile(&self, schedule: &WheelSchedule, sample: u64) -> Result<GriddedProfile, VbiError> {
         self.validate()?;
         check_schedule(schedule)?;
         let mut rng = sample_rng(self.seed, sample);
@@ -243,13 +233,9 @@ impl RandomRoad {
                     &mut rng,
                 )?
             }
-            SpectrumShape::PowerLaw { .. } => harmonic_profile(
-                &self.spectrum,
-                lo - margin,
-                hi - lo + 2.0 * margin,
-                self.grid_step,
-                &mut rng,
-            )?,
+            SpectrumShape::PowerLaw { .. } => {
+                harmonic_profile(&self.spectrum, lo - margin, hi - lo + 2.0 * margin, self.grid_step, &mut rng)?
+            }
         };
         Ok(match self.patch_length {
             Some(a) => moving_average(&profile, a),
@@ -261,10 +247,7 @@ impl RandomRoad {
     /// and for each wheel its state index (0 = the front process q_f; k ≥ 1 = p_k, whose
     /// wheel input is p_k − q_f). Wheels at the same offset share a state; offsets ≤ 0
     /// are the front wheel.
-    pub fn state_space(
-        &self,
-        schedule: &WheelSchedule,
-    ) -> Result<(RoadStateSpace, Vec<usize>), VbiError> {
+    pub fn state_space(&self, schedule: &WheelSchedule) -> Result<(RoadStateSpace, Vec<usize>), VbiError> {
         let mut trailing: Vec<f64> = Vec::new();
         let mut index = Vec::with_capacity(schedule.wheel_count());
         for &d in &schedule.wheel_offsets {
@@ -277,11 +260,7 @@ impl RandomRoad {
                 index.push(trailing.len());
             }
         }
-        let space = RoadStateSpace::new(
-            self.spectrum.filter_rate(),
-            self.spectrum.filter_gain(),
-            trailing,
-        )?;
+        let space = RoadStateSpace::new(self.spectrum.filter_rate(), self.spectrum.filter_gain(), trailing)?;
         Ok((space, index))
     }
 
@@ -317,9 +296,7 @@ impl RandomRoad {
         let mut steps = Vec::with_capacity(points.saturating_sub(1));
         let mut factors: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
         for n in 0..points.saturating_sub(1) {
-            let ds = stationary_step
-                .unwrap_or(schedule.front_position[n + 1] - schedule.front_position[n])
-                .max(0.0);
+            let ds = stationary_step.unwrap_or(schedule.front_position[n + 1] - schedule.front_position[n]).max(0.0);
             if ds == 0.0 {
                 steps.push(None);
                 continue;
@@ -426,34 +403,16 @@ fn check_schedule(schedule: &WheelSchedule) -> Result<(), VbiError> {
         )));
     }
     if !(schedule.time_step.is_finite() && schedule.time_step > 0.0) {
-        return Err(VbiError::Road(format!(
-            "time step must be > 0, got {}",
-            schedule.time_step
-        )));
+        return Err(VbiError::Road(format!("time step must be > 0, got {}", schedule.time_step)));
     }
-    if let Some(d) = schedule
-        .wheel_offsets
-        .iter()
-        .find(|d| !(d.is_finite() && **d >= 0.0))
-    {
-        return Err(VbiError::Road(format!(
-            "wheel offsets must be finite and ≥ 0 m, got {d}"
-        )));
+    if let Some(d) = schedule.wheel_offsets.iter().find(|d| !(d.is_finite() && **d >= 0.0)) {
+        return Err(VbiError::Road(format!("wheel offsets must be finite and ≥ 0 m, got {d}")));
     }
     if let Some(i) = schedule.front_position.iter().position(|s| !s.is_finite()) {
-        return Err(VbiError::Road(format!(
-            "front-axle position at point {i} is not finite"
-        )));
+        return Err(VbiError::Road(format!("front-axle position at point {i} is not finite")));
     }
-    if let Some(i) = schedule
-        .speed
-        .iter()
-        .position(|v| !(v.is_finite() && *v >= 0.0))
-    {
-        return Err(VbiError::Road(format!(
-            "speed at point {i} must be finite and ≥ 0, got {}",
-            schedule.speed[i]
-        )));
+    if let Some(i) = schedule.speed.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+        return Err(VbiError::Road(format!("speed at point {i} must be finite and ≥ 0, got {}", schedule.speed[i])));
     }
     Ok(())
 }
@@ -491,10 +450,7 @@ pub fn lower_cholesky(covariance: &[f64], dim: usize, factor: &mut [f64]) {
         let root = pivot.sqrt();
         factor[k * dim + k] = root;
         for i in k + 1..dim {
-            let s = covariance[i * dim + k]
-                - (0..k)
-                    .map(|m| factor[i * dim + m] * factor[k * dim + m])
-                    .sum::<f64>();
+            let s = covariance[i * dim + k] - (0..k).map(|m| factor[i * dim + m] * factor[k * dim + m]).sum::<f64>();
             factor[i * dim + k] = s / root;
         }
     }
@@ -550,20 +506,12 @@ impl RoadStateSpace {
     /// Build, checking that every number is finite and positive.
     pub fn new(rate: f64, gain: f64, trailing: Vec<f64>) -> Result<Self, VbiError> {
         if !(rate.is_finite() && rate > 0.0 && gain.is_finite() && gain > 0.0) {
-            return Err(VbiError::Road(format!(
-                "filter rate {rate} and gain {gain} must be finite and > 0"
-            )));
+            return Err(VbiError::Road(format!("filter rate {rate} and gain {gain} must be finite and > 0")));
         }
         if let Some(l) = trailing.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
-            return Err(VbiError::Road(format!(
-                "trailing-wheel distance must be finite and > 0 m, got {l}"
-            )));
+            return Err(VbiError::Road(format!("trailing-wheel distance must be finite and > 0 m, got {l}")));
         }
-        Ok(Self {
-            rate,
-            gain,
-            trailing,
-        })
+        Ok(Self { rate, gain, trailing })
     }
 
     /// Number of states, 1 + J.
@@ -631,14 +579,7 @@ impl RoadStateSpace {
     /// [`RoadStateSpace::transition`] with the stationary covariance `stationary`
     /// precomputed and a scratch buffer `work` of at least 3·dimension² values (no
     /// allocation; for hot loops).
-    pub fn transition_with(
-        &self,
-        ds: f64,
-        stationary: &[f64],
-        phi: &mut [f64],
-        q: &mut [f64],
-        work: &mut [f64],
-    ) {
+    pub fn transition_with(&self, ds: f64, stationary: &[f64], phi: &mut [f64], q: &mut [f64], work: &mut [f64]) {
         let d = self.dimension();
         let omega = self.rate;
         let p = stationary;
@@ -698,46 +639,25 @@ impl RoadStateSpace {
 /// rate `rate` (Ω_c, 1/m) and gain `gain` (b, m^½), over a distance `ds` (m): returns
 /// (Φ, Q) of [`RoadStateSpace::transition`].
 pub fn pade_transition(l: f64, rate: f64, gain: f64, ds: f64) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
-    let space = RoadStateSpace {
-        rate,
-        gain,
-        trailing: vec![l],
-    };
+    let space = RoadStateSpace { rate, gain, trailing: vec![l] };
     let mut phi = [0.0; 4];
     let mut q = [0.0; 4];
     space.transition(ds, &mut phi, &mut q);
-    (
-        [[phi[0], phi[1]], [phi[2], phi[3]]],
-        [[q[0], q[1]], [q[2], q[3]]],
-    )
+    ([[phi[0], phi[1]], [phi[2], phi[3]]], [[q[0], q[1]], [q[2], q[3]]])
 }
 
 /// Stationary covariance of `[q_f, p]` for one trailing wheel at distance `l` (m)
 /// (see [`RoadStateSpace::stationary_covariance`]).
 pub fn pade_stationary_covariance(l: f64, rate: f64, gain: f64) -> [[f64; 2]; 2] {
-    let p = RoadStateSpace {
-        rate,
-        gain,
-        trailing: vec![l],
-    }
-    .stationary_covariance();
+    let p = RoadStateSpace { rate, gain, trailing: vec![l] }.stationary_covariance();
     [[p[0], p[1]], [p[2], p[3]]]
 }
 
 impl WheelInputGenerator for RandomRoad {
     /// Fills the inputs of sample `sample`; on an invalid road or schedule (see
     /// [`RandomRoad::try_generate`]) every value is NaN, which the solver reports.
-    fn generate(
-        &self,
-        schedule: &WheelSchedule,
-        sample: u64,
-        elevation: &mut [f64],
-        rate: &mut [f64],
-    ) {
-        if self
-            .try_generate(schedule, sample, elevation, rate)
-            .is_err()
-        {
+    fn generate(&self, schedule: &WheelSchedule, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
+        if self.try_generate(schedule, sample, elevation, rate).is_err() {
             elevation.fill(f64::NAN);
             rate.fill(f64::NAN);
         }
@@ -761,10 +681,7 @@ impl WheelInputGenerator for RandomRoad {
         if self.model == InputModel::Smooth {
             return "smooth road".into();
         }
-        let patch = self
-            .patch_length
-            .map(|a| format!(", tyre patch {a} m"))
-            .unwrap_or_default();
+        let patch = self.patch_length.map(|a| format!(", tyre patch {a} m")).unwrap_or_default();
         format!(
             "random road, {} model, {} initial state, seed {}{patch}; {}",
             self.model.name(),

@@ -132,19 +132,14 @@ pub struct CosineBump {
 impl RoadProfile for CosineBump {
     fn elevation(&self, x: f64) -> f64 {
         let u = (x - self.center) / self.length;
-        if u.abs() >= 0.5 {
-            0.0
-        } else {
-            0.5 * self.height * (1.0 + (2.0 * std::f64::consts::PI * u).cos())
-        }
+        if u.abs() >= 0.5 { 0.0 } else { 0.5 * self.height * (1.0 + (2.0 * std::f64::consts::PI * u).cos()) }
     }
     fn slope(&self, x: f64) -> f64 {
         let u = (x - self.center) / self.length;
         if u.abs() >= 0.5 {
             0.0
         } else {
-            -std::f64::consts::PI * self.height / self.length
-                * (2.0 * std::f64::consts::PI * u).sin()
+            -std::f64::consts::PI * self.height / self.length * (2.0 * std::f64::consts::PI * u).sin()
         }
     }
 }

@@ -76,11 +76,7 @@ impl RoadProfile for GriddedProfile {
                 let Some(&first) = self.elevation.first() else {
                     return 0.0;
                 };
-                if x < self.start || x.is_nan() {
-                    first
-                } else {
-                    self.elevation[self.elevation.len() - 1]
-                }
+                if x < self.start || x.is_nan() { first } else { self.elevation[self.elevation.len() - 1] }
             }
         }
     }
@@ -95,19 +91,13 @@ impl RoadProfile for GriddedProfile {
 
 fn check_grid(start: f64, length: f64, step: f64) -> Result<usize, VbiError> {
     if !start.is_finite() {
-        return Err(VbiError::Road(format!(
-            "profile start must be finite, got {start}"
-        )));
+        return Err(VbiError::Road(format!("profile start must be finite, got {start}")));
     }
     if !(length.is_finite() && length >= 0.0) {
-        return Err(VbiError::Road(format!(
-            "profile length must be finite and ≥ 0, got {length}"
-        )));
+        return Err(VbiError::Road(format!("profile length must be finite and ≥ 0, got {length}")));
     }
     if !(step.is_finite() && step > 0.0) {
-        return Err(VbiError::Road(format!(
-            "grid step must be finite and > 0, got {step}"
-        )));
+        return Err(VbiError::Road(format!("grid step must be finite and > 0, got {step}")));
     }
     let intervals = (length / step - 1e-9).ceil().max(0.0);
     if intervals >= MAX_PROFILE_POINTS as f64 {
@@ -178,11 +168,7 @@ pub fn ou_profile_anchored<R: rand::Rng + ?Sized>(
         q = decay * q + noise * rng.sample::<f64, _>(StandardNormal);
         *value = q;
     }
-    Ok(GriddedProfile {
-        start: anchor - back as f64 * step,
-        step,
-        elevation,
-    })
+    Ok(GriddedProfile { start: anchor - back as f64 * step, step, elevation })
 }
 
 thread_local! {
@@ -237,14 +223,9 @@ pub fn harmonic_profile<R: rand::Rng + ?Sized>(
         }
     }
     let mut signal = plan.make_output_vec();
-    plan.process(&mut spectrum_bins, &mut signal)
-        .map_err(|e| VbiError::Road(format!("inverse FFT failed: {e}")))?;
+    plan.process(&mut spectrum_bins, &mut signal).map_err(|e| VbiError::Road(format!("inverse FFT failed: {e}")))?;
     signal.truncate(points);
-    Ok(GriddedProfile {
-        start,
-        step,
-        elevation: signal,
-    })
+    Ok(GriddedProfile { start, step, elevation: signal })
 }
 
 /// A profile for `spectrum` on `[start, start + length]` (m): the exact filtered white
@@ -259,12 +240,8 @@ pub fn generate_profile<R: rand::Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<GriddedProfile, VbiError> {
     match spectrum.shape {
-        super::spectrum::SpectrumShape::Shaped { .. } => {
-            ou_profile(spectrum, start, length, step, initial, rng)
-        }
-        super::spectrum::SpectrumShape::PowerLaw { .. } => {
-            harmonic_profile(spectrum, start, length, step, rng)
-        }
+        super::spectrum::SpectrumShape::Shaped { .. } => ou_profile(spectrum, start, length, step, initial, rng),
+        super::spectrum::SpectrumShape::PowerLaw { .. } => harmonic_profile(spectrum, start, length, step, rng),
     }
 }
 
@@ -308,11 +285,7 @@ pub fn moving_average(profile: &GriddedProfile, patch_length: f64) -> GriddedPro
             (integral(t + half_width) - integral(t - half_width)) / patch_length
         })
         .collect();
-    GriddedProfile {
-        start: profile.start,
-        step: h,
-        elevation,
-    }
+    GriddedProfile { start: profile.start, step: h, elevation }
 }
 
 /// A measured profile: elevations at strictly increasing positions.
@@ -336,10 +309,7 @@ impl MeasuredProfile {
             )));
         }
         if x.len() < 2 {
-            return Err(VbiError::Road(format!(
-                "a measured profile needs at least 2 points, got {}",
-                x.len()
-            )));
+            return Err(VbiError::Road(format!("a measured profile needs at least 2 points, got {}", x.len())));
         }
         for (i, (&xi, &ri)) in x.iter().zip(&elevation).enumerate() {
             if !xi.is_finite() || !ri.is_finite() {
@@ -392,18 +362,12 @@ impl MeasuredProfile {
                 )));
             }
             let mut values = [0.0; 2];
-            for (value, (field, name)) in
-                values.iter_mut().zip(fields.iter().zip(["x", "elevation"]))
-            {
+            for (value, (field, name)) in values.iter_mut().zip(fields.iter().zip(["x", "elevation"])) {
                 *value = field.parse::<f64>().map_err(|_| {
-                    VbiError::Road(format!(
-                        "line {line_number}: cannot read {name} `{field}` as a number"
-                    ))
+                    VbiError::Road(format!("line {line_number}: cannot read {name} `{field}` as a number"))
                 })?;
                 if !value.is_finite() {
-                    return Err(VbiError::Road(format!(
-                        "line {line_number}: {name} = {field} is not finite"
-                    )));
+                    return Err(VbiError::Road(format!("line {line_number}: {name} = {field} is not finite")));
                 }
             }
             let [xi, ri] = values;
@@ -419,9 +383,7 @@ impl MeasuredProfile {
             previous_line = line_number;
         }
         if !header_seen {
-            return Err(VbiError::Road(
-                "measured profile: empty file (expected the header `x,elevation`)".into(),
-            ));
+            return Err(VbiError::Road("measured profile: empty file (expected the header `x,elevation`)".into()));
         }
         Self::new(x, elevation)
     }
@@ -436,10 +398,7 @@ impl MeasuredProfile {
 
     /// First and last positions, m.
     pub fn extent(&self) -> (f64, f64) {
-        (
-            self.x.first().copied().unwrap_or(0.0),
-            self.x.last().copied().unwrap_or(0.0),
-        )
+        (self.x.first().copied().unwrap_or(0.0), self.x.last().copied().unwrap_or(0.0))
     }
 
     /// Segment index k with x_k ≤ x ≤ x_{k+1}, or `None` outside.

@@ -20,26 +20,15 @@ pub struct PsdEstimate {
 /// 50 % overlap, each detrended by its mean, periodograms averaged. `spacing` is the
 /// sample spacing (m or s). The density is one-sided and scaled so that its integral
 /// over frequency is the signal's variance (`2·|X_k|²·Δ/Σw²` for 0 < k < N/2).
-pub fn welch_psd(
-    signal: &[f64],
-    spacing: f64,
-    segment_length: usize,
-) -> Result<PsdEstimate, VbiError> {
+pub fn welch_psd(signal: &[f64], spacing: f64, segment_length: usize) -> Result<PsdEstimate, VbiError> {
     if segment_length < 4 || segment_length & 1 == 1 {
-        return Err(VbiError::Road(format!(
-            "Welch segment length must be even and ≥ 4, got {segment_length}"
-        )));
+        return Err(VbiError::Road(format!("Welch segment length must be even and ≥ 4, got {segment_length}")));
     }
     if signal.len() < segment_length {
-        return Err(VbiError::Road(format!(
-            "Welch needs at least {segment_length} samples, got {}",
-            signal.len()
-        )));
+        return Err(VbiError::Road(format!("Welch needs at least {segment_length} samples, got {}", signal.len())));
     }
     if !(spacing.is_finite() && spacing > 0.0) {
-        return Err(VbiError::Road(format!(
-            "sample spacing must be > 0, got {spacing}"
-        )));
+        return Err(VbiError::Road(format!("sample spacing must be > 0, got {spacing}")));
     }
     let n = segment_length;
     let window: Vec<f64> = (0..n)
@@ -63,8 +52,7 @@ pub fn welch_psd(
         for ((x, &s), &w) in input.iter_mut().zip(chunk).zip(&window) {
             *x = (s - mean) * w;
         }
-        plan.process(&mut input, &mut output)
-            .map_err(|e| VbiError::Road(format!("FFT failed: {e}")))?;
+        plan.process(&mut input, &mut output).map_err(|e| VbiError::Road(format!("FFT failed: {e}")))?;
         for (d, c) in density.iter_mut().zip(&output) {
             *d += c.norm_sqr();
         }
@@ -73,18 +61,8 @@ pub fn welch_psd(
     }
     let scale = spacing / (window_power * segments as f64);
     for (k, d) in density.iter_mut().enumerate() {
-        *d *= if k == 0 || k == half {
-            scale
-        } else {
-            2.0 * scale
-        };
+        *d *= if k == 0 || k == half { scale } else { 2.0 * scale };
     }
-    let frequency = (0..=half)
-        .map(|k| k as f64 / (n as f64 * spacing))
-        .collect();
-    Ok(PsdEstimate {
-        frequency,
-        density,
-        segments,
-    })
+    let frequency = (0..=half).map(|k| k as f64 / (n as f64 * spacing)).collect();
+    Ok(PsdEstimate { frequency, density, segments })
 }

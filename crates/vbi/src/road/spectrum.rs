@@ -47,20 +47,7 @@ pub const DEFAULT_WAVINESS: f64 = 2.0;
 
 /// Names accepted by [`class_coefficient`] (case-insensitive): the ISO 8608 classes
 /// A–H and the paper's Table 1 names (good = A, average = B, poor = C, very-poor = D).
-pub const CLASS_NAMES: &[&str] = &[
-    "A",
-    "B",
-    "C",
-    "D",
-    "E",
-    "F",
-    "G",
-    "H",
-    "good",
-    "average",
-    "poor",
-    "very-poor",
-];
+pub const CLASS_NAMES: &[&str] = &["A", "B", "C", "D", "E", "F", "G", "H", "good", "average", "poor", "very-poor"];
 
 /// Gd(n0) of a roughness class, m³: ISO 8608 class k (A = 0 … H = 7) has the geometric
 /// mean `16e-6·4^k`; the paper's names map to A–D. Case-insensitive; `"very poor"` and
@@ -143,20 +130,14 @@ pub enum SpectrumShape {
 
 impl Default for SpectrumShape {
     fn default() -> Self {
-        Self::Shaped {
-            cutoff: DEFAULT_CUTOFF,
-        }
+        Self::Shaped { cutoff: DEFAULT_CUTOFF }
     }
 }
 
 impl SpectrumShape {
     /// The default power law: [0.011, 2.83] cycles/m, w = 2.
     pub fn default_power_law() -> Self {
-        Self::PowerLaw {
-            n_min: DEFAULT_N_MIN,
-            n_max: DEFAULT_N_MAX,
-            waviness: DEFAULT_WAVINESS,
-        }
+        Self::PowerLaw { n_min: DEFAULT_N_MIN, n_max: DEFAULT_N_MAX, waviness: DEFAULT_WAVINESS }
     }
 
     /// The lowest frequency that matters, cycles/m: n_c (shaped) or n_min (power law).
@@ -183,29 +164,20 @@ fn positive_finite(value: f64, what: &str) -> Result<(), VbiError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(VbiError::Road(format!(
-            "{what} must be finite and > 0, got {value}"
-        )))
+        Err(VbiError::Road(format!("{what} must be finite and > 0, got {value}")))
     }
 }
 
 impl RoadSpectrum {
     /// The default shaped ISO spectrum with roughness coefficient `coefficient` (m³).
     pub fn iso(coefficient: f64) -> Self {
-        Self {
-            coefficient,
-            convention: Convention::Iso,
-            shape: SpectrumShape::default(),
-        }
+        Self { coefficient, convention: Convention::Iso, shape: SpectrumShape::default() }
     }
 
     /// The default shaped ISO spectrum of a named class (see [`CLASS_NAMES`]).
     pub fn from_class(name: &str) -> Result<Self, VbiError> {
         class_coefficient(name).map(Self::iso).ok_or_else(|| {
-            VbiError::Road(format!(
-                "unknown roughness class `{name}` (expected one of {})",
-                CLASS_NAMES.join(", ")
-            ))
+            VbiError::Road(format!("unknown roughness class `{name}` (expected one of {})", CLASS_NAMES.join(", ")))
         })
     }
 
@@ -214,11 +186,7 @@ impl RoadSpectrum {
         positive_finite(self.coefficient, "roughness coefficient Gd(n0)")?;
         match self.shape {
             SpectrumShape::Shaped { cutoff } => positive_finite(cutoff, "cut-off n_c")?,
-            SpectrumShape::PowerLaw {
-                n_min,
-                n_max,
-                waviness,
-            } => {
+            SpectrumShape::PowerLaw { n_min, n_max, waviness } => {
                 positive_finite(n_min, "n_min")?;
                 positive_finite(n_max, "n_max")?;
                 positive_finite(waviness, "waviness")?;
@@ -264,11 +232,7 @@ impl RoadSpectrum {
         let n = n.abs();
         match self.shape {
             SpectrumShape::Shaped { cutoff } => self.tail_level() / (n * n + cutoff * cutoff),
-            SpectrumShape::PowerLaw {
-                n_min,
-                n_max,
-                waviness,
-            } => {
+            SpectrumShape::PowerLaw { n_min, n_max, waviness } => {
                 if n < n_min || n > n_max {
                     0.0
                 } else {
@@ -299,11 +263,7 @@ impl RoadSpectrum {
                 };
                 self.tail_level() / cutoff * angle
             }
-            SpectrumShape::PowerLaw {
-                n_min,
-                n_max,
-                waviness,
-            } => {
+            SpectrumShape::PowerLaw { n_min, n_max, waviness } => {
                 let lo = lo.max(n_min);
                 let hi = hi.min(n_max);
                 if hi.is_nan() || hi <= lo {
@@ -367,36 +327,22 @@ impl RoadSpectrum {
     /// The shaped spectrum that the filter (and the time-domain models) realize: `self`
     /// for a shaped spectrum; for a power law, the shaped spectrum with n_c = n_min.
     pub fn filter_spectrum(&self) -> RoadSpectrum {
-        RoadSpectrum {
-            shape: SpectrumShape::Shaped {
-                cutoff: self.shape.low_frequency(),
-            },
-            ..*self
-        }
+        RoadSpectrum { shape: SpectrumShape::Shaped { cutoff: self.shape.low_frequency() }, ..*self }
     }
 
     /// The same coefficient and shape under another convention.
     pub fn with_convention(&self, c: Convention) -> RoadSpectrum {
-        RoadSpectrum {
-            convention: c,
-            ..*self
-        }
+        RoadSpectrum { convention: c, ..*self }
     }
 
     /// One line for reports, with the RMS under both conventions, e.g.
     /// `Gd(n0) = 6.4e-5 m³ (ISO class B), shaped n_c = 0.011 cycles/m, iso convention:
     /// RMS 9.56 mm (iso) / 3.42 mm (paper)`.
     pub fn summary(&self) -> String {
-        let class = class_letter(self.coefficient)
-            .map(|c| format!(" (ISO class {c})"))
-            .unwrap_or_default();
+        let class = class_letter(self.coefficient).map(|c| format!(" (ISO class {c})")).unwrap_or_default();
         let shape = match self.shape {
             SpectrumShape::Shaped { cutoff } => format!("shaped n_c = {cutoff} cycles/m"),
-            SpectrumShape::PowerLaw {
-                n_min,
-                n_max,
-                waviness,
-            } => {
+            SpectrumShape::PowerLaw { n_min, n_max, waviness } => {
                 format!("power law w = {waviness} on [{n_min}, {n_max}] cycles/m")
             }
         };

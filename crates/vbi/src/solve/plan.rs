@@ -138,12 +138,8 @@ impl StepPlan {
         let vehicle = &model.vehicle;
         let settings = model.solver;
         let coefficients = NewmarkCoefficients::new(settings.time_step, settings.beta, settings.gamma);
-        let duration = crate::motion::run_duration(
-            &model.motion,
-            bridge.length(),
-            vehicle.wheelbase(),
-            &model.run_length,
-        )?;
+        let duration =
+            crate::motion::run_duration(&model.motion, bridge.length(), vehicle.wheelbase(), &model.run_length)?;
         let steps_f = (duration / settings.time_step).ceil();
         if !steps_f.is_finite() || steps_f < 1.0 {
             return Err(VbiError::Motion(format!(

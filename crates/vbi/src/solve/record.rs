@@ -59,12 +59,7 @@ fn gemv_add(a: &[f64], x: &[f64], out: &mut [f64]) {
 ///
 /// Stops with [`VbiError::NonFinite`] naming the time, step and DOF if the state
 /// stops being finite, and with [`VbiError::Interrupted`] if the recorder breaks.
-pub fn simulate(
-    plan: &StepPlan,
-    elevation: &[f64],
-    rate: &[f64],
-    recorder: &mut dyn Recorder,
-) -> Result<(), VbiError> {
+pub fn simulate(plan: &StepPlan, elevation: &[f64], rate: &[f64], recorder: &mut dyn Recorder) -> Result<(), VbiError> {
     let nd = plan.dofs();
     let nw = plan.wheels();
     let points = plan.schedule.point_count();

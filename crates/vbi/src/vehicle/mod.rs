@@ -89,9 +89,7 @@ impl VehicleModel {
             return nan();
         };
         let n = self.dof_count();
-        let gravity_load = DVector::from_fn(n, |i, _| {
-            -gravity * self.gravity_mass.get(i).copied().unwrap_or(0.0)
-        });
+        let gravity_load = DVector::from_fn(n, |i, _| -gravity * self.gravity_mass.get(i).copied().unwrap_or(0.0));
         let displacement = cholesky.solve(&gravity_load);
         self.wheels
             .iter()
@@ -151,11 +149,8 @@ impl VehicleModel {
             return Vec::new();
         };
         let symmetric = (&reduced + reduced.transpose()) * 0.5;
-        let mut frequencies: Vec<f64> = SymmetricEigen::new(symmetric)
-            .eigenvalues
-            .iter()
-            .map(|&lambda| lambda.max(0.0).sqrt())
-            .collect();
+        let mut frequencies: Vec<f64> =
+            SymmetricEigen::new(symmetric).eigenvalues.iter().map(|&lambda| lambda.max(0.0).sqrt()).collect();
         frequencies.sort_by(f64::total_cmp);
         frequencies
     }
@@ -167,10 +162,7 @@ impl VehicleModel {
         if self.mass.shape() != square || self.stiffness.shape() != square {
             return None;
         }
-        Some((
-            self.mass.clone(),
-            &self.stiffness + self.tyre_stiffness_matrix(),
-        ))
+        Some((self.mass.clone(), &self.stiffness + self.tyre_stiffness_matrix()))
     }
 
     fn tyre_matrix(&self, coefficient: impl Fn(&Wheel) -> f64) -> DMatrix<f64> {

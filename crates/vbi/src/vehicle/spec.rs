@@ -2,21 +2,16 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{
-    HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleModel, VehicleSpec, Wheel,
-};
+use super::{HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleModel, VehicleSpec, Wheel};
 use crate::error::VbiError;
 
 const MOVING_FORCE_NAMES: [&str; 1] = ["load"];
 const SPRUNG_MASS_NAMES: [&str; 3] = ["mass", "stiffness", "damping"];
 const QUARTER_CAR_NAMES: [&str; 6] = ["ms", "mu", "ks", "cs", "kt", "ct"];
-const HALF_CAR_NAMES: [&str; 14] = [
-    "mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf", "ctr",
-];
-const TRUCK_NAMES: [&str; 18] = [
-    "mp", "mb", "J", "mf", "mr", "l1", "l2", "l3", "kp", "kf", "kr", "ktf", "ktr", "cp", "cf",
-    "cr", "ctf", "ctr",
-];
+const HALF_CAR_NAMES: [&str; 14] =
+    ["mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf", "ctr"];
+const TRUCK_NAMES: [&str; 18] =
+    ["mp", "mb", "J", "mf", "mr", "l1", "l2", "l3", "kp", "kf", "kr", "ktf", "ktr", "cp", "cf", "cr", "ctf", "ctr"];
 
 /// What a parameter's value must satisfy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,14 +63,7 @@ impl Default for TruckParameters {
 
 impl Default for QuarterCarParameters {
     fn default() -> Self {
-        Self {
-            ms: 4500.0,
-            mu: 500.0,
-            ks: 1.0e6,
-            cs: 1.0e4,
-            kt: 3.5e6,
-            ct: 0.0,
-        }
+        Self { ms: 4500.0, mu: 500.0, ks: 1.0e6, cs: 1.0e4, kt: 3.5e6, ct: 0.0 }
     }
 }
 
@@ -111,13 +99,7 @@ impl Default for HalfCarParameters {
 
 impl VehicleSpec {
     /// The model names accepted in scenarios.
-    pub const MODEL_NAMES: [&'static str; 5] = [
-        "moving-force",
-        "sprung-mass",
-        "quarter-car",
-        "half-car",
-        "truck-5dof",
-    ];
+    pub const MODEL_NAMES: [&'static str; 5] = ["moving-force", "sprung-mass", "quarter-car", "half-car", "truck-5dof"];
 
     /// The spec of model `name` with its documented defaults; `None` if unknown.
     ///
@@ -128,11 +110,7 @@ impl VehicleSpec {
     pub fn with_defaults(name: &str) -> Option<VehicleSpec> {
         match name {
             "moving-force" => Some(VehicleSpec::MovingForce { load: 1.0e5 }),
-            "sprung-mass" => Some(VehicleSpec::SprungMass {
-                mass: 5750.0,
-                stiffness: 1.595e6,
-                damping: 0.0,
-            }),
+            "sprung-mass" => Some(VehicleSpec::SprungMass { mass: 5750.0, stiffness: 1.595e6, damping: 0.0 }),
             "quarter-car" => Some(VehicleSpec::QuarterCar(QuarterCarParameters::default())),
             "half-car" => Some(VehicleSpec::HalfCar(HalfCarParameters::default())),
             "truck-5dof" => Some(VehicleSpec::Truck5Dof(TruckParameters::default())),
@@ -173,10 +151,9 @@ impl VehicleSpec {
                 *slot = value;
                 Ok(())
             }
-            None => Err(VbiError::Vehicle(format!(
-                "{model}: unknown parameter `{name}`; allowed: {}",
-                allowed.join(", ")
-            ))),
+            None => {
+                Err(VbiError::Vehicle(format!("{model}: unknown parameter `{name}`; allowed: {}", allowed.join(", "))))
+            }
         }
     }
 
@@ -194,11 +171,7 @@ impl VehicleSpec {
         self.validate()?;
         Ok(match self {
             VehicleSpec::MovingForce { load } => moving_force(*load),
-            VehicleSpec::SprungMass {
-                mass,
-                stiffness,
-                damping,
-            } => sprung_mass(*mass, *stiffness, *damping),
+            VehicleSpec::SprungMass { mass, stiffness, damping } => sprung_mass(*mass, *stiffness, *damping),
             VehicleSpec::QuarterCar(p) => quarter_car(p),
             VehicleSpec::HalfCar(p) => half_car(p),
             VehicleSpec::Truck5Dof(p) => truck(p),
@@ -214,9 +187,7 @@ impl VehicleSpec {
             let (rule, unit) = rule_and_unit(name);
             let requirement = match rule {
                 Rule::Positive if !(value.is_finite() && value > 0.0) => "positive and finite",
-                Rule::NonNegative if !(value.is_finite() && value >= 0.0) => {
-                    "non-negative and finite"
-                }
+                Rule::NonNegative if !(value.is_finite() && value >= 0.0) => "non-negative and finite",
                 Rule::Finite if !value.is_finite() => "finite",
                 _ => continue,
             };
@@ -233,11 +204,7 @@ impl VehicleSpec {
                 "load" => load,
                 _ => return None,
             },
-            VehicleSpec::SprungMass {
-                mass,
-                stiffness,
-                damping,
-            } => match name {
+            VehicleSpec::SprungMass { mass, stiffness, damping } => match name {
                 "mass" => mass,
                 "stiffness" => stiffness,
                 "damping" => damping,
@@ -305,10 +272,7 @@ struct Suspension {
 
 impl Suspension {
     fn new(dof_count: usize) -> Self {
-        Self {
-            stiffness: DMatrix::zeros(dof_count, dof_count),
-            damping: DMatrix::zeros(dof_count, dof_count),
-        }
+        Self { stiffness: DMatrix::zeros(dof_count, dof_count), damping: DMatrix::zeros(dof_count, dof_count) }
     }
 
     /// Adds a spring `stiffness` and damper `damping` acting on `δ = Σ aᵢ x_{dofᵢ}`.
@@ -331,13 +295,7 @@ fn names(list: &[&str]) -> Vec<String> {
 }
 
 fn wheel(name: &str, offset: f64, stiffness: f64, damping: f64, dof: Option<usize>) -> Wheel {
-    Wheel {
-        name: name.to_string(),
-        offset,
-        tyre_stiffness: stiffness,
-        tyre_damping: damping,
-        dof,
-    }
+    Wheel { name: name.to_string(), offset, tyre_stiffness: stiffness, tyre_damping: damping, dof }
 }
 
 fn moving_force(load: f64) -> VehicleModel {
@@ -426,13 +384,7 @@ fn truck(p: &TruckParameters) -> VehicleModel {
     suspension.element(p.kr, p.cr, &[(BOUNCE, 1.0), (PITCH, -p.l2), (REAR, -1.0)]);
     VehicleModel {
         name: "truck-5dof".to_string(),
-        dof_names: names(&[
-            "seat",
-            "body_bounce",
-            "body_pitch",
-            "front_axle",
-            "rear_axle",
-        ]),
+        dof_names: names(&["seat", "body_bounce", "body_pitch", "front_axle", "rear_axle"]),
         mass: diagonal(&[p.mp, p.mb, p.j, p.mf, p.mr]),
         damping: suspension.damping,
         stiffness: suspension.stiffness,

@@ -1,7 +1,7 @@
 //! Builders shared by the integration tests.
 #![allow(dead_code)]
 
-use vbi::bridge::{Bridge, BridgeSpec, DampingModel, Segment, SectionProperties, SectionVariation, Support};
+use vbi::bridge::{Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support};
 use vbi::model::{Model, SolverSettings};
 use vbi::motion::{Motion, RunLength, SpeedLaw};
 use vbi::vehicle::{VehicleModel, VehicleSpec};

@@ -6,14 +6,7 @@ use vbi::road::WheelSchedule;
 /// Uniform acceleration `a` (m/s², negative brakes to rest and then holds) from speed
 /// `v0` (m/s) at position `start` (m), sampled every `dt` s for `steps` steps, with the
 /// given wheel offsets (m behind the front axle). Closed-form kinematics.
-pub fn uniform_schedule(
-    start: f64,
-    v0: f64,
-    a: f64,
-    dt: f64,
-    steps: usize,
-    offsets: &[f64],
-) -> WheelSchedule {
+pub fn uniform_schedule(start: f64, v0: f64, a: f64, dt: f64, steps: usize, offsets: &[f64]) -> WheelSchedule {
     let stop = if a < 0.0 { Some(v0 / -a) } else { None };
     let mut times = Vec::with_capacity(steps + 1);
     let mut position = Vec::with_capacity(steps + 1);
