@@ -462,13 +462,16 @@ fn run_block(
                 un[i * B + chunk * LANES..i * B + chunk * LANES + LANES].copy_from_slice(&acc);
             }
         }
-        for i in 0..nd {
-            for s in 0..B {
-                let (ui, vi, ai) = (i * B + s, (nd + i) * B + s, (2 * nd + i) * B + s);
-                let an = c.a0 * (un[i * B + s] - state[ui]) - c.a2 * state[vi] - c.a3 * state[ai];
-                state[vi] += c.a6 * state[ai] + c.a7 * an;
-                state[ai] = an;
-                state[ui] = un[i * B + s];
+        {
+            // Disjoint rows so that the update vectorizes.
+            let (u, rest) = state.split_at_mut(nd * B);
+            let (v, rest) = rest.split_at_mut(nd * B);
+            let a = &mut rest[..nd * B];
+            for (((ui, vi), ai), uni) in u.iter_mut().zip(v.iter_mut()).zip(a.iter_mut()).zip(un.iter()) {
+                let an = c.a0 * (uni - *ui) - c.a2 * *vi - c.a3 * *ai;
+                *vi += c.a6 * *ai + c.a7 * an;
+                *ai = an;
+                *ui = *uni;
             }
         }
         observe(next, &state, &mut out);
