@@ -6,7 +6,7 @@ use super::{Lower, Quantity, Res, q};
 use crate::document::Ctx;
 use crate::error::{ErrorKind, quoted_list, suggest};
 use crate::raw::{RawVehicle, S};
-use crate::vehicle_table::{ParameterKind, mirror_defaults, parameters_of, set_mirror_parameter};
+use crate::vehicle_table::{ParameterKind, parameters_of};
 
 const GRAVITY: Quantity = q("gravity", "m/s²", Lower::Positive, 100.0);
 
@@ -41,7 +41,7 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>) -> Res<VehicleOut>
         ctx.num_or("vehicle.gravity", raw.as_ref().and_then(|r| r.gravity.as_ref()), vbi::STANDARD_GRAVITY, &GRAVITY)?;
     let allowed = parameters_of(model).unwrap_or(&[]);
     let names: Vec<&str> = allowed.iter().map(|(n, _)| *n).collect();
-    let mut spec = mirror_defaults(model).ok_or_else(|| {
+    let mut spec = VehicleSpec::with_defaults(model).ok_or_else(|| {
         ctx.error(ErrorKind::InvalidValue, "vehicle.model", None, format!("no defaults for model `{model}`"), "", None)
     })?;
     let mut parameters = Vec::new();
@@ -69,7 +69,8 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>) -> Res<VehicleOut>
                 ));
             };
             let x = ctx.num(&path, value, &quantity_of(kind))?;
-            set_mirror_parameter(&mut spec, canonical, x);
+            spec.set_parameter(canonical, x)
+                .map_err(|e| ctx.error(ErrorKind::InvalidValue, &path, Some(value.span()), e.to_string(), "", None))?;
             parameters.push((canonical.to_string(), x));
         }
     }
