@@ -176,6 +176,40 @@ fn covariance_of(cell: &Cell) -> Result<vbi::analysis::CovarianceResult, CliErro
     Ok(vbi::analysis::propagate_covariance(&cell.loaded.model, &plan, &references, road, &cs)?)
 }
 
+/// Counts the samples in which a wheel lifted off, over the cells of a table.
+#[derive(Default)]
+struct LiftOffTally {
+    samples: usize,
+    lifted: usize,
+    worst: (f64, String),
+}
+
+impl LiftOffTally {
+    fn add(&mut self, mc: &MonteCarloResult, cell: &str) {
+        self.samples += mc.samples;
+        self.lifted += mc.lift_off_samples;
+        let share = mc.lift_off_samples as f64 / mc.samples as f64;
+        if share > self.worst.0 {
+            self.worst = (share, cell.to_string());
+        }
+    }
+
+    /// One sentence for the report.
+    fn sentence(&self) -> String {
+        if self.lifted == 0 {
+            return "No wheel lifted off in any sample: the linear contact model holds throughout.".into();
+        }
+        format!(
+            "<b>Lift-off:</b> a wheel's contact force went negative in {} of {} samples ({:.1} %; worst cell: {:.0} % at {}). The linear, always-in-contact model is invalid in those samples (model notes §4); their impact factors are kept in the statistics, as the paper's model would give them, but should be read with that caveat.",
+            self.lifted,
+            self.samples,
+            100.0 * self.lifted as f64 / self.samples as f64,
+            100.0 * self.worst.0,
+            self.worst.1
+        )
+    }
+}
+
 /// A schedule for wheel-input figures: the truck's two axles (4.2 m apart).
 fn wheel_schedule(motion: Motion, duration: f64, dt: f64) -> WheelSchedule {
     let steps = (duration / dt).round() as usize;
@@ -537,6 +571,7 @@ fn tables_2_4_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section
     let mut tables = Vec::new();
     let mut table3 = Vec::new();
     let mut summary_rows = Vec::new();
+    let mut lift = LiftOffTally::default();
     for (name, class, paper_stat, paper_non) in PAPER_TABLES {
         let mut rows = Vec::new();
         let (mut in_stat, mut in_non) = (0, 0);
@@ -552,6 +587,9 @@ fn tables_2_4_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section
                 let stat = run(study, "stationary")?;
                 let non = run(study, "nonstationary")?;
                 let spat = run(study, "spatial")?;
+                for c in [&stat, &non, &spat] {
+                    lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, a = {a} m/s², {}", c.loaded.road.input));
+                }
                 let (ss, sn, sp) = (
                     &stat.mc.probes[0].impact_factor,
                     &non.mc.probes[0].impact_factor,
@@ -612,7 +650,8 @@ fn tables_2_4_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section
             heading: "Tables 2–4 — Example 1, acceleration".into(),
             paragraphs: vec![
                 "Initial speeds 5, 10 and 15 m/s; accelerations 2, 4 and 6 m/s²; Good, Average and Poor roads (ISO A, B, C). Each cell is a Monte Carlo mean with its 95 % confidence interval, for the three input models; the paper's single-realization values sit beside ours, with whether they fall inside our interval. The last column is the measured non-stationary − stationary difference with its 95 % half-width.".into(),
-                "The spatial model is exact; the non-stationary model has the same front-wheel law (model notes §6) and differs only through the rear wheel's Padé delay, so the two agree closely. The stationary model freezes the input filter at v0: for an accelerating vehicle it sees the road as if the vehicle kept its initial speed.".into(),
+                "The spatial model is exact; the non-stationary model has the same front-wheel law (model notes §6) and differs only through the rear wheel's Padé delay. The stationary model freezes the input filter at v0: for an accelerating vehicle it sees the road as if the vehicle kept its initial speed.".into(),
+                lift.sentence(),
             ],
             figures: Vec::new(),
             tables,
@@ -844,6 +883,7 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
 
     let classes = ["good", "average", "poor", "very-poor"];
     let mut rows5 = Vec::new();
+    let mut lift = LiftOffTally::default();
     for (v0, paper_non, paper_stat) in PAPER_TABLE5 {
         for (ci_idx, class) in classes.iter().enumerate() {
             let mut cells = Vec::new();
@@ -852,6 +892,9 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
                     "example3",
                     ov(&[("road.input", s(input)), ("road.class", s(class)), ("motion.initial_speed", f(v0))]),
                 )?);
+            }
+            for c in &cells {
+                lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, {}", c.loaded.road.input));
             }
             let (st, nn, sp) = (
                 &cells[0].mc.probes[0].impact_factor,
@@ -898,6 +941,7 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
         paragraphs: vec![
             "Three-span continuous non-uniform deck (24 + 32 + 24 m, parabolic haunches at the interior supports). <b>The geometry is a documented stand-in</b> (model notes §2): the paper's Fig. 11 is not available, so compare trends, not numbers. Braking after Law & Zhu (2005): the deceleration rises linearly to 5 m/s² (not stated in the paper) over the rise time and holds to rest; the run ends 2 s after the stop.".into(),
             "The paper reports I ≈ 0.347 for a 0.6 s rise and ≈ 0.668 for sharp braking at 2/5 L (non-stationary inputs).".into(),
+            format!("Table 5: {}", lift.sentence()),
         ],
         figures: vec![fig12],
         tables: vec![t12, t5],
