@@ -51,6 +51,7 @@ use crate::model::Model;
 use crate::road::WheelSchedule;
 use crate::road::inputs::{InitialState, InputModel, RandomRoad, RoadStateSpace};
 use crate::road::spectrum::SpectrumShape;
+use crate::solve::gemv_add;
 use crate::solve::{NewmarkCoefficients, StepOperator, StepPlan};
 
 /// Default k of the characteristic envelope mean + k·std: 1.645, the one-sided 95 %
@@ -539,21 +540,6 @@ fn apply_step(
     }
     if dp > 0 {
         out_xp.copy_from_slice(in_x);
-    }
-}
-
-/// `out += A·x` for a row-major `out.len() × x.len()` matrix (the summation order of
-/// [`crate::solve::simulate`], so the mean reproduces the smooth-road run bit for bit).
-#[inline]
-fn gemv_add(a: &[f64], x: &[f64], out: &mut [f64]) {
-    let cols = x.len();
-    for (r, o) in out.iter_mut().enumerate() {
-        let row = &a[r * cols..(r + 1) * cols];
-        let mut s = 0.0;
-        for (aij, xj) in row.iter().zip(x) {
-            s += aij * xj;
-        }
-        *o += s;
     }
 }
 

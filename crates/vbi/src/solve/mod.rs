@@ -22,4 +22,5 @@ mod plan;
 mod record;
 
 pub use plan::{NewmarkCoefficients, StepOperator, StepPlan, WheelContact};
+pub(crate) use record::gemv_add;
 pub use record::{Recorder, StepState, simulate};

@@ -40,9 +40,11 @@ impl Recorder for () {
     }
 }
 
-/// `out = A·x` for a row-major `rows × x.len()` matrix, accumulated into `out`.
+/// `out += A·x` for a row-major `out.len() × x.len()` matrix. The covariance
+/// propagation uses the same function, so that its mean reproduces [`simulate`]'s
+/// smooth-road run bit for bit.
 #[inline]
-fn gemv_add(a: &[f64], x: &[f64], out: &mut [f64]) {
+pub(crate) fn gemv_add(a: &[f64], x: &[f64], out: &mut [f64]) {
     let cols = x.len();
     for (r, o) in out.iter_mut().enumerate() {
         let row = &a[r * cols..(r + 1) * cols];
