@@ -112,6 +112,11 @@ fn ci(st: &SummaryStats) -> String {
     format!("{:.3} [{:.3}, {:.3}]", st.mean, st.mean - 1.96 * st.sem, st.mean + 1.96 * st.sem)
 }
 
+/// Our interval, the paper's value, and whether it falls inside: three table cells.
+fn against_paper(st: &SummaryStats, paper: f64) -> [String; 3] {
+    [ci(st), format!("{paper:.3}"), inside(st, paper).to_string()]
+}
+
 fn inside(st: &SummaryStats, value: f64) -> &'static str {
     if (value - st.mean).abs() <= 1.96 * st.sem { "yes" } else { "no" }
 }
@@ -212,24 +217,7 @@ impl LiftOffTally {
 
 /// A schedule for wheel-input figures: the truck's two axles (4.2 m apart).
 fn wheel_schedule(motion: Motion, duration: f64, dt: f64) -> WheelSchedule {
-    let steps = (duration / dt).round() as usize;
-    let mut sch = WheelSchedule {
-        time_step: dt,
-        times: Vec::new(),
-        front_position: Vec::new(),
-        speed: Vec::new(),
-        acceleration: Vec::new(),
-        wheel_offsets: vec![0.0, 4.2],
-    };
-    for n in 0..=steps {
-        let t = n as f64 * dt;
-        let k = motion.at(t);
-        sch.times.push(t);
-        sch.front_position.push(k.position);
-        sch.speed.push(k.speed);
-        sch.acceleration.push(k.acceleration);
-    }
-    sch
+    WheelSchedule::from_motion(&motion, vec![0.0, 4.2], dt, (duration / dt).round() as usize)
 }
 
 /// Figs. 2 and 3: wheel inputs over time, one sample with the theoretical ±σ(t).
@@ -597,18 +585,16 @@ fn tables_2_4_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section
                 );
                 in_stat += usize::from(inside(ss, paper_stat[k]) == "yes");
                 in_non += usize::from(inside(sn, paper_non[k]) == "yes");
-                rows.push(vec![
-                    format!("{v0}"),
-                    format!("{a}"),
-                    ci(ss),
-                    format!("{:.3}", paper_stat[k]),
-                    inside(ss, paper_stat[k]).into(),
-                    ci(sn),
-                    format!("{:.3}", paper_non[k]),
-                    inside(sn, paper_non[k]).into(),
-                    ci(sp),
-                    format!("{:+.3} ± {:.3}", sn.mean - ss.mean, 1.96 * (sn.sem * sn.sem + ss.sem * ss.sem).sqrt()),
-                ]);
+                let mut row = vec![format!("{v0}"), format!("{a}")];
+                row.extend(against_paper(ss, paper_stat[k]));
+                row.extend(against_paper(sn, paper_non[k]));
+                row.push(ci(sp));
+                row.push(format!(
+                    "{:+.3} ± {:.3}",
+                    sn.mean - ss.mean,
+                    1.96 * (sn.sem * sn.sem + ss.sem * ss.sem).sqrt()
+                ));
+                rows.push(row);
                 if class == "average" {
                     table3.push([stat, non]);
                 }
@@ -901,17 +887,11 @@ fn example3_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
                 &cells[1].mc.probes[0].impact_factor,
                 &cells[2].mc.probes[0].impact_factor,
             );
-            rows5.push(vec![
-                format!("{v0}"),
-                class.to_string(),
-                ci(st),
-                format!("{:.3}", paper_stat[ci_idx]),
-                inside(st, paper_stat[ci_idx]).into(),
-                ci(nn),
-                format!("{:.3}", paper_non[ci_idx]),
-                inside(nn, paper_non[ci_idx]).into(),
-                ci(sp),
-            ]);
+            let mut row = vec![format!("{v0}"), class.to_string()];
+            row.extend(against_paper(st, paper_stat[ci_idx]));
+            row.extend(against_paper(nn, paper_non[ci_idx]));
+            row.push(ci(sp));
+            rows5.push(row);
         }
     }
     let t5 = table(

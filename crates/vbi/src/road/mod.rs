@@ -13,6 +13,8 @@ pub mod spectral;
 pub mod spectrum;
 
 use rand_chacha::ChaCha8Rng;
+
+use crate::motion::Motion;
 use rand_chacha::rand_core::SeedableRng;
 
 /// The kinematics of every step, shared by all samples of a scenario.
@@ -33,6 +35,28 @@ pub struct WheelSchedule {
 }
 
 impl WheelSchedule {
+    /// The kinematics of `motion` at t_n = n·`time_step` (s), n = 0..=`steps`, for
+    /// wheels `wheel_offsets` (m) behind the front axle.
+    pub fn from_motion(motion: &Motion, wheel_offsets: Vec<f64>, time_step: f64, steps: usize) -> Self {
+        let mut schedule = WheelSchedule {
+            time_step,
+            times: Vec::with_capacity(steps + 1),
+            front_position: Vec::with_capacity(steps + 1),
+            speed: Vec::with_capacity(steps + 1),
+            acceleration: Vec::with_capacity(steps + 1),
+            wheel_offsets,
+        };
+        for n in 0..=steps {
+            let t = n as f64 * time_step;
+            let k = motion.at(t);
+            schedule.times.push(t);
+            schedule.front_position.push(k.position);
+            schedule.speed.push(k.speed);
+            schedule.acceleration.push(k.acceleration);
+        }
+        schedule
+    }
+
     /// Number of time points (steps + 1).
     pub fn point_count(&self) -> usize {
         self.times.len()

@@ -154,7 +154,8 @@ impl StepPlan {
             )));
         }
         let steps = steps_f as usize;
-        let schedule = schedule(model, steps);
+        let offsets = model.vehicle.wheels.iter().map(|w| w.offset).collect();
+        let schedule = WheelSchedule::from_motion(&model.motion, offsets, settings.time_step, steps);
 
         let nv = vehicle.dof_count();
         let nm = bridge.mode_count();
@@ -396,29 +397,4 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
         }
     }
     out
-}
-
-/// Kinematics at every time point t_n = n·dt, n = 0..=steps.
-fn schedule(model: &Model, steps: usize) -> WheelSchedule {
-    let dt = model.solver.time_step;
-    let mut times = Vec::with_capacity(steps + 1);
-    let mut front_position = Vec::with_capacity(steps + 1);
-    let mut speed = Vec::with_capacity(steps + 1);
-    let mut acceleration = Vec::with_capacity(steps + 1);
-    for n in 0..=steps {
-        let t = n as f64 * dt;
-        let k = model.motion.at(t);
-        times.push(t);
-        front_position.push(k.position);
-        speed.push(k.speed);
-        acceleration.push(k.acceleration);
-    }
-    WheelSchedule {
-        time_step: dt,
-        times,
-        front_position,
-        speed,
-        acceleration,
-        wheel_offsets: model.vehicle.wheels.iter().map(|w| w.offset).collect(),
-    }
 }
