@@ -107,11 +107,13 @@ fn results_do_not_depend_on_thread_count() {
 /// (indices 0–129: two full blocks and a partial one), at both probes.
 ///
 /// Both integrators apply the same per-step affine maps of the plan, but the block kernel
-/// sums each row of the map in one pass while `simulate` sums its five blocks (P_u·u,
-/// P_v·u̇, P_a·ü, W_r·r, W_ṙ·ṙ) separately, so the two differ by rounding, accumulated
-/// over ≈ 470 steps of a lightly damped recursion whose rows mix terms of different
-/// sizes. Measured over 1000 samples × 2 probes × 3 models: ≤ 5.6e-13 relative on R_dm
-/// and on the extreme moment (the figure for these 130 samples is printed). Tolerance
+/// sums each row of the map in one pass (with fused multiply-adds when the build targets
+/// a CPU with FMA) while `simulate` sums its five blocks (P_u·u, P_v·u̇, P_a·ü, W_r·r,
+/// W_ṙ·ṙ) separately with separate multiplies and adds, so the two differ by rounding,
+/// accumulated over ≈ 470 steps of a lightly damped recursion whose rows mix terms of
+/// different sizes. Measured over 1000 samples × 2 probes × 3 models without FMA:
+/// ≤ 5.6e-13 relative on R_dm and on the extreme moment; with FMA, for these 130
+/// samples: ≤ 3.6e-13 (the figure is printed). Tolerance
 /// 2e-12 relative on R_dm, and 2e-12 absolute on I and I_M (I = R_dm/R_sm − 1, so its
 /// absolute error is (1 + I) times the relative error of R_dm): ≈ 4× the worst
 /// measured, and 9 orders of magnitude below any modelling effect. The lift-off flag

@@ -269,8 +269,40 @@ pub fn run_monte_carlo(
     })
 }
 
+/// `a·b + c`: fused (one rounding) where the build targets a CPU with FMA, which
+/// halves the kernel's arithmetic instructions; separate otherwise (never a slow
+/// software fma). Either way every sample and every thread count gets the same
+/// arithmetic within one build.
+#[inline(always)]
+fn multiply_add(a: f64, b: f64, c: f64) -> f64 {
+    if cfg!(target_feature = "fma") { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// Row `i` of a structure-of-arrays block (its `BLOCK` lanes).
+#[inline(always)]
+fn lanes(x: &[f64], i: usize) -> &[f64; BLOCK] {
+    x[i * BLOCK..(i + 1) * BLOCK].try_into().expect("a block row has BLOCK lanes")
+}
+
+/// Σ x in a fixed order that vectorizes: eight interleaved partial sums (element `i`
+/// into partial `i mod 8`), then combined pairwise. The order depends only on the
+/// length, so the result is reproducible.
+fn lane_sum(x: &[f64]) -> f64 {
+    let mut partial = [0.0f64; 8];
+    let mut chunks = x.chunks_exact(8);
+    for chunk in &mut chunks {
+        for (p, v) in partial.iter_mut().zip(chunk) {
+            *p += v;
+        }
+    }
+    for (p, v) in partial.iter_mut().zip(chunks.remainder()) {
+        *p += v;
+    }
+    ((partial[0] + partial[1]) + (partial[2] + partial[3])) + ((partial[4] + partial[5]) + (partial[6] + partial[7]))
+}
+
 /// Lanes of one SIMD-friendly chunk of samples.
-const LANES: usize = 8;
+const LANES: usize = 32;
 
 /// The per-step maps rearranged for the block kernel: for each step, the row-major
 /// `dofs × (3·dofs + 2·wheels)` matrix acting on `[u; u̇; ü; r₊; ṙ₊]`, then the load
@@ -333,16 +365,7 @@ fn run_block(
     let size = points * nw;
     let mut elev = vec![0.0; size * B];
     let mut rate = vec![0.0; size * B];
-    {
-        let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
-        for s in 0..count {
-            inputs.fill((first + s) as u64, &mut e, &mut r);
-            for k in 0..size {
-                elev[k * B + s] = e[k];
-                rate[k * B + s] = r[k];
-            }
-        }
-    }
+    inputs.fill_block(first as u64, count, &mut elev, &mut rate, B);
 
     // state rows: u (nd), v (nd), a (nd), r₊ (nw), ṙ₊ (nw).
     let mut state = vec![0.0f64; width * B];
@@ -387,7 +410,7 @@ fn run_block(
             for k in 0..nm {
                 let cd = geometry.deflection_rows[p][k];
                 let cm = geometry.moment_rows[p][k];
-                let xi = &u[(nv + k) * B..(nv + k + 1) * B];
+                let xi = lanes(u, nv + k);
                 for s in 0..B {
                     d[s] += cd * xi[s];
                     m[s] += cm * xi[s];
@@ -401,10 +424,13 @@ fn run_block(
                 mx[s] = mx[s].max(m[s]);
                 mn[s] = mn[s].min(m[s]);
             }
-            let mean = d[..count].iter().sum::<f64>() / count as f64;
-            let m2 = d[..count].iter().map(|x| (x - mean) * (x - mean)).sum::<f64>();
+            let mean = lane_sum(&d[..count]) / count as f64;
+            let mut squares = [0.0f64; B];
+            for (q, x) in squares.iter_mut().zip(&d[..count]) {
+                *q = (x - mean) * (x - mean);
+            }
             out.env_mean[n * np + p] = mean;
-            out.env_m2[n * np + p] = m2;
+            out.env_m2[n * np + p] = lane_sum(&squares[..count]);
         }
         // Contact forces: P = G + kt (h − z) + ct (ḣ − ż).
         for j in 0..nw {
@@ -413,27 +439,25 @@ fn run_block(
             let g = plan.static_loads[j];
             let kt = plan.tyre_stiffness[j];
             let ct = plan.tyre_damping[j];
-            let base = (n * nw + j) * B;
+            let (h, h_dot) = (lanes(&elev, n * nw + j), lanes(&rate, n * nw + j));
+            let (z, z_dot) = (lanes(u, dof), lanes(v, dof));
             let mut force = [0.0f64; B];
             for s in 0..B {
-                force[s] = g + kt * (elev[base + s] - u[dof * B + s]) + ct * (rate[base + s] - v[dof * B + s]);
+                force[s] = g + kt * (h[s] - z[s]) + ct * (h_dot[s] - z_dot[s]);
             }
             if contact.on_deck {
                 for k in 0..nm {
                     let kphi = kt * contact.mode_values[k];
                     let cphi = ct * contact.mode_values[k];
                     let cconv = ct * plan.schedule.speed[n] * contact.mode_slopes[k];
-                    let xi = &u[(nv + k) * B..(nv + k + 1) * B];
-                    let xi_dot = &v[(nv + k) * B..(nv + k + 1) * B];
+                    let (xi, xi_dot) = (lanes(u, nv + k), lanes(v, nv + k));
                     for s in 0..B {
                         force[s] += (kphi + cconv) * xi[s] + cphi * xi_dot[s];
                     }
                 }
             }
-            for s in 0..count {
-                if force[s] < 0.0 {
-                    out.lifted[s] = true;
-                }
+            for (lifted, f) in out.lifted[..count].iter_mut().zip(&force[..count]) {
+                *lifted |= *f < 0.0;
             }
         }
     };
@@ -456,7 +480,7 @@ fn run_block(
                 for (k, &coef) in row.iter().enumerate() {
                     let x = &state[k * B + chunk * LANES..k * B + chunk * LANES + LANES];
                     for l in 0..LANES {
-                        acc[l] += coef * x[l];
+                        acc[l] = multiply_add(coef, x[l], acc[l]);
                     }
                 }
                 un[i * B + chunk * LANES..i * B + chunk * LANES + LANES].copy_from_slice(&acc);

@@ -342,52 +342,195 @@ struct TimeDomainPlan {
     factors: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
-impl PreparedInputs for TimeDomainPlan {
-    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        let dim = self.dim;
+impl TimeDomainPlan {
+    /// Run the state recursion of one sample and hand every elevation value to
+    /// `put(k, value)`, `k` in the layout of [`WheelInputGenerator::generate`]
+    /// (`[point][wheel]`). The dimension is a constant so the small matrix products
+    /// unroll; the arithmetic (and so every value) is that of [`Self::run_any`].
+    fn run_fixed<const D: usize>(&self, sample: u64, mut put: impl FnMut(usize, f64)) {
         let wheels = self.wheels;
-        let points = self.points;
         let mut rng = sample_rng(self.seed, sample);
-        let mut state = [0.0f64; 8];
-        let mut noise = [0.0f64; 8];
-        let mut next = [0.0f64; 8];
-        let mut heap = Vec::new();
-        let (state, noise, next): (&mut [f64], &mut [f64], &mut [f64]) = if dim <= 8 {
-            (&mut state[..dim], &mut noise[..dim], &mut next[..dim])
-        } else {
-            heap.resize(3 * dim, 0.0);
-            let (a, rest) = heap.split_at_mut(dim);
-            let (b, c) = rest.split_at_mut(dim);
-            (a, b, c)
+        let mut state = [0.0f64; D];
+        let mut xi = [0.0f64; D];
+        let lower_times_xi = |factor: &[f64], xi: &[f64; D], i: usize| {
+            let mut sum = factor[i * D] * xi[0];
+            for k in 1..=i {
+                sum += factor[i * D + k] * xi[k];
+            }
+            sum
         };
         if self.initial == InitialState::Stationary {
-            draw(&self.initial_factor, dim, noise, &mut rng);
-            state.copy_from_slice(noise);
-        }
-        for n in 0..points {
-            for (j, &k) in self.index.iter().enumerate() {
-                elevation[n * wheels + j] = if k == 0 { state[0] } else { state[k] - state[0] };
+            for value in xi.iter_mut() {
+                *value = rng.sample(StandardNormal);
             }
-            if n + 1 == points {
+            let factor = &self.initial_factor[..D * D];
+            for (i, value) in state.iter_mut().enumerate() {
+                *value = lower_times_xi(factor, &xi, i);
+            }
+        }
+        for n in 0..self.points {
+            for (j, &k) in self.index.iter().enumerate() {
+                put(n * wheels + j, if k == 0 { state[0] } else { state[k] - state[0] });
+            }
+            if n + 1 == self.points {
                 break;
             }
             let Some(f) = self.steps[n] else { continue };
             let (transition, factor) = &self.factors[f];
-            draw(factor, dim, noise, &mut rng);
+            let (transition, factor) = (&transition[..D * D], &factor[..D * D]);
+            for value in xi.iter_mut() {
+                *value = rng.sample(StandardNormal);
+            }
+            let mut next = [0.0f64; D];
+            for (i, value) in next.iter_mut().enumerate() {
+                let mut sum = transition[i * D] * state[0];
+                for k in 1..D {
+                    sum += transition[i * D + k] * state[k];
+                }
+                *value = sum + lower_times_xi(factor, &xi, i);
+            }
+            state = next;
+        }
+    }
+
+    /// [`Self::run_fixed`] for the samples `first..first + count` at once, lane `s` of a
+    /// structure-of-arrays block of `stride` lanes (elevation value `k` of sample
+    /// `first + s` at `k·stride + s`). Each lane draws from its own stream in the same
+    /// order and does the same arithmetic as `run_fixed`, so the values are identical;
+    /// the update runs across lanes, which vectorizes.
+    fn run_block_fixed<const D: usize>(&self, first: u64, count: usize, elevation: &mut [f64], stride: usize) {
+        let wheels = self.wheels;
+        let mut rngs: Vec<_> = (0..count).map(|lane| sample_rng(self.seed, first + lane as u64)).collect();
+        // [component][lane]
+        let mut state = vec![0.0f64; D * count];
+        let mut xi = vec![0.0f64; D * count];
+        let mut next = vec![0.0f64; D * count];
+        let draw_all = |xi: &mut [f64], rngs: &mut [rand_chacha::ChaCha8Rng]| {
+            for (lane, rng) in rngs.iter_mut().enumerate() {
+                for d in 0..D {
+                    xi[d * count + lane] = rng.sample(StandardNormal);
+                }
+            }
+        };
+        // out[i] = Σ_{k<D} a[i,k]·x[k] (+ Σ_{k≤i} l[i,k]·ξ[k]) lane by lane.
+        let affine = |a: &[f64], x: &[f64], lower: &[f64], xi: &[f64], with_drift: bool, out: &mut [f64]| {
+            for i in 0..D {
+                let row = &mut out[i * count..(i + 1) * count];
+                for (lane, value) in row.iter_mut().enumerate() {
+                    let mut noise = lower[i * D] * xi[lane];
+                    for k in 1..=i {
+                        noise += lower[i * D + k] * xi[k * count + lane];
+                    }
+                    *value = if with_drift {
+                        let mut sum = a[i * D] * x[lane];
+                        for k in 1..D {
+                            sum += a[i * D + k] * x[k * count + lane];
+                        }
+                        sum + noise
+                    } else {
+                        noise
+                    };
+                }
+            }
+        };
+        if self.initial == InitialState::Stationary {
+            draw_all(&mut xi, &mut rngs);
+            let factor = &self.initial_factor[..D * D];
+            affine(factor, &[], factor, &xi, false, &mut state);
+        }
+        for n in 0..self.points {
+            for (j, &k) in self.index.iter().enumerate() {
+                let row = &mut elevation[(n * wheels + j) * stride..(n * wheels + j) * stride + count];
+                if k == 0 {
+                    row.copy_from_slice(&state[..count]);
+                } else {
+                    for ((e, sk), s0) in row.iter_mut().zip(&state[k * count..(k + 1) * count]).zip(&state[..count]) {
+                        *e = sk - s0;
+                    }
+                }
+            }
+            if n + 1 == self.points {
+                break;
+            }
+            let Some(f) = self.steps[n] else { continue };
+            let (transition, factor) = &self.factors[f];
+            draw_all(&mut xi, &mut rngs);
+            affine(&transition[..D * D], &state, &factor[..D * D], &xi, true, &mut next);
+            std::mem::swap(&mut state, &mut next);
+        }
+    }
+
+    /// The same recursion for any dimension.
+    fn run_any(&self, sample: u64, mut put: impl FnMut(usize, f64)) {
+        let dim = self.dim;
+        let wheels = self.wheels;
+        let mut rng = sample_rng(self.seed, sample);
+        let mut state = vec![0.0f64; dim];
+        let mut noise = vec![0.0f64; dim];
+        let mut next = vec![0.0f64; dim];
+        if self.initial == InitialState::Stationary {
+            draw(&self.initial_factor, dim, &mut noise, &mut rng);
+            state.copy_from_slice(&noise);
+        }
+        for n in 0..self.points {
+            for (j, &k) in self.index.iter().enumerate() {
+                put(n * wheels + j, if k == 0 { state[0] } else { state[k] - state[0] });
+            }
+            if n + 1 == self.points {
+                break;
+            }
+            let Some(f) = self.steps[n] else { continue };
+            let (transition, factor) = &self.factors[f];
+            draw(factor, dim, &mut noise, &mut rng);
             for i in 0..dim {
                 let row = &transition[i * dim..(i + 1) * dim];
                 next[i] = row.iter().zip(state.iter()).map(|(a, x)| a * x).sum::<f64>() + noise[i];
             }
-            for i in 0..dim {
-                state[i] = next[i];
+            state.copy_from_slice(&next);
+        }
+    }
+
+    fn run(&self, sample: u64, put: impl FnMut(usize, f64)) {
+        match self.dim {
+            1 => self.run_fixed::<1>(sample, put),
+            2 => self.run_fixed::<2>(sample, put),
+            3 => self.run_fixed::<3>(sample, put),
+            4 => self.run_fixed::<4>(sample, put),
+            _ => self.run_any(sample, put),
+        }
+    }
+}
+
+impl PreparedInputs for TimeDomainPlan {
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
+        self.run(sample, |k, value| elevation[k] = value);
+        let (wheels, dt) = (self.wheels, self.time_step);
+        rate[..wheels].fill(0.0);
+        for i in wheels..self.points * wheels {
+            rate[i] = (elevation[i] - elevation[i - wheels]) / dt;
+        }
+    }
+
+    fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
+        match self.dim {
+            1 => self.run_block_fixed::<1>(first, count, elevation, stride),
+            2 => self.run_block_fixed::<2>(first, count, elevation, stride),
+            3 => self.run_block_fixed::<3>(first, count, elevation, stride),
+            4 => self.run_block_fixed::<4>(first, count, elevation, stride),
+            _ => {
+                for lane in 0..count {
+                    self.run_any(first + lane as u64, |k, value| elevation[k * stride + lane] = value);
+                }
             }
         }
-        let dt = self.time_step;
-        rate[..wheels].fill(0.0);
-        for n in 1..points {
-            for j in 0..wheels {
-                let i = n * wheels + j;
-                rate[i] = (elevation[i] - elevation[i - wheels]) / dt;
+        let (wheels, dt) = (self.wheels, self.time_step);
+        rate[..wheels * stride].fill(0.0);
+        for i in wheels..self.points * wheels {
+            let (before, current) = elevation.split_at(i * stride);
+            let previous = &before[(i - wheels) * stride..(i - wheels + 1) * stride];
+            for ((r, e), e_prev) in rate[i * stride..(i + 1) * stride].iter_mut().zip(&current[..stride]).zip(previous)
+            {
+                *r = (e - e_prev) / dt;
             }
         }
     }

@@ -107,6 +107,23 @@ pub trait WheelInputGenerator: Send + Sync {
 pub trait PreparedInputs: Send + Sync {
     /// Fill sample `sample`, with the layout of [`WheelInputGenerator::generate`].
     fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]);
+
+    /// Fill samples `first..first + count` into a block laid out structure-of-arrays:
+    /// value `k` of sample `first + s` (in the layout of `fill`) goes to index
+    /// `k·stride + s` (the Monte Carlo engine's layout; `count ≤ stride`). The values
+    /// are exactly those of `fill`; lanes `count..stride` are left as they are. The
+    /// default fills a scratch copy per sample and scatters it.
+    fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
+        let size = elevation.len() / stride;
+        let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
+        for lane in 0..count {
+            self.fill(first + lane as u64, &mut e, &mut r);
+            for k in 0..size {
+                elevation[k * stride + lane] = e[k];
+                rate[k * stride + lane] = r[k];
+            }
+        }
+    }
 }
 
 /// The default preparation: nothing is shared, each sample calls `generate`.
