@@ -26,8 +26,25 @@ pub fn flops_per_sample_step(dofs: usize, modes: usize, wheels: usize, probes: u
     update + newmark + observe
 }
 
-/// Peak double-precision rate of this machine, flop/s: cores × clock × 16 (two
-/// 4-wide FMA units per core, AVX2), with the clock read from /proc/cpuinfo.
+/// Double-precision flop per cycle and core of this CPU's widest vector unit, assuming
+/// two FMA pipes (an FMA counts as 2): 32 with AVX-512, 16 with AVX2 + FMA, 4 otherwise
+/// (SSE2, a 2-wide multiply and a 2-wide add per cycle). Returns the figure and its name.
+fn flop_per_cycle() -> (f64, &'static str) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return (32.0, "AVX-512: 2 FMA pipes × 8 doubles × 2");
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            return (16.0, "AVX2: 2 FMA pipes × 4 doubles × 2");
+        }
+    }
+    (4.0, "2-wide multiply + 2-wide add")
+}
+
+/// Peak double-precision rate of this machine, flop/s: cores × clock × flop per cycle
+/// ([`flop_per_cycle`]), with the clock read from /proc/cpuinfo (2000 MHz if absent).
+/// Returns the peak and how it was computed.
 pub fn peak_flops() -> (f64, String) {
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) as f64;
     let mhz = std::fs::read_to_string("/proc/cpuinfo")
@@ -39,8 +56,9 @@ pub fn peak_flops() -> (f64, String) {
                 .and_then(|v| v.trim().parse::<f64>().ok())
         })
         .unwrap_or(2000.0);
-    let peak = cores * mhz * 1e6 * 16.0;
-    (peak, format!("{cores} cores × {mhz:.0} MHz × 16 flop/cycle"))
+    let (per_cycle, unit) = flop_per_cycle();
+    let peak = cores * mhz * 1e6 * per_cycle;
+    (peak, format!("{cores} cores × {mhz:.0} MHz × {per_cycle:.0} flop/cycle, {unit}"))
 }
 
 /// A field of /proc/self/status in bytes (`VmHWM`, `VmRSS`), if readable.
