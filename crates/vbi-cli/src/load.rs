@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use vbi::model::Model;
+use vbi::road::inputs::InputModel;
 use vbi::road::{ProfileInputs, SmoothRoad, WheelInputGenerator};
 use vbi_scenario::ScenarioSpec;
 
@@ -140,7 +141,12 @@ pub fn road_generator(
                 },
                 road.model.name(),
                 road.initial.name(),
-            );
+            ) + &match road.model {
+                InputModel::Nonstationary | InputModel::Stationary => {
+                    format!(", trailing wheels `{}`", road.trailing.name())
+                }
+                _ => String::new(),
+            };
             let facts = RoadFacts {
                 description,
                 input: road.model.name().to_string(),

@@ -197,6 +197,7 @@ pub(crate) struct RawRoad {
     pub convention: Option<S<String>>,
     pub input: Option<S<String>>,
     pub initial: Option<S<String>>,
+    pub trailing: Option<S<String>>,
     pub seed: Option<S<i64>>,
     pub profile_file: Option<S<String>>,
     pub patch_length: Option<S<f64>>,

@@ -116,6 +116,15 @@ pub enum InitialStateSetting {
     Zero,
 }
 
+/// Trailing wheels of the time-domain inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrailingSetting {
+    /// The paper's first-order Padé delay, Eq. 24 (default).
+    Pade,
+    /// The exact delay: the road the front wheel saw at the same point.
+    Exact,
+}
+
 /// How the statistics are obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AnalysisMethod {
@@ -149,6 +158,9 @@ pub struct RandomRoadSettings {
     /// Order (1–3) of the Padé delay that stands for the trailing wheels' exact delay
     /// when `analysis = "covariance"` is used with `input = "spatial"` (default 1).
     pub pade_order: usize,
+    /// How `nonstationary` and `stationary` give the trailing wheels' inputs (default
+    /// Padé; the spatial model's trailing wheels are always exact).
+    pub trailing: TrailingSetting,
 }
 
 /// The road of a scenario.
@@ -220,6 +232,10 @@ impl RandomRoadSettings {
             seed: self.seed,
             grid_step: self.grid_step,
             patch_length: self.patch_length,
+            trailing: match self.trailing {
+                TrailingSetting::Pade => inputs::TrailingWheels::Pade,
+                TrailingSetting::Exact => inputs::TrailingWheels::Exact,
+            },
         }
     }
 }

@@ -75,6 +75,7 @@ pub(crate) const ROAD: &[&str] = &[
     "analysis",
     "characteristic_k",
     "pade_order",
+    "trailing",
 ];
 
 /// The paths a `[sweep]` may vary.
@@ -86,6 +87,7 @@ pub const SWEEP_PATHS: &[&str] = &[
     "road.class",
     "road.input",
     "road.convention",
+    "road.trailing",
     "bridge.bearing_stiffness",
 ];
 

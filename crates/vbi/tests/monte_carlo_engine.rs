@@ -17,7 +17,7 @@ use vbi::bridge::{Bridge, paper};
 use vbi::model::Model;
 use vbi::motion::Motion;
 use vbi::road::WheelInputGenerator;
-use vbi::road::inputs::{InputModel, RandomRoad};
+use vbi::road::inputs::{InputModel, RandomRoad, TrailingWheels};
 use vbi::road::spectrum::RoadSpectrum;
 use vbi::solve::StepPlan;
 use vbi::vehicle::VehicleModel;
@@ -104,7 +104,8 @@ fn results_do_not_depend_on_thread_count() {
 
 /// Sample i of the block engine equals `run_once` of sample i (the scalar integrator
 /// `simulate` with the generator's unprepared `generate`), for 130 samples of each model
-/// (indices 0–129: two full blocks and a partial one), at both probes.
+/// and of the two time-domain models with exact trailing wheels (indices 0–129: two full
+/// blocks and a partial one), at both probes.
 ///
 /// Both integrators apply the same per-step affine maps of the plan, but the block kernel
 /// sums each row of the map in one pass (with fused multiply-adds when the build targets
@@ -124,8 +125,12 @@ fn every_sample_equals_the_single_sample_integrator() {
     let plan = StepPlan::new(&m).unwrap();
     let references = probe_references(&m);
     const SAMPLES: usize = 130;
-    for model in MODELS {
-        let generator = road(model, "poor", 3);
+    let exact = |model| RandomRoad { trailing: TrailingWheels::Exact, ..road(model, "poor", 3) };
+    let cases = MODELS.map(|model| (model.name().to_string(), road(model, "poor", 3))).into_iter().chain(
+        [InputModel::Nonstationary, InputModel::Stationary]
+            .map(|model| (format!("{} exact", model.name()), exact(model))),
+    );
+    for (name, generator) in cases {
         let mc = monte_carlo(&m, &plan, &generator, SAMPLES);
         let (mut worst_rdm, mut worst_if, mut worst_mif) = (0.0f64, 0.0f64, 0.0f64);
         for (i, sample) in mc.per_sample.iter().enumerate() {
@@ -136,15 +141,15 @@ fn every_sample_equals_the_single_sample_integrator() {
                 worst_if = worst_if.max((sample.impact_factor[p] - probe.impact_factor).abs());
                 worst_mif = worst_mif.max((sample.moment_impact_factor[p] - probe.moment_impact_factor).abs());
             }
-            assert_eq!(sample.lifted_off, !once.lift_off.is_empty(), "{} sample {i}: lift-off flag", model.name());
+            assert_eq!(sample.lifted_off, !once.lift_off.is_empty(), "{name} sample {i}: lift-off flag");
         }
         println!(
             "{}: {SAMPLES} samples vs run_once: max diff R_dm {worst_rdm:.2e} relative, I {worst_if:.2e}, I_M {worst_mif:.2e} absolute",
-            model.name()
+            name
         );
-        assert!(worst_rdm <= 2e-12, "{}: R_dm differs by {worst_rdm:e}", model.name());
-        assert!(worst_if <= 2e-12, "{}: I differs by {worst_if:e}", model.name());
-        assert!(worst_mif <= 2e-12, "{}: I_M differs by {worst_mif:e}", model.name());
+        assert!(worst_rdm <= 2e-12, "{}: R_dm differs by {worst_rdm:e}", name);
+        assert!(worst_if <= 2e-12, "{}: I differs by {worst_if:e}", name);
+        assert!(worst_mif <= 2e-12, "{}: I_M differs by {worst_mif:e}", name);
     }
 }
 

@@ -2,6 +2,8 @@
 //! as 1/√N; the three input models agree at constant speed where they must (and where
 //! the rear wheel's Padé delay makes them differ, the difference is measured); for an
 //! accelerating vehicle the difference between the models is measured and reported.
+//! With exact trailing wheels (`trailing = "exact"`) the three models agree for the
+//! two-axle truck too, and `nonstationary` agrees with `spatial` while accelerating.
 //!
 //! CI runs these in release (`cargo test --release -p vbi --test monte_carlo_statistics
 //! -- --nocapture` prints every figure; docs/monte-carlo.md quotes them). Every run uses
@@ -15,7 +17,7 @@ use vbi::analysis::{MonteCarloResult, SummaryStats, probe_references, run_monte_
 use vbi::bridge::{Bridge, paper};
 use vbi::model::Model;
 use vbi::motion::Motion;
-use vbi::road::inputs::{InputModel, RandomRoad};
+use vbi::road::inputs::{InputModel, RandomRoad, TrailingWheels};
 use vbi::road::spectrum::RoadSpectrum;
 use vbi::solve::StepPlan;
 use vbi::vehicle::VehicleModel;
@@ -305,4 +307,91 @@ fn accelerating_vehicle_difference_between_models_is_measured() {
     }
     let z = z_score(&runs[1].probes[0].impact_factor, &runs[2].probes[0].impact_factor);
     assert!(z.abs() > 3.0, "stationary and nonstationary agree ({z} SE) for an accelerating vehicle");
+}
+
+/// `poor_road` with the exact trailing-wheel delay.
+fn poor_road_exact(model: InputModel, seed: u64) -> RandomRoad {
+    RandomRoad { trailing: TrailingWheels::Exact, ..poor_road(model, seed) }
+}
+
+/// With exact trailing wheels the three models agree at constant speed for the truck.
+///
+/// Why it must hold: at constant speed every model's front process is the spatial OU
+/// process at the front axle (model notes §6), and with `trailing = "exact"` the rear
+/// wheel sees the road the front wheel saw 4.2 m earlier, which is what `spatial` gives
+/// it; behind the start the road is the OU process continued backwards from the
+/// stationary law, which is the stationary spatial law again (the OU process is
+/// reversible). So the joint law of the two wheel inputs, not only their common PSD, is
+/// the same, and so is the law of every response.
+///
+/// Example 1, truck, 10 m/s, poor road. N = 10 000 per model with independent seeds 31,
+/// 32, 33; the SE of a mean I is ≈ 0.0013 and the pairwise differences must lie within
+/// 3 combined SE (≈ 0.0055), the 99.7 % band of a difference of two independent, nearly
+/// Gaussian means. The Padé run of the test above differs from `spatial` by ≈ 0.032,
+/// about 17 combined SE, so this test separates the two rear-wheel models.
+#[test]
+fn truck_models_agree_at_constant_speed_with_exact_trailing_wheels() {
+    let m = example1(vehicle("truck-5dof", &[]), constant(10.0));
+    let plan = StepPlan::new(&m).unwrap();
+    const SAMPLES: usize = 10_000;
+    let runs = [
+        ("spatial", monte_carlo(&m, &plan, &poor_road(InputModel::Spatial, 31), SAMPLES)),
+        ("nonstationary exact", monte_carlo(&m, &plan, &poor_road_exact(InputModel::Nonstationary, 32), SAMPLES)),
+        ("stationary exact", monte_carlo(&m, &plan, &poor_road_exact(InputModel::Stationary, 33), SAMPLES)),
+    ];
+    for (name, r) in &runs {
+        let [(_, i), (_, im)] = impact_stats(r);
+        println!(
+            "truck, 10 m/s, {name}, N = {SAMPLES}: I = {:.5} ± {:.5}, I_M = {:.5} ± {:.5}",
+            i.mean, i.sem, im.mean, im.sem
+        );
+    }
+    for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+        for ((quantity, sa), (_, sb)) in impact_stats(&runs[a].1).into_iter().zip(impact_stats(&runs[b].1)) {
+            let z = z_score(&sa, &sb);
+            println!("  {quantity}: {} − {} = {:+.5} ({z:+.2} SE)", runs[a].0, runs[b].0, sa.mean - sb.mean);
+            assert!(z.abs() <= 3.0, "{quantity}: {} and {} differ by {z} SE", runs[a].0, runs[b].0);
+        }
+    }
+}
+
+/// While accelerating, `nonstationary` with exact trailing wheels agrees with `spatial`:
+/// covariance equivalence is exact for the whole vehicle, not only for the front wheel.
+///
+/// Why it must hold: in the distance travelled the front-wheel process of
+/// `nonstationary` has exactly the law of the spatial process at s(t), whatever the
+/// speed (model notes §6, the fact tested in `road_inputs`), and the exact delay reads
+/// the rear wheel off that same road. `stationary` (v frozen at v0) does not share that
+/// law and must differ.
+///
+/// Example 1, truck, 10 m/s at 4 m/s² (467 steps), poor road, N = 10 000 per model,
+/// independent seeds 41, 42, 43; tolerance 3 combined SE (≈ 0.0055 on I), as above. For
+/// `stationary` the test asserts a difference beyond 3 SE (measured ≈ 20 SE).
+#[test]
+fn nonstationary_with_exact_trailing_wheels_agrees_with_spatial_while_accelerating() {
+    let m = example1(vehicle("truck-5dof", &[]), accelerating(10.0, 4.0));
+    let plan = StepPlan::new(&m).unwrap();
+    const SAMPLES: usize = 10_000;
+    let spatial = monte_carlo(&m, &plan, &poor_road(InputModel::Spatial, 41), SAMPLES);
+    let nonstationary = monte_carlo(&m, &plan, &poor_road_exact(InputModel::Nonstationary, 42), SAMPLES);
+    let stationary = monte_carlo(&m, &plan, &poor_road_exact(InputModel::Stationary, 43), SAMPLES);
+    for (name, r) in [("spatial", &spatial), ("nonstationary exact", &nonstationary), ("stationary exact", &stationary)]
+    {
+        let [(_, i), (_, im)] = impact_stats(r);
+        println!(
+            "truck accelerating, {name}, N = {SAMPLES}: I = {:.5} ± {:.5}, I_M = {:.5} ± {:.5}",
+            i.mean, i.sem, im.mean, im.sem
+        );
+    }
+    for ((quantity, s), ((_, n), (_, st))) in
+        impact_stats(&spatial).into_iter().zip(impact_stats(&nonstationary).into_iter().zip(impact_stats(&stationary)))
+    {
+        let z = z_score(&s, &n);
+        let z_stationary = z_score(&s, &st);
+        println!(
+            "  {quantity}: spatial − nonstationary exact {z:+.2} SE, spatial − stationary exact {z_stationary:+.1} SE"
+        );
+        assert!(z.abs() <= 3.0, "{quantity}: spatial and nonstationary (exact) differ by {z} SE");
+        assert!(z_stationary.abs() > 3.0, "{quantity}: stationary agrees with spatial ({z_stationary} SE)");
+    }
 }

@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 use nalgebra::DMatrix;
 use road_common::{distance, mean_and_se, uniform_schedule};
 use vbi::road::inputs::{
-    InitialState, InputModel, RandomRoad, RoadStateSpace, pade_stationary_covariance, pade_transition,
+    InitialState, InputModel, RandomRoad, RoadStateSpace, TrailingWheels, pade_stationary_covariance, pade_transition,
 };
 use vbi::road::spectrum::{Convention, RoadSpectrum, SpectrumShape};
 use vbi::road::{WheelInputGenerator, WheelSchedule};
@@ -156,6 +156,101 @@ fn rear_wheel_spatial_is_the_front_wheel_delayed_exactly() {
         for n in 40..=300 {
             let (rear, front) = (sample[2 * n + 1], sample[2 * (n - 40)]);
             assert!((rear - front).abs() < 1e-12 * sigma, "n = {n}: {rear} vs {front}");
+        }
+    }
+}
+
+fn exact_trailing(model: InputModel, initial: InitialState, seed: u64) -> RandomRoad {
+    RandomRoad { trailing: TrailingWheels::Exact, ..road("D", Convention::Iso, model, initial, seed) }
+}
+
+#[test]
+fn rear_wheel_exact_is_the_front_wheel_delayed_exactly() {
+    // `trailing = "exact"`, constant 10.5 m/s, wheelbase 4.2 m: τ = 40 steps of 0.01 s,
+    // so from n = 40 on the rear wheel reads the front wheel's own value at n − 40
+    // (the interpolation weight is 0 or 1 up to the rounding of the positions;
+    // tolerance 1e-12·σ). `stationary` at constant speed has the same positions.
+    let schedule = uniform_schedule(-10.0, 10.5, 0.0, 0.01, 300, &[0.0, 4.2]);
+    for model in [InputModel::Nonstationary, InputModel::Stationary] {
+        let r = exact_trailing(model, InitialState::Stationary, 105);
+        let sigma = r.spectrum.rms();
+        for sample in ensemble(&r, &schedule, 5) {
+            for n in 40..=300 {
+                let (rear, front) = (sample[2 * n + 1], sample[2 * (n - 40)]);
+                assert!((rear - front).abs() < 1e-12 * sigma, "{model:?} n = {n}: {rear} vs {front}");
+            }
+        }
+    }
+}
+
+#[test]
+fn rear_wheel_exact_reads_the_road_where_the_front_wheel_was_while_accelerating() {
+    // Accelerating from 3 m/s at 2.5 m/s², dt = 0.01 s. Once the rear wheel (4.2 m
+    // behind) has passed the front's start, its input at time n must be the front
+    // wheel's input at the time the front was at the same point: found here by solving
+    // s(t) = s(t_n) − 4.2 in closed form for the bracketing time points, and
+    // interpolating the front input linearly in position between them (the road is a
+    // function of position, as in the spatial model). Independent of the
+    // implementation's table lookup; equal to rounding (tolerance 1e-9·σ: the
+    // closed-form positions and the tabulated ones differ by ≈ 1e-15 m).
+    let (v0, a, dt, l) = (3.0, 2.5, 0.01, 4.2);
+    let schedule = uniform_schedule(0.0, v0, a, dt, 300, &[0.0, l]);
+    let r = exact_trailing(InputModel::Nonstationary, InitialState::Stationary, 106);
+    let sigma = r.spectrum.rms();
+    let mut checked = 0;
+    for sample in ensemble(&r, &schedule, 3) {
+        for n in 0..=300 {
+            let x = schedule.front_position[n] - l;
+            if x < 0.0 {
+                continue;
+            }
+            // v0·t + a·t²/2 = x
+            let t = (-v0 + (v0 * v0 + 2.0 * a * x).sqrt()) / a;
+            let m = ((t / dt).floor() as usize).min(299);
+            let s_at = |k: usize| distance(v0, a, k as f64 * dt);
+            let w = (x - s_at(m)) / (s_at(m + 1) - s_at(m));
+            let expected = sample[2 * m] + w * (sample[2 * (m + 1)] - sample[2 * m]);
+            let rear = sample[2 * n + 1];
+            assert!((rear - expected).abs() < 1e-9 * sigma, "n = {n}: {rear} vs {expected}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 600, "only {checked} points behind the front's start");
+}
+
+#[test]
+fn rear_wheel_exact_behind_the_start_has_the_spatial_law() {
+    // Before the rear wheel reaches the front's start it reads the road continued
+    // backwards from the front's initial value. With a stationary initial state the
+    // pair (front at s0, rear at s0 − l) must have the spatial law: both variances σ²
+    // and correlation exp(−Ω_c·l) (the OU correlation, Ω_c = 2π·0.011 rad/m), here
+    // e^{−0.2903} = 0.748 at l = 4.2 m. 4000 samples: SE of a variance ≈ 2.2 %, of the
+    // correlation ≈ (1 − ρ²)/√N ≈ 0.007; tolerance Z_MAX SE. With a zero initial state
+    // the road is flat behind the start: the rear input is exactly 0 there.
+    let l = 4.2;
+    let schedule = uniform_schedule(0.0, 10.0, 0.0, 0.01, 20, &[0.0, l]);
+    let r = exact_trailing(InputModel::Nonstationary, InitialState::Stationary, 107);
+    let var = r.spectrum.rms().powi(2);
+    let samples = ensemble(&r, &schedule, SAMPLES);
+    let (front, front_se) = ensemble_moment(&samples, 0, 0);
+    let (rear, rear_se) = ensemble_moment(&samples, 1, 1);
+    let (cross, _) = ensemble_moment(&samples, 0, 1);
+    let rho = cross / (front * rear).sqrt();
+    let rho_expected = (-2.0 * PI * 0.011 * l).exp();
+    let rho_se = (1.0 - rho_expected * rho_expected) / (SAMPLES as f64).sqrt();
+    println!(
+        "behind the start: front var/σ² = {:.4}, rear var/σ² = {:.4}, correlation {rho:.4} (OU {rho_expected:.4})",
+        front / var,
+        rear / var
+    );
+    assert!(((front - var) / front_se).abs() < Z_MAX, "front variance {front} vs {var}");
+    assert!(((rear - var) / rear_se).abs() < Z_MAX, "rear variance {rear} vs {var}");
+    assert!(((rho - rho_expected) / rho_se).abs() < Z_MAX, "correlation {rho} vs {rho_expected}");
+
+    let zero = exact_trailing(InputModel::Nonstationary, InitialState::Zero, 108);
+    for sample in ensemble(&zero, &schedule, 3) {
+        for n in 0..=20 {
+            assert_eq!(sample[2 * n + 1], 0.0, "zero initial state: rear input at n = {n} behind the start");
         }
     }
 }

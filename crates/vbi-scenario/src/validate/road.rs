@@ -9,7 +9,7 @@ use crate::raw::{RawRoad, S};
 use crate::road::{
     AnalysisMethod, ConventionSetting, DEFAULT_CHARACTERISTIC_K, DEFAULT_CUTOFF, DEFAULT_GRID_STEP, DEFAULT_N_MAX,
     DEFAULT_N_MIN, DEFAULT_SEED, DEFAULT_WAVINESS, InitialStateSetting, InputModelSetting, ROAD_CLASSES,
-    RandomRoadSettings, RoadSettings, RoadSpectrumSettings, SpectrumShapeSetting,
+    RandomRoadSettings, RoadSettings, RoadSpectrumSettings, SpectrumShapeSetting, TrailingSetting,
 };
 
 const COEFFICIENT: Quantity = q("roughness coefficient Gd(n0)", "m³", Lower::Positive, 1.0);
@@ -303,6 +303,43 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawRoad>>, warnings: &mut Warnin
         None => 1,
     };
 
+    let trailing = match ctx.word_or("road.trailing", r.trailing.as_ref(), &["pade", "exact"], "pade")? {
+        "exact" => TrailingSetting::Exact,
+        _ => TrailingSetting::Pade,
+    };
+    if let Some(t) = &r.trailing
+        && model == InputModelSetting::Spatial
+        && trailing == TrailingSetting::Pade
+    {
+        return Err(ctx.conflict(
+            "road.trailing",
+            Some(t.span()),
+            "`road.trailing` = \"pade\" applies to the time-domain inputs (\"nonstationary\", \"stationary\"), \
+             but `road.input` = \"spatial\", whose trailing wheels are always exact"
+                .into(),
+            "time-domain inputs only",
+            "remove `trailing` (or write \"exact\", which is what the spatial model does); for a Padé delay under \
+             covariance propagation of the spatial model, use `pade_order`"
+                .into(),
+        ));
+    }
+
+    if let Some(t) = &r.trailing
+        && trailing == TrailingSetting::Exact
+        && analysis == AnalysisMethod::Covariance
+    {
+        return Err(ctx.conflict(
+            "road.trailing",
+            Some(t.span()),
+            "`road.trailing` = \"exact\" cannot be used with `road.analysis` = \"covariance\": the exact delay \
+             has no finite-dimensional filter to propagate"
+                .into(),
+            "no finite filter",
+            "use `trailing = \"pade\"` (the default) for covariance propagation, or Monte Carlo for the exact delay"
+                .into(),
+        ));
+    }
+
     Ok(RoadOut {
         road: RoadSettings::Random(RandomRoadSettings {
             spectrum: RoadSpectrumSettings { class, coefficient, convention, shape },
@@ -314,6 +351,7 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawRoad>>, warnings: &mut Warnin
             analysis,
             characteristic_k,
             pade_order,
+            trailing,
         }),
         samples,
         seed,

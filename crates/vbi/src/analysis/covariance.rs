@@ -49,7 +49,7 @@ use super::single::impact_factor;
 use crate::error::VbiError;
 use crate::model::Model;
 use crate::road::WheelSchedule;
-use crate::road::inputs::{InitialState, InputModel, RandomRoad, RoadStateSpace};
+use crate::road::inputs::{InitialState, InputModel, RandomRoad, RoadStateSpace, TrailingWheels};
 use crate::road::spectrum::SpectrumShape;
 use crate::solve::gemv_add;
 use crate::solve::{NewmarkCoefficients, StepOperator, StepPlan};
@@ -247,6 +247,16 @@ impl RoadFilter {
             return Err(VbiError::Road(format!(
                 "pade_order = {pade_order} applies to the spatial model only; the `{}` model is itself \
                  the order-1 Padé filter (use 1)",
+                road.model.name()
+            )));
+        }
+        if matches!(road.model, InputModel::Nonstationary | InputModel::Stationary)
+            && road.trailing == TrailingWheels::Exact
+            && schedule.wheel_offsets.iter().any(|&d| d > 0.0)
+        {
+            return Err(VbiError::Road(format!(
+                "covariance propagation needs a finite-dimensional filter, and the exact delay of the trailing \
+                 wheels (trailing = \"exact\") has none; use trailing = \"pade\" with `{}`, or Monte Carlo",
                 road.model.name()
             )));
         }

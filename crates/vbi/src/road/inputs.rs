@@ -26,6 +26,7 @@
 //! the number of threads or the order in which samples are evaluated.
 
 use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::profile::{GriddedProfile, harmonic_profile, moving_average, ou_profile_anchored};
@@ -72,6 +73,45 @@ impl InputModel {
             Self::Nonstationary => "nonstationary",
             Self::Stationary => "stationary",
             Self::Smooth => "smooth",
+        }
+    }
+}
+
+/// How the time-domain models (`nonstationary`, `stationary`) give the trailing
+/// wheels' inputs. The spatial model's trailing wheels are always exact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TrailingWheels {
+    /// The paper's Eq. 24: a first-order Padé approximation of the delay τ = l/v,
+    /// integrated through p = q_r + q_f (the default).
+    #[default]
+    Pade,
+    /// The exact delay: each trailing wheel sees the road the front wheel saw at the
+    /// same point (at constant speed, q_r(t) = q_f(t − l/v)). Between the front wheel's
+    /// time points the road is interpolated linearly; behind the front's start it is
+    /// continued backwards from the front's initial value with the exact OU step on
+    /// the `grid_step` grid (zero for a zero initial state). For `stationary` the
+    /// positions are the virtual ones, v0·t, so the delay is l/v0.
+    Exact,
+}
+
+impl TrailingWheels {
+    /// Canonical names, in declaration order.
+    pub const NAMES: &[&str] = &["pade", "exact"];
+
+    /// Parse `"pade"` (or `"padé"`) or `"exact"` (case-insensitive).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name.trim().to_lowercase().as_str() {
+            "pade" | "padé" => Some(Self::Pade),
+            "exact" => Some(Self::Exact),
+            _ => None,
+        }
+    }
+
+    /// The canonical name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Pade => "pade",
+            Self::Exact => "exact",
         }
     }
 }
@@ -125,11 +165,13 @@ pub struct RandomRoad {
     /// Tyre contact length of the moving-average filter, m (`None`, the default: off).
     /// Spatial model only.
     pub patch_length: Option<f64>,
+    /// Trailing wheels of the time-domain models (default: the paper's Padé delay).
+    pub trailing: TrailingWheels,
 }
 
 impl RandomRoad {
     /// A road with the given spectrum, model and seed, and the defaults: stationary
-    /// initial state, 0.05 m grid, no tyre patch.
+    /// initial state, 0.05 m grid, no tyre patch, Padé trailing wheels.
     pub fn new(spectrum: RoadSpectrum, model: InputModel, seed: u64) -> Self {
         Self {
             spectrum,
@@ -138,6 +180,7 @@ impl RandomRoad {
             seed,
             grid_step: DEFAULT_GRID_STEP,
             patch_length: None,
+            trailing: TrailingWheels::Pade,
         }
     }
 
@@ -278,7 +321,13 @@ impl RandomRoad {
     /// The per-step exact transitions and noise factors of the time-domain models on
     /// `schedule`: they depend on the step's Δs only, so every sample shares them.
     fn time_domain_plan(&self, schedule: &WheelSchedule) -> Result<TimeDomainPlan, VbiError> {
-        let (space, index) = self.state_space(schedule)?;
+        let exact = self.trailing == TrailingWheels::Exact;
+        let (space, index) = if exact {
+            let space = RoadStateSpace::new(self.spectrum.filter_rate(), self.spectrum.filter_gain(), Vec::new())?;
+            (space, vec![0; schedule.wheel_count()])
+        } else {
+            self.state_space(schedule)?
+        };
         let dim = space.dimension();
         let points = schedule.point_count();
         let stationary = space.stationary_covariance();
@@ -322,6 +371,22 @@ impl RandomRoad {
             initial_factor,
             steps,
             factors,
+            delay: exact.then(|| {
+                let positions: Vec<f64> = match stationary_step {
+                    Some(ds) => {
+                        let start = schedule.front_position.first().copied().unwrap_or(0.0);
+                        (0..points).map(|n| start + n as f64 * ds).collect()
+                    }
+                    None => schedule.front_position.clone(),
+                };
+                DelayTaps::new(
+                    &positions,
+                    &schedule.wheel_offsets,
+                    self.grid_step,
+                    self.spectrum.filter_rate(),
+                    stationary[0],
+                )
+            }),
         })
     }
 }
@@ -340,16 +405,79 @@ struct TimeDomainPlan {
     steps: Vec<Option<usize>>,
     /// Distinct (transition Φ, lower Cholesky factor of Q), row-major dim².
     factors: Vec<(Vec<f64>, Vec<f64>)>,
+    /// [`TrailingWheels::Exact`]: how every wheel's input is read off the front
+    /// process (`None` for the Padé model, whose state holds the trailing wheels).
+    delay: Option<DelayTaps>,
+}
+
+/// The exact delay of [`TrailingWheels::Exact`], shared by all samples.
+///
+/// The front process is the road at the front axle's (possibly virtual) positions
+/// `P_n`; a wheel at offset `l` is at `P_n − l`. Behind the start (`P_n − l < P_0`) the
+/// road continues backwards from the front's initial value on a grid of step `h`, with
+/// the exact backward OU step (the stationary OU process is reversible), or is zero for
+/// a zero initial state. Values between grid points are interpolated linearly, as the
+/// spatial model does on its grid.
+struct DelayTaps {
+    /// Backward grid points (each h further behind P_0).
+    behind: usize,
+    /// exp(−Ω_c·h), the backward OU transition over one grid step.
+    behind_transition: f64,
+    /// √(σ²·(1 − exp(−2Ω_c·h))), its noise standard deviation, m.
+    behind_noise: f64,
+    /// Per `[point][wheel]`: `(a, b, w)`, the input being `v[a] + w·(v[b] − v[a])` with
+    /// `v` = the front values at the `points` time points, then the `behind` backward
+    /// grid values.
+    taps: Vec<(usize, usize, f64)>,
+}
+
+impl DelayTaps {
+    /// Taps for wheels at `offsets` behind the front positions `positions` (non-decreasing).
+    fn new(positions: &[f64], offsets: &[f64], grid_step: f64, rate: f64, variance: f64) -> Self {
+        let points = positions.len();
+        let start = positions.first().copied().unwrap_or(0.0);
+        let longest = offsets.iter().fold(0.0f64, |m, &d| m.max(d));
+        let behind = if longest > 0.0 { (longest / grid_step).ceil() as usize + 1 } else { 0 };
+        let behind_transition = (-rate * grid_step).exp();
+        let behind_noise = (variance * (1.0 - behind_transition * behind_transition)).max(0.0).sqrt();
+        // Backward value k (k = 0 is the front's initial value, index 0 of `v`).
+        let back = |k: usize| if k == 0 { 0 } else { points + k - 1 };
+        let mut taps = Vec::with_capacity(points * offsets.len());
+        for &p in positions {
+            for &d in offsets {
+                if d <= 0.0 {
+                    let n = taps.len() / offsets.len();
+                    taps.push((n, n, 0.0));
+                    continue;
+                }
+                let x = p - d;
+                if x >= start {
+                    // Last m with P_m ≤ x (x ≤ P_n, so m ≤ n).
+                    let m = positions.partition_point(|&q| q <= x).saturating_sub(1);
+                    let tap = match positions.get(m + 1) {
+                        Some(&next) if next > positions[m] => {
+                            (m, m + 1, ((x - positions[m]) / (next - positions[m])).clamp(0.0, 1.0))
+                        }
+                        _ => (m, m, 0.0),
+                    };
+                    taps.push(tap);
+                } else {
+                    let y = (start - x) / grid_step;
+                    let k = (y.floor() as usize).min(behind.saturating_sub(1));
+                    taps.push((back(k), back(k + 1), (y - k as f64).clamp(0.0, 1.0)));
+                }
+            }
+        }
+        Self { behind, behind_transition, behind_noise, taps }
+    }
 }
 
 impl TimeDomainPlan {
-    /// Run the state recursion of one sample and hand every elevation value to
-    /// `put(k, value)`, `k` in the layout of [`WheelInputGenerator::generate`]
-    /// (`[point][wheel]`). The dimension is a constant so the small matrix products
-    /// unroll; the arithmetic (and so every value) is that of [`Self::run_any`].
-    fn run_fixed<const D: usize>(&self, sample: u64, mut put: impl FnMut(usize, f64)) {
-        let wheels = self.wheels;
-        let mut rng = sample_rng(self.seed, sample);
+    /// Run the state recursion of one sample from `rng` and hand the state at every
+    /// time point to `visit(n, state)`. The dimension is a constant so the small
+    /// matrix products unroll; the arithmetic (and so every value) is that of
+    /// [`Self::run_any`].
+    fn run_fixed<const D: usize>(&self, rng: &mut ChaCha8Rng, mut visit: impl FnMut(usize, &[f64])) {
         let mut state = [0.0f64; D];
         let mut xi = [0.0f64; D];
         let lower_times_xi = |factor: &[f64], xi: &[f64; D], i: usize| {
@@ -369,9 +497,7 @@ impl TimeDomainPlan {
             }
         }
         for n in 0..self.points {
-            for (j, &k) in self.index.iter().enumerate() {
-                put(n * wheels + j, if k == 0 { state[0] } else { state[k] - state[0] });
-            }
+            visit(n, &state);
             if n + 1 == self.points {
                 break;
             }
@@ -393,19 +519,53 @@ impl TimeDomainPlan {
         }
     }
 
-    /// [`Self::run_fixed`] for the samples `first..first + count` at once, lane `s` of a
-    /// structure-of-arrays block of `stride` lanes (elevation value `k` of sample
-    /// `first + s` at `k·stride + s`). Each lane draws from its own stream in the same
-    /// order and does the same arithmetic as `run_fixed`, so the values are identical;
-    /// the update runs across lanes, which vectorizes.
-    fn run_block_fixed<const D: usize>(&self, first: u64, count: usize, elevation: &mut [f64], stride: usize) {
-        let wheels = self.wheels;
-        let mut rngs: Vec<_> = (0..count).map(|lane| sample_rng(self.seed, first + lane as u64)).collect();
-        // [component][lane]
+    /// The same recursion for any dimension.
+    fn run_any(&self, rng: &mut ChaCha8Rng, mut visit: impl FnMut(usize, &[f64])) {
+        let dim = self.dim;
+        let mut state = vec![0.0f64; dim];
+        let mut noise = vec![0.0f64; dim];
+        let mut next = vec![0.0f64; dim];
+        if self.initial == InitialState::Stationary {
+            draw(&self.initial_factor, dim, &mut noise, rng);
+            state.copy_from_slice(&noise);
+        }
+        for n in 0..self.points {
+            visit(n, &state);
+            if n + 1 == self.points {
+                break;
+            }
+            let Some(f) = self.steps[n] else { continue };
+            let (transition, factor) = &self.factors[f];
+            draw(factor, dim, &mut noise, rng);
+            for i in 0..dim {
+                let row = &transition[i * dim..(i + 1) * dim];
+                next[i] = row.iter().zip(state.iter()).map(|(a, x)| a * x).sum::<f64>() + noise[i];
+            }
+            state.copy_from_slice(&next);
+        }
+    }
+
+    fn run(&self, rng: &mut ChaCha8Rng, visit: impl FnMut(usize, &[f64])) {
+        match self.dim {
+            1 => self.run_fixed::<1>(rng, visit),
+            2 => self.run_fixed::<2>(rng, visit),
+            3 => self.run_fixed::<3>(rng, visit),
+            4 => self.run_fixed::<4>(rng, visit),
+            _ => self.run_any(rng, visit),
+        }
+    }
+
+    /// [`Self::run_fixed`] for `rngs.len()` samples at once. The state is handed to
+    /// `visit(n, state)` laid out `[component][lane]` (`rngs.len()` lanes). Each lane
+    /// draws from its own stream in the same order and does the same arithmetic as
+    /// `run_fixed`, so the values are identical; the update runs across lanes, which
+    /// vectorizes.
+    fn run_block_fixed<const D: usize>(&self, rngs: &mut [ChaCha8Rng], mut visit: impl FnMut(usize, &[f64])) {
+        let count = rngs.len();
         let mut state = vec![0.0f64; D * count];
         let mut xi = vec![0.0f64; D * count];
         let mut next = vec![0.0f64; D * count];
-        let draw_all = |xi: &mut [f64], rngs: &mut [rand_chacha::ChaCha8Rng]| {
+        let draw_all = |xi: &mut [f64], rngs: &mut [ChaCha8Rng]| {
             for (lane, rng) in rngs.iter_mut().enumerate() {
                 for d in 0..D {
                     xi[d * count + lane] = rng.sample(StandardNormal);
@@ -434,77 +594,89 @@ impl TimeDomainPlan {
             }
         };
         if self.initial == InitialState::Stationary {
-            draw_all(&mut xi, &mut rngs);
+            draw_all(&mut xi, rngs);
             let factor = &self.initial_factor[..D * D];
             affine(factor, &[], factor, &xi, false, &mut state);
         }
         for n in 0..self.points {
-            for (j, &k) in self.index.iter().enumerate() {
-                let row = &mut elevation[(n * wheels + j) * stride..(n * wheels + j) * stride + count];
-                if k == 0 {
-                    row.copy_from_slice(&state[..count]);
-                } else {
-                    for ((e, sk), s0) in row.iter_mut().zip(&state[k * count..(k + 1) * count]).zip(&state[..count]) {
-                        *e = sk - s0;
-                    }
-                }
-            }
+            visit(n, &state);
             if n + 1 == self.points {
                 break;
             }
             let Some(f) = self.steps[n] else { continue };
             let (transition, factor) = &self.factors[f];
-            draw_all(&mut xi, &mut rngs);
+            draw_all(&mut xi, rngs);
             affine(&transition[..D * D], &state, &factor[..D * D], &xi, true, &mut next);
             std::mem::swap(&mut state, &mut next);
         }
     }
 
-    /// The same recursion for any dimension.
-    fn run_any(&self, sample: u64, mut put: impl FnMut(usize, f64)) {
-        let dim = self.dim;
-        let wheels = self.wheels;
-        let mut rng = sample_rng(self.seed, sample);
-        let mut state = vec![0.0f64; dim];
-        let mut noise = vec![0.0f64; dim];
-        let mut next = vec![0.0f64; dim];
-        if self.initial == InitialState::Stationary {
-            draw(&self.initial_factor, dim, &mut noise, &mut rng);
-            state.copy_from_slice(&noise);
-        }
-        for n in 0..self.points {
-            for (j, &k) in self.index.iter().enumerate() {
-                put(n * wheels + j, if k == 0 { state[0] } else { state[k] - state[0] });
+    /// The states of `rngs.len()` samples, `[component][lane]`, at every time point.
+    fn run_block(&self, rngs: &mut [ChaCha8Rng], mut visit: impl FnMut(usize, &[f64])) {
+        let count = rngs.len();
+        match self.dim {
+            1 => self.run_block_fixed::<1>(rngs, visit),
+            2 => self.run_block_fixed::<2>(rngs, visit),
+            3 => self.run_block_fixed::<3>(rngs, visit),
+            4 => self.run_block_fixed::<4>(rngs, visit),
+            dim => {
+                // One lane at a time, gathered into the block layout per time point.
+                let mut states = vec![0.0f64; self.points * dim * count];
+                for (lane, rng) in rngs.iter_mut().enumerate() {
+                    self.run_any(rng, |n, state| {
+                        for (d, x) in state.iter().enumerate() {
+                            states[(n * dim + d) * count + lane] = *x;
+                        }
+                    });
+                }
+                for n in 0..self.points {
+                    visit(n, &states[n * dim * count..(n + 1) * dim * count]);
+                }
             }
-            if n + 1 == self.points {
-                break;
-            }
-            let Some(f) = self.steps[n] else { continue };
-            let (transition, factor) = &self.factors[f];
-            draw(factor, dim, &mut noise, &mut rng);
-            for i in 0..dim {
-                let row = &transition[i * dim..(i + 1) * dim];
-                next[i] = row.iter().zip(state.iter()).map(|(a, x)| a * x).sum::<f64>() + noise[i];
-            }
-            state.copy_from_slice(&next);
         }
     }
 
-    fn run(&self, sample: u64, put: impl FnMut(usize, f64)) {
-        match self.dim {
-            1 => self.run_fixed::<1>(sample, put),
-            2 => self.run_fixed::<2>(sample, put),
-            3 => self.run_fixed::<3>(sample, put),
-            4 => self.run_fixed::<4>(sample, put),
-            _ => self.run_any(sample, put),
+    /// The wheel input of state index `k` (0: the front process; k ≥ 1: p_k − q_f).
+    fn wheel_value(state: &[f64], k: usize, stride: usize, lane: usize) -> f64 {
+        if k == 0 { state[lane] } else { state[k * stride + lane] - state[lane] }
+    }
+
+    /// The backward continuation behind the start of [`DelayTaps`], drawn from `rng`
+    /// after the front process: `values[points + k − 1]` is the road k grid steps
+    /// behind P_0 (zero for a zero initial state, where the road starts flat at P_0).
+    fn fill_behind(&self, delay: &DelayTaps, rng: &mut ChaCha8Rng, values: &mut [f64], stride: usize, lane: usize) {
+        if self.initial == InitialState::Zero {
+            return;
+        }
+        let mut g = values[lane];
+        for k in 0..delay.behind {
+            let xi: f64 = rng.sample(StandardNormal);
+            g = delay.behind_transition * g + delay.behind_noise * xi;
+            values[(self.points + k) * stride + lane] = g;
         }
     }
 }
 
 impl PreparedInputs for TimeDomainPlan {
     fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        self.run(sample, |k, value| elevation[k] = value);
-        let (wheels, dt) = (self.wheels, self.time_step);
+        let mut rng = sample_rng(self.seed, sample);
+        let wheels = self.wheels;
+        match &self.delay {
+            None => self.run(&mut rng, |n, state| {
+                for (j, &k) in self.index.iter().enumerate() {
+                    elevation[n * wheels + j] = Self::wheel_value(state, k, 1, 0);
+                }
+            }),
+            Some(delay) => {
+                let mut values = vec![0.0; self.points + delay.behind];
+                self.run(&mut rng, |n, state| values[n] = state[0]);
+                self.fill_behind(delay, &mut rng, &mut values, 1, 0);
+                for (e, &(a, b, w)) in elevation.iter_mut().zip(&delay.taps) {
+                    *e = values[a] + w * (values[b] - values[a]);
+                }
+            }
+        }
+        let dt = self.time_step;
         rate[..wheels].fill(0.0);
         for i in wheels..self.points * wheels {
             rate[i] = (elevation[i] - elevation[i - wheels]) / dt;
@@ -512,23 +684,42 @@ impl PreparedInputs for TimeDomainPlan {
     }
 
     fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
-        match self.dim {
-            1 => self.run_block_fixed::<1>(first, count, elevation, stride),
-            2 => self.run_block_fixed::<2>(first, count, elevation, stride),
-            3 => self.run_block_fixed::<3>(first, count, elevation, stride),
-            4 => self.run_block_fixed::<4>(first, count, elevation, stride),
-            _ => {
-                for lane in 0..count {
-                    self.run_any(first + lane as u64, |k, value| elevation[k * stride + lane] = value);
+        let wheels = self.wheels;
+        let mut rngs: Vec<ChaCha8Rng> = (0..count).map(|lane| sample_rng(self.seed, first + lane as u64)).collect();
+        match &self.delay {
+            None => self.run_block(&mut rngs, |n, state| {
+                for (j, &k) in self.index.iter().enumerate() {
+                    let row = &mut elevation[(n * wheels + j) * stride..(n * wheels + j) * stride + count];
+                    for (lane, e) in row.iter_mut().enumerate() {
+                        *e = Self::wheel_value(state, k, count, lane);
+                    }
+                }
+            }),
+            Some(delay) => {
+                // [front value at each point, then the backward grid][lane]
+                let mut values = vec![0.0; (self.points + delay.behind) * count];
+                self.run_block(&mut rngs, |n, state| {
+                    values[n * count..(n + 1) * count].copy_from_slice(&state[..count])
+                });
+                for (lane, rng) in rngs.iter_mut().enumerate() {
+                    self.fill_behind(delay, rng, &mut values, count, lane);
+                }
+                for (i, &(a, b, w)) in delay.taps.iter().enumerate() {
+                    let (va, vb) = (&values[a * count..(a + 1) * count], &values[b * count..(b + 1) * count]);
+                    for ((e, xa), xb) in elevation[i * stride..i * stride + count].iter_mut().zip(va).zip(vb) {
+                        *e = xa + w * (xb - xa);
+                    }
                 }
             }
         }
-        let (wheels, dt) = (self.wheels, self.time_step);
-        rate[..wheels * stride].fill(0.0);
+        let dt = self.time_step;
+        for row in rate[..wheels * stride].chunks_mut(stride) {
+            row[..count].fill(0.0);
+        }
         for i in wheels..self.points * wheels {
             let (before, current) = elevation.split_at(i * stride);
-            let previous = &before[(i - wheels) * stride..(i - wheels + 1) * stride];
-            for ((r, e), e_prev) in rate[i * stride..(i + 1) * stride].iter_mut().zip(&current[..stride]).zip(previous)
+            let previous = &before[(i - wheels) * stride..(i - wheels) * stride + count];
+            for ((r, e), e_prev) in rate[i * stride..i * stride + count].iter_mut().zip(&current[..count]).zip(previous)
             {
                 *r = (e - e_prev) / dt;
             }
