@@ -110,6 +110,7 @@ pub fn road_generator(
                 rms: None,
                 rms_other_convention: None,
                 seed: None,
+                trailing: None,
             },
         )),
         RoadSettings::Random(settings) => {
@@ -153,6 +154,8 @@ pub fn road_generator(
                 rms: Some(sp.rms()),
                 rms_other_convention: Some((other.name().to_string(), sp.with_convention(other).rms())),
                 seed: Some(road.seed),
+                trailing: matches!(road.model, InputModel::Nonstationary | InputModel::Stationary)
+                    .then(|| road.trailing.name().to_string()),
             };
             Ok((Box::new(road), facts))
         }
@@ -188,6 +191,7 @@ pub fn road_generator(
                 rms: None,
                 rms_other_convention: None,
                 seed: None,
+                trailing: None,
             };
             Ok((Box::new(ProfileInputs { profile, label }), facts))
         }

@@ -18,6 +18,9 @@ pub struct RoadFacts {
     pub rms_other_convention: Option<(String, f64)>,
     /// Seed.
     pub seed: Option<u64>,
+    /// Trailing-wheel model of the time-domain inputs ("pade" or "exact"; None for the
+    /// other roads).
+    pub trailing: Option<String>,
 }
 
 fn stats_json(s: &SummaryStats) -> Value {
@@ -78,6 +81,7 @@ fn header(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts) -> serde
             "rms_roughness": road.rms,
             "rms_roughness_other_convention": road.rms_other_convention.as_ref().map(|(c, v)| json!({"convention": c, "rms": v})),
             "seed": road.seed,
+            "trailing": road.trailing,
         }),
     );
     m.insert("seed".into(), json!(road.seed));
