@@ -624,3 +624,43 @@ fn stationary_covariance_solves_the_lyapunov_equation() {
     assert!((&pb * &pa - &pc).amax() < 1e-13);
     assert!((&pb * &qa * pb.transpose() + &qb - &qc).amax() < 1e-13 * spectrum.variance());
 }
+
+#[test]
+fn block_fill_equals_one_sample_fill_bit_for_bit() {
+    // The Monte Carlo engine fills a block of samples at once (`fill_block`, lanes of a
+    // structure-of-arrays block); it must give exactly the values of the one-sample
+    // `fill` and of `generate`. Cases: every random model, both trailing-wheel models,
+    // both initial states, an accelerating schedule, and five trailing offsets (state
+    // dimension 6, beyond the specialized 1–4). Exact: the same arithmetic in the same
+    // order per sample.
+    let offsets = [0.0, 1.3, 4.2, 5.5, 7.0, 9.1];
+    let schedule = uniform_schedule(0.0, 8.0, 1.5, 0.01, 120, &offsets);
+    let (first, count, stride) = (3u64, 5usize, 8usize);
+    for model in [InputModel::Spatial, InputModel::Nonstationary, InputModel::Stationary] {
+        for trailing in [TrailingWheels::Pade, TrailingWheels::Exact] {
+            for initial in [InitialState::Stationary, InitialState::Zero] {
+                for wheels in [2usize, offsets.len()] {
+                    let schedule = WheelSchedule { wheel_offsets: offsets[..wheels].to_vec(), ..schedule.clone() };
+                    let size = schedule.point_count() * wheels;
+                    let r = RandomRoad { trailing, ..road("C", Convention::Iso, model, initial, 109) };
+                    let prepared = r.prepare(&schedule);
+                    let (mut block_e, mut block_r) = (vec![0.0; size * stride], vec![0.0; size * stride]);
+                    prepared.fill_block(first, count, &mut block_e, &mut block_r, stride);
+                    for lane in 0..count {
+                        let (mut e, mut rt) = (vec![0.0; size], vec![0.0; size]);
+                        prepared.fill(first + lane as u64, &mut e, &mut rt);
+                        let (mut ge, mut gr) = (vec![0.0; size], vec![0.0; size]);
+                        r.try_generate(&schedule, first + lane as u64, &mut ge, &mut gr).unwrap();
+                        for k in 0..size {
+                            let label =
+                                format!("{model:?} {trailing:?} {initial:?} {wheels} wheels, lane {lane}, value {k}");
+                            assert_eq!(block_e[k * stride + lane].to_bits(), e[k].to_bits(), "{label}: elevation");
+                            assert_eq!(block_r[k * stride + lane].to_bits(), rt[k].to_bits(), "{label}: rate");
+                            assert_eq!(e[k].to_bits(), ge[k].to_bits(), "{label}: fill vs generate");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -474,52 +474,8 @@ impl DelayTaps {
 
 impl TimeDomainPlan {
     /// Run the state recursion of one sample from `rng` and hand the state at every
-    /// time point to `visit(n, state)`. The dimension is a constant so the small
-    /// matrix products unroll; the arithmetic (and so every value) is that of
-    /// [`Self::run_any`].
-    fn run_fixed<const D: usize>(&self, rng: &mut ChaCha8Rng, mut visit: impl FnMut(usize, &[f64])) {
-        let mut state = [0.0f64; D];
-        let mut xi = [0.0f64; D];
-        let lower_times_xi = |factor: &[f64], xi: &[f64; D], i: usize| {
-            let mut sum = factor[i * D] * xi[0];
-            for k in 1..=i {
-                sum += factor[i * D + k] * xi[k];
-            }
-            sum
-        };
-        if self.initial == InitialState::Stationary {
-            for value in xi.iter_mut() {
-                *value = rng.sample(StandardNormal);
-            }
-            let factor = &self.initial_factor[..D * D];
-            for (i, value) in state.iter_mut().enumerate() {
-                *value = lower_times_xi(factor, &xi, i);
-            }
-        }
-        for n in 0..self.points {
-            visit(n, &state);
-            if n + 1 == self.points {
-                break;
-            }
-            let Some(f) = self.steps[n] else { continue };
-            let (transition, factor) = &self.factors[f];
-            let (transition, factor) = (&transition[..D * D], &factor[..D * D]);
-            for value in xi.iter_mut() {
-                *value = rng.sample(StandardNormal);
-            }
-            let mut next = [0.0f64; D];
-            for (i, value) in next.iter_mut().enumerate() {
-                let mut sum = transition[i * D] * state[0];
-                for k in 1..D {
-                    sum += transition[i * D + k] * state[k];
-                }
-                *value = sum + lower_times_xi(factor, &xi, i);
-            }
-            state = next;
-        }
-    }
-
-    /// The same recursion for any dimension.
+    /// time point to `visit(n, state)`, for any dimension (the block version below
+    /// specializes dimensions 1–4 and does the same arithmetic).
     fn run_any(&self, rng: &mut ChaCha8Rng, mut visit: impl FnMut(usize, &[f64])) {
         let dim = self.dim;
         let mut state = vec![0.0f64; dim];
@@ -545,21 +501,17 @@ impl TimeDomainPlan {
         }
     }
 
+    /// The states of one sample at every time point (a block of one lane).
     fn run(&self, rng: &mut ChaCha8Rng, visit: impl FnMut(usize, &[f64])) {
-        match self.dim {
-            1 => self.run_fixed::<1>(rng, visit),
-            2 => self.run_fixed::<2>(rng, visit),
-            3 => self.run_fixed::<3>(rng, visit),
-            4 => self.run_fixed::<4>(rng, visit),
-            _ => self.run_any(rng, visit),
-        }
+        self.run_block(std::slice::from_mut(rng), visit);
     }
 
-    /// [`Self::run_fixed`] for `rngs.len()` samples at once. The state is handed to
+    /// [`Self::run_any`] for `rngs.len()` samples at once, with the dimension a
+    /// constant so that the small matrix products unroll. The state is handed to
     /// `visit(n, state)` laid out `[component][lane]` (`rngs.len()` lanes). Each lane
     /// draws from its own stream in the same order and does the same arithmetic as
-    /// `run_fixed`, so the values are identical; the update runs across lanes, which
-    /// vectorizes.
+    /// `run_any`, so the values do not depend on the block; the update runs across
+    /// lanes, which vectorizes.
     fn run_block_fixed<const D: usize>(&self, rngs: &mut [ChaCha8Rng], mut visit: impl FnMut(usize, &[f64])) {
         let count = rngs.len();
         let mut state = vec![0.0f64; D * count];
