@@ -259,6 +259,11 @@ impl RandomRoad {
     pub fn spatial_profile(&self, schedule: &WheelSchedule, sample: u64) -> Result<GriddedProfile, VbiError> {
         self.validate()?;
         check_schedule(schedule)?;
+        self.spatial_profile_of_checked(schedule, sample)
+    }
+
+    /// [`Self::spatial_profile`] once the road and the schedule have been checked.
+    fn spatial_profile_of_checked(&self, schedule: &WheelSchedule, sample: u64) -> Result<GriddedProfile, VbiError> {
         let mut rng = sample_rng(self.seed, sample);
         let (lo, hi) = schedule.path_extent();
         let patch = self.patch_length.unwrap_or(0.0);
@@ -679,6 +684,89 @@ impl PreparedInputs for TimeDomainPlan {
     }
 }
 
+/// What every sample of the spatial model shares on one schedule: the profile's grid
+/// does not depend on the sample, so where each wheel reads it is worked out once.
+struct SpatialPlan<'a> {
+    road: &'a RandomRoad,
+    schedule: &'a WheelSchedule,
+    /// Grid step of the profile, m.
+    step: f64,
+    /// Per `[point][wheel]`, as [`GriddedProfile`]'s `elevation` and `slope` read it.
+    taps: Vec<SpatialTap>,
+}
+
+/// Where one wheel reads the profile at one time point.
+#[derive(Debug, Clone, Copy)]
+enum SpatialTap {
+    /// Inside segment `k` at local coordinate `u`; the rate is the slope times `speed`.
+    Inside { k: usize, u: f64, speed: f64 },
+    /// Outside the grid: the value of grid point `index`, rate 0.
+    Edge { index: usize },
+}
+
+impl<'a> SpatialPlan<'a> {
+    /// The taps of `schedule`'s wheels on the grid of `road`'s profiles (the road and
+    /// the schedule must have been checked).
+    fn new(road: &'a RandomRoad, schedule: &'a WheelSchedule) -> Result<Self, VbiError> {
+        let grid = road.spatial_profile_of_checked(schedule, 0)?;
+        let last = grid.elevation.len().saturating_sub(1);
+        let wheels = schedule.wheel_count();
+        let mut taps = Vec::with_capacity(schedule.point_count() * wheels);
+        for n in 0..schedule.point_count() {
+            for j in 0..wheels {
+                let x = schedule.wheel_position(n, j);
+                taps.push(match grid.locate(x) {
+                    Some((k, u)) => SpatialTap::Inside { k, u, speed: schedule.speed[n] },
+                    None => SpatialTap::Edge { index: if x < grid.start || x.is_nan() { 0 } else { last } },
+                });
+            }
+        }
+        if grid.elevation.is_empty() {
+            return Err(VbiError::Road("the road profile has no points".into()));
+        }
+        Ok(Self { road, schedule, step: grid.step, taps })
+    }
+
+    /// Read sample `sample`'s profile at every tap: `put(i, elevation, rate)`, with
+    /// exactly the arithmetic of `GriddedProfile::elevation` and `slope` (times the
+    /// speed). NaN everywhere if the profile cannot be built.
+    fn read(&self, sample: u64, mut put: impl FnMut(usize, f64, f64)) {
+        let Ok(profile) = self.road.spatial_profile_of_checked(self.schedule, sample) else {
+            for i in 0..self.taps.len() {
+                put(i, f64::NAN, f64::NAN);
+            }
+            return;
+        };
+        let e = &profile.elevation;
+        for (i, tap) in self.taps.iter().enumerate() {
+            match *tap {
+                SpatialTap::Inside { k, u, speed } => {
+                    put(i, e[k] + u * (e[k + 1] - e[k]), (e[k + 1] - e[k]) / self.step * speed)
+                }
+                SpatialTap::Edge { index } => put(i, e[index], 0.0),
+            }
+        }
+    }
+}
+
+impl PreparedInputs for SpatialPlan<'_> {
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
+        self.read(sample, |i, e, r| {
+            elevation[i] = e;
+            rate[i] = r;
+        });
+    }
+
+    fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
+        for lane in 0..count {
+            self.read(first + lane as u64, |i, e, r| {
+                elevation[i * stride + lane] = e;
+                rate[i * stride + lane] = r;
+            });
+        }
+    }
+}
+
 fn check_schedule(schedule: &WheelSchedule) -> Result<(), VbiError> {
     let n = schedule.point_count();
     if schedule.front_position.len() != n || schedule.speed.len() != n {
@@ -955,8 +1043,13 @@ impl WheelInputGenerator for RandomRoad {
 
     fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Box<dyn PreparedInputs + 'a> {
         let time_domain = matches!(self.model, InputModel::Nonstationary | InputModel::Stationary);
-        if time_domain && self.validate().is_ok() && check_schedule(schedule).is_ok() {
-            if let Ok(plan) = self.time_domain_plan(schedule) {
+        if self.validate().is_ok() && check_schedule(schedule).is_ok() {
+            if time_domain && let Ok(plan) = self.time_domain_plan(schedule) {
+                return Box::new(plan);
+            }
+            if self.model == InputModel::Spatial
+                && let Ok(plan) = SpatialPlan::new(self, schedule)
+            {
                 return Box::new(plan);
             }
         }

@@ -51,7 +51,7 @@ impl GriddedProfile {
     /// Segment index k and local coordinate u ∈ [0, 1] of x, or `None` outside the grid
     /// (or for fewer than two points).
     #[inline]
-    fn locate(&self, x: f64) -> Option<(usize, f64)> {
+    pub(crate) fn locate(&self, x: f64) -> Option<(usize, f64)> {
         let last = self.elevation.len().checked_sub(1)?;
         if last == 0 {
             return None;
