@@ -29,7 +29,7 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use super::profile::{GriddedProfile, harmonic_profile, moving_average, ou_profile_anchored};
+use super::profile::{GriddedProfile, OuLayout, harmonic_profile, moving_average};
 use super::spectrum::{RoadSpectrum, SpectrumShape};
 use super::{PreparedInputs, RoadProfile, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
 use crate::error::VbiError;
@@ -262,6 +262,23 @@ impl RandomRoad {
         self.spatial_profile_of_checked(schedule, sample)
     }
 
+    /// The grid of the shaped spectrum's spatial profiles on `schedule`: anchored at the
+    /// front axle's starting position, covering `schedule.path_extent()` with a margin
+    /// of two grid steps plus half the tyre patch.
+    fn spatial_ou_layout(&self, schedule: &WheelSchedule) -> Result<OuLayout, VbiError> {
+        let (lo, hi) = schedule.path_extent();
+        let margin = 2.0 * self.grid_step + 0.5 * self.patch_length.unwrap_or(0.0);
+        let anchor = schedule.front_position.first().copied().unwrap_or(0.0);
+        OuLayout::new(
+            &self.spectrum,
+            anchor,
+            (anchor - lo).max(0.0) + margin,
+            (hi - anchor).max(0.0) + margin,
+            self.grid_step,
+            self.initial,
+        )
+    }
+
     /// [`Self::spatial_profile`] once the road and the schedule have been checked.
     fn spatial_profile_of_checked(&self, schedule: &WheelSchedule, sample: u64) -> Result<GriddedProfile, VbiError> {
         let mut rng = sample_rng(self.seed, sample);
@@ -270,16 +287,10 @@ impl RandomRoad {
         let margin = 2.0 * self.grid_step + 0.5 * patch;
         let profile = match self.spectrum.shape {
             SpectrumShape::Shaped { .. } => {
-                let anchor = schedule.front_position.first().copied().unwrap_or(0.0);
-                ou_profile_anchored(
-                    &self.spectrum,
-                    anchor,
-                    (anchor - lo).max(0.0) + margin,
-                    (hi - anchor).max(0.0) + margin,
-                    self.grid_step,
-                    self.initial,
-                    &mut rng,
-                )?
+                let layout = self.spatial_ou_layout(schedule)?;
+                let mut elevation = vec![0.0; layout.points()];
+                layout.generate(&mut elevation, 1, 0, &mut rng);
+                GriddedProfile { start: layout.start(), step: self.grid_step, elevation }
             }
             SpectrumShape::PowerLaw { .. } => {
                 harmonic_profile(&self.spectrum, lo - margin, hi - lo + 2.0 * margin, self.grid_step, &mut rng)?
@@ -693,6 +704,9 @@ struct SpatialPlan<'a> {
     step: f64,
     /// Per `[point][wheel]`, as [`GriddedProfile`]'s `elevation` and `slope` read it.
     taps: Vec<SpatialTap>,
+    /// The shaped spectrum without a tyre patch: the grid on which a block's profiles
+    /// are drawn lane-parallel (`None`: one profile at a time).
+    lanes_layout: Option<OuLayout>,
 }
 
 /// Where one wheel reads the profile at one time point.
@@ -724,7 +738,11 @@ impl<'a> SpatialPlan<'a> {
         if grid.elevation.is_empty() {
             return Err(VbiError::Road("the road profile has no points".into()));
         }
-        Ok(Self { road, schedule, step: grid.step, taps })
+        let lanes_layout = match (road.spectrum.shape, road.patch_length) {
+            (SpectrumShape::Shaped { .. }, None) => Some(road.spatial_ou_layout(schedule)?),
+            _ => None,
+        };
+        Ok(Self { road, schedule, step: grid.step, taps, lanes_layout })
     }
 
     /// Read sample `sample`'s profile at every tap: `put(i, elevation, rate)`, with
@@ -758,11 +776,36 @@ impl PreparedInputs for SpatialPlan<'_> {
     }
 
     fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
-        for lane in 0..count {
-            self.read(first + lane as u64, |i, e, r| {
-                elevation[i * stride + lane] = e;
-                rate[i * stride + lane] = r;
-            });
+        let Some(layout) = &self.lanes_layout else {
+            for lane in 0..count {
+                self.read(first + lane as u64, |i, e, r| {
+                    elevation[i * stride + lane] = e;
+                    rate[i * stride + lane] = r;
+                });
+            }
+            return;
+        };
+        // The block's profiles, [grid point][lane], drawn as `read` draws them.
+        let mut rngs: Vec<ChaCha8Rng> =
+            (0..count).map(|lane| sample_rng(self.road.seed, first + lane as u64)).collect();
+        let mut grid = vec![0.0; layout.points() * count];
+        layout.generate_lanes(&mut grid, &mut rngs);
+        let row = |k: usize| &grid[k * count..(k + 1) * count];
+        for (i, tap) in self.taps.iter().enumerate() {
+            let e_out = &mut elevation[i * stride..i * stride + count];
+            let r_out = &mut rate[i * stride..i * stride + count];
+            match *tap {
+                SpatialTap::Inside { k, u, speed } => {
+                    for (((e, r), a), b) in e_out.iter_mut().zip(r_out.iter_mut()).zip(row(k)).zip(row(k + 1)) {
+                        *e = a + u * (b - a);
+                        *r = (b - a) / self.step * speed;
+                    }
+                }
+                SpatialTap::Edge { index } => {
+                    e_out.copy_from_slice(row(index));
+                    r_out.fill(0.0);
+                }
+            }
         }
     }
 }

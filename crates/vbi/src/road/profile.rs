@@ -139,36 +139,124 @@ pub fn ou_profile_anchored<R: rand::Rng + ?Sized>(
     initial: InitialState,
     rng: &mut R,
 ) -> Result<GriddedProfile, VbiError> {
-    spectrum.validate()?;
-    let back = check_grid(anchor, before, step)? - 1;
-    let ahead = check_grid(anchor, after, step)? - 1;
-    if back + ahead + 1 > MAX_PROFILE_POINTS {
-        return Err(VbiError::TooLarge(format!(
-            "a road profile of {} m at a step of {step} m has too many points",
-            before + after
-        )));
+    let layout = OuLayout::new(spectrum, anchor, before, after, step, initial)?;
+    let mut elevation = vec![0.0; layout.points()];
+    layout.generate(&mut elevation, 1, 0, rng);
+    Ok(GriddedProfile { start: layout.start(), step, elevation })
+}
+
+/// The grid and the exact OU constants of [`ou_profile_anchored`], which do not depend
+/// on the sample, so that many profiles can be drawn on one layout.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct OuLayout {
+    anchor: f64,
+    step: f64,
+    /// Grid points behind and ahead of the anchor.
+    back: usize,
+    ahead: usize,
+    sigma: f64,
+    decay: f64,
+    noise: f64,
+    initial: InitialState,
+}
+
+impl OuLayout {
+    /// Check the spectrum and the grid (see [`ou_profile_anchored`]).
+    pub(crate) fn new(
+        spectrum: &RoadSpectrum,
+        anchor: f64,
+        before: f64,
+        after: f64,
+        step: f64,
+        initial: InitialState,
+    ) -> Result<Self, VbiError> {
+        spectrum.validate()?;
+        let back = check_grid(anchor, before, step)? - 1;
+        let ahead = check_grid(anchor, after, step)? - 1;
+        if back + ahead + 1 > MAX_PROFILE_POINTS {
+            return Err(VbiError::TooLarge(format!(
+                "a road profile of {} m at a step of {step} m has too many points",
+                before + after
+            )));
+        }
+        let rate = spectrum.filter_rate();
+        Ok(Self {
+            anchor,
+            step,
+            back,
+            ahead,
+            sigma: spectrum.filter_variance().sqrt(),
+            decay: (-rate * step).exp(),
+            noise: spectrum.filter_variance().sqrt() * (-(-2.0 * rate * step).exp_m1()).sqrt(),
+            initial,
+        })
     }
-    let rate = spectrum.filter_rate();
-    let sigma = spectrum.filter_variance().sqrt();
-    let decay = (-rate * step).exp();
-    let noise = sigma * (-(-2.0 * rate * step).exp_m1()).sqrt();
-    let mut elevation = vec![0.0; back + ahead + 1];
-    let pin = match initial {
-        InitialState::Stationary => sigma * rng.sample::<f64, _>(StandardNormal),
-        InitialState::Zero => 0.0,
-    };
-    elevation[back] = pin;
-    let mut q = pin;
-    for value in &mut elevation[back + 1..] {
-        q = decay * q + noise * rng.sample::<f64, _>(StandardNormal);
-        *value = q;
+
+    /// Number of grid points.
+    pub(crate) fn points(&self) -> usize {
+        self.back + self.ahead + 1
     }
-    q = pin;
-    for value in elevation[..back].iter_mut().rev() {
-        q = decay * q + noise * rng.sample::<f64, _>(StandardNormal);
-        *value = q;
+
+    /// Position of the first grid point, m.
+    pub(crate) fn start(&self) -> f64 {
+        self.anchor - self.back as f64 * self.step
     }
-    Ok(GriddedProfile { start: anchor - back as f64 * step, step, elevation })
+
+    /// Draw one profile from `rng` into `elevation[k·stride + lane]`, k = 0..points:
+    /// the pinned value at the anchor, then the points ahead of it, then those behind it
+    /// (walking away from the anchor), one standard normal each, in that order.
+    pub(crate) fn generate<R: rand::Rng + ?Sized>(
+        &self,
+        elevation: &mut [f64],
+        stride: usize,
+        lane: usize,
+        rng: &mut R,
+    ) {
+        let pin = match self.initial {
+            InitialState::Stationary => self.sigma * rng.sample::<f64, _>(StandardNormal),
+            InitialState::Zero => 0.0,
+        };
+        elevation[self.back * stride + lane] = pin;
+        let mut q = pin;
+        for k in self.back + 1..self.points() {
+            q = self.decay * q + self.noise * rng.sample::<f64, _>(StandardNormal);
+            elevation[k * stride + lane] = q;
+        }
+        q = pin;
+        for k in (0..self.back).rev() {
+            q = self.decay * q + self.noise * rng.sample::<f64, _>(StandardNormal);
+            elevation[k * stride + lane] = q;
+        }
+    }
+
+    /// [`Self::generate`] for `rngs.len()` profiles at once, laid out
+    /// `elevation[k·rngs.len() + lane]`: every lane draws in the same order and does the
+    /// same arithmetic as `generate`, and the rows are written whole.
+    pub(crate) fn generate_lanes<R: rand::Rng>(&self, elevation: &mut [f64], rngs: &mut [R]) {
+        let lanes = rngs.len();
+        let mut q = vec![0.0; lanes];
+        for (value, rng) in q.iter_mut().zip(rngs.iter_mut()) {
+            *value = match self.initial {
+                InitialState::Stationary => self.sigma * rng.sample::<f64, _>(StandardNormal),
+                InitialState::Zero => 0.0,
+            };
+        }
+        let pin = q.clone();
+        elevation[self.back * lanes..(self.back + 1) * lanes].copy_from_slice(&pin);
+        let mut step_row = |k: usize, q: &mut [f64], rngs: &mut [R]| {
+            for (value, rng) in q.iter_mut().zip(rngs.iter_mut()) {
+                *value = self.decay * *value + self.noise * rng.sample::<f64, _>(StandardNormal);
+            }
+            elevation[k * lanes..(k + 1) * lanes].copy_from_slice(q);
+        };
+        for k in self.back + 1..self.points() {
+            step_row(k, &mut q, rngs);
+        }
+        q.copy_from_slice(&pin);
+        for k in (0..self.back).rev() {
+            step_row(k, &mut q, rngs);
+        }
+    }
 }
 
 thread_local! {
