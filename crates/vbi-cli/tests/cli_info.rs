@@ -209,3 +209,27 @@ fn wheel_inputs_header_and_rows() {
     assert_code(&run(vbi().args(["road", "--wheel-inputs", "example1", "--seed", "4", "--out"]).arg(&other)), 0);
     assert_ne!(std::fs::read(&file).unwrap(), std::fs::read(&other).unwrap());
 }
+
+/// A reader that closes the pipe early (`vbi bench | head -1`) ends the program with
+/// exit code 1 and no panic report: `println!` on a closed stdout panics, and vbi turns
+/// that one panic into a quiet exit. `bench` prints its first lines after the Monte
+/// Carlo runs and the deterministic-run line ≈ 0.3 s later, after the pipe is closed.
+#[test]
+fn closed_stdout_exits_quietly() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let mut child = vbi()
+        .args(["bench", "--samples", "200", "--repeat", "1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("vbi starts");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().expect("piped stdout")).read_line(&mut first).expect("one line");
+    assert!(first.starts_with("vbi bench:"), "first line: {first}");
+    // The reader (and the pipe) is dropped here.
+    let output = child.wait_with_output().expect("vbi ends");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "a panic was reported: {stderr}");
+    assert_eq!(output.status.code(), Some(1), "exit status {:?}, stderr: {stderr}", output.status);
+}

@@ -123,6 +123,11 @@ pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: boo
     println!("sample-steps/s:       {rate:.3e}");
     println!("flop per sample-step: {flops:.0} (structural solve only; road generation not counted)");
     println!(
+        "flop bound:           {:.3e} sample-steps/s (peak / flop per sample-step; measured = {:.2} % of it)",
+        peak / flops,
+        100.0 * rate * flops / peak
+    );
+    println!(
         "achieved:             {:.3e} flop/s = {:.2} % of peak {:.3e} flop/s ({how})",
         rate * flops,
         100.0 * rate * flops / peak,
