@@ -89,7 +89,8 @@ pub enum TrailingWheels {
     /// same point (at constant speed, q_r(t) = q_f(t − l/v)). Between the front wheel's
     /// time points the road is interpolated linearly; behind the front's start it is
     /// continued backwards from the front's initial value with the exact OU step on
-    /// the `grid_step` grid (zero for a zero initial state). For `stationary` the
+    /// the `grid_step` grid (at most 10 000 points; zero for a zero initial state).
+    /// For `stationary` the
     /// positions are the virtual ones, v0·t, so the delay is l/v0.
     Exact,
 }
@@ -426,6 +427,10 @@ struct TimeDomainPlan {
     delay: Option<DelayTaps>,
 }
 
+/// Most grid points of [`DelayTaps`]' backward continuation (its step is `grid_step`, or
+/// longest offset / this when that is coarser: 0.42 mm for a 4.2 m wheelbase).
+const MAX_BEHIND_POINTS: usize = 10_000;
+
 /// The exact delay of [`TrailingWheels::Exact`], shared by all samples.
 ///
 /// The front process is the road at the front axle's (possibly virtual) positions
@@ -453,6 +458,8 @@ impl DelayTaps {
         let points = positions.len();
         let start = positions.first().copied().unwrap_or(0.0);
         let longest = offsets.iter().fold(0.0f64, |m, &d| m.max(d));
+        // At most MAX_BEHIND_POINTS grid points behind the start, whatever `grid_step`.
+        let grid_step = grid_step.max(longest / MAX_BEHIND_POINTS as f64);
         let behind = if longest > 0.0 { (longest / grid_step).ceil() as usize + 1 } else { 0 };
         let behind_transition = (-rate * grid_step).exp();
         let behind_noise = (variance * (1.0 - behind_transition * behind_transition)).max(0.0).sqrt();
@@ -695,6 +702,10 @@ impl PreparedInputs for TimeDomainPlan {
     }
 }
 
+/// Largest block of profiles [`SpatialPlan::fill_block`] draws lane-parallel, bytes;
+/// longer profiles (a very fine `grid_step`) are drawn one sample at a time.
+const LANE_PARALLEL_MAX_BYTES: usize = 64 << 20;
+
 /// What every sample of the spatial model shares on one schedule: the profile's grid
 /// does not depend on the sample, so where each wheel reads it is worked out once.
 struct SpatialPlan<'a> {
@@ -776,7 +787,9 @@ impl PreparedInputs for SpatialPlan<'_> {
     }
 
     fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
-        let Some(layout) = &self.lanes_layout else {
+        // Lane-parallel only while a block's profiles stay small (64 MB).
+        let layout = self.lanes_layout.as_ref().filter(|l| l.points() * count * 8 <= LANE_PARALLEL_MAX_BYTES);
+        let Some(layout) = layout else {
             for lane in 0..count {
                 self.read(first + lane as u64, |i, e, r| {
                     elevation[i * stride + lane] = e;
