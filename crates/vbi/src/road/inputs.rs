@@ -524,11 +524,6 @@ impl TimeDomainPlan {
         }
     }
 
-    /// The states of one sample at every time point (a block of one lane).
-    fn run(&self, rng: &mut ChaCha8Rng, visit: impl FnMut(usize, &[f64])) {
-        self.run_block(std::slice::from_mut(rng), visit);
-    }
-
     /// [`Self::run_any`] for `rngs.len()` samples at once, with the dimension a
     /// constant so that the small matrix products unroll. The state is handed to
     /// `visit(n, state)` laid out `[component][lane]` (`rngs.len()` lanes). Each lane
@@ -633,29 +628,9 @@ impl TimeDomainPlan {
 }
 
 impl PreparedInputs for TimeDomainPlan {
+    /// A block of one sample.
     fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        let mut rng = sample_rng(self.seed, sample);
-        let wheels = self.wheels;
-        match &self.delay {
-            None => self.run(&mut rng, |n, state| {
-                for (j, &k) in self.index.iter().enumerate() {
-                    elevation[n * wheels + j] = Self::wheel_value(state, k, 1, 0);
-                }
-            }),
-            Some(delay) => {
-                let mut values = vec![0.0; self.points + delay.behind];
-                self.run(&mut rng, |n, state| values[n] = state[0]);
-                self.fill_behind(delay, &mut rng, &mut values, 1, 0);
-                for (e, &(a, b, w)) in elevation.iter_mut().zip(&delay.taps) {
-                    *e = values[a] + w * (values[b] - values[a]);
-                }
-            }
-        }
-        let dt = self.time_step;
-        rate[..wheels].fill(0.0);
-        for i in wheels..self.points * wheels {
-            rate[i] = (elevation[i] - elevation[i - wheels]) / dt;
-        }
+        self.fill_block(sample, 1, elevation, rate, 1);
     }
 
     fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
@@ -779,11 +754,9 @@ impl<'a> SpatialPlan<'a> {
 }
 
 impl PreparedInputs for SpatialPlan<'_> {
+    /// A block of one sample.
     fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        self.read(sample, |i, e, r| {
-            elevation[i] = e;
-            rate[i] = r;
-        });
+        self.fill_block(sample, 1, elevation, rate, 1);
     }
 
     fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
