@@ -466,10 +466,9 @@ impl DelayTaps {
         // Backward value k (k = 0 is the front's initial value, index 0 of `v`).
         let back = |k: usize| if k == 0 { 0 } else { points + k - 1 };
         let mut taps = Vec::with_capacity(points * offsets.len());
-        for &p in positions {
+        for (n, &p) in positions.iter().enumerate() {
             for &d in offsets {
                 if d <= 0.0 {
-                    let n = taps.len() / offsets.len();
                     taps.push((n, n, 0.0));
                     continue;
                 }
