@@ -73,6 +73,11 @@ pub struct ScenarioSpec {
     pub vehicle_model: String,
     /// The `[vehicle.parameters]` overrides (name, value), sorted by name.
     pub vehicle_parameters: Vec<(String, f64)>,
+    /// Load transfer, slope terms, brake split (`[vehicle]`) and the deck's surface
+    /// offset (`bridge.surface_offset`).
+    pub longitudinal: vbi::model::LongitudinalForces,
+    /// The vehicle's state at t = 0 (`vehicle.entry_state`, default equilibrium).
+    pub entry: vbi::model::EntryState,
     /// Doubtful but legal settings (render them before running).
     pub warnings: Vec<ScenarioWarning>,
     /// Spans of the top-level tables, for build-time diagnostics.
@@ -174,11 +179,13 @@ fn parse_inner(
 
     let mut warnings = validate::Warnings::default();
     let bridge = validate::bridge::validate(&ctx, raw.bridge)?;
-    let vehicle = validate::vehicle::validate(&ctx, raw.vehicle)?;
+    let vehicle = validate::vehicle::validate(&ctx, raw.vehicle, &mut warnings)?;
     let (motion, run_length) = validate::motion::motion(&ctx, raw.motion)?;
     let solver = validate::motion::solver(&ctx, raw.solver, &mut warnings)?;
     let probes = validate::motion::probes(&ctx, raw.output, &bridge.spec.spans, bridge.length)?;
     let road = validate::road::validate(&ctx, raw.road, &mut warnings)?;
+    validate::vehicle::check_entry(&ctx, vehicle.entry, vehicle.entry_span.clone(), &road.road)?;
+    let longitudinal = vbi::model::LongitudinalForces { surface_offset: bridge.surface_offset, ..vehicle.longitudinal };
 
     let sweep =
         if check_sweep { validate_sweep(&ctx, text, origin, overrides, sweep_span, raw_sweep)? } else { Vec::new() };
@@ -200,6 +207,8 @@ fn parse_inner(
         origin: origin.to_string(),
         vehicle_model: vehicle.model.to_string(),
         vehicle_parameters: vehicle.parameters,
+        longitudinal,
+        entry: vehicle.entry,
         warnings: warnings.0,
         table_spans,
     })
@@ -353,6 +362,8 @@ impl ScenarioSpec {
             solver: self.solver,
             probes: self.probes.clone(),
             gravity: self.gravity,
+            longitudinal: self.longitudinal,
+            entry: self.entry,
         })
     }
 

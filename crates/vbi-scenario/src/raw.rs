@@ -59,6 +59,7 @@ pub(crate) struct RawBridge {
     pub modes: Option<S<i64>>,
     pub elements_per_span: Option<S<i64>>,
     pub bearing_stiffness: Option<S<f64>>,
+    pub surface_offset: Option<S<f64>>,
     pub supports: Option<S<Vec<S<RawSupport>>>>,
     pub damping: Option<S<RawDamping>>,
     pub segments: Option<S<Vec<S<RawSegment>>>>,
@@ -147,6 +148,10 @@ pub(crate) struct RawVehicle {
     pub model: Option<S<String>>,
     pub gravity: Option<S<f64>>,
     pub parameters: Option<S<BTreeMap<S<String>, S<f64>>>>,
+    pub load_transfer: Option<S<bool>>,
+    pub slope_inertia: Option<S<bool>>,
+    pub brake_front_share: Option<S<f64>>,
+    pub entry_state: Option<S<String>>,
 }
 
 #[derive(Debug, Deserialize)]

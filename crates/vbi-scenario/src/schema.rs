@@ -13,6 +13,7 @@ pub(crate) const BRIDGE: &[&str] = &[
     "modes",
     "elements_per_span",
     "bearing_stiffness",
+    "surface_offset",
     "supports",
     "damping",
     "segments",
@@ -32,7 +33,8 @@ pub(crate) const DAMPING: &[&str] = &["ratio", "kind"];
 pub(crate) const SHAPE: &[&str] = &["shape", "width", "depth", "taper"];
 
 /// Keys of `[vehicle]`.
-pub(crate) const VEHICLE: &[&str] = &["model", "gravity", "parameters"];
+pub(crate) const VEHICLE: &[&str] =
+    &["model", "gravity", "parameters", "load_transfer", "slope_inertia", "brake_front_share", "entry_state"];
 
 /// Keys of `[motion]`.
 pub(crate) const MOTION: &[&str] = &[
@@ -89,6 +91,8 @@ pub const SWEEP_PATHS: &[&str] = &[
     "road.convention",
     "road.trailing",
     "bridge.bearing_stiffness",
+    "vehicle.load_transfer",
+    "vehicle.entry_state",
 ];
 
 /// Every dotted path an override may set. `vehicle.parameters.<name>` is accepted for

@@ -21,6 +21,8 @@ pub(crate) enum ParameterKind {
     Damping,
     /// N, any sign (a negative load pulls the deck up).
     Force,
+    /// m, > 0: height of a mass's centre above the road.
+    Height,
 }
 
 impl ParameterKind {
@@ -32,6 +34,7 @@ impl ParameterKind {
             Self::Stiffness => "N/m",
             Self::Damping => "N·s/m",
             Self::Force => "N",
+            Self::Height => "m",
         }
     }
 }
@@ -44,7 +47,16 @@ pub(crate) const PARAMETERS: &[(&str, &[(&str, ParameterKind)])] = {
         ("sprung-mass", &[("mass", Mass), ("stiffness", Stiffness), ("damping", Damping)]),
         (
             "quarter-car",
-            &[("ms", Mass), ("mu", Mass), ("ks", Stiffness), ("cs", Damping), ("kt", Stiffness), ("ct", Damping)],
+            &[
+                ("ms", Mass),
+                ("mu", Mass),
+                ("ks", Stiffness),
+                ("cs", Damping),
+                ("kt", Stiffness),
+                ("ct", Damping),
+                ("hs", Height),
+                ("hu", Height),
+            ],
         ),
         (
             "half-car",
@@ -63,6 +75,9 @@ pub(crate) const PARAMETERS: &[(&str, &[(&str, ParameterKind)])] = {
                 ("ktr", Stiffness),
                 ("ctf", Damping),
                 ("ctr", Damping),
+                ("hb", Height),
+                ("hf", Height),
+                ("hr", Height),
             ],
         ),
         (
@@ -86,6 +101,10 @@ pub(crate) const PARAMETERS: &[(&str, &[(&str, ParameterKind)])] = {
                 ("cr", Damping),
                 ("ctf", Damping),
                 ("ctr", Damping),
+                ("hp", Height),
+                ("hb", Height),
+                ("hf", Height),
+                ("hr", Height),
             ],
         ),
     ]

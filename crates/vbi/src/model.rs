@@ -21,6 +21,51 @@ impl Default for SolverSettings {
     }
 }
 
+/// What speeding up and braking do to the loads besides moving the wheels (model notes
+/// §5a, docs/vehicle.md). `Default` switches everything off: today's model, bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LongitudinalForces {
+    /// Load transfer: each mass's inertial force −m_i·s̈ at its height, reacted by the
+    /// tyres at road level, as a generalized force on the vehicle
+    /// ([`VehicleModel::load_transfer_force`]). Scenario default: on for the truck and
+    /// the half car, off for the other models.
+    pub load_transfer: bool,
+    /// The paper's terms m_i·s̈·y′(x_i) on the vehicle equations (its Eqs. 1–5), with
+    /// y′ the deck slope under mass i (default off). They make the coupled stiffness
+    /// non-symmetric; every solver path factors it with LU.
+    pub slope_inertia: bool,
+    /// Distance from the deck's neutral axis to the running surface, m (default 0: no
+    /// couple). The tyres' longitudinal forces, applied at the surface, then load the
+    /// beam with a concentrated moment F_x·e each (the beam has no axial DOF, so their
+    /// axial part is dropped).
+    pub surface_offset: f64,
+    /// Share of the longitudinal tyre force taken by the front axle, 0–1 (`None`, the
+    /// default: every axle in proportion to its static load). The rest is split over
+    /// the other axles in proportion to their static loads.
+    pub brake_front_share: Option<f64>,
+}
+
+/// The vehicle's state when the run starts (model notes §5b).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EntryState {
+    /// At rest in static equilibrium on the road under its wheels (the default).
+    #[default]
+    Equilibrium,
+    /// Drawn from the stationary random response of the vehicle driving at the initial
+    /// speed on the rigid rough road, jointly with the road (docs/vehicle.md §4).
+    Stationary,
+}
+
+impl EntryState {
+    /// Scenario name.
+    pub fn name(self) -> &'static str {
+        match self {
+            EntryState::Equilibrium => "equilibrium",
+            EntryState::Stationary => "stationary",
+        }
+    }
+}
+
 /// Everything the solver needs, already validated.
 #[derive(Debug, Clone)]
 pub struct Model {
@@ -38,4 +83,8 @@ pub struct Model {
     pub probes: Vec<f64>,
     /// Gravity for static axle loads, m/s² (default 9.81).
     pub gravity: f64,
+    /// Load transfer, deck couples and slope terms (default: all off).
+    pub longitudinal: LongitudinalForces,
+    /// The vehicle's state at t = 0 (default: static equilibrium).
+    pub entry: EntryState,
 }

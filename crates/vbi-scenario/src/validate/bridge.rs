@@ -40,7 +40,12 @@ or `section = { shape = \"rectangular\", width = …, depth = … }` with `E` an
 pub(crate) struct BridgeOut {
     pub spec: BridgeSpec,
     pub length: f64,
+    /// `bridge.surface_offset`, m (default 0).
+    pub surface_offset: f64,
 }
+
+const SURFACE_OFFSET: Quantity =
+    q("the distance from the neutral axis to the running surface", "m", Lower::NonNegative, 10.0);
 
 pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawBridge>>) -> Res<BridgeOut> {
     let Some(raw) = raw else {
@@ -164,7 +169,12 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawBridge>>) -> Res<BridgeOut> {
 
     let damping = damping(ctx, &raw, modes)?;
 
-    Ok(BridgeOut { spec: BridgeSpec { spans, segments, supports, elements_per_span, modes, damping }, length })
+    let surface_offset = ctx.num_or("bridge.surface_offset", raw.surface_offset.as_ref(), 0.0, &SURFACE_OFFSET)?;
+    Ok(BridgeOut {
+        spec: BridgeSpec { spans, segments, supports, elements_per_span, modes, damping },
+        length,
+        surface_offset,
+    })
 }
 
 fn first_section_key(s: &RawSection) -> (&'static str, Range<usize>) {

@@ -2,13 +2,21 @@
 
 use vbi::vehicle::VehicleSpec;
 
-use super::{Lower, Quantity, Res, q};
+use std::ops::Range;
+
+use vbi::model::{EntryState, LongitudinalForces};
+
+use super::{Lower, Quantity, Res, Warnings, q};
 use crate::document::Ctx;
 use crate::error::{ErrorKind, quoted_list, suggest};
 use crate::raw::{RawVehicle, S};
 use crate::vehicle_table::{ParameterKind, parameters_of};
 
 const GRAVITY: Quantity = q("gravity", "m/s²", Lower::Positive, 100.0);
+const SHARE: Quantity = q("the front axle's share of the longitudinal force", "", Lower::NonNegative, 1.0);
+
+/// `vehicle.entry_state` words.
+pub(crate) const ENTRY_STATES: [&str; 2] = ["equilibrium", "stationary"];
 
 /// Default vehicle model.
 pub(crate) const DEFAULT_MODEL: &str = "truck-5dof";
@@ -19,6 +27,12 @@ pub(crate) struct VehicleOut {
     pub gravity: f64,
     /// Overrides in name order, canonical names.
     pub parameters: Vec<(String, f64)>,
+    /// Load transfer, slope terms and brake split (the surface offset is the bridge's).
+    pub longitudinal: LongitudinalForces,
+    /// `vehicle.entry_state`.
+    pub entry: EntryState,
+    /// Span of `vehicle.entry_state`, if given.
+    pub entry_span: Option<Range<usize>>,
 }
 
 fn quantity_of(kind: ParameterKind) -> Quantity {
@@ -30,10 +44,16 @@ fn quantity_of(kind: ParameterKind) -> Quantity {
         ParameterKind::Stiffness => q("a stiffness", unit, Lower::Positive, 1e12),
         ParameterKind::Damping => q("a damping coefficient", unit, Lower::NonNegative, 1e10),
         ParameterKind::Force => q("a load", unit, Lower::Symmetric, 1e8),
+        ParameterKind::Height => q("a height above the road", unit, Lower::Positive, 20.0),
     }
 }
 
-pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>) -> Res<VehicleOut> {
+/// Whether load transfer is on by default for `model`: the models with a pitch DOF.
+pub(crate) fn default_load_transfer(model: &str) -> bool {
+    matches!(model, "truck-5dof" | "half-car")
+}
+
+pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut Warnings) -> Res<VehicleOut> {
     let raw = raw.map(S::into_inner);
     let model_raw = raw.as_ref().and_then(|r| r.model.as_ref());
     let model: &'static str = ctx.word_or("vehicle.model", model_raw, &VehicleSpec::MODEL_NAMES, DEFAULT_MODEL)?;
@@ -74,5 +94,117 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>) -> Res<VehicleOut>
             parameters.push((canonical.to_string(), x));
         }
     }
-    Ok(VehicleOut { spec, model, gravity, parameters })
+    let raw_ref = raw.as_ref();
+    let load_transfer =
+        raw_ref.and_then(|r| r.load_transfer.as_ref()).map(|b| *b.get_ref()).unwrap_or(default_load_transfer(model));
+    if let Some(flag) = raw_ref.and_then(|r| r.load_transfer.as_ref())
+        && *flag.get_ref()
+        && !default_load_transfer(model)
+    {
+        warnings.push(
+            ctx,
+            "vehicle.load_transfer",
+            Some(flag.span()),
+            format!(
+                "`vehicle.load_transfer` = true has no effect on \"{model}\": it has no pitch DOF, so no load moves"
+            ),
+            Some("load transfer acts through the body pitch of \"truck-5dof\" and \"half-car\"".into()),
+        );
+    }
+    let slope_inertia = raw_ref.and_then(|r| r.slope_inertia.as_ref()).map(|b| *b.get_ref()).unwrap_or(false);
+    let brake_front_share = match raw_ref.and_then(|r| r.brake_front_share.as_ref()) {
+        Some(v) => {
+            let share = ctx.num("vehicle.brake_front_share", v, &SHARE)?;
+            if !matches!(model, "truck-5dof" | "half-car") {
+                return Err(ctx.conflict(
+                    "vehicle.brake_front_share",
+                    Some(v.span()),
+                    format!("`vehicle.brake_front_share` needs a vehicle with two axles; \"{model}\" has one"),
+                    "no second axle",
+                    "leave it out: a single axle takes the whole longitudinal force".into(),
+                ));
+            }
+            Some(share)
+        }
+        None => None,
+    };
+    let entry_raw = raw_ref.and_then(|r| r.entry_state.as_ref());
+    let entry = match ctx.word_or("vehicle.entry_state", entry_raw, &ENTRY_STATES, "equilibrium")? {
+        "stationary" => EntryState::Stationary,
+        _ => EntryState::Equilibrium,
+    };
+    body_below_axles_warning(ctx, &spec, raw_ref, warnings);
+    Ok(VehicleOut {
+        spec,
+        model,
+        gravity,
+        parameters,
+        longitudinal: LongitudinalForces { load_transfer, slope_inertia, surface_offset: 0.0, brake_front_share },
+        entry,
+        entry_span: entry_raw.map(|e| e.span()),
+    })
+}
+
+/// A body whose centre sits below an axle's is legal but unlikely (a warning names it).
+fn body_below_axles_warning(ctx: &Ctx, spec: &VehicleSpec, raw: Option<&RawVehicle>, warnings: &mut Warnings) {
+    let (body, axles): (&str, &[&str]) = match spec.model_name() {
+        "truck-5dof" | "half-car" => ("hb", &["hf", "hr"]),
+        "quarter-car" => ("hs", &["hu"]),
+        _ => return,
+    };
+    let Some(hb) = spec.parameter(body) else { return };
+    for &axle in axles {
+        let Some(ha) = spec.parameter(axle) else { continue };
+        if hb < ha {
+            let span = raw
+                .and_then(|r| r.parameters.as_ref())
+                .and_then(|t| t.get_ref().iter().find(|(k, _)| k.get_ref() == body || k.get_ref() == axle))
+                .map(|(_, v)| v.span());
+            warnings.push(
+                ctx,
+                &format!("vehicle.parameters.{body}"),
+                span,
+                format!("the body's centre (`{body}` = {hb} m) sits below an axle (`{axle}` = {ha} m)"),
+                Some("heights are of each mass's centre above the road, in m; check the values".into()),
+            );
+            return;
+        }
+    }
+}
+
+/// `vehicle.entry_state = "stationary"` needs a random road that starts in its own
+/// stationary law (a smooth road is accepted: its stationary law is rest, the same as
+/// equilibrium).
+pub(crate) fn check_entry(
+    ctx: &Ctx,
+    entry: EntryState,
+    span: Option<Range<usize>>,
+    road: &crate::road::RoadSettings,
+) -> Res<()> {
+    use crate::road::{InitialStateSetting, RoadSettings};
+    if entry != EntryState::Stationary {
+        return Ok(());
+    }
+    match road {
+        RoadSettings::Measured { .. } => Err(ctx.conflict(
+            "vehicle.entry_state",
+            span,
+            "`vehicle.entry_state` = \"stationary\" needs a random road; a measured profile has no stationary law"
+                .into(),
+            "needs a random road",
+            "use \"equilibrium\", or start the vehicle further up the approach (a negative `motion.start`) on a \
+             profile that covers it"
+                .into(),
+        )),
+        RoadSettings::Random(r) if r.initial == InitialStateSetting::Zero => Err(ctx.conflict(
+            "vehicle.entry_state",
+            span,
+            "`vehicle.entry_state` = \"stationary\" contradicts `road.initial` = \"zero\": a vehicle in its \
+             stationary state has driven over a stationary road"
+                .into(),
+            "conflicts with road.initial",
+            "leave `road.initial` at \"stationary\", or use `entry_state = \"equilibrium\"`".into(),
+        )),
+        _ => Ok(()),
+    }
 }

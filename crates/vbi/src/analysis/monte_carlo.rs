@@ -9,13 +9,14 @@
 
 use rayon::prelude::*;
 
+use super::entry::Entry;
 use super::history::ProbeGeometry;
 use super::reference::StaticReference;
 use super::single::impact_factor;
 use crate::error::VbiError;
 use crate::model::Model;
 use crate::road::{PreparedInputs, WheelInputGenerator};
-use crate::solve::{StepPlan, simulate};
+use crate::solve::{StepPlan, simulate_from};
 
 /// Samples advanced together by one worker.
 pub const BLOCK: usize = 64;
@@ -167,7 +168,8 @@ pub fn run_monte_carlo(
     }
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let blocks = samples.div_ceil(BLOCK);
-    let prepared = generator.prepare(&plan.schedule);
+    let entry = Entry::new(model, plan, generator)?;
+    let prepared = generator.prepare(entry.input_schedule(plan));
     let prepared: &dyn PreparedInputs = prepared.as_ref();
     let operators = BlockOperators::new(plan);
     let np = geometry.positions.len();
@@ -186,7 +188,7 @@ pub fn run_monte_carlo(
             .map(|&b| {
                 let first = b * BLOCK;
                 let count = BLOCK.min(samples - first);
-                let out = run_block(plan, &operators, &geometry, prepared, first, count);
+                let out = run_block(plan, &operators, &geometry, prepared, &entry, first, count);
                 progress(count);
                 out
             })
@@ -195,11 +197,9 @@ pub fn run_monte_carlo(
         // A non-finite state: locate it exactly with the single-sample integrator.
         for out in &outputs {
             if out.non_finite {
-                let size = plan.schedule.point_count() * plan.wheels();
                 for s in 0..out.count {
-                    let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
-                    prepared.fill((out.first + s) as u64, &mut e, &mut r);
-                    simulate(plan, &e, &r, &mut ())?;
+                    let (e, r, departure) = entry.sample(plan, prepared, (out.first + s) as u64);
+                    simulate_from(plan, &e, &r, departure.as_ref(), &mut ())?;
                 }
                 return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
             }
@@ -345,6 +345,7 @@ fn run_block(
     operators: &BlockOperators,
     geometry: &ProbeGeometry,
     inputs: &dyn PreparedInputs,
+    entry: &Entry,
     first: usize,
     count: usize,
 ) -> BlockOutput {
@@ -362,10 +363,25 @@ fn run_block(
     let active = if damped_tyres { width } else { 3 * nd + nw };
 
     // Wheel inputs, [point][wheel][sample].
-    let size = points * nw;
-    let mut elev = vec![0.0; size * B];
-    let mut rate = vec![0.0; size * B];
+    let input_points = entry.input_schedule(plan).point_count();
+    let mut elev = vec![0.0; input_points * nw * B];
+    let mut rate = vec![0.0; input_points * nw * B];
     inputs.fill_block(first as u64, count, &mut elev, &mut rate, B);
+    // A stationary entry: each lane's departure from the equilibrium start, from its
+    // inputs (a run-up's inputs come first and are dropped after it).
+    let mut departure_u = vec![0.0; nv * B];
+    let mut departure_v = vec![0.0; nv * B];
+    let random_entry = entry.departures(plan, &elev, &rate, count, B, first as u64, |lane, du, dv| {
+        for i in 0..nv {
+            departure_u[i * B + lane] = du[i];
+            departure_v[i * B + lane] = dv[i];
+        }
+    });
+    let skip = entry.run_up_steps() * nw * B;
+    if skip > 0 {
+        elev.drain(..skip);
+        rate.drain(..skip);
+    }
 
     // state rows: u (nd), v (nd), a (nd), r₊ (nw), ṙ₊ (nw).
     let mut state = vec![0.0f64; width * B];
@@ -385,6 +401,23 @@ fn run_block(
         for j in 0..nw {
             for s in 0..B {
                 u_row[s] += ce[j] * elev[j * B + s];
+            }
+        }
+    }
+    if random_entry {
+        for i in 0..nd {
+            for k in 0..nv {
+                let cu = plan.initial_acceleration_from_vehicle_displacement[i * nv + k];
+                let cv = plan.initial_acceleration_from_vehicle_velocity[i * nv + k];
+                for s in 0..B {
+                    state[(2 * nd + i) * B + s] += cu * departure_u[k * B + s] + cv * departure_v[k * B + s];
+                }
+            }
+        }
+        for i in 0..nv {
+            for s in 0..B {
+                state[i * B + s] += departure_u[i * B + s];
+                state[(nd + i) * B + s] = departure_v[i * B + s];
             }
         }
     }

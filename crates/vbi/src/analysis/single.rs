@@ -1,11 +1,12 @@
 //! One run: simulate a sample and reduce it to impact factors.
 
+use super::entry::Entry;
 use super::history::{HistoryRecorder, LiftOffEvent, ProbeGeometry, RunHistory};
 use super::reference::{StaticReference, static_reference};
 use crate::error::VbiError;
 use crate::model::Model;
 use crate::road::WheelInputGenerator;
-use crate::solve::{StepPlan, simulate};
+use crate::solve::{StepPlan, simulate_from};
 
 /// Results at one probe.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,7 +52,9 @@ pub fn impact_factor(dynamic: f64, reference: f64) -> f64 {
     if reference.abs() > 0.0 { dynamic / reference - 1.0 } else { f64::NAN }
 }
 
-/// Simulate sample `sample` of `generator` over `plan` and reduce it.
+/// Simulate sample `sample` of `generator` over `plan` and reduce it. The vehicle
+/// starts as `model.entry` says ([`Entry`]); its wheel inputs are those of
+/// [`wheel_inputs`].
 pub fn run_once(
     model: &Model,
     plan: &StepPlan,
@@ -60,14 +63,13 @@ pub fn run_once(
     sample: u64,
     keep_history: bool,
 ) -> Result<RunReport, VbiError> {
-    let size = plan.schedule.point_count() * plan.wheels();
-    let mut elevation = vec![0.0; size];
-    let mut rate = vec![0.0; size];
-    generator.generate(&plan.schedule, sample, &mut elevation, &mut rate);
+    let entry = Entry::new(model, plan, generator)?;
+    let prepared = generator.prepare(entry.input_schedule(plan));
+    let (elevation, rate, departure) = entry.sample(plan, prepared.as_ref(), sample);
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let names = model.vehicle.wheels.iter().map(|w| w.name.clone()).collect();
     let mut recorder = HistoryRecorder::new(geometry, names, keep_history);
-    simulate(plan, &elevation, &rate, &mut recorder)?;
+    simulate_from(plan, &elevation, &rate, departure.as_ref(), &mut recorder)?;
     let probes = references
         .iter()
         .enumerate()
@@ -92,4 +94,18 @@ pub fn run_once(
         steps: plan.steps(),
         duration: plan.schedule.times.last().copied().unwrap_or(0.0),
     })
+}
+
+/// The wheel inputs (elevation m, rate m/s; `[point][wheel]` over `plan`'s points) of
+/// sample `sample`, and its entry departure: what [`run_once`] and the Monte Carlo
+/// engine integrate. With a run-up entry the inputs are the tail of the run-up's.
+pub fn wheel_inputs(
+    model: &Model,
+    plan: &StepPlan,
+    generator: &dyn WheelInputGenerator,
+    sample: u64,
+) -> Result<(Vec<f64>, Vec<f64>, Option<super::EntryDeparture>), VbiError> {
+    let entry = Entry::new(model, plan, generator)?;
+    let prepared = generator.prepare(entry.input_schedule(plan));
+    Ok(entry.sample(plan, prepared.as_ref(), sample))
 }

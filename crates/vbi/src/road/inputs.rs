@@ -31,7 +31,7 @@ use rand_distr::StandardNormal;
 
 use super::profile::{GriddedProfile, OuLayout, harmonic_profile, moving_average};
 use super::spectrum::{RoadSpectrum, SpectrumShape};
-use super::{PreparedInputs, RoadProfile, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
+use super::{EntryRoad, PreparedInputs, RoadProfile, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
 use crate::error::VbiError;
 
 /// Default grid step of spatial profiles, m (model notes §6: dx ≤ 0.05 m).
@@ -1096,5 +1096,37 @@ impl WheelInputGenerator for RandomRoad {
             self.seed,
             self.spectrum.summary()
         )
+    }
+
+    fn stationary_entry(&self, schedule: &WheelSchedule) -> Result<EntryRoad, VbiError> {
+        if self.model != InputModel::Smooth && self.initial == InitialState::Zero {
+            return Err(VbiError::Road(
+                "a stationary entry state needs the road in its stationary law at the start (initial = \"stationary\"), \
+                 not initial = \"zero\""
+                    .into(),
+            ));
+        }
+        match self.model {
+            InputModel::Smooth => Ok(EntryRoad::Deterministic),
+            InputModel::Spatial => Ok(EntryRoad::RunUp),
+            InputModel::Nonstationary | InputModel::Stationary => {
+                if self.trailing == TrailingWheels::Exact && schedule.wheel_offsets.iter().any(|&d| d > 0.0) {
+                    return Ok(EntryRoad::RunUp);
+                }
+                let (space, index) = self.state_space(schedule)?;
+                let d = space.dimension();
+                let ds = schedule.speed.first().copied().unwrap_or(0.0) * schedule.time_step;
+                let (mut transition, mut noise) = (vec![0.0; d * d], vec![0.0; d * d]);
+                space.transition(ds, &mut transition, &mut noise);
+                let mut output = vec![0.0; index.len() * d];
+                for (j, &k) in index.iter().enumerate() {
+                    output[j * d + k] += 1.0;
+                    if k > 0 {
+                        output[j * d] -= 1.0;
+                    }
+                }
+                Ok(EntryRoad::Markov { transition, noise, output, seed: self.seed })
+            }
+        }
     }
 }

@@ -101,6 +101,37 @@ pub trait WheelInputGenerator: Send + Sync {
 
     /// One line describing the road for reports.
     fn description(&self) -> String;
+
+    /// How a vehicle arrives in its stationary state on this road (see
+    /// [`crate::analysis::entry`]). The default, for deterministic roads, is
+    /// [`EntryRoad::Deterministic`].
+    fn stationary_entry(&self, schedule: &WheelSchedule) -> Result<EntryRoad, crate::VbiError> {
+        let _ = schedule;
+        Ok(EntryRoad::Deterministic)
+    }
+}
+
+/// What the stationary entry state needs to know of a road.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EntryRoad {
+    /// A deterministic road: the stationary state of a vehicle at constant speed on it
+    /// is taken as the equilibrium start.
+    Deterministic,
+    /// A finite filter `x₊ = F·x + ε` over one step at the initial speed, whose state at
+    /// t = 0 the wheel inputs determine: r = H·x.
+    Markov {
+        /// F, `d × d` row-major.
+        transition: Vec<f64>,
+        /// Cov(ε) = Q, `d × d` row-major, m².
+        noise: Vec<f64>,
+        /// H, `wheels × d` row-major.
+        output: Vec<f64>,
+        /// The road's seed.
+        seed: u64,
+    },
+    /// No finite state (the spatial profile, exact trailing wheels): the vehicle makes
+    /// a run-up on the road before t = 0.
+    RunUp,
 }
 
 /// Wheel inputs prepared for one schedule (see [`WheelInputGenerator::prepare`]).

@@ -21,6 +21,6 @@
 mod plan;
 mod record;
 
-pub use plan::{NewmarkCoefficients, StepOperator, StepPlan, WheelContact};
+pub use plan::{NewmarkCoefficients, RigidRoadStep, StepOperator, StepPlan, WheelContact, longitudinal_shares};
 pub(crate) use record::gemv_add;
-pub use record::{Recorder, StepState, simulate};
+pub use record::{Recorder, StepState, simulate, simulate_from};

@@ -116,6 +116,52 @@ pub struct StepPlan {
     pub initial_acceleration_from_elevation: Vec<f64>,
     /// Initial acceleration per unit ṙ_j(0): `dofs × wheels`.
     pub initial_acceleration_from_rate: Vec<f64>,
+    /// Initial acceleration per unit departure of the vehicle's displacement from the
+    /// equilibrium start: `dofs × vehicle_dofs` (−M⁻¹·K at t = 0; a stationary entry).
+    pub initial_acceleration_from_vehicle_displacement: Vec<f64>,
+    /// Initial acceleration per unit vehicle velocity: `dofs × vehicle_dofs` (−M⁻¹·C).
+    pub initial_acceleration_from_vehicle_velocity: Vec<f64>,
+    /// Load transfer: generalized force on every DOF per unit s̈, N/(m/s²) (kg·m on the
+    /// pitch DOF); empty when load transfer is off.
+    pub load_transfer: Vec<f64>,
+    /// Deck couple per unit s̈ and unit mode slope of each wheel, e·share_j·M (kg·m);
+    /// empty when the surface offset is 0.
+    pub deck_couple: Vec<f64>,
+    /// The paper's slope terms: (DOF, mass kg) of every mass, and per time point the
+    /// mode slopes under each mass, `[point][mass·modes + k]` (zeros off the deck);
+    /// both empty when off.
+    pub slope_masses: Vec<(usize, f64)>,
+    /// See `slope_masses`.
+    pub mass_slopes: Vec<Vec<f64>>,
+}
+
+/// The Newmark step of the vehicle alone on a rigid road (tyres to ground), shared by
+/// every step of a run-up at constant speed: `u₊ = P_u·u + P_v·u̇ + P_a·ü + W_r·r₊ +
+/// W_ṙ·ṙ₊`, row-major, `vehicle_dofs × vehicle_dofs` and `vehicle_dofs × wheels`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigidRoadStep {
+    /// Vehicle DOFs.
+    pub dofs: usize,
+    /// Wheels.
+    pub wheels: usize,
+    /// ∂u₊/∂u.
+    pub from_displacement: Vec<f64>,
+    /// ∂u₊/∂u̇.
+    pub from_velocity: Vec<f64>,
+    /// ∂u₊/∂ü.
+    pub from_acceleration: Vec<f64>,
+    /// ∂u₊/∂r₊.
+    pub from_elevation: Vec<f64>,
+    /// ∂u₊/∂ṙ₊.
+    pub from_elevation_rate: Vec<f64>,
+    /// Acceleration per unit displacement, −M⁻¹(K + K_t), for the equations of motion.
+    pub acceleration_from_displacement: Vec<f64>,
+    /// Acceleration per unit velocity, −M⁻¹(C + C_t).
+    pub acceleration_from_velocity: Vec<f64>,
+    /// Acceleration per unit r, M⁻¹K_t.
+    pub acceleration_from_elevation: Vec<f64>,
+    /// Acceleration per unit ṙ, M⁻¹C_t.
+    pub acceleration_from_rate: Vec<f64>,
 }
 
 /// The coupled matrices at one time point.
@@ -198,7 +244,14 @@ impl StepPlan {
             initial_acceleration_from_loads: Vec::new(),
             initial_acceleration_from_elevation: Vec::new(),
             initial_acceleration_from_rate: Vec::new(),
+            initial_acceleration_from_vehicle_displacement: Vec::new(),
+            initial_acceleration_from_vehicle_velocity: Vec::new(),
+            load_transfer: Vec::new(),
+            deck_couple: Vec::new(),
+            slope_masses: Vec::new(),
+            mass_slopes: Vec::new(),
         };
+        plan.longitudinal_terms(model)?;
 
         let base = plan.base_matrices(model);
         plan.initial_conditions(&base)?;
@@ -294,7 +347,107 @@ impl StepPlan {
                 }
             }
         }
+        let accel = self.schedule.acceleration[n];
+        if accel != 0.0 {
+            for (l, f) in load.iter_mut().zip(&self.load_transfer) {
+                *l += accel * f;
+            }
+            for (j, &couple) in self.deck_couple.iter().enumerate() {
+                let contact = &self.contacts[n][j];
+                if contact.on_deck {
+                    for i in 0..nm {
+                        load[nv + i] += accel * couple * contact.mode_slopes[i];
+                    }
+                }
+            }
+            if let Some(slopes) = self.mass_slopes.get(n) {
+                for (q, &(dof, mass)) in self.slope_masses.iter().enumerate() {
+                    for k in 0..nm {
+                        stiffness[(dof, nv + k)] -= mass * accel * slopes[q * nm + k];
+                    }
+                }
+            }
+        }
         Coupled { mass: base.0.clone(), damping, stiffness, load, elevation, rate }
+    }
+
+    /// The longitudinal terms of `model.longitudinal` (load transfer, deck couples,
+    /// slope terms), worked out once.
+    fn longitudinal_terms(&mut self, model: &Model) -> Result<(), VbiError> {
+        let settings = model.longitudinal;
+        let vehicle = &model.vehicle;
+        let nv = self.vehicle_dofs;
+        let nm = self.modes;
+        if settings.load_transfer {
+            let mut force = vec![0.0; self.dofs()];
+            force[..nv].copy_from_slice(&vehicle.load_transfer_force());
+            self.load_transfer = force;
+        }
+        let offset = settings.surface_offset;
+        if !(offset.is_finite() && offset >= 0.0) {
+            return Err(VbiError::Bridge(format!("surface_offset must be finite and ≥ 0 m, got {offset}")));
+        }
+        if offset > 0.0 {
+            let shares = longitudinal_shares(&self.static_loads, settings.brake_front_share)?;
+            let mass = vehicle.total_mass(model.gravity);
+            self.deck_couple = shares.iter().map(|share| offset * share * mass).collect();
+        }
+        if settings.slope_inertia && !vehicle.masses.is_empty() {
+            self.slope_masses = vehicle.masses.iter().map(|m| (m.dof, m.mass)).collect();
+            let length = model.bridge.length();
+            let mut slope = vec![0.0; nm];
+            self.mass_slopes = (0..self.schedule.point_count())
+                .map(|n| {
+                    let mut row = vec![0.0; vehicle.masses.len() * nm];
+                    for (q, m) in vehicle.masses.iter().enumerate() {
+                        let x = self.schedule.front_position[n] - m.offset;
+                        if (0.0..=length).contains(&x) {
+                            model.bridge.mode_slopes(x, &mut slope);
+                            row[q * nm..(q + 1) * nm].copy_from_slice(&slope);
+                        }
+                    }
+                    row
+                })
+                .collect();
+        }
+        Ok(())
+    }
+
+    /// The Newmark step of the vehicle alone on a rigid road, with this plan's
+    /// coefficients (for a run-up before the bridge and for the stationary entry law).
+    pub fn rigid_road_step(&self, model: &Model) -> Result<RigidRoadStep, VbiError> {
+        let vehicle = &model.vehicle;
+        let nv = vehicle.dof_count();
+        let nw = vehicle.wheels.len();
+        let c = &self.coefficients;
+        let mass = vehicle.mass.clone();
+        let damping = &vehicle.damping + vehicle.tyre_damping_matrix();
+        let stiffness = &vehicle.stiffness + vehicle.tyre_stiffness_matrix();
+        let mut elevation = DMatrix::zeros(nv, nw);
+        let mut rate = DMatrix::zeros(nv, nw);
+        for (j, wheel) in vehicle.wheels.iter().enumerate() {
+            if let Some(d) = wheel.dof.filter(|&d| d < nv) {
+                elevation[(d, j)] += wheel.tyre_stiffness;
+                rate[(d, j)] += wheel.tyre_damping;
+            }
+        }
+        let effective = &stiffness + &mass * c.a0 + &damping * c.a1;
+        let singular = || VbiError::NotPositiveDefinite { what: "vehicle effective matrix on a rigid road".into() };
+        let inverse = effective.try_inverse().ok_or_else(singular)?;
+        let mass_inverse = mass.clone().try_inverse().ok_or_else(singular)?;
+        Ok(RigidRoadStep {
+            dofs: nv,
+            wheels: nw,
+            from_displacement: row_major(&(&inverse * (&mass * c.a0 + &damping * c.a1))),
+            from_velocity: row_major(&(&inverse * (&mass * c.a2 + &damping * c.a4))),
+            from_acceleration: row_major(&(&inverse * (&mass * c.a3 + &damping * c.a5))),
+            from_elevation: row_major(&(&inverse * &elevation)),
+            from_elevation_rate: row_major(&(&inverse * &rate)),
+            acceleration_from_displacement: row_major(&(-(&mass_inverse * &stiffness))),
+            acceleration_from_velocity: row_major(&(-(&mass_inverse * &damping))),
+            acceleration_from_elevation: row_major(&(&mass_inverse * &elevation)),
+            acceleration_from_rate: row_major(&(&mass_inverse * &rate)),
+        })
     }
 
     /// Initial state: bridge at rest, vehicle in static equilibrium on the road under
@@ -334,6 +487,14 @@ impl StepPlan {
             a_elev.set_column(j, &solve(&rhs)?);
             a_rate.set_column(j, &solve(&at0.rate.column(j).into_owned())?);
         }
+        let mut from_displacement = DMatrix::zeros(nd, nv);
+        let mut from_velocity = DMatrix::zeros(nd, nv);
+        for d in 0..nv {
+            from_displacement.set_column(d, &(-solve(&at0.stiffness.column(d).into_owned())?));
+            from_velocity.set_column(d, &(-solve(&at0.damping.column(d).into_owned())?));
+        }
+        self.initial_acceleration_from_vehicle_displacement = row_major(&from_displacement);
+        self.initial_acceleration_from_vehicle_velocity = row_major(&from_velocity);
         self.initial_from_elevation = row_major(&initial);
         self.initial_acceleration_from_loads = a_load.iter().copied().collect();
         self.initial_acceleration_from_elevation = row_major(&a_elev);
@@ -387,6 +548,32 @@ impl StepPlan {
         let rd = DVector::from_column_slice(rate);
         c.load + c.elevation * r + c.rate * rd
     }
+}
+
+/// Each wheel's share of the vehicle's longitudinal force: in proportion to the static
+/// loads, or `front` (0–1) on the first wheel and the rest in proportion to the other
+/// static loads.
+pub fn longitudinal_shares(static_loads: &[f64], front: Option<f64>) -> Result<Vec<f64>, VbiError> {
+    let total: f64 = static_loads.iter().sum();
+    if !(total.is_finite() && total > 0.0) {
+        return Err(VbiError::Vehicle(format!("longitudinal forces need a positive total static load, got {total} N")));
+    }
+    let Some(front) = front else {
+        return Ok(static_loads.iter().map(|g| g / total).collect());
+    };
+    if !(front.is_finite() && (0.0..=1.0).contains(&front)) {
+        return Err(VbiError::Vehicle(format!("brake_front_share must be in [0, 1], got {front}")));
+    }
+    if static_loads.len() < 2 {
+        return Err(VbiError::Vehicle("brake_front_share needs a vehicle with two or more axles".into()));
+    }
+    let rest: f64 = static_loads[1..].iter().sum();
+    if !(rest > 0.0) {
+        return Err(VbiError::Vehicle("brake_front_share: the trailing axles carry no static load".into()));
+    }
+    let mut shares = vec![front];
+    shares.extend(static_loads[1..].iter().map(|g| (1.0 - front) * g / rest));
+    Ok(shares)
 }
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {

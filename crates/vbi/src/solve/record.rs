@@ -62,6 +62,19 @@ pub(crate) fn gemv_add(a: &[f64], x: &[f64], out: &mut [f64]) {
 /// Stops with [`VbiError::NonFinite`] naming the time, step and DOF if the state
 /// stops being finite, and with [`VbiError::Interrupted`] if the recorder breaks.
 pub fn simulate(plan: &StepPlan, elevation: &[f64], rate: &[f64], recorder: &mut dyn Recorder) -> Result<(), VbiError> {
+    simulate_from(plan, elevation, rate, None, recorder)
+}
+
+/// [`simulate`] from a vehicle state that departs from the equilibrium start by
+/// `departure` (`None`: the equilibrium start, exactly as [`simulate`]). The initial
+/// acceleration follows from the equations of motion at t = 0.
+pub fn simulate_from(
+    plan: &StepPlan,
+    elevation: &[f64],
+    rate: &[f64],
+    departure: Option<&crate::analysis::EntryDeparture>,
+    recorder: &mut dyn Recorder,
+) -> Result<(), VbiError> {
     let nd = plan.dofs();
     let nw = plan.wheels();
     let points = plan.schedule.point_count();
@@ -75,6 +88,15 @@ pub fn simulate(plan: &StepPlan, elevation: &[f64], rate: &[f64], recorder: &mut
     gemv_add(&plan.initial_from_elevation, &elevation[..nw], &mut u);
     gemv_add(&plan.initial_acceleration_from_elevation, &elevation[..nw], &mut a);
     gemv_add(&plan.initial_acceleration_from_rate, &rate[..nw], &mut a);
+    if let Some(entry) = departure {
+        let nv = plan.vehicle_dofs;
+        for i in 0..nv {
+            u[i] += entry.displacement[i];
+            v[i] = entry.velocity[i];
+        }
+        gemv_add(&plan.initial_acceleration_from_vehicle_displacement, &entry.displacement, &mut a);
+        gemv_add(&plan.initial_acceleration_from_vehicle_velocity, &entry.velocity, &mut a);
+    }
 
     let state = |n: usize, u: &[f64], v: &[f64], a: &[f64]| -> Result<(), VbiError> {
         for (i, x) in u.iter().chain(v).chain(a).enumerate() {

@@ -39,6 +39,20 @@ pub struct Wheel {
     pub dof: Option<usize>,
 }
 
+/// Where one translational mass of a vehicle sits, for the longitudinal effects of
+/// speeding up and braking (load transfer, model notes §5a, and the paper's slope terms).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassPoint {
+    /// The vertical DOF the mass moves with.
+    pub dof: usize,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Distance of its centre behind the front axle, m (negative: ahead of it).
+    pub offset: f64,
+    /// Height of its centre above the road surface, m.
+    pub height: f64,
+}
+
 /// A linear vehicle, ready to couple to a bridge.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VehicleModel {
@@ -58,6 +72,10 @@ pub struct VehicleModel {
     pub wheels: Vec<Wheel>,
     /// For a moving force: the constant downward load of each wheel, N. Empty otherwise.
     pub constant_loads: Vec<f64>,
+    /// Every translational mass with its position and height (empty for a moving force).
+    pub masses: Vec<MassPoint>,
+    /// The body pitch DOF (positive nose-up), if the model has one.
+    pub pitch_dof: Option<usize>,
 }
 
 impl VehicleModel {
@@ -102,6 +120,39 @@ impl VehicleModel {
                 constant(j) + tyre
             })
             .collect()
+    }
+
+    /// Generalized force on each DOF per unit longitudinal acceleration s̈ of the
+    /// vehicle (N per m/s² on translations, N·m per m/s² = kg·m on the pitch DOF): the
+    /// load transfer of model notes §5a.
+    ///
+    /// Each mass m_i feels the inertial force −m_i·s̈ at its height h_i; the tyres react
+    /// the sum, M·s̈, at road level. The transmission model: the vehicle is rigid in the
+    /// longitudinal direction (the axles are held by rigid longitudinal links, and the
+    /// brake and drive torques react into the body). Then, by virtual work, the only
+    /// generalized force is a pitch moment. A horizontal force F at height h does the
+    /// virtual work −F·(h − h_b)·δθ on a pitch δθ about the body centroid (height h_b),
+    /// so the inertial forces give s̈·Σ m_i (h_i − h_b) and the tyres' M·s̈ at road level
+    /// gives M·s̈·h_b: `Q_θ = s̈·Σ_i m_i·h_i`, nose-up positive. Braking (s̈ < 0) pitches
+    /// the nose down, and in steady state the front tyre carries `−s̈·Σ m_i h_i/(l1 + l2)`
+    /// more and the rear as much less. Vehicles without a pitch DOF (moving force,
+    /// sprung mass, quarter car) get zeros. See docs/vehicle.md.
+    pub fn load_transfer_force(&self) -> Vec<f64> {
+        let mut force = vec![0.0; self.dof_count()];
+        if let Some(pitch) = self.pitch_dof.filter(|&d| d < force.len()) {
+            force[pitch] = self.masses.iter().map(|m| m.mass * m.height).sum();
+        }
+        force
+    }
+
+    /// Total mass, kg: the sum of the masses, or for a moving force its load over
+    /// `gravity` (m/s²).
+    pub fn total_mass(&self, gravity: f64) -> f64 {
+        if self.masses.is_empty() {
+            self.constant_loads.iter().sum::<f64>() / gravity
+        } else {
+            self.masses.iter().map(|m| m.mass).sum()
+        }
     }
 
     /// Total weight, N.
@@ -219,6 +270,12 @@ pub struct QuarterCarParameters {
     pub kt: f64,
     /// Tyre damping `ct`, N·s/m (default 0).
     pub ct: f64,
+    /// Height of the sprung mass's centre above the road `hs`, m (default 1.0; an
+    /// assumption, not from a source). A quarter car has no pitch, so no load transfer.
+    pub hs: f64,
+    /// Height of the unsprung mass's centre above the road `hu`, m (default 0.5; an
+    /// assumption).
+    pub hu: f64,
 }
 
 /// Half-car parameters (names as in the model notes). `Default` is the paper's truck
@@ -254,6 +311,13 @@ pub struct HalfCarParameters {
     pub ctf: f64,
     /// Rear tyre damping `ctr`, N·s/m (default 0).
     pub ctr: f64,
+    /// Height of the body's centre of mass above the road `hb`, m (default 1.512: the
+    /// truck's body and seat together; an assumption, model notes §5a).
+    pub hb: f64,
+    /// Height of the front axle above the road `hf`, m (default 0.5; an assumption).
+    pub hf: f64,
+    /// Height of the rear axle above the road `hr`, m (default 0.5; an assumption).
+    pub hr: f64,
 }
 
 /// The paper's 5-DOF truck (model notes §3); `Default` gives the documented values.
@@ -295,4 +359,13 @@ pub struct TruckParameters {
     pub ctf: f64,
     /// Rear tyre damping, N·s/m (0).
     pub ctr: f64,
+    /// Height of the seat's centre above the road, m (1.8, not in the paper: an
+    /// assumption, model notes §5a).
+    pub hp: f64,
+    /// Height of the body's centre of mass above the road, m (1.5, an assumption).
+    pub hb: f64,
+    /// Height of the front axle above the road, m (0.5, an assumption).
+    pub hf: f64,
+    /// Height of the rear axle above the road, m (0.5, an assumption).
+    pub hr: f64,
 }

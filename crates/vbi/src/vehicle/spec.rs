@@ -2,16 +2,18 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleModel, VehicleSpec, Wheel};
+use super::{HalfCarParameters, MassPoint, QuarterCarParameters, TruckParameters, VehicleModel, VehicleSpec, Wheel};
 use crate::error::VbiError;
 
 const MOVING_FORCE_NAMES: [&str; 1] = ["load"];
 const SPRUNG_MASS_NAMES: [&str; 3] = ["mass", "stiffness", "damping"];
-const QUARTER_CAR_NAMES: [&str; 6] = ["ms", "mu", "ks", "cs", "kt", "ct"];
-const HALF_CAR_NAMES: [&str; 14] =
-    ["mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf", "ctr"];
-const TRUCK_NAMES: [&str; 18] =
-    ["mp", "mb", "J", "mf", "mr", "l1", "l2", "l3", "kp", "kf", "kr", "ktf", "ktr", "cp", "cf", "cr", "ctf", "ctr"];
+const QUARTER_CAR_NAMES: [&str; 8] = ["ms", "mu", "ks", "cs", "kt", "ct", "hs", "hu"];
+const HALF_CAR_NAMES: [&str; 17] =
+    ["mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf", "ctr", "hb", "hf", "hr"];
+const TRUCK_NAMES: [&str; 22] = [
+    "mp", "mb", "J", "mf", "mr", "l1", "l2", "l3", "kp", "kf", "kr", "ktf", "ktr", "cp", "cf", "cr", "ctf", "ctr",
+    "hp", "hb", "hf", "hr",
+];
 
 /// What a parameter's value must satisfy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,7 +32,7 @@ fn rule_and_unit(name: &str) -> (Rule, &'static str) {
         "load" => (Rule::Finite, "N"),
         "mass" | "ms" | "mu" | "mp" | "mb" | "mf" | "mr" => (Rule::Positive, "kg"),
         "J" => (Rule::Positive, "kg·m²"),
-        "l1" | "l2" | "l3" => (Rule::Positive, "m"),
+        "l1" | "l2" | "l3" | "hp" | "hb" | "hf" | "hr" | "hs" | "hu" => (Rule::Positive, "m"),
         "stiffness" | "ks" | "kt" | "kp" | "kf" | "kr" | "ktf" | "ktr" => (Rule::Positive, "N/m"),
         _ => (Rule::NonNegative, "N·s/m"),
     }
@@ -57,20 +59,26 @@ impl Default for TruckParameters {
             cr: 1.0e4,
             ctf: 0.0,
             ctr: 0.0,
+            hp: 1.8,
+            hb: 1.5,
+            hf: 0.5,
+            hr: 0.5,
         }
     }
 }
 
 impl Default for QuarterCarParameters {
     fn default() -> Self {
-        Self { ms: 4500.0, mu: 500.0, ks: 1.0e6, cs: 1.0e4, kt: 3.5e6, ct: 0.0 }
+        Self { ms: 4500.0, mu: 500.0, ks: 1.0e6, cs: 1.0e4, kt: 3.5e6, ct: 0.0, hs: 1.0, hu: 0.5 }
     }
 }
 
 impl HalfCarParameters {
     /// The half car of a truck: its seat mass `mp` is lumped into the body (at the body
-    /// centroid, so the seat's lever arm `l3` and its spring and damper are dropped);
-    /// every other parameter is copied.
+    /// centroid, so the seat's lever arm `l3` and its spring and damper are dropped; the
+    /// body's height becomes the mass-weighted height of body and seat, so that
+    /// Σ m·h, and with it the load transfer, is the truck's); every other parameter is
+    /// copied.
     pub fn from_truck(truck: &TruckParameters) -> Self {
         Self {
             mb: truck.mb + truck.mp,
@@ -87,6 +95,9 @@ impl HalfCarParameters {
             ktr: truck.ktr,
             ctf: truck.ctf,
             ctr: truck.ctr,
+            hb: (truck.mb * truck.hb + truck.mp * truck.hp) / (truck.mb + truck.mp),
+            hf: truck.hf,
+            hr: truck.hr,
         }
     }
 }
@@ -217,6 +228,8 @@ impl VehicleSpec {
                 "cs" => &mut p.cs,
                 "kt" => &mut p.kt,
                 "ct" => &mut p.ct,
+                "hs" => &mut p.hs,
+                "hu" => &mut p.hu,
                 _ => return None,
             },
             VehicleSpec::HalfCar(p) => match name {
@@ -234,6 +247,9 @@ impl VehicleSpec {
                 "ktr" => &mut p.ktr,
                 "ctf" => &mut p.ctf,
                 "ctr" => &mut p.ctr,
+                "hb" => &mut p.hb,
+                "hf" => &mut p.hf,
+                "hr" => &mut p.hr,
                 _ => return None,
             },
             VehicleSpec::Truck5Dof(p) => match name {
@@ -255,6 +271,10 @@ impl VehicleSpec {
                 "cr" => &mut p.cr,
                 "ctf" => &mut p.ctf,
                 "ctr" => &mut p.ctr,
+                "hp" => &mut p.hp,
+                "hb" => &mut p.hb,
+                "hf" => &mut p.hf,
+                "hr" => &mut p.hr,
                 _ => return None,
             },
         };
@@ -308,6 +328,8 @@ fn moving_force(load: f64) -> VehicleModel {
         gravity_mass: Vec::new(),
         wheels: vec![wheel("force", 0.0, 0.0, 0.0, None)],
         constant_loads: vec![load],
+        masses: Vec::new(),
+        pitch_dof: None,
     }
 }
 
@@ -323,6 +345,8 @@ fn sprung_mass(mass: f64, stiffness: f64, damping: f64) -> VehicleModel {
         gravity_mass: vec![mass],
         wheels: vec![wheel("wheel", 0.0, stiffness, damping, Some(0))],
         constant_loads: Vec::new(),
+        masses: vec![MassPoint { dof: 0, mass, offset: 0.0, height: 0.0 }],
+        pitch_dof: None,
     }
 }
 
@@ -341,6 +365,11 @@ fn quarter_car(p: &QuarterCarParameters) -> VehicleModel {
         gravity_mass: vec![p.ms, p.mu],
         wheels: vec![wheel("wheel", 0.0, p.kt, p.ct, Some(UNSPRUNG))],
         constant_loads: Vec::new(),
+        masses: vec![
+            MassPoint { dof: SPRUNG, mass: p.ms, offset: 0.0, height: p.hs },
+            MassPoint { dof: UNSPRUNG, mass: p.mu, offset: 0.0, height: p.hu },
+        ],
+        pitch_dof: None,
     }
 }
 
@@ -366,6 +395,12 @@ fn half_car(p: &HalfCarParameters) -> VehicleModel {
             wheel("rear", p.l1 + p.l2, p.ktr, p.ctr, Some(REAR)),
         ],
         constant_loads: Vec::new(),
+        masses: vec![
+            MassPoint { dof: BOUNCE, mass: p.mb, offset: p.l1, height: p.hb },
+            MassPoint { dof: FRONT, mass: p.mf, offset: 0.0, height: p.hf },
+            MassPoint { dof: REAR, mass: p.mr, offset: p.l1 + p.l2, height: p.hr },
+        ],
+        pitch_dof: Some(PITCH),
     }
 }
 
@@ -394,5 +429,12 @@ fn truck(p: &TruckParameters) -> VehicleModel {
             wheel("rear", p.l1 + p.l2, p.ktr, p.ctr, Some(REAR)),
         ],
         constant_loads: Vec::new(),
+        masses: vec![
+            MassPoint { dof: SEAT, mass: p.mp, offset: p.l1 - p.l3, height: p.hp },
+            MassPoint { dof: BOUNCE, mass: p.mb, offset: p.l1, height: p.hb },
+            MassPoint { dof: FRONT, mass: p.mf, offset: 0.0, height: p.hf },
+            MassPoint { dof: REAR, mass: p.mr, offset: p.l1 + p.l2, height: p.hr },
+        ],
+        pitch_dof: Some(PITCH),
     }
 }

@@ -64,6 +64,8 @@ pub fn model(bridge: Bridge, vehicle: VehicleModel, motion: Motion, dt: f64, pro
         solver: SolverSettings { time_step: dt, ..SolverSettings::default() },
         probes,
         gravity: vbi::STANDARD_GRAVITY,
+        longitudinal: Default::default(),
+        entry: Default::default(),
     }
 }
 
