@@ -61,8 +61,16 @@ fn header(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts) -> serde
             "static_axle_loads": loads,
             "total_weight": loads.iter().sum::<f64>(),
             "wheel_offsets": model.vehicle.wheels.iter().map(|w| w.offset).collect::<Vec<_>>(),
+            "load_transfer": model.longitudinal.load_transfer,
+            "heights": model.vehicle.masses.iter().filter(|m| !m.height_name.is_empty())
+                .map(|m| (m.height_name.to_string(), json!(m.height))).collect::<serde_json::Map<_, _>>(),
+            "load_transfer_moment_per_acceleration": model.vehicle.pitch_dof.map(|p| model.vehicle.load_transfer_force()[p]),
+            "slope_inertia": model.longitudinal.slope_inertia,
+            "brake_front_share": model.longitudinal.brake_front_share,
+            "entry_state": model.entry.name(),
         }),
     );
+    m.insert("bridge".into(), json!({ "surface_offset": model.longitudinal.surface_offset }));
     m.insert(
         "run".into(),
         json!({

@@ -35,6 +35,63 @@ pub fn check_size(samples: usize, steps: usize, dofs: usize) -> Result<(), CliEr
 }
 
 /// Human-readable lines describing a scenario and its plan.
+/// The vehicle's heights, the load transfer at the run's largest deceleration (or
+/// acceleration), the slope terms, the deck couple and the entry state.
+fn longitudinal_lines(model: &vbi::model::Model, plan: &StepPlan) -> Vec<String> {
+    let settings = model.longitudinal;
+    let vehicle = &model.vehicle;
+    let mut lines = Vec::new();
+    let heights: Vec<String> = vehicle
+        .masses
+        .iter()
+        .filter(|m| !m.height_name.is_empty())
+        .map(|m| format!("{} = {} m", m.height_name, m.height))
+        .collect();
+    if !heights.is_empty() {
+        lines.push(format!("heights:  {} (of each mass's centre above the road)", heights.join(", ")));
+    }
+    let peak = plan.schedule.acceleration.iter().copied().fold(0.0f64, |m, a| if a.abs() > m.abs() { a } else { m });
+    let transfer = |a: f64| vehicle.steady_load_transfer(a);
+    match (settings.load_transfer, transfer(if peak != 0.0 { peak } else { -1.0 })) {
+        (true, Some(change)) => {
+            let loads = vehicle.static_axle_loads(model.gravity);
+            let (what, a) = if peak < 0.0 {
+                ("at the full deceleration", -peak)
+            } else if peak > 0.0 {
+                ("at the full acceleration", peak)
+            } else {
+                ("per 1 m/s² of deceleration (this run has none)", 1.0)
+            };
+            lines.push(format!(
+                "load transfer: on; {what} {a} m/s², steady state: front {:+.2} kN ({:+.1} % of G1), rear {:+.2} kN",
+                change[0] / 1e3,
+                100.0 * change[0] / loads[0],
+                change[1] / 1e3
+            ));
+        }
+        (true, None) => lines.push(format!("load transfer: on, but {} has no pitch DOF: no load moves", vehicle.name)),
+        (false, _) => lines.push("load transfer: off".to_string()),
+    }
+    if settings.slope_inertia {
+        lines.push("slope terms: on (the paper's m·s̈·y′ on the vehicle equations)".to_string());
+    }
+    if settings.surface_offset > 0.0 {
+        let split = match settings.brake_front_share {
+            Some(f) => format!("front axle {:.0} %", 100.0 * f),
+            None => "in proportion to the static axle loads".to_string(),
+        };
+        lines.push(format!(
+            "deck couple: surface {} m above the neutral axis; longitudinal force split {split}",
+            settings.surface_offset
+        ));
+    }
+    lines.push(format!("entry:    {}", match model.entry {
+        vbi::model::EntryState::Equilibrium => "equilibrium (at rest in static equilibrium on the road under the wheels)",
+        vbi::model::EntryState::Stationary => "stationary (the random steady state of driving at the initial speed on the rough road)",
+    }));
+    lines
+}
+
 pub fn describe(loaded: &Loaded, plan: &StepPlan) -> Vec<String> {
     let model = &loaded.model;
     let omega = model.bridge.angular_frequencies();
@@ -74,6 +131,7 @@ pub fn describe(loaded: &Loaded, plan: &StepPlan) -> Vec<String> {
         }
         lines.push(line);
     }
+    lines.extend(longitudinal_lines(model, plan));
     lines
 }
 

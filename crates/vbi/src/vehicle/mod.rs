@@ -51,6 +51,9 @@ pub struct MassPoint {
     pub offset: f64,
     /// Height of its centre above the road surface, m.
     pub height: f64,
+    /// The parameter that sets the height ("hp", "hb", "hf", "hr", "hs", "hu"), or ""
+    /// when it has none (the sprung mass, whose height plays no part).
+    pub height_name: &'static str,
 }
 
 /// A linear vehicle, ready to couple to a bridge.
@@ -143,6 +146,22 @@ impl VehicleModel {
             force[pitch] = self.masses.iter().map(|m| m.mass * m.height).sum();
         }
         force
+    }
+
+    /// Steady-state change of each wheel's contact force under a constant longitudinal
+    /// acceleration `acceleration` (m/s²) on a rigid road, N (positive: more load),
+    /// from moment balance about the road for a rigid two-axle vehicle:
+    /// front `−s̈·Σ m_i h_i/L`, rear `+s̈·Σ m_i h_i/L` (L the wheelbase). `None` unless load
+    /// transfer applies (a pitch DOF and exactly two wheels at different offsets).
+    pub fn steady_load_transfer(&self, acceleration: f64) -> Option<Vec<f64>> {
+        let pitch = self.pitch_dof?;
+        let moment = self.load_transfer_force().get(pitch).copied()?;
+        let base = self.wheelbase();
+        if self.wheels.len() != 2 || !(base > 0.0) {
+            return None;
+        }
+        let front = -acceleration * moment / base;
+        Some(vec![front, -front])
     }
 
     /// Total mass, kg: the sum of the masses, or for a moving force its load over

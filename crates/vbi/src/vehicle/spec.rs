@@ -345,7 +345,7 @@ fn sprung_mass(mass: f64, stiffness: f64, damping: f64) -> VehicleModel {
         gravity_mass: vec![mass],
         wheels: vec![wheel("wheel", 0.0, stiffness, damping, Some(0))],
         constant_loads: Vec::new(),
-        masses: vec![MassPoint { dof: 0, mass, offset: 0.0, height: 0.0 }],
+        masses: vec![MassPoint { dof: 0, mass, offset: 0.0, height: 0.0, height_name: "" }],
         pitch_dof: None,
     }
 }
@@ -366,8 +366,8 @@ fn quarter_car(p: &QuarterCarParameters) -> VehicleModel {
         wheels: vec![wheel("wheel", 0.0, p.kt, p.ct, Some(UNSPRUNG))],
         constant_loads: Vec::new(),
         masses: vec![
-            MassPoint { dof: SPRUNG, mass: p.ms, offset: 0.0, height: p.hs },
-            MassPoint { dof: UNSPRUNG, mass: p.mu, offset: 0.0, height: p.hu },
+            MassPoint { dof: SPRUNG, mass: p.ms, offset: 0.0, height: p.hs, height_name: "hs" },
+            MassPoint { dof: UNSPRUNG, mass: p.mu, offset: 0.0, height: p.hu, height_name: "hu" },
         ],
         pitch_dof: None,
     }
@@ -396,9 +396,9 @@ fn half_car(p: &HalfCarParameters) -> VehicleModel {
         ],
         constant_loads: Vec::new(),
         masses: vec![
-            MassPoint { dof: BOUNCE, mass: p.mb, offset: p.l1, height: p.hb },
-            MassPoint { dof: FRONT, mass: p.mf, offset: 0.0, height: p.hf },
-            MassPoint { dof: REAR, mass: p.mr, offset: p.l1 + p.l2, height: p.hr },
+            MassPoint { dof: BOUNCE, mass: p.mb, offset: p.l1, height: p.hb, height_name: "hb" },
+            MassPoint { dof: FRONT, mass: p.mf, offset: 0.0, height: p.hf, height_name: "hf" },
+            MassPoint { dof: REAR, mass: p.mr, offset: p.l1 + p.l2, height: p.hr, height_name: "hr" },
         ],
         pitch_dof: Some(PITCH),
     }
@@ -430,10 +430,10 @@ fn truck(p: &TruckParameters) -> VehicleModel {
         ],
         constant_loads: Vec::new(),
         masses: vec![
-            MassPoint { dof: SEAT, mass: p.mp, offset: p.l1 - p.l3, height: p.hp },
-            MassPoint { dof: BOUNCE, mass: p.mb, offset: p.l1, height: p.hb },
-            MassPoint { dof: FRONT, mass: p.mf, offset: 0.0, height: p.hf },
-            MassPoint { dof: REAR, mass: p.mr, offset: p.l1 + p.l2, height: p.hr },
+            MassPoint { dof: SEAT, mass: p.mp, offset: p.l1 - p.l3, height: p.hp, height_name: "hp" },
+            MassPoint { dof: BOUNCE, mass: p.mb, offset: p.l1, height: p.hb, height_name: "hb" },
+            MassPoint { dof: FRONT, mass: p.mf, offset: 0.0, height: p.hf, height_name: "hf" },
+            MassPoint { dof: REAR, mass: p.mr, offset: p.l1 + p.l2, height: p.hr, height_name: "hr" },
         ],
         pitch_dof: Some(PITCH),
     }
