@@ -110,7 +110,15 @@ fn quarter_car_frequencies_match_the_two_dof_quadratic() {
     // Tolerance 1e-10 relative: the roots are well separated (λ2/λ1 ≈ 50).
     for parameters in [
         QuarterCarParameters::default(),
-        QuarterCarParameters { ms: 300.0, mu: 40.0, ks: 2.0e4, cs: 1.5e3, kt: 2.0e5, ct: 10.0 },
+        QuarterCarParameters {
+            ms: 300.0,
+            mu: 40.0,
+            ks: 2.0e4,
+            cs: 1.5e3,
+            kt: 2.0e5,
+            ct: 10.0,
+            ..QuarterCarParameters::default()
+        },
     ] {
         let QuarterCarParameters { ms, mu, ks, kt, .. } = parameters;
         let model = VehicleSpec::QuarterCar(parameters.clone()).build().unwrap();
@@ -311,6 +319,7 @@ proptest! {
     ) {
         let p = TruckParameters {
             mp, mb, j, mf, mr, l1, l2, l3, kp, kf, kr, ktf, ktr, cp, cf, cr, ctf: 0.0, ctr: 0.0,
+            ..TruckParameters::default()
         };
         let model = VehicleSpec::Truck5Dof(p).build().unwrap();
         check_structure(&model);

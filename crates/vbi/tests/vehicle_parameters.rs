@@ -17,16 +17,21 @@ fn message(error: VbiError) -> String {
 
 #[test]
 fn parameter_names_are_those_of_the_model_notes() {
+    // The model notes' names, then the heights of the masses (issue 11: load transfer;
+    // documented assumptions, docs/vehicle.md).
     let expected: [(&str, &[&str]); 5] = [
         ("moving-force", &["load"]),
         ("sprung-mass", &["mass", "stiffness", "damping"]),
-        ("quarter-car", &["ms", "mu", "ks", "cs", "kt", "ct"]),
-        ("half-car", &["mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf", "ctr"]),
+        ("quarter-car", &["ms", "mu", "ks", "cs", "kt", "ct", "hs", "hu"]),
+        (
+            "half-car",
+            &["mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf", "ctr", "hb", "hf", "hr"],
+        ),
         (
             "truck-5dof",
             &[
                 "mp", "mb", "J", "mf", "mr", "l1", "l2", "l3", "kp", "kf", "kr", "ktf", "ktr", "cp", "cf", "cr", "ctf",
-                "ctr",
+                "ctr", "hp", "hb", "hf", "hr",
             ],
         ),
     ];

@@ -85,10 +85,15 @@ fn longitudinal_lines(model: &vbi::model::Model, plan: &StepPlan) -> Vec<String>
             settings.surface_offset
         ));
     }
-    lines.push(format!("entry:    {}", match model.entry {
-        vbi::model::EntryState::Equilibrium => "equilibrium (at rest in static equilibrium on the road under the wheels)",
-        vbi::model::EntryState::Stationary => "stationary (the random steady state of driving at the initial speed on the rough road)",
-    }));
+    lines.push(format!(
+        "entry:    {}",
+        match model.entry {
+            vbi::model::EntryState::Equilibrium =>
+                "equilibrium (at rest in static equilibrium on the road under the wheels)",
+            vbi::model::EntryState::Stationary =>
+                "stationary (the random steady state of driving at the initial speed on the rough road)",
+        }
+    ));
     lines
 }
 

@@ -15,9 +15,12 @@
 //!     the road values are those of an equilibrium start.
 //!   - For the spatial input, and the exact trailing wheels, the road has no finite
 //!     state: the vehicle makes a **run-up** on the same random road, at constant
-//!     speed v0 on a rigid road, starting from equilibrium, before t = 0. Its length is
-//!     the time in which the slowest vehicle transient decays by [`RUN_UP_DECAY`]
-//!     (ln 10⁴ over the smallest decay rate −Re λ of the vehicle on a rigid road).
+//!     speed v0 on a rigid road, starting from equilibrium, before t = 0. Its length T
+//!     makes the covariance of the vehicle state at t = 0 stationary to
+//!     [`RUN_UP_TOLERANCE`]: the departure of the start from the stationary law decays
+//!     as e^{−decay·t} in amplitude, so its covariance as e^{−2·decay·t}, and
+//!     T = ln(1/tolerance)/(2·decay) with decay the smallest −Re λ of the vehicle on a
+//!     rigid road (0.096 1/s for the paper's truck: T = 36 s, 360 m at 10 m/s).
 //!   - A deterministic road (smooth) is its own stationary state: the start is the
 //!     equilibrium one. A vehicle at rest (v0 = 0) likewise.
 
@@ -31,9 +34,9 @@ use crate::road::inputs::lower_cholesky;
 use crate::road::{EntryRoad, PreparedInputs, WheelInputGenerator, WheelSchedule, sample_rng};
 use crate::solve::{NewmarkCoefficients, RigidRoadStep, StepPlan};
 
-/// The run-up lasts until the slowest vehicle transient has decayed by this factor
-/// (amplitude): e^{−decay·T} = 1e-4.
-pub const RUN_UP_DECAY: f64 = 1e-4;
+/// The run-up lasts until what is left of the equilibrium start in the covariance of
+/// the vehicle state is this fraction of it: e^{−2·decay·T} = 1e-3.
+pub const RUN_UP_TOLERANCE: f64 = 1e-3;
 
 /// Most time steps of a run-up.
 pub const MAX_RUN_UP_STEPS: usize = 2_000_000;
@@ -372,7 +375,7 @@ impl RunUp {
         let nw = step.wheels;
         let decay = slowest_decay_rate(model)?;
         let dt = plan.coefficients.dt;
-        let duration = -RUN_UP_DECAY.ln() / decay;
+        let duration = -RUN_UP_TOLERANCE.ln() / (2.0 * decay);
         let steps_f = (duration / dt).ceil();
         if !(steps_f.is_finite() && steps_f <= MAX_RUN_UP_STEPS as f64) {
             return Err(VbiError::TooLarge(format!(

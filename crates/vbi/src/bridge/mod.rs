@@ -460,9 +460,36 @@ impl Bridge {
         [0, 1, 2, 3].map(|k| self.dof_map[2 * element + k])
     }
 
+    /// Upward static displacement at `probe` (m) per unit concentrated couple (N·m,
+    /// counter-clockwise with x to the right and y up, i.e. turning the section towards
+    /// +y′) at `at`, from the kept modes: Σ φᵢ(probe)φᵢ′(at)/ωᵢ². A couple does the
+    /// virtual work C·y′(at), so its modal load is C·φᵢ′(at). Zero off the deck.
+    pub fn modal_static_displacement_under_couple(&self, probe: f64, at: f64) -> f64 {
+        let (Some(p), Some(a)) = (self.locate(probe), self.locate(at)) else {
+            return 0.0;
+        };
+        let (np, na) = (shape_values(p.xi, p.h), shape_slopes(a.xi, a.h));
+        (0..self.omegas.len())
+            .map(|i| self.combine(p.element, &np, i) * self.combine(a.element, &na, i) / self.omega_squared[i])
+            .sum()
+    }
+
+    /// The same from the full FE stiffness: the couple enters as its consistent nodal
+    /// load N′(at) (no modal truncation). Zero off the deck.
+    pub fn fe_static_displacement_under_couple(&self, probe: f64, at: f64) -> f64 {
+        let (Some(p), Some(a)) = (self.locate(probe), self.locate(at)) else {
+            return 0.0;
+        };
+        self.flexibility_form_with(p.element, &shape_values(p.xi, p.h), a, shape_slopes(a.xi, a.h))
+    }
+
     /// wᵀ K⁻¹ N(load) for element weights `w` on `element` and a load location.
     fn flexibility_form(&self, element: usize, w: &[f64; 4], load: Location) -> f64 {
-        let na = shape_values(load.xi, load.h);
+        self.flexibility_form_with(element, w, load, shape_values(load.xi, load.h))
+    }
+
+    /// wᵀ K⁻¹ l for a load vector `na` on the element of `load`.
+    fn flexibility_form_with(&self, element: usize, w: &[f64; 4], load: Location, na: [f64; 4]) -> f64 {
         let (dp, da) = (self.element_dofs(element), self.element_dofs(load.element));
         let mut sum = 0.0;
         for (wp, dp) in w.iter().zip(dp) {
