@@ -49,31 +49,35 @@ fn initial_states(m: &Model, road: &RandomRoad, samples: usize) -> Vec<Vec<f64>>
 }
 
 /// Largest |ĉ_ij − Σ_ij| over SE(ĉ_ij) = √((Σ_ii Σ_jj + Σ_ij²)/N), the standard error
-/// of a Gaussian sample covariance.
-fn worst_covariance_z(states: &[Vec<f64>], sigma: &[f64]) -> f64 {
+/// of a Gaussian sample covariance, and how many entries (i ≥ j) exceed 3 SE.
+fn worst_covariance_z(states: &[Vec<f64>], sigma: &[f64]) -> (f64, usize) {
     let n = states.len() as f64;
     let dim = states[0].len();
     let mean: Vec<f64> = (0..dim).map(|k| states.iter().map(|s| s[k]).sum::<f64>() / n).collect();
-    let mut worst = 0.0f64;
+    let (mut worst, mut beyond) = (0.0f64, 0);
     for i in 0..dim {
         for j in 0..=i {
             let c = states.iter().map(|s| (s[i] - mean[i]) * (s[j] - mean[j])).sum::<f64>() / (n - 1.0);
             let exact = sigma[i * dim + j];
             let se = ((sigma[i * dim + i] * sigma[j * dim + j] + exact * exact) / n).sqrt();
             if se > 0.0 {
-                worst = worst.max((c - exact).abs() / se);
+                let z = (c - exact).abs() / se;
+                worst = worst.max(z);
+                beyond += usize::from(z > 3.0);
             }
         }
     }
-    worst
+    (worst, beyond)
 }
 
 /// Reference: the discrete Lyapunov solution of the Newmark step on a rigid road with
 /// the Padé road filter (the law the draws are conditioned from). The sample
 /// covariance of the vehicle's (u, u̇) at t = 0 of 4000 stationary entries — road from
 /// the road's stream, vehicle conditioned on it from the entry stream — matches it
-/// within 3 SE per entry (the truck's 10 × 10 covariance, nonstationary and
-/// stationary inputs).
+/// within 3 SE per entry (the truck's 10 × 10 covariance, 55 distinct entries,
+/// nonstationary and stationary inputs). Of 55 entries at 3 SE, 0.15 are expected
+/// beyond by chance: at most 2 may be, and none beyond 4 SE (a real error, e.g. a
+/// missing conditional term, gives tens of SE).
 #[test]
 fn stationary_entry_draws_follow_the_lyapunov_law() {
     for input in [InputModel::Nonstationary, InputModel::Stationary] {
@@ -83,9 +87,11 @@ fn stationary_entry_draws_follow_the_lyapunov_law() {
         let entry = Entry::new(&m, &plan, &road).unwrap();
         let sigma = entry.stationary_covariance().expect("a conditional-law entry").to_vec();
         let states = initial_states(&m, &road, 4000);
-        let z = worst_covariance_z(&states, &sigma);
-        println!("{input:?}: stationary entry, 4000 draws: worst covariance deviation {z:.2} SE over 55 entries");
-        assert!(z < 3.0, "{input:?}: {z} SE");
+        let (z, beyond) = worst_covariance_z(&states, &sigma);
+        println!(
+            "{input:?}: stationary entry, 4000 draws: worst covariance deviation {z:.2} SE, {beyond} of 55 entries beyond 3 SE"
+        );
+        assert!(z < 4.0 && beyond <= 2, "{input:?}: worst {z} SE, {beyond} beyond 3 SE");
     }
 }
 
@@ -105,9 +111,9 @@ fn spatial_run_up_reaches_the_stationary_law() {
     println!("quarter car: run-up of {} steps ({:.1} m)", entry.run_up_steps(), entry.run_up_length());
     assert!(entry.run_up_steps() > 0);
     let states = initial_states(&m, &spatial, 4000);
-    let z = worst_covariance_z(&states, &sigma);
+    let (z, beyond) = worst_covariance_z(&states, &sigma);
     println!("spatial run-up, 4000 samples: worst covariance deviation {z:.2} SE over 10 entries");
-    assert!(z < 3.0, "{z} SE");
+    assert!(z < 3.0 && beyond == 0, "{z} SE");
 }
 
 /// Mean and SE of the impact factor at the probe.

@@ -118,8 +118,8 @@ fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
     let plan = StepPlan::new(&loaded.model)?;
     let nw = plan.wheels();
     let points = plan.schedule.point_count();
-    let (mut e, mut r) = (vec![0.0; points * nw], vec![0.0; points * nw]);
-    loaded.generator.generate(&plan.schedule, 0, &mut e, &mut r);
+    // What the run integrates: with a run-up entry, the tail of the run-up's inputs.
+    let (e, _, _) = vbi::analysis::wheel_inputs(&loaded.model, &plan, loaded.generator.as_ref(), 0)?;
     let mut text = String::from("time");
     for j in 1..=nw {
         text.push_str(&format!(",wheel_{j}"));
