@@ -484,3 +484,43 @@ fn error_at_points_into_the_source() {
     assert!(rendered.contains("m.toml") && rendered.contains("cannot read missing.csv"), "{rendered}");
     assert_eq!(spec.table_span("road").map(|s| &spec.source[s]), Some("[road]"));
 }
+
+/// Issue 11: the longitudinal keys. Defaults: load transfer on for the truck and the
+/// half car only, slope terms off, no couple, equilibrium entry; the keys are read; a
+/// body below its axles and load transfer on a model without pitch draw warnings.
+#[test]
+fn longitudinal_keys_defaults_and_warnings() {
+    use vbi::model::EntryState;
+    let spec = parse_ok(MINIMAL, "minimal.toml");
+    assert!(spec.longitudinal.load_transfer && !spec.longitudinal.slope_inertia);
+    assert_eq!(spec.longitudinal.surface_offset, 0.0);
+    assert_eq!(spec.longitudinal.brake_front_share, None);
+    assert_eq!(spec.entry, EntryState::Equilibrium);
+    for (model, on) in [
+        ("truck-5dof", true),
+        ("half-car", true),
+        ("quarter-car", false),
+        ("sprung-mass", false),
+        ("moving-force", false),
+    ] {
+        let text = format!("{MINIMAL}\n[vehicle]\nmodel = \"{model}\"\n");
+        assert_eq!(parse_ok(&text, "m.toml").longitudinal.load_transfer, on, "{model}");
+    }
+    let text = MINIMAL.replace("[bridge]\n", "[bridge]\nsurface_offset = 0.5\n")
+        + "\n[vehicle]\nload_transfer = false\nslope_inertia = true\nbrake_front_share = 0.7\nentry_state = \"stationary\"\n";
+    let spec = parse_ok(&text, "keys.toml");
+    let l = spec.longitudinal;
+    assert!(!l.load_transfer && l.slope_inertia && l.surface_offset == 0.5 && l.brake_front_share == Some(0.7));
+    assert_eq!(spec.entry, EntryState::Stationary);
+    assert!(spec.warnings.is_empty());
+    // A body below an axle: legal, with a warning at the height.
+    let low = format!("{MINIMAL}\n[vehicle.parameters]\nhb = 0.4\n");
+    let spec = parse_ok(&low, "low.toml");
+    assert_eq!(spec.warnings.len(), 1);
+    assert_eq!(spec.warnings[0].key_path(), Some("vehicle.parameters.hb"));
+    // Load transfer asked of a quarter car: no pitch, a warning.
+    let quarter = format!("{MINIMAL}\n[vehicle]\nmodel = \"quarter-car\"\nload_transfer = true\n");
+    let spec = parse_ok(&quarter, "q.toml");
+    assert_eq!(spec.warnings.len(), 1);
+    assert_eq!(spec.warnings[0].key_path(), Some("vehicle.load_transfer"));
+}
