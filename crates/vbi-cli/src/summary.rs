@@ -68,6 +68,7 @@ fn header(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts) -> serde
             "slope_inertia": model.longitudinal.slope_inertia,
             "brake_front_share": model.longitudinal.brake_front_share,
             "entry_state": model.entry.name(),
+            "contact": model.contact.name(),
         }),
     );
     m.insert("bridge".into(), json!({ "surface_offset": model.longitudinal.surface_offset }));
@@ -96,6 +97,80 @@ fn header(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts) -> serde
     m
 }
 
+/// Unilateral contact over a Monte Carlo run, per wheel.
+pub struct SeparationSummary {
+    /// Per wheel.
+    pub wheels: Vec<WheelSeparation>,
+    /// Re-solves beyond the first over all samples and steps.
+    pub iterations: usize,
+    /// Steps whose pattern did not settle.
+    pub unresolved_steps: usize,
+}
+
+/// One wheel's separations over the samples.
+pub struct WheelSeparation {
+    /// Wheel number (1 = front).
+    pub wheel: usize,
+    /// Samples in which it left the road at least once.
+    pub samples_with_separation: usize,
+    /// Mean over samples of its time in flight, s.
+    pub mean_time_off: f64,
+    /// Mean over samples of its number of separations.
+    pub mean_separations: f64,
+    /// Largest contact force after a landing over all samples, N.
+    pub max_landing_force: f64,
+}
+
+/// The separation statistics of a unilateral-contact Monte Carlo run.
+pub fn separation_summary(mc: &MonteCarloResult) -> SeparationSummary {
+    let records: Vec<_> = mc.per_sample.iter().filter_map(|s| s.contact.as_ref()).collect();
+    let wheels = records.first().map(|r| r.separations.len()).unwrap_or(0);
+    let n = records.len().max(1) as f64;
+    SeparationSummary {
+        wheels: (0..wheels)
+            .map(|j| WheelSeparation {
+                wheel: j + 1,
+                samples_with_separation: records.iter().filter(|r| r.separations[j] > 0).count(),
+                mean_time_off: records.iter().map(|r| r.time_off[j]).sum::<f64>() / n,
+                mean_separations: records.iter().map(|r| r.separations[j] as f64).sum::<f64>() / n,
+                max_landing_force: records.iter().map(|r| r.landing_force[j]).fold(0.0, f64::max),
+            })
+            .collect(),
+        iterations: records.iter().map(|r| r.iterations).sum(),
+        unresolved_steps: records.iter().map(|r| r.unresolved_steps).sum(),
+    }
+}
+
+fn separation_json(mc: &MonteCarloResult) -> Value {
+    let s = separation_summary(mc);
+    json!({
+        "wheels": s.wheels.iter().map(|w| json!({
+            "wheel": w.wheel,
+            "samples_with_separation": w.samples_with_separation,
+            "share_of_samples": w.samples_with_separation as f64 / mc.samples.max(1) as f64,
+            "mean_time_off": w.mean_time_off,
+            "mean_separations": w.mean_separations,
+            "max_landing_force": w.max_landing_force,
+        })).collect::<Vec<_>>(),
+        "iterations": s.iterations,
+        "unresolved_steps": s.unresolved_steps,
+        "contact_maps": mc.contact_maps,
+    })
+}
+
+fn single_separation_json(contact: &vbi::solve::contact::ContactRecord) -> Value {
+    json!({
+        "wheels": (0..contact.separations.len()).map(|j| json!({
+            "wheel": j + 1,
+            "separations": contact.separations[j],
+            "time_off": contact.time_off[j],
+            "landing_force": contact.landing_force[j],
+        })).collect::<Vec<_>>(),
+        "iterations": contact.iterations,
+        "unresolved_steps": contact.unresolved_steps,
+    })
+}
+
 /// summary.json of a single run.
 pub fn single_summary(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts, report: &RunReport) -> Value {
     let mut m = header(name, model, plan, road);
@@ -111,6 +186,9 @@ pub fn single_summary(name: &str, model: &Model, plan: &StepPlan, road: &RoadFac
             "samples_with_lift_off": usize::from(!report.lift_off.is_empty()),
         }),
     );
+    if let Some(contact) = &report.contact {
+        m.insert("separation".into(), single_separation_json(contact));
+    }
     Value::Object(m)
 }
 
@@ -159,6 +237,9 @@ pub fn monte_carlo_summary(
                 "steps": e.steps, "min_contact_force": e.min_force})).collect::<Vec<_>>(),
         }),
     );
+    if mc.per_sample.first().is_some_and(|s| s.contact.is_some()) {
+        m.insert("separation".into(), separation_json(mc));
+    }
     Value::Object(m)
 }
 

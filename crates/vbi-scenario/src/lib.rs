@@ -78,6 +78,8 @@ pub struct ScenarioSpec {
     pub longitudinal: vbi::model::LongitudinalForces,
     /// The vehicle's state at t = 0 (`vehicle.entry_state`, default equilibrium).
     pub entry: vbi::model::EntryState,
+    /// Tyre contact (`vehicle.contact`, default linear).
+    pub contact: vbi::model::ContactModel,
     /// Doubtful but legal settings (render them before running).
     pub warnings: Vec<ScenarioWarning>,
     /// Spans of the top-level tables, for build-time diagnostics.
@@ -185,6 +187,7 @@ fn parse_inner(
     let probes = validate::motion::probes(&ctx, raw.output, &bridge.spec.spans, bridge.length)?;
     let road = validate::road::validate(&ctx, raw.road, &mut warnings)?;
     validate::vehicle::check_entry(&ctx, vehicle.entry, vehicle.entry_span.clone(), &road.road)?;
+    validate::vehicle::check_contact(&ctx, vehicle.contact, vehicle.contact_span.clone(), &road.road)?;
     let longitudinal = vbi::model::LongitudinalForces { surface_offset: bridge.surface_offset, ..vehicle.longitudinal };
 
     let sweep =
@@ -209,6 +212,7 @@ fn parse_inner(
         vehicle_parameters: vehicle.parameters,
         longitudinal,
         entry: vehicle.entry,
+        contact: vehicle.contact,
         warnings: warnings.0,
         table_spans,
     })
@@ -364,6 +368,7 @@ impl ScenarioSpec {
             gravity: self.gravity,
             longitudinal: self.longitudinal,
             entry: self.entry,
+            contact: self.contact,
         })
     }
 

@@ -152,6 +152,7 @@ pub(crate) struct RawVehicle {
     pub slope_inertia: Option<S<bool>>,
     pub brake_front_share: Option<S<f64>>,
     pub entry_state: Option<S<String>>,
+    pub contact: Option<S<String>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -33,8 +33,16 @@ pub(crate) const DAMPING: &[&str] = &["ratio", "kind"];
 pub(crate) const SHAPE: &[&str] = &["shape", "width", "depth", "taper"];
 
 /// Keys of `[vehicle]`.
-pub(crate) const VEHICLE: &[&str] =
-    &["model", "gravity", "parameters", "load_transfer", "slope_inertia", "brake_front_share", "entry_state"];
+pub(crate) const VEHICLE: &[&str] = &[
+    "model",
+    "gravity",
+    "parameters",
+    "load_transfer",
+    "slope_inertia",
+    "brake_front_share",
+    "entry_state",
+    "contact",
+];
 
 /// Keys of `[motion]`.
 pub(crate) const MOTION: &[&str] = &[

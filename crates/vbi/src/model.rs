@@ -45,6 +45,28 @@ pub struct LongitudinalForces {
     pub brake_front_share: Option<f64>,
 }
 
+/// How a tyre meets the road (docs/contact.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContactModel {
+    /// The tyre always touches and can pull the deck up (today's model; a negative
+    /// contact force is reported as lift-off).
+    #[default]
+    Linear,
+    /// The tyre is a unilateral spring: P = max(0, G + kt(h − z) + ct(ḣ − ż)); a wheel
+    /// whose force would go negative flies until it touches again.
+    Unilateral,
+}
+
+impl ContactModel {
+    /// Scenario name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactModel::Linear => "linear",
+            ContactModel::Unilateral => "unilateral",
+        }
+    }
+}
+
 /// The vehicle's state when the run starts (model notes §5b).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EntryState {
@@ -87,4 +109,6 @@ pub struct Model {
     pub longitudinal: LongitudinalForces,
     /// The vehicle's state at t = 0 (default: static equilibrium).
     pub entry: EntryState,
+    /// Tyre contact (default: linear, always in contact).
+    pub contact: ContactModel,
 }

@@ -176,6 +176,10 @@ fn print_single(report: &RunReport) {
 }
 
 fn print_lift_off(report: &RunReport) {
+    if let Some(contact) = &report.contact {
+        print_separations(contact);
+        return;
+    }
     if report.lift_off.is_empty() {
         println!("lift-off: none (every contact force stayed positive)");
     }
@@ -208,7 +212,45 @@ fn print_monte_carlo(mc: &MonteCarloResult) {
             p.moment_impact_factor.sem
         );
     }
+    if mc.per_sample.first().is_some_and(|s| s.contact.is_some()) {
+        let summary = summary::separation_summary(mc);
+        for w in &summary.wheels {
+            println!(
+                "separations (unilateral contact): wheel {} in {} of {} samples ({:.1} %), mean time in flight {:.4} s, largest landing force {:.2} kN",
+                w.wheel,
+                w.samples_with_separation,
+                mc.samples,
+                100.0 * w.samples_with_separation as f64 / mc.samples as f64,
+                w.mean_time_off,
+                w.max_landing_force / 1e3
+            );
+        }
+        println!(
+            "contact iterations: {} re-solves, {} steps unresolved after {} iterations, {} contact-pattern maps built",
+            summary.iterations,
+            summary.unresolved_steps,
+            vbi::solve::contact::MAX_CONTACT_ITERATIONS,
+            mc.contact_maps
+        );
+        return;
+    }
     println!("samples with lift-off: {}", mc.lift_off_samples);
+}
+
+fn print_separations(contact: &vbi::solve::contact::ContactRecord) {
+    if contact.separations.iter().all(|&n| n == 0) {
+        println!("separations: none (unilateral contact; every wheel stayed on the road)");
+    }
+    for (j, &count) in contact.separations.iter().enumerate() {
+        if count > 0 {
+            println!(
+                "separations: wheel {} left the road {count} time(s), {:.4} s in flight, largest landing force {:.2} kN (unilateral contact)",
+                j + 1,
+                contact.time_off[j],
+                contact.landing_force[j] / 1e3
+            );
+        }
+    }
 }
 
 /// `vbi run SCENARIO [--out DIR] [--samples N] [--seed S] [--quiet]`.

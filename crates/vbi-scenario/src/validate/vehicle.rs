@@ -15,6 +15,9 @@ use crate::vehicle_table::{ParameterKind, parameters_of};
 const GRAVITY: Quantity = q("gravity", "m/s²", Lower::Positive, 100.0);
 const SHARE: Quantity = q("the front axle's share of the longitudinal force", "", Lower::NonNegative, 1.0);
 
+/// `vehicle.contact` words.
+pub(crate) const CONTACTS: [&str; 2] = ["linear", "unilateral"];
+
 /// `vehicle.entry_state` words.
 pub(crate) const ENTRY_STATES: [&str; 2] = ["equilibrium", "stationary"];
 
@@ -33,6 +36,10 @@ pub(crate) struct VehicleOut {
     pub entry: EntryState,
     /// Span of `vehicle.entry_state`, if given.
     pub entry_span: Option<Range<usize>>,
+    /// `vehicle.contact`.
+    pub contact: vbi::model::ContactModel,
+    /// Span of `vehicle.contact`, if given.
+    pub contact_span: Option<Range<usize>>,
 }
 
 fn quantity_of(kind: ParameterKind) -> Quantity {
@@ -133,6 +140,21 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut War
         "stationary" => EntryState::Stationary,
         _ => EntryState::Equilibrium,
     };
+    let contact_raw = raw_ref.and_then(|r| r.contact.as_ref());
+    let contact = match ctx.word_or("vehicle.contact", contact_raw, &CONTACTS, "linear")? {
+        "unilateral" => vbi::model::ContactModel::Unilateral,
+        _ => vbi::model::ContactModel::Linear,
+    };
+    if contact == vbi::model::ContactModel::Unilateral && model == "moving-force" {
+        warnings.push(
+            ctx,
+            "vehicle.contact",
+            contact_raw.map(|c| c.span()),
+            "`vehicle.contact` = \"unilateral\" has no effect on a moving force: it has no tyre to leave the road"
+                .into(),
+            None,
+        );
+    }
     body_below_axles_warning(ctx, &spec, raw_ref, warnings);
     Ok(VehicleOut {
         spec,
@@ -142,6 +164,8 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut War
         longitudinal: LongitudinalForces { load_transfer, slope_inertia, surface_offset: 0.0, brake_front_share },
         entry,
         entry_span: entry_raw.map(|e| e.span()),
+        contact,
+        contact_span: contact_raw.map(|c| c.span()),
     })
 }
 
@@ -207,4 +231,29 @@ pub(crate) fn check_entry(
         )),
         _ => Ok(()),
     }
+}
+
+/// `contact = "unilateral"` cannot go with `analysis = "covariance"` (a linear method).
+pub(crate) fn check_contact(
+    ctx: &Ctx,
+    contact: vbi::model::ContactModel,
+    span: Option<Range<usize>>,
+    road: &crate::road::RoadSettings,
+) -> Res<()> {
+    use crate::road::{AnalysisMethod, RoadSettings};
+    if contact == vbi::model::ContactModel::Unilateral
+        && let RoadSettings::Random(r) = road
+        && r.analysis == AnalysisMethod::Covariance
+    {
+        return Err(ctx.conflict(
+            "vehicle.contact",
+            span,
+            "`vehicle.contact` = \"unilateral\" cannot be used with `road.analysis` = \"covariance\": covariance \
+             propagation is linear and cannot represent a wheel leaving the road"
+                .into(),
+            "conflicts with road.analysis",
+            "use Monte Carlo (`analysis = \"monte-carlo\"`, the default) for unilateral contact".into(),
+        ));
+    }
+    Ok(())
 }

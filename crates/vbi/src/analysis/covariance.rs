@@ -583,6 +583,13 @@ pub fn propagate_covariance(
     if plan.operators.len() + 1 != points || plan.schedule.wheel_count() != nw {
         return Err(VbiError::Road("the plan's schedule does not match its step maps".into()));
     }
+    if plan.unilateral {
+        return Err(VbiError::Vehicle(
+            "covariance propagation is linear and cannot represent a wheel leaving the road: it refuses \
+             contact = \"unilateral\" (use Monte Carlo, or contact = \"linear\")"
+                .into(),
+        ));
+    }
     let damped = plan.tyre_damping.iter().any(|&ct| ct != 0.0);
     if damped && road.model == InputModel::Spatial {
         return Err(VbiError::Road(

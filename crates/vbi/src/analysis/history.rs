@@ -145,8 +145,11 @@ impl HistoryRecorder {
     }
 }
 
-/// Downward contact force of wheel `j` in `state`, N.
+/// Downward contact force of wheel `j` in `state`, N (0 for a wheel in flight).
 pub(crate) fn contact_force(plan: &StepPlan, state: &StepState<'_>, j: usize) -> f64 {
+    if state.contact_pattern & (1 << j) != 0 {
+        return 0.0;
+    }
     let g = plan.static_loads[j];
     let Some(d) = plan.wheel_dof[j] else { return g };
     let contact = &plan.contacts[state.point][j];

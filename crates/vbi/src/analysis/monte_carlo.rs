@@ -16,7 +16,8 @@ use super::single::impact_factor;
 use crate::error::VbiError;
 use crate::model::Model;
 use crate::road::{PreparedInputs, WheelInputGenerator};
-use crate::solve::{StepPlan, simulate_from};
+use crate::solve::contact::{ContactMaps, ContactRecord, MAX_CONTACT_ITERATIONS, linear_contact_forces, pattern_of};
+use crate::solve::{ContactPattern, StepPlan, release_wheels, simulate_sample, step_candidate};
 
 /// Samples advanced together by one worker.
 pub const BLOCK: usize = 64;
@@ -98,8 +99,11 @@ pub struct SampleResult {
     pub impact_factor: Vec<f64>,
     /// Impact factor on moment per probe.
     pub moment_impact_factor: Vec<f64>,
-    /// True if any wheel's contact force went negative.
+    /// True if any wheel's contact force went negative (linear contact), or any wheel
+    /// separated (unilateral contact).
     pub lifted_off: bool,
+    /// What the unilateral contact did (`None` with linear contact).
+    pub contact: Option<ContactRecord>,
 }
 
 /// Statistics at one probe.
@@ -134,8 +138,11 @@ pub struct MonteCarloResult {
     pub envelope_mean: Vec<Vec<f64>>,
     /// Ensemble standard deviation of the deflection (n − 1), `[probe][time point]`, m.
     pub envelope_std: Vec<Vec<f64>>,
-    /// Number of samples in which a wheel lifted off.
+    /// Number of samples in which a wheel lifted off (linear contact) or separated
+    /// (unilateral contact).
     pub lift_off_samples: usize,
+    /// Unilateral contact: the number of (step, pattern) maps that were built.
+    pub contact_maps: usize,
 }
 
 /// Per-block partial results.
@@ -150,6 +157,8 @@ struct BlockOutput {
     env_mean: Vec<f64>,
     env_m2: Vec<f64>,
     non_finite: bool,
+    /// Unilateral contact: per lane (empty with linear contact).
+    contact: Vec<ContactRecord>,
 }
 
 /// Run `samples` road samples (indices 0..samples) of `generator`.
@@ -172,6 +181,7 @@ pub fn run_monte_carlo(
     let prepared = generator.prepare(entry.input_schedule(plan));
     let prepared: &dyn PreparedInputs = prepared.as_ref();
     let operators = BlockOperators::new(plan);
+    let maps = plan.unilateral.then(|| ContactMaps::new(plan));
     let np = geometry.positions.len();
     let points = plan.schedule.point_count();
     let mut per_sample = Vec::with_capacity(samples);
@@ -188,7 +198,7 @@ pub fn run_monte_carlo(
             .map(|&b| {
                 let first = b * BLOCK;
                 let count = BLOCK.min(samples - first);
-                let out = run_block(plan, &operators, &geometry, prepared, &entry, first, count);
+                let out = run_block(plan, &operators, &geometry, prepared, &entry, maps.as_ref(), first, count);
                 progress(count);
                 out
             })
@@ -199,7 +209,7 @@ pub fn run_monte_carlo(
             if out.non_finite {
                 for s in 0..out.count {
                     let (e, r, departure) = entry.sample(plan, prepared, (out.first + s) as u64);
-                    simulate_from(plan, &e, &r, departure.as_ref(), &mut ())?;
+                    simulate_sample(plan, &e, &r, departure.as_ref(), maps.as_ref(), &mut ())?;
                 }
                 return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
             }
@@ -224,6 +234,7 @@ pub fn run_monte_carlo(
                     impact_factor: ifs,
                     moment_impact_factor: mifs,
                     lifted_off: out.lifted[s],
+                    contact: out.contact.get(s).cloned(),
                 });
             }
             let nb = out.count as f64;
@@ -266,6 +277,7 @@ pub fn run_monte_carlo(
         envelope_mean,
         envelope_std,
         lift_off_samples,
+        contact_maps: maps.as_ref().map(|m| m.cached()).unwrap_or(0),
     })
 }
 
@@ -346,6 +358,7 @@ fn run_block(
     geometry: &ProbeGeometry,
     inputs: &dyn PreparedInputs,
     entry: &Entry,
+    maps: Option<&ContactMaps<'_>>,
     first: usize,
     count: usize,
 ) -> BlockOutput {
@@ -432,7 +445,30 @@ fn run_block(
         env_mean: vec![0.0; points * np],
         env_m2: vec![0.0; points * np],
         non_finite: false,
+        contact: if maps.is_some() { vec![ContactRecord::new(nw); count] } else { Vec::new() },
     };
+    // Unilateral contact: each lane's pattern (wheels in flight) and landed wheels.
+    let mut lane_pattern: Vec<ContactPattern> = vec![0; B];
+    let mut lane_landed: Vec<ContactPattern> = vec![0; B];
+    let mut lane = LaneScratch::new(nd, nw);
+    if maps.is_some() {
+        for s in 0..count {
+            lane.gather_state(&state, s);
+            lane.gather_inputs(&elev, &rate, 0, s);
+            linear_contact_forces(plan, 0, &lane.u, &lane.v, &lane.e, &lane.r, &mut lane.forces);
+            let p = pattern_of(plan, &lane.forces);
+            if p != 0 {
+                release_wheels(plan, 0, p, &lane.forces, &mut lane.a);
+                for i in 0..nd {
+                    state[(2 * nd + i) * B + s] = lane.a[i];
+                }
+            }
+            lane_pattern[s] = p;
+            let actual = lane.actual(p);
+            out.contact[s].observe(0.0, 0, p, &actual, &mut lane_landed[s]);
+            out.lifted[s] |= p != 0;
+        }
+    }
 
     let observe = |n: usize, state: &[f64], out: &mut BlockOutput| {
         let u = &state[..nd * B];
@@ -519,6 +555,24 @@ fn run_block(
                 un[i * B + chunk * LANES..i * B + chunk * LANES + LANES].copy_from_slice(&acc);
             }
         }
+        if let Some(maps) = maps
+            && !unilateral_step(
+                plan,
+                maps,
+                n,
+                &state,
+                &elev,
+                &rate,
+                &mut un,
+                &mut lane,
+                &mut lane_pattern,
+                &mut lane_landed,
+                &mut out,
+            )
+        {
+            out.non_finite = true;
+            return out;
+        }
         {
             // Disjoint rows so that the update vectorizes.
             let (u, rest) = state.split_at_mut(nd * B);
@@ -536,4 +590,133 @@ fn run_block(
     out.non_finite = state[..2 * nd * B].chunks(B).any(|row| row[..count].iter().any(|x| !x.is_finite()))
         || out.max_deflection.iter().any(|x| x.is_nan());
     out
+}
+
+/// Unilateral contact, step `n` of a block whose full-contact candidate is in `un`:
+/// every lane that was in flight, or whose candidate calls for a separation, is solved
+/// again, alone, with the map of its pattern until the pattern is consistent at the end
+/// of the step (module docs of [`crate::solve::contact`]). Lanes in full contact keep
+/// the kernel's result, so a sample that never separates is the linear model's. False
+/// if a map could not be built (the caller re-runs the block's samples one by one,
+/// which reports the error).
+#[allow(clippy::too_many_arguments)]
+fn unilateral_step(
+    plan: &StepPlan,
+    maps: &ContactMaps<'_>,
+    n: usize,
+    state: &[f64],
+    elevation: &[f64],
+    rate: &[f64],
+    un: &mut [f64],
+    lane: &mut LaneScratch,
+    lane_pattern: &mut [ContactPattern],
+    lane_landed: &mut [ContactPattern],
+    out: &mut BlockOutput,
+) -> bool {
+    let nd = plan.dofs();
+    let next = n + 1;
+    let c = plan.coefficients;
+    let kernel_candidate = |lane: &mut LaneScratch, un: &[f64], s: usize| {
+        for i in 0..nd {
+            lane.un[i] = un[i * BLOCK + s];
+            lane.an[i] = c.a0 * (lane.un[i] - lane.u[i]) - c.a2 * lane.v[i] - c.a3 * lane.a[i];
+            lane.vn[i] = lane.v[i] + (c.a6 * lane.a[i] + c.a7 * lane.an[i]);
+        }
+    };
+    for s in 0..out.count {
+        lane.gather_state(state, s);
+        lane.gather_inputs(elevation, rate, next, s);
+        let previous = lane_pattern[s];
+        let mut pattern = previous;
+        let mut iterations = 0;
+        loop {
+            if pattern == 0 {
+                kernel_candidate(lane, un, s);
+            } else {
+                let Ok(map) = maps.operator(n, pattern) else { return false };
+                let (u, v, a) = (lane.u.clone(), lane.v.clone(), lane.a.clone());
+                step_candidate(&map, &c, &u, &v, &a, &lane.e, &lane.r, &mut lane.un, &mut lane.vn, &mut lane.an);
+            }
+            linear_contact_forces(plan, next, &lane.un, &lane.vn, &lane.e, &lane.r, &mut lane.forces);
+            let wanted = pattern_of(plan, &lane.forces);
+            if wanted == pattern {
+                break;
+            }
+            iterations += 1;
+            if iterations > MAX_CONTACT_ITERATIONS {
+                out.contact[s].unresolved_steps += 1;
+                break;
+            }
+            pattern = wanted;
+        }
+        out.contact[s].iterations += iterations.min(MAX_CONTACT_ITERATIONS);
+        if pattern != 0 {
+            for i in 0..nd {
+                un[i * BLOCK + s] = lane.un[i];
+            }
+            out.lifted[s] = true;
+        }
+        lane_pattern[s] = pattern;
+        let actual = lane.actual(pattern);
+        out.contact[s].observe(c.dt, previous, pattern, &actual, &mut lane_landed[s]);
+    }
+    true
+}
+
+/// One lane of a block, gathered for the scalar unilateral-contact step.
+struct LaneScratch {
+    nd: usize,
+    nw: usize,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    un: Vec<f64>,
+    vn: Vec<f64>,
+    an: Vec<f64>,
+    /// Road under the wheels at the point being checked.
+    e: Vec<f64>,
+    r: Vec<f64>,
+    forces: Vec<f64>,
+}
+
+impl LaneScratch {
+    fn new(nd: usize, nw: usize) -> Self {
+        let z = |n: usize| vec![0.0; n];
+        Self {
+            nd,
+            nw,
+            u: z(nd),
+            v: z(nd),
+            a: z(nd),
+            un: z(nd),
+            vn: z(nd),
+            an: z(nd),
+            e: z(nw),
+            r: z(nw),
+            forces: z(nw),
+        }
+    }
+
+    /// u, u̇, ü of lane `s` from the block state `[row][lane]`.
+    fn gather_state(&mut self, state: &[f64], s: usize) {
+        let nd = self.nd;
+        for i in 0..nd {
+            self.u[i] = state[i * BLOCK + s];
+            self.v[i] = state[(nd + i) * BLOCK + s];
+            self.a[i] = state[(2 * nd + i) * BLOCK + s];
+        }
+    }
+
+    /// The road under the wheels at point `n` for lane `s` (`[point][wheel][lane]`).
+    fn gather_inputs(&mut self, elevation: &[f64], rate: &[f64], n: usize, s: usize) {
+        for j in 0..self.nw {
+            self.e[j] = elevation[(n * self.nw + j) * BLOCK + s];
+            self.r[j] = rate[(n * self.nw + j) * BLOCK + s];
+        }
+    }
+
+    /// The forces that act in pattern `p`.
+    fn actual(&self, p: ContactPattern) -> Vec<f64> {
+        self.forces.iter().enumerate().map(|(j, f)| if p & (1 << j) != 0 { 0.0 } else { *f }).collect()
+    }
 }

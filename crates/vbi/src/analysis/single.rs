@@ -6,7 +6,7 @@ use super::reference::{StaticReference, static_reference};
 use crate::error::VbiError;
 use crate::model::Model;
 use crate::road::WheelInputGenerator;
-use crate::solve::{StepPlan, simulate_from};
+use crate::solve::{StepPlan, simulate_sample};
 
 /// Results at one probe.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +38,8 @@ pub struct RunReport {
     pub steps: usize,
     /// Simulated time, s.
     pub duration: f64,
+    /// What the unilateral contact did (`None` with linear contact).
+    pub contact: Option<crate::solve::contact::ContactRecord>,
 }
 
 /// The static references of every probe of `model`.
@@ -69,7 +71,7 @@ pub fn run_once(
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let names = model.vehicle.wheels.iter().map(|w| w.name.clone()).collect();
     let mut recorder = HistoryRecorder::new(geometry, names, keep_history);
-    simulate_from(plan, &elevation, &rate, departure.as_ref(), &mut recorder)?;
+    let contact = simulate_sample(plan, &elevation, &rate, departure.as_ref(), None, &mut recorder)?;
     let probes = references
         .iter()
         .enumerate()
@@ -93,6 +95,7 @@ pub fn run_once(
         history: recorder.history,
         steps: plan.steps(),
         duration: plan.schedule.times.last().copied().unwrap_or(0.0),
+        contact: plan.unilateral.then_some(contact),
     })
 }
 

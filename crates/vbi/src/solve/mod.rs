@@ -18,9 +18,13 @@
 //! the position-independent blocks (vehicle suspension, modal mass, damping and
 //! stiffness) are assembled once.
 
+pub mod contact;
 mod plan;
 mod record;
 
-pub use plan::{NewmarkCoefficients, RigidRoadStep, StepOperator, StepPlan, WheelContact, longitudinal_shares};
-pub(crate) use record::gemv_add;
-pub use record::{Recorder, StepState, simulate, simulate_from};
+pub use plan::{
+    ContactPattern, MAX_UNILATERAL_WHEELS, NewmarkCoefficients, RigidRoadStep, StepOperator, StepPlan, WheelContact,
+    longitudinal_shares,
+};
+pub use record::{Recorder, StepState, simulate, simulate_from, simulate_sample};
+pub(crate) use record::{gemv_add, release_wheels, step_candidate};

@@ -133,7 +133,20 @@ pub struct StepPlan {
     pub slope_masses: Vec<(usize, f64)>,
     /// See `slope_masses`.
     pub mass_slopes: Vec<Vec<f64>>,
+    /// Unilateral tyres (docs/contact.md): a wheel whose force would go negative
+    /// separates, and the step uses the map of its contact pattern.
+    pub unilateral: bool,
+    /// The position-independent blocks (M, C, K), for the maps of other contact
+    /// patterns.
+    pub base_blocks: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
 }
+
+/// A set of wheels off the road: bit j set means wheel j is in flight (its tyre
+/// carries nothing). 0 is full contact, the plan's own maps.
+pub type ContactPattern = u32;
+
+/// Most wheels a unilateral-contact vehicle may have (one bit each in a pattern).
+pub const MAX_UNILATERAL_WHEELS: usize = 16;
 
 /// The Newmark step of the vehicle alone on a rigid road (tyres to ground), shared by
 /// every step of a run-up at constant speed: `u₊ = P_u·u + P_v·u̇ + P_a·ü + W_r·r₊ +
@@ -250,10 +263,20 @@ impl StepPlan {
             deck_couple: Vec::new(),
             slope_masses: Vec::new(),
             mass_slopes: Vec::new(),
+            unilateral: model.contact == crate::model::ContactModel::Unilateral,
+            base_blocks: (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)),
         };
+        if plan.unilateral && wheels > MAX_UNILATERAL_WHEELS {
+            return Err(VbiError::Vehicle(format!(
+                "unilateral contact supports at most {MAX_UNILATERAL_WHEELS} wheels, the vehicle has {wheels}"
+            )));
+        }
         plan.longitudinal_terms(model)?;
 
         let base = plan.base_matrices(model);
+        if plan.unilateral {
+            plan.base_blocks = base.clone();
+        }
         plan.initial_conditions(&base)?;
         for n in 0..steps {
             let op = plan.step_operator(&base, n)?;
@@ -304,6 +327,18 @@ impl StepPlan {
 
     /// Add the wheel terms of time point `n` to copies of the base blocks.
     fn coupled_at(&self, base: &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>), n: usize) -> Coupled {
+        self.coupled_in(base, n, 0)
+    }
+
+    /// [`Self::coupled_at`] with the wheels of `pattern` in flight: no tyre terms, no
+    /// load on the deck, and the gravity their tyre carried at equilibrium, −G_j, on
+    /// their DOF (the DOFs are measured from static equilibrium).
+    fn coupled_in(
+        &self,
+        base: &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+        n: usize,
+        pattern: ContactPattern,
+    ) -> Coupled {
         let nv = self.vehicle_dofs;
         let nm = self.modes;
         let nd = self.dofs();
@@ -321,6 +356,12 @@ impl StepPlan {
             let g = self.static_loads[j];
             let phi = &contact.mode_values;
             let psi = &contact.mode_slopes;
+            if pattern & (1 << j) != 0 {
+                if let Some(d) = self.wheel_dof[j] {
+                    load[d] -= g;
+                }
+                continue;
+            }
             if contact.on_deck {
                 for i in 0..nm {
                     load[nv + i] -= phi[i] * g;
@@ -354,7 +395,7 @@ impl StepPlan {
             }
             for (j, &couple) in self.deck_couple.iter().enumerate() {
                 let contact = &self.contacts[n][j];
-                if contact.on_deck {
+                if contact.on_deck && pattern & (1 << j) == 0 {
                     for i in 0..nm {
                         load[nv + i] += accel * couple * contact.mode_slopes[i];
                     }
@@ -507,8 +548,19 @@ impl StepPlan {
         base: &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
         n: usize,
     ) -> Result<StepOperator, VbiError> {
+        self.pattern_operator(base, n, 0)
+    }
+
+    /// The map of step `n` (to time point n + 1) with the wheels of `pattern` in
+    /// flight at n + 1. `pattern = 0` is `operators[n]`, bit for bit.
+    pub fn pattern_operator(
+        &self,
+        base: &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+        n: usize,
+        pattern: ContactPattern,
+    ) -> Result<StepOperator, VbiError> {
         let c = &self.coefficients;
-        let m = self.coupled_at(base, n + 1);
+        let m = self.coupled_in(base, n + 1, pattern);
         let effective = &m.stiffness + &m.mass * c.a0 + &m.damping * c.a1;
         let lu = effective.lu();
         let singular = || VbiError::SingularSystem { step: n, time: self.schedule.times[n + 1] };

@@ -2,7 +2,8 @@
 
 use std::ops::ControlFlow;
 
-use super::plan::StepPlan;
+use super::contact::{ContactMaps, ContactRecord, MAX_CONTACT_ITERATIONS, linear_contact_forces, pattern_of};
+use super::plan::{ContactPattern, StepOperator, StepPlan};
 use crate::error::VbiError;
 
 /// The state at one time point, as seen by a recorder.
@@ -26,6 +27,8 @@ pub struct StepState<'a> {
     pub elevation: &'a [f64],
     /// Rate of the road elevation under each wheel, m/s.
     pub elevation_rate: &'a [f64],
+    /// Wheels in flight (unilateral contact; bit j = wheel j); 0 with linear contact.
+    pub contact_pattern: ContactPattern,
 }
 
 /// Receives every state of a run. Returning `ControlFlow::Break(())` stops the run.
@@ -75,6 +78,30 @@ pub fn simulate_from(
     departure: Option<&crate::analysis::EntryDeparture>,
     recorder: &mut dyn Recorder,
 ) -> Result<(), VbiError> {
+    let maps = plan.unilateral.then(|| ContactMaps::new(plan));
+    simulate_sample(plan, elevation, rate, departure, maps.as_ref(), recorder).map(|_| ())
+}
+
+/// [`simulate_from`], with the contact maps of a unilateral-contact plan shared with
+/// other samples (`maps`; built here when `None`), returning what the contact did
+/// (an empty record with linear contact).
+pub fn simulate_sample(
+    plan: &StepPlan,
+    elevation: &[f64],
+    rate: &[f64],
+    departure: Option<&crate::analysis::EntryDeparture>,
+    maps: Option<&ContactMaps<'_>>,
+    recorder: &mut dyn Recorder,
+) -> Result<ContactRecord, VbiError> {
+    let local;
+    let maps = match (plan.unilateral, maps) {
+        (false, _) => None,
+        (true, Some(m)) => Some(m),
+        (true, None) => {
+            local = ContactMaps::new(plan);
+            Some(&local)
+        }
+    };
     let nd = plan.dofs();
     let nw = plan.wheels();
     let points = plan.schedule.point_count();
@@ -97,6 +124,18 @@ pub fn simulate_from(
         gemv_add(&plan.initial_acceleration_from_vehicle_displacement, &entry.displacement, &mut a);
         gemv_add(&plan.initial_acceleration_from_vehicle_velocity, &entry.velocity, &mut a);
     }
+    let mut record = ContactRecord::new(if maps.is_some() { nw } else { 0 });
+    let mut forces = vec![0.0; nw];
+    let mut pattern: ContactPattern = 0;
+    let mut landed: ContactPattern = 0;
+    if maps.is_some() {
+        // A wheel already in the air at t = 0 (a stationary entry): its tyre force, which
+        // the full-contact initial acceleration assumed, is taken away.
+        linear_contact_forces(plan, 0, &u, &v, &elevation[..nw], &rate[..nw], &mut forces);
+        pattern = pattern_of(plan, &forces);
+        release_wheels(plan, 0, pattern, &forces, &mut a);
+        record.observe(0.0, 0, pattern, &actual(&forces, pattern), &mut landed);
+    }
 
     let state = |n: usize, u: &[f64], v: &[f64], a: &[f64]| -> Result<(), VbiError> {
         for (i, x) in u.iter().chain(v).chain(a).enumerate() {
@@ -111,7 +150,7 @@ pub fn simulate_from(
         Ok(())
     };
     state(0, &u, &v, &a)?;
-    let emit = |rec: &mut dyn Recorder, n: usize, u: &[f64], v: &[f64], a: &[f64]| {
+    let emit = |rec: &mut dyn Recorder, n: usize, u: &[f64], v: &[f64], a: &[f64], pattern: ContactPattern| {
         rec.record(
             plan,
             &StepState {
@@ -124,32 +163,112 @@ pub fn simulate_from(
                 acceleration: a,
                 elevation: &elevation[n * nw..(n + 1) * nw],
                 elevation_rate: &rate[n * nw..(n + 1) * nw],
+                contact_pattern: pattern,
             },
         )
     };
-    if emit(recorder, 0, &u, &v, &a).is_break() {
+    if emit(recorder, 0, &u, &v, &a, pattern).is_break() {
         return Err(VbiError::Interrupted);
     }
 
     let mut un = vec![0.0; nd];
+    let (mut vn, mut an) = (vec![0.0; nd], vec![0.0; nd]);
     for (n, op) in plan.operators.iter().enumerate() {
         let next = n + 1;
-        un.copy_from_slice(&op.from_loads);
-        gemv_add(&op.from_displacement, &u, &mut un);
-        gemv_add(&op.from_velocity, &v, &mut un);
-        gemv_add(&op.from_acceleration, &a, &mut un);
-        gemv_add(&op.from_elevation, &elevation[next * nw..(next + 1) * nw], &mut un);
-        gemv_add(&op.from_elevation_rate, &rate[next * nw..(next + 1) * nw], &mut un);
-        for i in 0..nd {
-            let an = c.a0 * (un[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];
-            v[i] += c.a6 * a[i] + c.a7 * an;
-            a[i] = an;
-            u[i] = un[i];
+        let (e_next, r_next) = (&elevation[next * nw..(next + 1) * nw], &rate[next * nw..(next + 1) * nw]);
+        let previous = pattern;
+        let mut iterations = 0;
+        loop {
+            let held;
+            let map: &StepOperator = if pattern == 0 {
+                op
+            } else {
+                held = maps.expect("patterns only with unilateral contact").operator(n, pattern)?;
+                &held
+            };
+            step_candidate(map, &c, &u, &v, &a, e_next, r_next, &mut un, &mut vn, &mut an);
+            let Some(maps) = maps else { break };
+            let _ = maps;
+            linear_contact_forces(plan, next, &un, &vn, e_next, r_next, &mut forces);
+            let wanted = pattern_of(plan, &forces);
+            if wanted == pattern {
+                break;
+            }
+            iterations += 1;
+            if iterations > MAX_CONTACT_ITERATIONS {
+                record.unresolved_steps += 1;
+                break;
+            }
+            pattern = wanted;
+        }
+        record.iterations += iterations.min(MAX_CONTACT_ITERATIONS);
+        u.copy_from_slice(&un);
+        v.copy_from_slice(&vn);
+        a.copy_from_slice(&an);
+        if maps.is_some() {
+            record.observe(c.dt, previous, pattern, &actual(&forces, pattern), &mut landed);
         }
         state(next, &u, &v, &a)?;
-        if emit(recorder, next, &u, &v, &a).is_break() {
+        if emit(recorder, next, &u, &v, &a, pattern).is_break() {
             return Err(VbiError::Interrupted);
         }
     }
-    Ok(())
+    Ok(record)
+}
+
+/// One Newmark step with `map`: u₊, u̇₊, ü₊ from u, u̇, ü and the road at the new point.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn step_candidate(
+    map: &StepOperator,
+    c: &super::NewmarkCoefficients,
+    u: &[f64],
+    v: &[f64],
+    a: &[f64],
+    elevation: &[f64],
+    rate: &[f64],
+    un: &mut [f64],
+    vn: &mut [f64],
+    an: &mut [f64],
+) {
+    un.copy_from_slice(&map.from_loads);
+    gemv_add(&map.from_displacement, u, un);
+    gemv_add(&map.from_velocity, v, un);
+    gemv_add(&map.from_acceleration, a, un);
+    gemv_add(&map.from_elevation, elevation, un);
+    gemv_add(&map.from_elevation_rate, rate, un);
+    for i in 0..u.len() {
+        an[i] = c.a0 * (un[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];
+        // The association of the linear integrator, so that full contact is bit for bit.
+        vn[i] = v[i] + (c.a6 * a[i] + c.a7 * an[i]);
+    }
+}
+
+/// The forces that act: the would-be force of wheels in contact, 0 for those in flight.
+fn actual(forces: &[f64], pattern: ContactPattern) -> Vec<f64> {
+    forces.iter().enumerate().map(|(j, f)| if pattern & (1 << j) != 0 { 0.0 } else { *f }).collect()
+}
+
+/// Remove from the accelerations `a` at point `point` the would-be tyre forces of the
+/// wheels of `pattern` (which the full-contact equations applied): −P_j on the wheel's
+/// DOF and +P_j·φ(x_j) on the modes. The coupled mass is block diagonal with the
+/// vehicle's (diagonal for every model) and unit modal masses.
+pub(crate) fn release_wheels(plan: &StepPlan, point: usize, pattern: ContactPattern, forces: &[f64], a: &mut [f64]) {
+    if pattern == 0 {
+        return;
+    }
+    let nv = plan.vehicle_dofs;
+    let mass = &plan.base_blocks.0;
+    for (j, &force) in forces.iter().enumerate() {
+        if pattern & (1 << j) == 0 {
+            continue;
+        }
+        let Some(d) = plan.wheel_dof[j] else { continue };
+        a[d] -= force / mass[(d, d)];
+        let contact = &plan.contacts[point][j];
+        if contact.on_deck {
+            for (k, phi) in contact.mode_values.iter().enumerate() {
+                a[nv + k] += force * phi;
+            }
+        }
+    }
 }

@@ -66,6 +66,7 @@ pub fn model(bridge: Bridge, vehicle: VehicleModel, motion: Motion, dt: f64, pro
         gravity: vbi::STANDARD_GRAVITY,
         longitudinal: Default::default(),
         entry: Default::default(),
+        contact: Default::default(),
     }
 }
 
