@@ -25,10 +25,12 @@ pub mod model;
 pub mod motion;
 pub mod reference;
 pub mod road;
+pub mod simulation;
 pub mod solve;
 pub mod vehicle;
 
 pub use error::VbiError;
+pub use simulation::{Road, Simulation};
 
 /// Standard gravity used for static axle loads, m/s² (a scenario may change it).
 pub const STANDARD_GRAVITY: f64 = 9.81;

@@ -112,3 +112,26 @@ pub struct Model {
     /// Tyre contact (default: linear, always in contact).
     pub contact: ContactModel,
 }
+
+impl Model {
+    /// A model with the documented defaults: Newmark average acceleration with a
+    /// 0.005 s step, the default end-of-run rules, standard gravity, load transfer on
+    /// for vehicles with a pitch DOF (as a scenario's default), no deck couple, no
+    /// slope terms, an equilibrium entry and linear contact. `probes` are positions
+    /// along the deck, m. The fields are public: change any of them afterwards.
+    pub fn new(bridge: Bridge, vehicle: VehicleModel, motion: Motion, probes: Vec<f64>) -> Model {
+        let load_transfer = vehicle.pitch_dof.is_some();
+        Model {
+            bridge,
+            vehicle,
+            motion,
+            run_length: RunLength::default(),
+            solver: SolverSettings::default(),
+            probes,
+            gravity: crate::STANDARD_GRAVITY,
+            longitudinal: LongitudinalForces { load_transfer, ..LongitudinalForces::default() },
+            entry: EntryState::Equilibrium,
+            contact: ContactModel::Linear,
+        }
+    }
+}

@@ -172,6 +172,21 @@ pub fn run_monte_carlo(
     samples: usize,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<MonteCarloResult, VbiError> {
+    let never = std::sync::atomic::AtomicBool::new(false);
+    run_monte_carlo_cancellable(model, plan, references, generator, samples, progress, &never)
+}
+
+/// [`run_monte_carlo`] that stops with [`VbiError::Interrupted`] once `cancel` is set
+/// (checked before every group of blocks; the blocks in flight finish first).
+pub fn run_monte_carlo_cancellable(
+    model: &Model,
+    plan: &StepPlan,
+    references: &[StaticReference],
+    generator: &dyn WheelInputGenerator,
+    samples: usize,
+    progress: &(dyn Fn(usize) + Sync),
+    cancel: &std::sync::atomic::AtomicBool,
+) -> Result<MonteCarloResult, VbiError> {
     if samples == 0 {
         return Err(VbiError::TooLarge("a Monte Carlo run needs at least one sample".into()));
     }
@@ -193,6 +208,9 @@ pub fn run_monte_carlo(
     // memory held does not grow with the number of samples beyond the per-sample
     // results, and the result does not depend on the thread count.
     for group in (0..blocks).collect::<Vec<_>>().chunks(GROUP_BLOCKS) {
+        if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(VbiError::Interrupted);
+        }
         let outputs: Vec<BlockOutput> = group
             .par_iter()
             .map(|&b| {

@@ -1,0 +1,57 @@
+//! `vbi::Simulation`, the library entry point: it gives exactly what the analysis
+//! functions give on the same model and road, and its progress callback can cancel.
+
+use std::ops::ControlFlow;
+
+use vbi::analysis::{probe_references, run_monte_carlo, run_once};
+use vbi::bridge::{Bridge, paper};
+use vbi::model::Model;
+use vbi::motion::{Motion, SpeedLaw};
+use vbi::road::inputs::{InputModel, RandomRoad};
+use vbi::road::spectrum::RoadSpectrum;
+use vbi::simulation::MonteCarloOptions;
+use vbi::solve::StepPlan;
+use vbi::vehicle::VehicleSpec;
+use vbi::{Road, Simulation, VbiError};
+
+fn example1() -> Model {
+    let bridge = Bridge::build(&paper::example1_spec(Some(1e9))).unwrap();
+    let truck = VehicleSpec::with_defaults("truck-5dof").unwrap().build().unwrap();
+    let motion =
+        Motion { start: 0.0, initial_speed: 10.0, law: SpeedLaw::Uniform { acceleration: 4.0, max_speed: None } };
+    Model::new(bridge, truck, motion, vec![15.0])
+}
+
+/// Same model, same road: the same numbers, bit for bit, as `run_once` and
+/// `run_monte_carlo` (the object only owns what those functions were handed).
+#[test]
+fn simulation_gives_what_the_analysis_functions_give() {
+    let model = example1();
+    assert!(model.longitudinal.load_transfer, "Model::new has the scenario's default: load transfer for the truck");
+    let road = RandomRoad::new(RoadSpectrum::from_class("C").unwrap(), InputModel::Spatial, 4);
+    let simulation = Simulation::new(model.clone(), Road::Random(road.clone())).unwrap();
+    let plan = StepPlan::new(&model).unwrap();
+    let references = probe_references(&model);
+    assert_eq!(simulation.run(3).unwrap(), run_once(&model, &plan, &references, &road, 3, true).unwrap());
+    let mc = simulation.monte_carlo(300, &MonteCarloOptions::default()).unwrap();
+    assert_eq!(mc, run_monte_carlo(&model, &plan, &references, &road, 300, &|_| {}).unwrap());
+}
+
+/// A progress callback that answers Break cancels the run: it ends with `Interrupted`
+/// before all samples are done (checked between groups of 4096 samples).
+#[test]
+fn progress_callback_cancels_a_monte_carlo_run() {
+    let road = RandomRoad::new(RoadSpectrum::from_class("B").unwrap(), InputModel::Nonstationary, 1);
+    let simulation = Simulation::new(example1(), Road::Random(road)).unwrap();
+    let seen = std::sync::atomic::AtomicUsize::new(0);
+    let stop = |n: usize| {
+        seen.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+        ControlFlow::Break(())
+    };
+    let result = simulation.monte_carlo(20_000, &MonteCarloOptions { progress: Some(&stop) });
+    assert_eq!(result.unwrap_err(), VbiError::Interrupted);
+    assert!(seen.load(std::sync::atomic::Ordering::Relaxed) < 20_000);
+    assert!(simulation.covariance(&Default::default()).is_ok());
+    let smooth = Simulation::new(example1(), Road::Smooth).unwrap();
+    assert!(smooth.covariance(&Default::default()).is_err(), "covariance needs a random road");
+}
