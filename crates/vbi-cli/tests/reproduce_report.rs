@@ -1,4 +1,5 @@
-//! `vbi reproduce` writes a complete, self-contained report (issue 5's structure check).
+//! `vbi reproduce` writes a complete, self-contained report (issue 5's structure check;
+//! issue 11's computed comparisons, load-transfer and entry-state tables).
 
 use std::collections::HashSet;
 use std::process::Command;
@@ -105,8 +106,8 @@ fn reproduce_writes_a_complete_self_contained_report() {
         assert_eq!(rows.len(), 10, "{t}: header + 9 rows");
         for row in &rows[1..] {
             let f = split_csv(row);
-            // v0, a, stationary, paper, inside, non-stationary, paper, inside, spatial, difference
-            assert_eq!(f.len(), 10, "{t}: {row}");
+            // v0, a, stationary, paper, inside, non-stationary, paper, inside, spatial
+            assert_eq!(f.len(), 9, "{t}: {row}");
             for (k, col) in [(0usize, 2usize), (1, 5), (2, 8)] {
                 let mean: f64 = f[col].split_whitespace().next().unwrap().parse().unwrap();
                 assert!(mean.is_finite());
@@ -117,13 +118,108 @@ fn reproduce_writes_a_complete_self_contained_report() {
                 assert!(paper > 0.0 && paper < 1.0, "paper value {paper}");
             }
             for col in [4, 7] {
-                assert!(f[col] == "yes" || f[col] == "no");
+                // "yes (p05–p95)" / "no (p05–p95)": the paper's single realization against
+                // the spread of our single samples, not the interval of the mean.
+                assert!(f[col].starts_with("yes (") || f[col].starts_with("no ("), "{t}: {}", f[col]);
+                assert!(f[col].contains('–'), "{t}: {}", f[col]);
             }
         }
     }
     assert_eq!(per_model, [27, 27, 27]);
     assert!(dir.join("table5.csv").is_file());
+
+    // Issue 11: the new tables and section, and no agreement claim untied to numbers.
+    for id in [
+        "findings",
+        "tables24_trends",
+        "tables24_contrast",
+        "table5_trends",
+        "fig12_rise_time",
+        "load_transfer",
+        "entry_state",
+    ] {
+        assert!(ids.contains(id), "table {id} missing");
+        assert!(dir.join(format!("{id}.csv")).is_file(), "{id}.csv missing");
+    }
+    assert!(html.contains("Beyond the paper — the vehicle&#39;s state at entry"), "entry-state section missing");
+    check_findings(&dir);
+    check_load_transfer(&dir);
+    check_entry_state(&dir);
+    check_claims(&html);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The overview's list of comparisons: every verdict is one of three words.
+fn check_findings(dir: &std::path::Path) {
+    let text = std::fs::read_to_string(dir.join("findings.csv")).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().skip(1).map(split_csv).collect();
+    assert!(rows.len() >= 20, "{} findings", rows.len());
+    for r in &rows {
+        assert_eq!(r.len(), 3, "{r:?}");
+        assert!(["matches", "fails", "not resolved"].contains(&r[2].as_str()), "{r:?}");
+        assert!(r[1].chars().any(|c| c.is_ascii_digit()), "a finding without a number: {r:?}");
+    }
+    // The trend with acceleration of Table 4 and the rise-time effect are judged.
+    assert!(rows.iter().any(|r| r[0].starts_with("I against a, Table 4")), "Table 4 trend with a");
+    assert!(rows.iter().any(|r| r[0] == "Fig. 12 at 2/5 L, non-stationary, I against rise time"));
+}
+
+/// Load transfer on against off: the three rise times with the paper's two values.
+fn check_load_transfer(dir: &std::path::Path) {
+    let text = std::fs::read_to_string(dir.join("load_transfer.csv")).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().skip(1).map(split_csv).collect();
+    assert_eq!(rows.len(), 3, "rise times 0.6, 0.3, 0.0");
+    let rises: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(rises, ["0.6", "0.3", "0.0"]);
+    assert_eq!(rows[0][7], "0.347");
+    assert_eq!(rows[2][7], "0.668");
+    for r in &rows {
+        // smooth on, smooth off: deterministic; load transfer raises the smooth-road I.
+        let on: f64 = r[1].parse().unwrap();
+        let off: f64 = r[2].parse().unwrap();
+        assert!(on > off, "{r:?}");
+        for col in [3, 4] {
+            let mean: f64 = r[col].split_whitespace().next().unwrap().parse().unwrap();
+            assert!(mean.is_finite() && mean > 0.0, "{r:?}");
+        }
+    }
+}
+
+/// Entry state: 3 speeds × 2 inputs, equilibrium against stationary.
+fn check_entry_state(dir: &std::path::Path) {
+    let text = std::fs::read_to_string(dir.join("entry_state.csv")).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().skip(1).map(split_csv).collect();
+    assert_eq!(rows.len(), 6);
+    for r in &rows {
+        assert!(["5", "10", "15"].contains(&r[0].as_str()), "{r:?}");
+        assert!(["non-stationary", "spatial"].contains(&r[1].as_str()), "{r:?}");
+        let z: f64 = r[5].parse().unwrap();
+        assert!(z.is_finite(), "{r:?}");
+    }
+}
+
+/// No paragraph claims agreement with the paper without numbers: the old hard-coded
+/// claims are gone, and every paragraph that says "match", "agree", "consistent" or
+/// "same trend" carries numbers.
+fn check_claims(html: &str) {
+    for old in [
+        "the two methods agree",
+        "the trends of the impact factor with road class, speed and acceleration",
+        "The dotted lines lie on the band edges",
+        "The ordering of the classes, speeds and accelerations is unchanged",
+    ] {
+        assert!(!html.contains(old), "hard-coded claim left: {old}");
+    }
+    let mut rest = html;
+    while let Some(i) = rest.find("<p>") {
+        let end = rest[i..].find("</p>").unwrap() + i;
+        let p = &rest[i + 3..end];
+        rest = &rest[end..];
+        let lower = p.to_lowercase();
+        if ["match", "agree", "consistent", "same trend"].iter().any(|w| lower.contains(w)) {
+            assert!(p.chars().any(|c| c.is_ascii_digit()), "an agreement claim without numbers: {p}");
+        }
+    }
 }
 
 /// RFC 4180 fields of one line.

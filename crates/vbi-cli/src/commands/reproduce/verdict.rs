@@ -120,13 +120,6 @@ pub fn difference(x: &SummaryStats, y: &SummaryStats) -> (f64, f64) {
     (x.mean - y.mean, x.sem.hypot(y.sem))
 }
 
-/// "+0.123 ± 0.020 (+12.1 SE)": a difference with its 95 % half-width and its size in
-/// combined SE.
-pub fn show_difference(x: &SummaryStats, y: &SummaryStats) -> String {
-    let (d, se) = difference(x, y);
-    format!("{d:+.3} ± {:.3} ({:+.1} SE)", 1.96 * se, d / se)
-}
-
 /// "3 of 9" style counts of the verdicts in `v`.
 pub fn count(v: &[Verdict], which: Verdict) -> usize {
     v.iter().filter(|&&x| x == which).count()

@@ -1,0 +1,473 @@
+//! Fig. 12 and Table 5: Example 3 braking, with load transfer (the truck's default),
+//! the rise-time effect and load transfer on against off.
+
+use vbi::analysis::{SummaryStats, probe_references, run_once};
+use vbi::motion::SpeedLaw;
+use vbi::solve::StepPlan;
+use vbi_plot::{Band, Chart, LineStyle, Section, Series, Table};
+
+use super::verdict::{self, Verdict};
+use super::{LiftOffTally, PAPER_TABLE5, Study, against_paper, ci, f, figure, ov, s, table};
+use crate::error::CliError;
+use crate::load::{Source, load_source, read_source};
+use crate::output::OutputDir;
+
+/// Rise times of the deceleration, s (the paper's three).
+const RISES: [f64; 3] = [0.6, 0.3, 0.0];
+
+/// The paper's non-stationary I at braking position 2/5 L, by rise time (it gives none
+/// for 0.3 s).
+const PAPER_FIG12: [(f64, f64); 2] = [(0.6, 0.347), (0.0, 0.668)];
+
+/// One cell of Table 5: (road class index, v0, ours [stationary, non-stationary], the
+/// paper's [stationary, non-stationary]).
+type Table5Cell = (usize, f64, [SummaryStats; 2], [f64; 2]);
+
+/// Index of the braking position 2/5 L among the fractions 0, 0.1, …, 1.
+const TWO_FIFTHS: usize = 4;
+
+/// Example 3 with its `[road]` table removed: the smooth road.
+fn smooth_example3() -> Result<Source, CliError> {
+    let mut source = read_source("example3")?;
+    let mut text = String::new();
+    let mut in_road = false;
+    for line in source.text.lines() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            in_road = t.starts_with("[road]") || t.starts_with("[road.");
+        }
+        if !in_road {
+            text.push_str(line);
+            text.push('\n');
+        }
+    }
+    source.text = text;
+    source.origin = "example3 without [road] (built-in)".into();
+    Ok(source)
+}
+
+/// The smooth-road impact factor of Example 3 at 2/5 L for one rise time.
+fn smooth_impact(study: &mut Study, rise: f64, load_transfer: bool) -> Result<f64, CliError> {
+    let overrides =
+        ov(&[("motion.braking.rise_time", f(rise)), ("vehicle.load_transfer", toml::Value::Boolean(load_transfer))]);
+    let loaded = load_source(smooth_example3()?, &overrides)?;
+    let plan = StepPlan::new(&loaded.model)?;
+    let references = probe_references(&loaded.model);
+    let report = run_once(&loaded.model, &plan, &references, loaded.generator.as_ref(), 0, false)?;
+    study.bar.inc(1);
+    Ok(report.probes[0].impact_factor)
+}
+
+fn braking(input: &str, fraction: f64, rise: f64) -> Vec<(String, toml::Value)> {
+    ov(&[
+        ("road.input", s(input)),
+        ("motion.braking.position", f(24.0 + fraction * 32.0)),
+        ("motion.braking.rise_time", f(rise)),
+    ])
+}
+
+/// Fig. 12 and Table 5: Example 3 braking.
+pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliError> {
+    let fractions: Vec<f64> = (0..=10).map(|i| i as f64 / 10.0).collect();
+    let mut chart = Chart::new(
+        "Fig. 12: Example 3 braking, 10 m/s, Poor road",
+        "braking position (fraction of the central span)",
+        "impact factor I at x = 40 m",
+    );
+    let mut k = 0;
+    let mut rows: Vec<Vec<String>> = fractions.iter().map(|fr| vec![format!("{fr:.1}")]).collect();
+    let mut header = vec!["braking position (/L)".to_string()];
+    // stats[input][rise][fraction]; input 0 stationary, 1 non-stationary.
+    let mut stats: [Vec<Vec<SummaryStats>>; 2] = [Vec::new(), Vec::new()];
+    let (mut with_transfer, mut cells_total) = (0usize, 0usize);
+    let mut transfer_moment = f64::NAN;
+    let mut front_gain = (f64::NAN, f64::NAN);
+    let mut deceleration_shown = f64::NAN;
+    for rise in RISES {
+        for (m, input) in ["stationary", "nonstationary"].iter().enumerate() {
+            let mut means = Vec::new();
+            let mut lo = Vec::new();
+            let mut hi = Vec::new();
+            let mut column = Vec::new();
+            for (i, fr) in fractions.iter().enumerate() {
+                let c = study.cell("example3", braking(input, *fr, rise))?;
+                cells_total += 1;
+                if c.loaded.model.longitudinal.load_transfer {
+                    with_transfer += 1;
+                }
+                if transfer_moment.is_nan() {
+                    let vehicle = &c.loaded.model.vehicle;
+                    let pitch = vehicle.load_transfer_force();
+                    transfer_moment = pitch.iter().fold(0.0f64, |acc, &x| acc + x.abs());
+                    let deceleration = match c.loaded.model.motion.law {
+                        SpeedLaw::Braking { deceleration, .. } => deceleration,
+                        _ => f64::NAN,
+                    };
+                    deceleration_shown = deceleration;
+                    if let Some(gain) = vehicle.steady_load_transfer(-deceleration) {
+                        let static_front = vehicle.static_axle_loads(c.loaded.model.gravity)[0];
+                        front_gain = (gain[0], gain[0] / static_front);
+                    }
+                }
+                let st = c.mc.probes[0].impact_factor;
+                means.push(st.mean);
+                lo.push(st.mean - 1.96 * st.sem);
+                hi.push(st.mean + 1.96 * st.sem);
+                rows[i].push(ci(&st));
+                column.push(st);
+            }
+            stats[m].push(column);
+            let label = if *input == "stationary" { "stationary" } else { "non-stationary" };
+            header.push(format!("{label}, rise {rise:.1} s"));
+            chart.bands.push(Band {
+                // Unlabelled: the legend names the curves; the caption says what the shading is.
+                label: String::new(),
+                x: fractions.clone(),
+                lower: lo,
+                upper: hi,
+                color: Some(k / 2),
+            });
+            chart.series.push(Series {
+                label: format!("{label}, rise {rise:.1} s"),
+                x: fractions.clone(),
+                y: means,
+                style: if *input == "stationary" { LineStyle::Dashed } else { LineStyle::Solid },
+                color: Some(k / 2),
+            });
+            k += 1;
+        }
+    }
+    let fig12 = figure(
+        out,
+        "fig12",
+        "Fig. 12: Example 3, impact factor against braking position, load transfer on; lines: Monte Carlo means, shaded: their 95 % intervals",
+        &chart,
+    )?;
+    let t12 = table(
+        out,
+        Table {
+            id: "fig12_table".into(),
+            caption: "Fig. 12 data (load transfer on): impact factor at mid central span, mean ± 95 % half-width"
+                .into(),
+            header,
+            rows,
+        },
+    )?;
+
+    // The rise-time effect at every braking position.
+    let paper_rise_slope = verdict::paper_slope(
+        &PAPER_FIG12.iter().map(|p| p.0).collect::<Vec<_>>(),
+        &PAPER_FIG12.iter().map(|p| p.1).collect::<Vec<_>>(),
+    );
+    let mut rise_rows = Vec::new();
+    let mut negative = [0usize; 2];
+    let mut at_two_fifths = Vec::new();
+    for (i, fr) in fractions.iter().enumerate() {
+        let mut row = vec![format!("{fr:.1}")];
+        for m in [1usize, 0] {
+            let cells: Vec<&SummaryStats> = (0..RISES.len()).map(|r| &stats[m][r][i]).collect();
+            let slope = verdict::slope_of(&RISES, &cells);
+            if slope.significant_sign() == Some(-1.0) {
+                negative[m] += 1;
+            }
+            // 0.0 s − 0.6 s
+            let sharp = &stats[m][2][i];
+            let gentle = &stats[m][0][i];
+            let (d, se) = verdict::difference(sharp, gentle);
+            row.push(slope.show());
+            row.push(format!("{d:+.3} ± {:.3}", 1.96 * se));
+            row.push(format!("{:+.1}", d / se));
+            if i == TWO_FIFTHS {
+                at_two_fifths.push((m, slope, verdict::difference(sharp, gentle)));
+            }
+        }
+        rise_rows.push(row);
+    }
+    let t_rise = table(
+        out,
+        Table {
+            id: "fig12_rise_time".into(),
+            caption: "Fig. 12, the rise-time effect (load transfer on): least-squares slope of the mean I against the rise time \
+                      (0.6, 0.3, 0.0 s; per s, 95 % interval from the cells' SEs), and sharp − gentle braking \
+                      I(0.0 s) − I(0.6 s) ± 95 % half-width, and in combined SE"
+                .into(),
+            header: vec![
+                "braking position (/L)".into(),
+                "non-stationary: dI/d(rise) (1/s) [95 %]".into(),
+                "non-stationary: I(0.0 s) − I(0.6 s)".into(),
+                "(SE)".into(),
+                "stationary: dI/d(rise) (1/s) [95 %]".into(),
+                "stationary: I(0.0 s) − I(0.6 s)".into(),
+                "(SE)".into(),
+            ],
+            rows: rise_rows,
+        },
+    )?;
+    let mut rise_text = Vec::new();
+    for (m, slope, (d, se)) in &at_two_fifths {
+        let model = if *m == 1 { "non-stationary" } else { "stationary" };
+        let v = verdict::trend(slope, paper_rise_slope);
+        study.find(
+            v,
+            format!(
+                "Fig. 12 at 2/5 L, {model}, I against rise time: slope {} per s (paper {paper_rise_slope:+.3}, from 0.347 at 0.6 s and 0.668 at 0.0 s)",
+                slope.show()
+            ),
+        );
+        rise_text.push(format!(
+            "{model}: slope {} per s, sharp − gentle {d:+.3} ± {:.3} ({:+.1} SE), the paper's trend: <b>{}</b>",
+            slope.show(),
+            1.96 * se,
+            d / se,
+            v.word()
+        ));
+    }
+
+    // Load transfer on against off, non-stationary, at 2/5 L, for the three rise times.
+    let mut lt_rows = Vec::new();
+    let mut lt_text = Vec::new();
+    let mut smooth = Vec::new();
+    let mut lt_effect = Vec::new();
+    for (r, rise) in RISES.iter().enumerate() {
+        let on = stats[1][r][TWO_FIFTHS];
+        let off_cell = {
+            let mut o = braking("nonstationary", fractions[TWO_FIFTHS], *rise);
+            o.push(("vehicle.load_transfer".into(), toml::Value::Boolean(false)));
+            study.cell("example3", o)?
+        };
+        let off = off_cell.mc.probes[0].impact_factor;
+        let smooth_on = smooth_impact(study, *rise, true)?;
+        let smooth_off = smooth_impact(study, *rise, false)?;
+        let (d, se) = verdict::difference(&on, &off);
+        smooth.push((*rise, smooth_on, smooth_off));
+        lt_effect.push(format!("{d:+.3} ± {:.3} ({:+.1} SE) at {rise:.1} s", 1.96 * se, d / se));
+        let paper = PAPER_FIG12.iter().find(|p| p.0 == *rise).map(|p| p.1);
+        let (paper_cell, on_cell, off_cell_text) = match paper {
+            Some(p) => {
+                let v_on = verdict::value(&on, p);
+                let v_off = verdict::value(&off, p);
+                study.find(
+                    v_on,
+                    format!(
+                        "Fig. 12 at 2/5 L, rise {rise:.1} s, non-stationary: the paper's I = {p:.3} against our p05–p95 {:.3}–{:.3} (load transfer on; off: {:.3}–{:.3}, {})",
+                        on.p05,
+                        on.p95,
+                        off.p05,
+                        off.p95,
+                        if v_off == Verdict::Matches { "inside" } else { "outside" }
+                    ),
+                );
+                lt_text.push(format!(
+                    "at {rise:.1} s the paper's {p:.3} is {} our p05–p95 with load transfer and {} it without",
+                    if v_on == Verdict::Matches { "inside" } else { "outside" },
+                    if v_off == Verdict::Matches { "inside" } else { "outside" }
+                ));
+                (format!("{p:.3}"), verdict::value_cell(&on, p), verdict::value_cell(&off, p))
+            }
+            None => ("—".into(), "—".into(), "—".into()),
+        };
+        lt_rows.push(vec![
+            format!("{rise:.1}"),
+            format!("{smooth_on:.3}"),
+            format!("{smooth_off:.4}"),
+            ci(&on),
+            ci(&off),
+            format!("{d:+.3} ± {:.3}", 1.96 * se),
+            format!("{:+.1}", d / se),
+            paper_cell,
+            on_cell,
+            off_cell_text,
+        ]);
+    }
+    let t_lt = table(
+        out,
+        Table {
+            id: "load_transfer".into(),
+            caption: format!(
+                "Load transfer on against off: Example 3, braking at 2/5 L from 10 m/s, I at mid central span; smooth road (one deterministic run) and Poor road, non-stationary inputs (mean ± 95 % half-width, {} samples); the paper's single-realization value and whether it lies inside our p05–p95 (in brackets)",
+                study.samples
+            ),
+            header: vec![
+                "rise time (s)".into(),
+                "smooth, on".into(),
+                "smooth, off".into(),
+                "Poor, on".into(),
+                "Poor, off".into(),
+                "on − off (95 %)".into(),
+                "on − off (SE)".into(),
+                "paper".into(),
+                "paper inside p05–p95, on?".into(),
+                "paper inside p05–p95, off?".into(),
+            ],
+            rows: lt_rows,
+        },
+    )?;
+
+    // Table 5.
+    let classes = ["good", "average", "poor", "very-poor"];
+    let mut rows5 = Vec::new();
+    let mut lift = LiftOffTally::default();
+    // (class index, v0, [stationary, non-stationary], paper [stationary, non-stationary])
+    let mut grid5: Vec<Table5Cell> = Vec::new();
+    for (v0, paper_non, paper_stat) in PAPER_TABLE5 {
+        for (ci_idx, class) in classes.iter().enumerate() {
+            let mut cells = Vec::new();
+            for input in ["stationary", "nonstationary", "spatial"] {
+                cells.push(study.cell(
+                    "example3",
+                    ov(&[("road.input", s(input)), ("road.class", s(class)), ("motion.initial_speed", f(v0))]),
+                )?);
+            }
+            for c in &cells {
+                cells_total += 1;
+                if c.loaded.model.longitudinal.load_transfer {
+                    with_transfer += 1;
+                }
+                lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, {}", c.loaded.road.input));
+            }
+            let (st, nn, sp) = (
+                &cells[0].mc.probes[0].impact_factor,
+                &cells[1].mc.probes[0].impact_factor,
+                &cells[2].mc.probes[0].impact_factor,
+            );
+            grid5.push((ci_idx, v0, [*st, *nn], [paper_stat[ci_idx], paper_non[ci_idx]]));
+            let mut row = vec![format!("{v0}"), class.to_string()];
+            row.extend(against_paper(st, paper_stat[ci_idx]));
+            row.extend(against_paper(nn, paper_non[ci_idx]));
+            row.push(ci(sp));
+            rows5.push(row);
+        }
+    }
+    let t5 = table(
+        out,
+        Table {
+            id: "table5".into(),
+            caption: format!(
+                "Table 5: Example 3 with load transfer, braking at 2/5 of the central span, rise time 0.3 s; impact factor at mid central span, mean ± 95 % half-width, {} samples; the paper's value and whether it lies inside the p05–p95 of our single samples (in brackets)",
+                study.samples
+            ),
+            header: vec![
+                "v0 (m/s)".into(),
+                "road".into(),
+                "stationary".into(),
+                "paper stationary".into(),
+                "paper inside p05–p95?".into(),
+                "non-stationary".into(),
+                "paper non-stationary".into(),
+                "paper inside p05–p95?".into(),
+                "spatial (exact)".into(),
+            ],
+            rows: rows5,
+        },
+    )?;
+    let mut inside5 = [0usize; 2];
+    let mut outside5 = [Vec::new(), Vec::new()];
+    for (c, v0, ours, paper) in &grid5 {
+        for m in 0..2 {
+            if verdict::value(&ours[m], paper[m]) == Verdict::Matches {
+                inside5[m] += 1;
+            } else {
+                outside5[m].push(format!("{v0}/{}", classes[*c]));
+            }
+        }
+    }
+    for (m, model) in ["stationary", "non-stationary"].iter().enumerate() {
+        let v = if outside5[m].is_empty() { Verdict::Matches } else { Verdict::Fails };
+        let list = if outside5[m].is_empty() {
+            String::new()
+        } else {
+            format!("; outside at v0/road = {}", outside5[m].join(", "))
+        };
+        study.find(v, format!("Table 5 {model} values: {} of {} inside our p05–p95{list}", inside5[m], grid5.len()));
+    }
+    let pick = |x: &dyn Fn(&Table5Cell) -> f64| {
+        let xs: Vec<f64> = grid5.iter().map(x).collect();
+        let ours = [grid5.iter().map(|g| &g.2[0]).collect(), grid5.iter().map(|g| &g.2[1]).collect()];
+        let paper = [grid5.iter().map(|g| g.3[0]).collect(), grid5.iter().map(|g| g.3[1]).collect()];
+        (xs, ours, paper)
+    };
+    let mut trend_rows = Vec::new();
+    let by_v0 = super::levels_of(&grid5, &|g| g.1);
+    let by_class = super::levels_of(&grid5, &|g| g.0 as f64);
+    let (x, o, p) = pick(&|g| g.0 as f64);
+    trend_rows.extend(super::trend_row(
+        study,
+        "Table 5, I against road class",
+        "Example 3",
+        "per class",
+        &x,
+        o,
+        p,
+        ("at v0 = 5, 10, 15", &by_v0),
+    ));
+    let (x, o, p) = pick(&|g| g.1);
+    trend_rows.extend(super::trend_row(
+        study,
+        "Table 5, I against v0",
+        "Example 3",
+        "per m/s",
+        &x,
+        o,
+        p,
+        ("on Good … Very Poor", &by_class),
+    ));
+    let t5_trends = table(
+        out,
+        Table {
+            id: "table5_trends".into(),
+            caption: "Trends of Table 5: least-squares slope of the cell means against the road class (Good = 0 … Very Poor = 3) or v0 (m/s), pooled over the other, with its 95 % interval; the same slope through the paper's values".into(),
+            header: super::trend_header("trend"),
+            rows: trend_rows,
+        },
+    )?;
+
+    // From which braking position on the three rise times give identical samples (the
+    // maximum at mid-span then comes before the braking starts).
+    let identical = |i: usize| (0..2).all(|m| (1..RISES.len()).all(|r| stats[m][r][i].mean == stats[m][0][i].mean));
+    let coincide = match (0..fractions.len()).rev().take_while(|&i| identical(i)).last() {
+        Some(i) => format!(
+            " From {:.1} L on the three rise times give identical samples: the maximum at mid-span comes before the braking.",
+            fractions[i]
+        ),
+        None => String::new(),
+    };
+    let sharp = at_two_fifths.iter().find(|(m, ..)| *m == 1);
+    let sharp_text =
+        sharp.map(|(_, _, (d, se))| format!("{d:+.3} ± {:.3} ({:+.1} SE)", 1.96 * se, d / se)).unwrap_or_default();
+    Ok(Section {
+        heading: "Fig. 12 and Table 5 — Example 3, braking".into(),
+        paragraphs: vec![
+            "Three-span continuous non-uniform deck (24 + 32 + 24 m, parabolic haunches at the interior supports). <b>The geometry is a documented stand-in</b> (model notes §2): the paper's Fig. 11 is not available, so compare trends, not numbers. Braking after Law & Zhu (2005): the deceleration rises linearly to 5 m/s² (not stated in the paper) over the rise time and holds to rest; the run ends 2 s after the stop.".into(),
+            format!(
+                "<b>Load transfer:</b> {with_transfer} of {cells_total} cells of Fig. 12 and Table 5 run with <code>vehicle.load_transfer = true</code>, the truck's default: the inertial forces −m<sub>i</sub>·s̈ at each mass's height pitch the body with the moment s̈·Σ m<sub>i</sub> h<sub>i</sub> (Σ m<sub>i</sub> h<sub>i</sub> = {transfer_moment:.0} kg·m), which in steady braking at {deceleration_shown} m/s² moves {:.1} kN ({:.1} % of its static load) onto the front axle. On the smooth road (one run each) I at 2/5 L is {} with load transfer and {} without, for rise times {}: the sharper the onset, the harder this moment kicks the body's pitch mode.",
+                front_gain.0 / 1e3,
+                100.0 * front_gain.1,
+                smooth.iter().map(|x| format!("{:.3}", x.1)).collect::<Vec<_>>().join(" / "),
+                smooth.iter().map(|x| format!("{:.4}", x.2)).collect::<Vec<_>>().join(" / "),
+                smooth.iter().map(|x| format!("{:.1}", x.0)).collect::<Vec<_>>().join(" / ") + " s"
+            ),
+            format!(
+                "<b>The rise-time effect, computed</b> (table “the rise-time effect”): at 2/5 L, {}. The slope of I against the rise time is significantly negative (sharper braking, larger I) at {} of {} braking positions for the non-stationary inputs and {} of {} for the stationary ones. Sharp − gentle braking at 2/5 L, non-stationary: {sharp_text}. The intervals treat the cells as independent although they share the seed, so they are conservative for these differences.{coincide}",
+                rise_text.join("; "),
+                negative[1],
+                fractions.len(),
+                negative[0],
+                fractions.len()
+            ),
+            format!(
+                "<b>Load transfer on against off</b> (non-stationary, 2/5 L, Poor road): load transfer moves the mean I by {}; {}. The paper reports I ≈ 0.347 for a 0.6 s rise and ≈ 0.668 for sharp braking at 2/5 L (non-stationary inputs, one realization).",
+                lt_effect.join(", "),
+                lt_text.join("; ")
+            ),
+            format!(
+                "<b>Table 5, computed:</b> {} of {n} stationary and {} of {n} non-stationary values of the paper lie inside our p05–p95; the trends with road class and speed are in the last table.",
+                inside5[0],
+                inside5[1],
+                n = grid5.len()
+            ),
+            format!("Table 5: {}", lift.sentence()),
+        ],
+        figures: vec![fig12],
+        tables: vec![t12, t_rise, t_lt, t5, t5_trends],
+    })
+}
