@@ -1367,13 +1367,37 @@ fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
             100.0 * worst
         ),
     );
+    // The paper's single-realization maximum deflections of the first span (x = 10 m).
+    let mut said = Vec::new();
+    for (cell, label, paper) in [(&cells[0], "stationary", 0.96), (&cells[1], "non-stationary", 1.25)] {
+        let st = &cell.mc.probes[0].max_dynamic_deflection;
+        let (lo, hi) = (st.p05 * 1e3, st.p95 * 1e3);
+        let v = if lo <= paper && paper <= hi { Verdict::Matches } else { Verdict::Fails };
+        study.find(
+            v,
+            format!(
+                "Fig. 9(a), {label}, maximum deflection at x = 10 m: the paper's {paper:.2} mm against our p05–p95 {lo:.2}–{hi:.2} mm"
+            ),
+        );
+        said.push(format!(
+            "{label}: the paper's {paper:.2} mm against our p05–p95 {lo:.2}–{hi:.2} mm, <b>{}</b>",
+            v.word()
+        ));
+    }
+    let deflection_text = format!(
+        "The paper reports maximum deflections at mid first span of 0.96 mm (stationary) and 1.25 mm (non-stationary) from one realization each; {}.",
+        said.join("; ")
+    );
     Ok(Section {
         heading: "Figs. 9 and 10 — Example 2, three-span stepped beam".into(),
-        paragraphs: vec![format!(
-            "Three 20 m spans, EI = 1.96e9 N·m² (side) and 3.92e9 (centre), ρA = 1000 kg/m, 4 modes: ω = [{shown}] rad/s against the paper's 38.9, 47.6, 75.3, 152.1: largest difference {:.2} % (criterion 0.5 %, the paper's precision): <b>{}</b>. The paper reports maximum mid-span deflections of 0.96 mm (stationary) and 1.25 mm (non-stationary) for the first span from one realization.",
-            100.0 * worst,
-            v.word()
-        )],
+        paragraphs: vec![
+            format!(
+                "Three 20 m spans, EI = 1.96e9 N·m² (side) and 3.92e9 (centre), ρA = 1000 kg/m, 4 modes: ω = [{shown}] rad/s against the paper's 38.9, 47.6, 75.3, 152.1: largest difference {:.2} % (criterion 0.5 %, the paper's precision): <b>{}</b>. ",
+                100.0 * worst,
+                v.word()
+            ),
+            deflection_text,
+        ],
         figures: vec![fig9a, fig9b, fig10],
         tables: vec![t],
     })
