@@ -7,10 +7,14 @@
 //! (`spatial`, `nonstationary`, `stationary`) all implement that one interface, so a
 //! Monte Carlo run only swaps the generator's sample index.
 
+pub mod config;
 pub mod inputs;
 pub mod profile;
+mod spatial_plan;
 pub mod spectral;
 pub mod spectrum;
+pub mod state_space;
+mod time_domain;
 
 use rand_chacha::ChaCha8Rng;
 

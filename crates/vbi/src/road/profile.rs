@@ -24,7 +24,7 @@ use realfft::RealFftPlanner;
 use realfft::num_complex::Complex;
 
 use super::RoadProfile;
-use super::inputs::InitialState;
+use super::config::InitialState;
 use super::spectrum::RoadSpectrum;
 use crate::error::VbiError;
 
