@@ -55,15 +55,15 @@ fn longitudinal_lines(model: &vbi::model::Model, plan: &StepPlan) -> Vec<String>
     match (settings.load_transfer, transfer(if peak != 0.0 { peak } else { -1.0 })) {
         (true, Some(change)) => {
             let loads = vehicle.static_axle_loads(model.gravity);
-            let (what, a) = if peak < 0.0 {
-                ("at the full deceleration", -peak)
+            let what = if peak < 0.0 {
+                format!("at the full deceleration {} m/s²", -peak)
             } else if peak > 0.0 {
-                ("at the full acceleration", peak)
+                format!("at the full acceleration {peak} m/s²")
             } else {
-                ("per 1 m/s² of deceleration (this run has none)", 1.0)
+                "per 1 m/s² of deceleration (this run has none)".to_string()
             };
             lines.push(format!(
-                "load transfer: on; {what} {a} m/s², steady state: front {:+.2} kN ({:+.1} % of G1), rear {:+.2} kN",
+                "load transfer: on; {what}, steady state: front {:+.2} kN ({:+.1} % of G1), rear {:+.2} kN",
                 change[0] / 1e3,
                 100.0 * change[0] / loads[0],
                 change[1] / 1e3
@@ -176,16 +176,28 @@ fn print_single(report: &RunReport) {
 }
 
 fn print_lift_off(report: &RunReport) {
+    print_lift_off_of(report, "");
+}
+
+/// Sample 0's lift-off after a Monte Carlo summary, labelled as sample 0's so that it
+/// does not read as the whole study's.
+fn print_sample_lift_off(report: &RunReport) {
+    if report.contact.is_none() {
+        print_lift_off_of(report, "sample 0: ");
+    }
+}
+
+fn print_lift_off_of(report: &RunReport, prefix: &str) {
     if let Some(contact) = &report.contact {
         print_separations(contact);
         return;
     }
     if report.lift_off.is_empty() {
-        println!("lift-off: none (every contact force stayed positive)");
+        println!("{prefix}lift-off: none (every contact force stayed positive)");
     }
     for e in &report.lift_off {
         println!(
-            "lift-off: wheel {} ({}) first at t = {:.4} s, {} steps with negative contact force (min {:.1} N) — the linear contact model is invalid there",
+            "{prefix}lift-off: wheel {} ({}) first at t = {:.4} s, {} steps with negative contact force (min {:.1} N) — the linear contact model is invalid there",
             e.wheel + 1,
             e.wheel_name,
             e.first_time,
@@ -292,7 +304,7 @@ pub fn run(
         None => print_single(&first),
         Some(mc) => {
             print_monte_carlo(mc);
-            print_lift_off(&first);
+            print_sample_lift_off(&first);
         }
     }
     if let Some(dir) = out {

@@ -18,6 +18,7 @@ use crate::load::{Loaded, load_source, read_source};
 use crate::output::OutputDir;
 use crate::progress;
 
+mod contact;
 mod entry;
 mod example3;
 mod verdict;
@@ -95,6 +96,21 @@ struct Study {
     sample_steps: f64,
     /// Every computed comparison with the paper, for the overview.
     findings: Vec<Finding>,
+    /// The linear-contact cells in which a wheel lifted off (for the unilateral section).
+    lift_cells: Vec<LiftCell>,
+}
+
+/// A cell with lift-off, as it was run.
+#[derive(Clone)]
+struct LiftCell {
+    example: String,
+    overrides: Overrides,
+    /// Share of samples with lift-off.
+    share: f64,
+    /// "example1: road.class = poor, …".
+    label: String,
+    /// Its impact factor statistics at the first probe.
+    impact_factor: SummaryStats,
 }
 
 impl Study {
@@ -114,6 +130,16 @@ impl Study {
         self.cells_run += 1;
         self.sample_steps += (self.samples * plan.steps()) as f64;
         self.bar.inc(1);
+        if mc.lift_off_samples > 0 && loaded.model.contact == vbi::model::ContactModel::Linear {
+            let shown: Vec<String> = all[..all.len() - 1].iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            self.lift_cells.push(LiftCell {
+                example: example.to_string(),
+                overrides: all[..all.len() - 1].to_vec(),
+                share: mc.lift_off_samples as f64 / mc.samples as f64,
+                label: format!("{example}: {}", shown.join(", ")),
+                impact_factor: mc.probes[0].impact_factor,
+            });
+        }
         Ok(Cell { loaded, mc, first })
     }
 
@@ -430,7 +456,8 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
     }
     let mut out = OutputDir::create(out_dir)?;
     let bar = progress::bar(311, quiet, "reproduce");
-    let mut study = Study { samples, bar, cells_run: 0, sample_steps: 0.0, findings: Vec::new() };
+    let mut study =
+        Study { samples, bar, cells_run: 0, sample_steps: 0.0, findings: Vec::new(), lift_cells: Vec::new() };
     let mut sections = Vec::new();
     sections.push(wheel_input_section(&mut out, &mut study)?);
     sections.push(fig5_section(&mut out, &mut study)?);
@@ -443,6 +470,7 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
     sections.push(example2_section(&mut out, &mut study)?);
     sections.push(example3::section(&mut out, &mut study)?);
     sections.push(entry::section(&mut out, &mut study)?);
+    sections.push(contact::section(&mut out, &mut study)?);
     study.bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
     sections.insert(0, overview_section(&mut out, &study, elapsed)?);
