@@ -1,6 +1,6 @@
 //! The coupled solver against published numbers and closed forms (model notes §8).
 
-mod common;
+use crate::common;
 
 use common::*;
 use vbi::analysis::{probe_references, run_once};

@@ -1,7 +1,7 @@
 //! The road filters of the covariance propagation: the Padé delays, their exact
 //! discretization and stationary law, and the configurations that are refused.
 
-mod common;
+use crate::common;
 
 use common::*;
 use nalgebra::Complex;

@@ -11,7 +11,7 @@
 //! uses the plan through `simulate`, the contact force through `HistoryRecorder`, and
 //! nothing of `propagate_covariance`. The two must agree to rounding.
 
-mod common;
+use crate::common;
 
 use common::*;
 use vbi::analysis::covariance::{CovarianceResult, CovarianceSettings, propagate_covariance};

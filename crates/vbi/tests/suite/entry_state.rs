@@ -3,7 +3,7 @@
 //! propagation against Monte Carlo from the same law. Run in release:
 //! `cargo test --release -p vbi --test entry_state -- --nocapture`.
 
-mod common;
+use crate::common;
 
 use common::*;
 use vbi::analysis::covariance::{CovarianceSettings, propagate_covariance};

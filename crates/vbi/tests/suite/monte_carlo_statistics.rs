@@ -10,7 +10,7 @@
 //! fixed seeds; sample i of a seed draws only from its own stream (seed, i), so two
 //! seeds give independent estimates.
 
-mod common;
+use crate::common;
 
 use common::*;
 use vbi::analysis::{MonteCarloResult, SummaryStats, probe_references, run_monte_carlo};

@@ -7,7 +7,7 @@
 //! --nocapture` prints the measured figures). Every run uses a fixed seed; sample i
 //! draws only from its own stream (seed, i).
 
-mod common;
+use crate::common;
 
 use common::*;
 use vbi::analysis::{

@@ -3,7 +3,7 @@
 //! energy through separations, and bit-for-bit equivalence where nothing separates.
 //! Run in release: `cargo test --release -p vbi --test unilateral_contact -- --nocapture`.
 
-mod common;
+use crate::common;
 
 use common::*;
 use vbi::analysis::{EntryDeparture, probe_references, run_monte_carlo, run_once};

@@ -4,7 +4,7 @@
 //! sample has its own stream), so every standard error (SE) comes from the spread of
 //! independent values and needs no correlation-length correction.
 
-mod road_common;
+use crate::road_common;
 
 use std::f64::consts::PI;
 

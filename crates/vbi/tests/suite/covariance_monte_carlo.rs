@@ -11,7 +11,7 @@
 //!
 //! Every run uses the fixed seed of the road; sample i has its own stream.
 
-mod common;
+use crate::common;
 
 use std::ops::ControlFlow;
 use std::time::Instant;

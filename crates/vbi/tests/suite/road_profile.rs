@@ -1,7 +1,7 @@
 //! Spatial road profiles: PSD and variance of the generators, tyre patch, gridded and
 //! measured profiles (model notes §6).
 
-mod road_common;
+use crate::road_common;
 
 use std::f64::consts::PI;
 

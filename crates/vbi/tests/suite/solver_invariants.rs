@@ -1,6 +1,6 @@
 //! Conservation laws, convergence and structural invariants of the coupled solver.
 
-mod common;
+use crate::common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};

@@ -2,7 +2,7 @@
 //! docs/vehicle.md): statics, a two-mode closed form, energy, and the beam under a
 //! concentrated couple.
 
-mod common;
+use crate::common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};
@@ -140,7 +140,6 @@ fn step_deceleration_gives_the_two_mode_pitch_and_bounce_of_the_closed_form() {
     let (plan, keep) = run_keep(&m);
     let hc = vbi::vehicle::HalfCarParameters::default();
     let (kf, kr, l1, l2) = (hc.kf, hc.kr, hc.l1, hc.l2);
-    let mb = DMatrix::from_diagonal(&DVector::from_vec(vec![hc.mb, hc.j]));
     let kb =
         DMatrix::from_row_slice(2, 2, &[kf + kr, kf * l1 - kr * l2, kf * l1 - kr * l2, kf * l1 * l1 + kr * l2 * l2]);
     let f = DVector::from_vec(vec![0.0, -a * mass_height(&m)]);

@@ -2,7 +2,7 @@
 //! replaces. Prints timings and asserts nothing about them. Run with
 //! `cargo test --release -p vbi --test covariance_bench -- --ignored --nocapture`.
 
-mod common;
+use crate::common;
 
 use std::time::Instant;
 
