@@ -1,6 +1,6 @@
 //! Benchmark, not a test: one covariance run of Example 1 against the Monte Carlo run it
 //! replaces. Prints timings and asserts nothing about them. Run with
-//! `cargo test --release -p vbi --test covariance_bench -- --ignored --nocapture`.
+//! `cargo test --release -p vbi --test suite covariance_bench:: -- --ignored --nocapture`.
 
 use crate::common;
 

@@ -1,5 +1,5 @@
 //! Covariance propagation against Monte Carlo of the same model (run in release:
-//! `cargo test --release -p vbi --test covariance_monte_carlo -- --nocapture`).
+//! `cargo test --release -p vbi --test suite covariance_monte_carlo:: -- --nocapture`).
 //!
 //! Tolerance. The response is Gaussian (a linear system driven by Gaussian inputs), so
 //! the relative standard error of a sample std from N = 20 000 independent samples is

@@ -1,7 +1,7 @@
 //! The vehicle's state at t = 0 (model notes §5b, docs/vehicle.md §4): the stationary
 //! entry law against its Lyapunov solution, against a long approach, and covariance
 //! propagation against Monte Carlo from the same law. Run in release:
-//! `cargo test --release -p vbi --test entry_state -- --nocapture`.
+//! `cargo test --release -p vbi --test suite entry_state:: -- --nocapture`.
 
 use crate::common;
 

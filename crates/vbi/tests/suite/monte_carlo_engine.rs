@@ -3,7 +3,7 @@
 //! the per-sample histories, the lift-off count is the count of samples that lifted off,
 //! and `SummaryStats` computes what it says.
 //!
-//! CI runs these in release (`cargo test --release -p vbi --test monte_carlo_engine --
+//! CI runs these in release (`cargo test --release -p vbi --test suite monte_carlo_engine:: --
 //! --nocapture` prints the measured figures). Every run uses a fixed seed; sample i
 //! draws only from its own stream (seed, i).
 

@@ -5,8 +5,7 @@
 //! With exact trailing wheels (`trailing = "exact"`) the three models agree for the
 //! two-axle truck too, and `nonstationary` agrees with `spatial` while accelerating.
 //!
-//! CI runs these in release (`cargo test --release -p vbi --test monte_carlo_statistics
-//! -- --nocapture` prints every figure; docs/monte-carlo.md quotes them). Every run uses
+//! CI runs these in release (`cargo test --release -p vbi --test suite monte_carlo_statistics:: -- --nocapture` prints every figure; docs/monte-carlo.md quotes them). Every run uses
 //! fixed seeds; sample i of a seed draws only from its own stream (seed, i), so two
 //! seeds give independent estimates.
 

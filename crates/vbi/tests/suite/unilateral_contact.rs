@@ -1,7 +1,7 @@
 //! Unilateral tyres (docs/contact.md): a dropped sprung mass against its closed form, a
 //! quarter car thrown by a bump against an independent event-driven integration,
 //! energy through separations, and bit-for-bit equivalence where nothing separates.
-//! Run in release: `cargo test --release -p vbi --test unilateral_contact -- --nocapture`.
+//! Run in release: `cargo test --release -p vbi --test suite unilateral_contact:: -- --nocapture`.
 
 use crate::common;
 
