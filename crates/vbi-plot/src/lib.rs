@@ -16,6 +16,7 @@ mod chart;
 pub mod csvplot;
 mod error;
 mod fsio;
+mod html;
 mod render;
 mod report;
 mod table;

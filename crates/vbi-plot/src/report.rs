@@ -6,6 +6,7 @@ use crate::chart::Chart;
 use crate::error::PlotError;
 use crate::fsio::write_atomic;
 use crate::render::render_svg;
+use crate::html::escape;
 use crate::table::Table;
 
 /// A figure of the report: an inline SVG and the file name of its PNG copy.
@@ -80,21 +81,6 @@ pub struct Report {
     pub sections: Vec<Section>,
 }
 
-/// Escapes text for HTML content and attribute values.
-pub(crate) fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
 
 /// Percent-encodes a relative file name for an `href` (keeps letters, digits and `-._~/`).
 fn href(file: &str) -> String {

@@ -1,6 +1,6 @@
 //! Tables with a CSV copy and an HTML rendering.
 
-use crate::report::escape;
+use crate::html::escape;
 
 /// A table of text cells. Numbers are formatted by the caller (see [`crate::format_number`]).
 #[derive(Debug, Clone, PartialEq, Default)]
