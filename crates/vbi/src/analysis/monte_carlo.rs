@@ -482,8 +482,7 @@ fn run_block(
                 }
             }
             lane_pattern[s] = p;
-            let actual = lane.actual(p);
-            out.contact[s].observe(0.0, 0, p, &actual, &mut lane_landed[s]);
+            out.contact[s].observe(0.0, 0, p, &lane.forces, &mut lane_landed[s]);
             out.lifted[s] |= p != 0;
         }
     }
@@ -641,7 +640,71 @@ fn unilateral_step(
             lane.vn[i] = lane.v[i] + (c.a6 * lane.a[i] + c.a7 * lane.an[i]);
         }
     };
+    // Vectorized pre-check over the block: the would-be forces of the full-contact
+    // candidate. Only lanes that were in flight, or whose candidate calls for a
+    // separation, or that have landed (their landing force is tracked), go on alone.
+    let nv = plan.vehicle_dofs;
+    let nw = plan.wheels();
+    let mut flagged = [false; BLOCK];
     for s in 0..out.count {
+        flagged[s] = lane_pattern[s] != 0;
+    }
+    let mut forces = vec![[0.0f64; BLOCK]; nw];
+    for j in 0..nw {
+        let Some(dof) = plan.wheel_dof[j] else { continue };
+        let contact = &plan.contacts[next][j];
+        let (g, kt, ct) = (plan.static_loads[j], plan.tyre_stiffness[j], plan.tyre_damping[j]);
+        let speed = plan.schedule.speed[next];
+        let (h, h_dot) = (lanes(elevation, next * nw + j), lanes(rate, next * nw + j));
+        let mut force = [0.0f64; BLOCK];
+        let candidate_velocity = |i: usize, s: usize| {
+            let (u, v, a) = (state[i * BLOCK + s], state[(nd + i) * BLOCK + s], state[(2 * nd + i) * BLOCK + s]);
+            let an = c.a0 * (un[i * BLOCK + s] - u) - c.a2 * v - c.a3 * a;
+            v + (c.a6 * a + c.a7 * an)
+        };
+        for s in 0..BLOCK {
+            force[s] = g + kt * (h[s] - un[dof * BLOCK + s]);
+        }
+        if contact.on_deck {
+            for k in 0..nm_of(plan) {
+                let kphi = kt * contact.mode_values[k];
+                let row = &un[(nv + k) * BLOCK..(nv + k + 1) * BLOCK];
+                for s in 0..BLOCK {
+                    force[s] += kphi * row[s];
+                }
+            }
+        }
+        if ct != 0.0 {
+            for s in 0..out.count {
+                let mut hd = h_dot[s];
+                if contact.on_deck {
+                    for k in 0..nm_of(plan) {
+                        hd += contact.mode_values[k] * candidate_velocity(nv + k, s)
+                            + speed * contact.mode_slopes[k] * un[(nv + k) * BLOCK + s];
+                    }
+                }
+                force[s] += ct * (hd - candidate_velocity(dof, s));
+            }
+        }
+        for s in 0..out.count {
+            flagged[s] |= force[s] < 0.0;
+        }
+        forces[j] = force;
+    }
+    for s in 0..out.count {
+        if !flagged[s] {
+            // In full contact at both ends of the step: only a landed wheel's force is
+            // tracked (its landing force).
+            if lane_landed[s] != 0 {
+                for (j, force) in forces.iter().enumerate() {
+                    if lane_landed[s] & (1 << j) != 0 {
+                        let peak = &mut out.contact[s].landing_force[j];
+                        *peak = peak.max(force[s]);
+                    }
+                }
+            }
+            continue;
+        }
         lane.gather_state(state, s);
         lane.gather_inputs(elevation, rate, next, s);
         let previous = lane_pattern[s];
@@ -675,10 +738,13 @@ fn unilateral_step(
             out.lifted[s] = true;
         }
         lane_pattern[s] = pattern;
-        let actual = lane.actual(pattern);
-        out.contact[s].observe(c.dt, previous, pattern, &actual, &mut lane_landed[s]);
+        out.contact[s].observe(c.dt, previous, pattern, &lane.forces, &mut lane_landed[s]);
     }
     true
+}
+
+fn nm_of(plan: &StepPlan) -> usize {
+    plan.modes
 }
 
 /// One lane of a block, gathered for the scalar unilateral-contact step.
@@ -731,10 +797,5 @@ impl LaneScratch {
             self.e[j] = elevation[(n * self.nw + j) * BLOCK + s];
             self.r[j] = rate[(n * self.nw + j) * BLOCK + s];
         }
-    }
-
-    /// The forces that act in pattern `p`.
-    fn actual(&self, p: ContactPattern) -> Vec<f64> {
-        self.forces.iter().enumerate().map(|(j, f)| if p & (1 << j) != 0 { 0.0 } else { *f }).collect()
     }
 }

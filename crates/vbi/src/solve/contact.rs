@@ -139,8 +139,8 @@ impl ContactRecord {
         }
     }
 
-    /// Account for time point `point` (in `pattern`, coming from `previous`) with the
-    /// actual forces `forces` (0 for wheels in flight).
+    /// Account for a time point in `pattern`, coming from `previous`, with the
+    /// would-be forces `forces` (those of wheels in flight are ignored: they carry 0).
     pub(crate) fn observe(
         &mut self,
         dt: f64,

@@ -134,7 +134,7 @@ pub fn simulate_sample(
         linear_contact_forces(plan, 0, &u, &v, &elevation[..nw], &rate[..nw], &mut forces);
         pattern = pattern_of(plan, &forces);
         release_wheels(plan, 0, pattern, &forces, &mut a);
-        record.observe(0.0, 0, pattern, &actual(&forces, pattern), &mut landed);
+        record.observe(0.0, 0, pattern, &forces, &mut landed);
     }
 
     let state = |n: usize, u: &[f64], v: &[f64], a: &[f64]| -> Result<(), VbiError> {
@@ -206,7 +206,7 @@ pub fn simulate_sample(
         v.copy_from_slice(&vn);
         a.copy_from_slice(&an);
         if maps.is_some() {
-            record.observe(c.dt, previous, pattern, &actual(&forces, pattern), &mut landed);
+            record.observe(c.dt, previous, pattern, &forces, &mut landed);
         }
         state(next, &u, &v, &a)?;
         if emit(recorder, next, &u, &v, &a, pattern).is_break() {
@@ -241,11 +241,6 @@ pub(crate) fn step_candidate(
         // The association of the linear integrator, so that full contact is bit for bit.
         vn[i] = v[i] + (c.a6 * a[i] + c.a7 * an[i]);
     }
-}
-
-/// The forces that act: the would-be force of wheels in contact, 0 for those in flight.
-fn actual(forces: &[f64], pattern: ContactPattern) -> Vec<f64> {
-    forces.iter().enumerate().map(|(j, f)| if pattern & (1 << j) != 0 { 0.0 } else { *f }).collect()
 }
 
 /// Remove from the accelerations `a` at point `point` the would-be tyre forces of the
