@@ -25,8 +25,8 @@ pub struct Source {
 /// Read `arg`: a path to a TOML file, or the name of a built-in example.
 pub fn read_source(arg: &str) -> Result<Source, CliError> {
     let path = Path::new(arg);
-    if path.exists() {
-        let text = std::fs::read_to_string(path)
+    if path.exists() || std::fs::symlink_metadata(path).is_ok() {
+        let text = crate::fsread::read_text_bounded(path, crate::fsread::SCENARIO_LIMIT)
             .map_err(|e| CliError::input(format!("cannot read scenario file `{arg}`: {e}")))?;
         let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
         return Ok(Source { origin: arg.to_string(), text, base_dir });
@@ -170,8 +170,8 @@ pub fn road_generator(
                     Some("a CSV file with the header `x,elevation` (m, m, elevation positive up), sorted by x".into()),
                 )))
             };
-            let text =
-                std::fs::read_to_string(&full).map_err(|e| bad(format!("cannot read `{}`: {e}", full.display())))?;
+            let text = crate::fsread::read_text_bounded(&full, crate::fsread::PROFILE_LIMIT)
+                .map_err(|e| bad(format!("cannot read `{}`: {e}", full.display())))?;
             let profile = vbi::road::profile::MeasuredProfile::parse_csv(&text)
                 .map_err(|e| bad(format!("`{}`: {e}", full.display())))?;
             let plan_extent = path_extent(model)?;
@@ -205,4 +205,40 @@ fn path_extent(model: &Model) -> Result<(f64, f64), CliError> {
     let start = model.motion.at(0.0).position;
     let end = model.motion.at(duration).position;
     Ok((start - model.vehicle.wheelbase(), end))
+}
+
+/// The scenario text with `overrides` applied (dotted paths; missing tables created,
+/// except that `road.samples`, `road.seed` and `road.analysis` need a `[road]` table, as
+/// in [`vbi_scenario::parse_scenario_with_overrides`]): what was actually run, for the
+/// manifest. Comments are not kept. The text itself when it cannot be re-written.
+pub fn effective_text(text: &str, overrides: &[(String, toml::Value)]) -> String {
+    if overrides.is_empty() {
+        return text.to_string();
+    }
+    let Ok(mut doc) = text.parse::<toml::Table>() else { return text.to_string() };
+    for (path, value) in overrides {
+        let parts: Vec<&str> = path.split('.').collect();
+        if parts.first() == Some(&"road") && !doc.contains_key("road") {
+            continue;
+        }
+        set_dotted(&mut doc, &parts, value.clone());
+    }
+    toml::to_string(&doc).unwrap_or_else(|_| text.to_string())
+}
+
+/// Set `parts` (a dotted path) in `table`, creating tables; nothing when a part on the
+/// way is not a table.
+fn set_dotted(table: &mut toml::Table, parts: &[&str], value: toml::Value) {
+    match parts {
+        [] => {}
+        [last] => {
+            table.insert(last.to_string(), value);
+        }
+        [first, rest @ ..] => {
+            let entry = table.entry(first.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            if let toml::Value::Table(t) = entry {
+                set_dotted(t, rest, value);
+            }
+        }
+    }
 }

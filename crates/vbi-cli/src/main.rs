@@ -6,6 +6,7 @@
 mod commands;
 mod embedded;
 mod error;
+mod fsread;
 mod load;
 mod output;
 mod progress;

@@ -1,44 +1,308 @@
-//! Output directories: every file is written atomically, and a run's files appear
-//! only when the run is complete.
+//! Output directories: a run's files are published as one transaction.
 //!
-//! Files are first written into a staging directory beside the target,
-//! `DIR/.vbi-partial-<pid>/`. When every result is computed they are renamed into
-//! `DIR` one by one (a rename is atomic on one filesystem), with `manifest.json` last.
-//! The `manifest.json` of an earlier run is removed before the first rename, and the new
-//! one lists the SHA-256 of every file. A run that is killed therefore leaves no
-//! truncated file: at most a `.vbi-partial-*` directory, clearly marked partial, and
-//! either no `manifest.json` or the earlier one with the earlier files untouched.
+//! 1. [`OutputDir::create`] runs before any computation: it checks the target (a
+//!    directory, or absent; never a file, a device, a dangling symlink or a loop),
+//!    creates it, and, under the directory's lock, removes the staging directories of
+//!    dead processes and creates this run's `DIR/.vbi-partial-<pid>/`. The staging
+//!    directory holds a lock file (`.owner`) locked for the life of the run, which is
+//!    how a later run tells debris (lock free) from a live run's staging (locked).
+//! 2. Files are written into the staging directory.
+//! 3. [`OutputDir::publish`] takes the directory's exclusive advisory lock
+//!    (`DIR/.vbi-lock`; a second run that wants it **waits**, saying so on stderr),
+//!    removes the earlier `manifest.json`, then every vbi-owned file of the earlier run
+//!    (the files its manifest lists and the names vbi writes, [`KNOWN_OUTPUTS`]), renames
+//!    the new files in, and renames the new `manifest.json` in last. The lock file is
+//!    removed before the lock is released, so a finished directory holds exactly the
+//!    listed files and the manifest.
+//!
+//! A run killed at any point leaves either a complete directory (its `manifest.json`
+//! vouches by SHA-256 for every file it lists) or no `manifest.json`, and at most a
+//! `.vbi-partial-*` directory that the next run into `DIR` removes. SIGINT, SIGTERM and
+//! SIGHUP remove the staging directory before the process exits (after a publish in
+//! progress has finished).
 
-use std::fs;
-use std::io::Write;
+use std::collections::BTreeSet;
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, Read, Write};
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use serde_json::json;
+use sha2::{Digest, Sha256};
+
+/// The lock file of an output directory (exists only while a run holds the lock).
+pub const LOCK_FILE: &str = ".vbi-lock";
+/// The manifest of a complete output directory.
+pub const MANIFEST: &str = "manifest.json";
+/// Prefix of staging directories.
+pub const STAGING_PREFIX: &str = ".vbi-partial-";
+/// The lock file inside a staging directory, locked by its owner while it lives.
+const OWNER_FILE: &str = ".owner";
+/// Largest manifest read back (it holds the scenario text twice, each ≤ 16 MiB).
+pub const MANIFEST_LIMIT: u64 = 64 << 20;
+
+/// File names vbi writes into output directories (`vbi run`, `vbi sweep`, and the
+/// figures of `vbi plot`): removed before a new run is published even when the earlier
+/// manifest is missing or does not list them.
+pub const KNOWN_OUTPUTS: &[&str] = &[
+    "summary.json",
+    "history.csv",
+    "samples.csv",
+    "envelope.csv",
+    "covariance.csv",
+    "sweep.csv",
+    "sweep.md",
+    "index.html",
+    "deflection_history.svg",
+    "deflection_history.png",
+    "contact_forces.svg",
+    "contact_forces.png",
+    "deflection_envelope.svg",
+    "deflection_envelope.png",
+];
+
+/// Whether `name` is a figure of `vbi plot` with a numbered stem (`sweep_impact_factor_<k>`).
+fn is_numbered_figure(name: &str) -> bool {
+    let Some(stem) = name.strip_suffix(".svg").or_else(|| name.strip_suffix(".png")) else { return false };
+    stem.strip_prefix("sweep_impact_factor_").is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// A name that may be listed in a manifest: one plain, visible file name in the
+/// directory (no separator, no `..`, not hidden).
+pub fn is_plain_name(name: &str) -> bool {
+    !name.is_empty() && !name.starts_with('.') && !name.contains('/') && !name.contains('\0')
+}
+
+/// Staging directories of this process, removed by the signal handler; the publish
+/// guard is held while a directory is being published, so that a signal waits for it.
+static ACTIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+static PUBLISHING: Mutex<()> = Mutex::new(());
+static HANDLER: std::sync::Once = std::sync::Once::new();
+
+/// On SIGINT, SIGTERM or SIGHUP: wait for a publish in progress, remove this process's
+/// staging directories, and exit with 128 + the signal number.
+fn install_signal_cleanup() {
+    HANDLER.call_once(|| {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else { return };
+        std::thread::spawn(move || {
+            if let Some(sig) = signals.forever().next() {
+                let _publishing = PUBLISHING.lock().unwrap_or_else(|e| e.into_inner());
+                let active = ACTIVE.lock().unwrap_or_else(|e| e.into_inner());
+                for dir in active.iter() {
+                    let _ = fs::remove_dir_all(dir);
+                }
+                std::process::exit(128 + sig);
+            }
+        });
+    });
+}
+
+/// An `io::Error` whose message names `path`.
+fn at(path: &Path, what: &str, e: io::Error) -> io::Error {
+    io::Error::new(e.kind(), format!("{what} `{}`: {e}", path.display()))
+}
+
+/// What kind of thing `meta` describes, for messages.
+pub fn kind_of(meta: &fs::Metadata) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    let t = meta.file_type();
+    if t.is_file() {
+        "a regular file"
+    } else if t.is_dir() {
+        "a directory"
+    } else if t.is_fifo() {
+        "a FIFO (named pipe)"
+    } else if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Check that `target` can be an output directory: absent (it will be created) or a
+/// directory. Everything else is named in the error.
+pub fn check_target(target: &Path) -> io::Result<()> {
+    let bad = |what: String| {
+        Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "cannot write results into `{}`: {what}; --out must name a directory or a new path",
+                target.display()
+            ),
+        ))
+    };
+    match fs::symlink_metadata(target) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(at(target, "cannot inspect", e)),
+        Ok(link) => match fs::metadata(target) {
+            Ok(m) if m.is_dir() => Ok(()),
+            Ok(m) => bad(format!("it is {}", kind_of(&m))),
+            Err(e) if link.file_type().is_symlink() && e.raw_os_error() == Some(libc::ELOOP) => {
+                bad("it is a symbolic link loop".into())
+            }
+            Err(e) if link.file_type().is_symlink() && e.kind() == io::ErrorKind::NotFound => {
+                bad("it is a dangling symbolic link".into())
+            }
+            Err(e) => Err(at(target, "cannot inspect", e)),
+        },
+    }
+}
+
+/// The exclusive advisory lock of an output directory, on `DIR/.vbi-lock`.
+///
+/// The lock file is removed when the lock is released (before closing it). A process
+/// that waited on a file that has since been removed finds, once it holds the lock,
+/// that the path names another file (or none), and starts over on the new one: so at
+/// most one process at a time holds the lock of the path.
+pub struct DirLock {
+    path: PathBuf,
+    _file: File,
+}
+
+impl DirLock {
+    /// Take the lock, waiting (with one line on stderr) while another process holds it.
+    pub fn acquire(dir: &Path) -> io::Result<Self> {
+        let path = dir.join(LOCK_FILE);
+        let mut said = false;
+        loop {
+            let file = OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(|e| at(&path, "cannot create the lock file", e))?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(fs::TryLockError::WouldBlock) => {
+                    if !said {
+                        eprintln!("waiting for another vbi process to finish publishing into `{}` …", dir.display());
+                        said = true;
+                    }
+                    file.lock().map_err(|e| at(&path, "cannot lock", e))?;
+                }
+                Err(fs::TryLockError::Error(e)) => return Err(at(&path, "cannot lock", e)),
+            }
+            let held = file.metadata()?;
+            match fs::symlink_metadata(&path) {
+                Ok(now) if now.ino() == held.ino() && now.dev() == held.dev() => {
+                    return Ok(Self { path, _file: file });
+                }
+                Ok(_) => continue,
+                Err(e) if e.kind() == io::ErrorKind::NotFound => continue,
+                Err(e) => return Err(at(&path, "cannot inspect", e)),
+            }
+        }
+    }
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        // Remove, then unlock (by closing): see the type's doc.
+        let _ = fs::remove_file(&self.path);
+    }
+}
+
+/// Remove the staging directories of dead processes in `dir` (call with the lock held).
+/// A staging directory whose `.owner` can be locked, or that has none, is debris.
+fn remove_debris(dir: &Path, keep: &Path) -> io::Result<usize> {
+    let mut removed = 0;
+    for entry in fs::read_dir(dir).map_err(|e| at(dir, "cannot list", e))? {
+        let entry = entry?;
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        if !name.starts_with(STAGING_PREFIX) || entry.path() == keep {
+            continue;
+        }
+        if !entry.file_type()?.is_dir() {
+            continue;
+        }
+        let owner = entry.path().join(OWNER_FILE);
+        let dead = match File::open(&owner) {
+            Ok(f) => f.try_lock().is_ok(),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => true,
+            Err(_) => false,
+        };
+        if dead && fs::remove_dir_all(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
 
 /// Collects a run's files and publishes them together.
 pub struct OutputDir {
     target: PathBuf,
     staging: PathBuf,
     files: Vec<String>,
+    created_target: bool,
+    published: bool,
+    provenance: Option<serde_json::Value>,
+    _owner: File,
 }
 
 impl OutputDir {
-    /// Prepare `target` (created if missing) and a fresh staging directory inside it.
-    pub fn create(target: &Path) -> std::io::Result<Self> {
-        fs::create_dir_all(target)?;
-        let staging = target.join(format!(".vbi-partial-{}", std::process::id()));
-        if staging.exists() {
-            fs::remove_dir_all(&staging)?;
-        }
-        fs::create_dir_all(&staging)?;
-        Ok(Self { target: target.to_path_buf(), staging, files: Vec::new() })
+    /// Check `target`, create it if missing, clean the debris of dead runs, and create
+    /// this run's staging directory. Call this before any long computation.
+    pub fn create(target: &Path) -> io::Result<Self> {
+        check_target(target)?;
+        install_signal_cleanup();
+        let created_target = !target.exists();
+        fs::create_dir_all(target).map_err(|e| at(target, "cannot create the output directory", e))?;
+        let staging = target.join(format!("{STAGING_PREFIX}{}", std::process::id()));
+        let owner = {
+            let _lock = DirLock::acquire(target)?;
+            remove_debris(target, &staging)?;
+            if staging.exists() {
+                fs::remove_dir_all(&staging).map_err(|e| at(&staging, "cannot remove", e))?;
+            }
+            fs::create_dir_all(&staging).map_err(|e| at(&staging, "cannot create the staging directory", e))?;
+            let owner = File::create(staging.join(OWNER_FILE))?;
+            owner.lock()?;
+            owner
+        };
+        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).push(staging.clone());
+        Ok(Self {
+            target: target.to_path_buf(),
+            staging,
+            files: Vec::new(),
+            created_target,
+            published: false,
+            provenance: None,
+            _owner: owner,
+        })
+    }
+
+    /// The directory results go to.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Record what the command line changed and the scenario that was run:
+    /// `overrides` (e.g. `{"samples": 3000}`) and the effective scenario text (the
+    /// scenario with the overrides applied). Both go into the manifest.
+    pub fn set_provenance(&mut self, overrides: serde_json::Value, effective_scenario: Option<String>) {
+        self.provenance = Some(json!({
+            "overrides": overrides,
+            "effective_scenario_sha256": effective_scenario.as_deref().map(sha256_hex),
+            "effective_scenario": effective_scenario,
+        }));
     }
 
     /// Stage one file.
-    pub fn write(&mut self, name: &str, bytes: &[u8]) -> std::io::Result<()> {
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> io::Result<()> {
+        if !is_plain_name(name) || name == MANIFEST {
+            return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("`{name}` is not an output file name")));
+        }
         let path = self.staging.join(name);
-        let mut f = fs::File::create(&path)?;
-        f.write_all(bytes)?;
+        let mut f = File::create(&path).map_err(|e| at(&path, "cannot write", e))?;
+        f.write_all(bytes).map_err(|e| at(&path, "cannot write", e))?;
         f.sync_all()?;
         if !self.files.iter().any(|n| n == name) {
             self.files.push(name.to_string());
@@ -46,121 +310,175 @@ impl OutputDir {
         Ok(())
     }
 
-    /// Move every staged file into place, then write `manifest.json` (atomically) with
-    /// the file list, the scenario text and hash, the vbi version and the seed.
-    pub fn publish(self, scenario_text: Option<&str>, seed: Option<u64>) -> std::io::Result<()> {
-        // A manifest of an earlier run must not vouch for a mix of its files and ours if
-        // we are killed between two renames: remove it first (a directory without
-        // manifest.json is incomplete).
-        match fs::remove_file(self.target.join("manifest.json")) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
-            _ => {}
-        }
+    /// Publish the staged files (see the module doc): under the directory's lock, the
+    /// earlier run's files go, the new files come in, and `manifest.json` (file list,
+    /// SHA-256 of every file, scenario text and hash, vbi version, seed, and the
+    /// provenance of [`Self::set_provenance`]) comes last.
+    pub fn publish(mut self, scenario_text: Option<&str>, seed: Option<u64>) -> io::Result<()> {
         let mut file_sha256 = serde_json::Map::new();
+        let mut file_bytes = serde_json::Map::new();
         for name in &self.files {
-            let bytes = fs::read(self.staging.join(name))?;
-            file_sha256.insert(name.clone(), json!(sha256_hex_bytes(&bytes)));
+            let path = self.staging.join(name);
+            let (hash, len) = sha256_file(&path).map_err(|e| at(&path, "cannot read", e))?;
+            file_sha256.insert(name.clone(), json!(hash));
+            file_bytes.insert(name.clone(), json!(len));
         }
-        for name in &self.files {
-            fs::rename(self.staging.join(name), self.target.join(name))?;
-        }
-        let manifest = json!({
+        let mut manifest = json!({
             "vbi_version": env!("CARGO_PKG_VERSION"),
             "files": self.files,
             "file_sha256": file_sha256,
+            "file_bytes": file_bytes,
             "seed": seed,
             "scenario_sha256": scenario_text.map(sha256_hex),
             "scenario": scenario_text,
         });
-        let text = serde_json::to_string_pretty(&manifest).expect("JSON of plain values");
-        write_atomic(&self.target.join("manifest.json"), text.as_bytes())?;
-        let _ = fs::remove_dir_all(&self.staging);
+        if let (Some(p), Some(m)) = (self.provenance.take(), manifest.as_object_mut()) {
+            if let Some(p) = p.as_object() {
+                m.extend(p.clone());
+            }
+        }
+        let text = serde_json::to_string_pretty(&manifest).map_err(io::Error::other)?;
+        let staged_manifest = self.staging.join(MANIFEST);
+        {
+            let mut f = File::create(&staged_manifest)?;
+            f.write_all(text.as_bytes())?;
+            f.sync_all()?;
+        }
+
+        let _publishing = PUBLISHING.lock().unwrap_or_else(|e| e.into_inner());
+        let _lock = DirLock::acquire(&self.target)?;
+        // The earlier manifest goes first: a directory without one is incomplete, so a
+        // kill between two renames never leaves a manifest vouching for a mixture.
+        let old_manifest = self.target.join(MANIFEST);
+        let earlier = earlier_files(&old_manifest);
+        remove_if_present(&old_manifest)?;
+        let new: BTreeSet<&str> = self.files.iter().map(String::as_str).collect();
+        let mut stale: BTreeSet<String> = earlier.into_iter().collect();
+        stale.extend(KNOWN_OUTPUTS.iter().map(|s| s.to_string()));
+        for entry in fs::read_dir(&self.target)? {
+            let name = entry?.file_name().to_string_lossy().into_owned();
+            if is_numbered_figure(&name) {
+                stale.insert(name);
+            }
+        }
+        for name in stale.iter().filter(|n| !new.contains(n.as_str())) {
+            remove_if_present(&self.target.join(name))?;
+        }
+        for name in &self.files {
+            fs::rename(self.staging.join(name), self.target.join(name))
+                .map_err(|e| at(&self.target.join(name), "cannot publish", e))?;
+        }
+        fs::rename(&staged_manifest, &old_manifest).map_err(|e| at(&old_manifest, "cannot publish", e))?;
+        if let Ok(d) = File::open(&self.target) {
+            let _ = d.sync_all();
+        }
+        self.published = true;
+        self.remove_staging();
         Ok(())
+    }
+
+    fn remove_staging(&self) {
+        let _ = fs::remove_dir_all(&self.staging);
+        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| p != &self.staging);
     }
 }
 
 impl Drop for OutputDir {
     fn drop(&mut self) {
-        // On an error path the staging directory is removed; on a kill it stays,
-        // clearly named partial.
-        let _ = fs::remove_dir_all(&self.staging);
+        // On an error path the staging directory is removed, and a directory this run
+        // created is removed again if nothing else is in it.
+        self.remove_staging();
+        if !self.published && self.created_target {
+            let _ = fs::remove_dir(&self.target);
+        }
     }
+}
+
+fn remove_if_present(path: &Path) -> io::Result<()> {
+    match fs::remove_file(path) {
+        Err(e) if e.kind() != io::ErrorKind::NotFound => Err(at(path, "cannot remove", e)),
+        _ => Ok(()),
+    }
+}
+
+/// The files the manifest at `path` lists (plain names only); empty when there is no
+/// readable manifest.
+fn earlier_files(path: &Path) -> Vec<String> {
+    let Ok(bytes) = crate::fsread::read_bounded(path, MANIFEST_LIMIT) else { return Vec::new() };
+    let Ok(v) = serde_json::from_slice::<serde_json::Value>(&bytes) else { return Vec::new() };
+    v["files"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|f| f.as_str()).filter(|n| is_plain_name(n)).map(str::to_string).collect())
+        .unwrap_or_default()
 }
 
 /// Write `bytes` to `path` through a temporary file in the same directory and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = fs::File::create(&tmp)?;
+    let result = (|| {
+        let mut f = File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
     }
-    fs::rename(&tmp, path)
+    result
 }
 
-/// SHA-256 of a text, hex (a small self-contained implementation, FIPS 180-4).
+/// SHA-256 of a text, hex.
 pub fn sha256_hex(text: &str) -> String {
     sha256_hex_bytes(text.as_bytes())
 }
 
 /// SHA-256 of bytes, hex.
 pub fn sha256_hex_bytes(bytes: &[u8]) -> String {
-    const K: [u32; 64] = [
-        0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5, 0xd807aa98,
-        0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786,
-        0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8,
-        0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13,
-        0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819,
-        0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a,
-        0x5b9cca4f, 0x682e6ff3, 0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
-        0xc67178f2,
-    ];
-    let mut h: [u32; 8] =
-        [0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19];
-    let mut msg = bytes.to_vec();
-    let bit_len = (msg.len() as u64).wrapping_mul(8);
-    msg.push(0x80);
-    while msg.len() % 64 != 56 {
-        msg.push(0);
+    hex(&Sha256::digest(bytes))
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SHA-256 (hex) and length of a file, read in blocks.
+pub fn sha256_file(path: &Path) -> io::Result<(String, u64)> {
+    let mut f = File::open(path)?;
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    let mut len = 0u64;
+    loop {
+        let n = f.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        len += n as u64;
+        hasher.update(&buf[..n]);
     }
-    msg.extend_from_slice(&bit_len.to_be_bytes());
-    for chunk in msg.chunks(64) {
-        let mut w = [0u32; 64];
-        for i in 0..16 {
-            w[i] = u32::from_be_bytes([chunk[4 * i], chunk[4 * i + 1], chunk[4 * i + 2], chunk[4 * i + 3]]);
-        }
-        for i in 16..64 {
-            let s0 = w[i - 15].rotate_right(7) ^ w[i - 15].rotate_right(18) ^ (w[i - 15] >> 3);
-            let s1 = w[i - 2].rotate_right(17) ^ w[i - 2].rotate_right(19) ^ (w[i - 2] >> 10);
-            w[i] = w[i - 16].wrapping_add(s0).wrapping_add(w[i - 7]).wrapping_add(s1);
-        }
-        let mut v = h;
-        for i in 0..64 {
-            let s1 = v[4].rotate_right(6) ^ v[4].rotate_right(11) ^ v[4].rotate_right(25);
-            let ch = (v[4] & v[5]) ^ (!v[4] & v[6]);
-            let t1 = v[7].wrapping_add(s1).wrapping_add(ch).wrapping_add(K[i]).wrapping_add(w[i]);
-            let s0 = v[0].rotate_right(2) ^ v[0].rotate_right(13) ^ v[0].rotate_right(22);
-            let maj = (v[0] & v[1]) ^ (v[0] & v[2]) ^ (v[1] & v[2]);
-            let t2 = s0.wrapping_add(maj);
-            v = [t1.wrapping_add(t2), v[0], v[1], v[2], v[3].wrapping_add(t1), v[4], v[5], v[6]];
-        }
-        for i in 0..8 {
-            h[i] = h[i].wrapping_add(v[i]);
-        }
-    }
-    h.iter().map(|x| format!("{x:08x}")).collect()
+    Ok((hex(&hasher.finalize()), len))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// FIPS 180-4 test vectors ("abc" and the empty string).
+    /// FIPS 180-4 test vectors ("abc" and the empty string): the crate is wired right.
     #[test]
     fn sha256_matches_fips_vectors() {
         assert_eq!(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
         assert_eq!(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+    }
+
+    /// Manifest names that could reach outside the directory are never used.
+    #[test]
+    fn manifest_names_are_plain() {
+        for bad in ["", "../x", "a/b", ".vbi-lock", "/etc/passwd"] {
+            assert!(!is_plain_name(bad), "{bad}");
+        }
+        assert!(is_plain_name("summary.json"));
+        assert!(is_numbered_figure("sweep_impact_factor_12.svg"));
+        assert!(!is_numbered_figure("sweep_impact_factor_.svg"));
     }
 }

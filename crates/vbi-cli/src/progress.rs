@@ -16,3 +16,21 @@ pub fn bar(total: u64, quiet: bool, message: &str) -> ProgressBar {
     bar.set_message(message.to_string());
     bar
 }
+
+/// Run `work` with a spinner and `message` on stderr (hidden when `quiet` or stderr is
+/// not a terminal): for steps that can take seconds without a count to show (the step
+/// plan, an eigen-solve of a fine mesh).
+pub fn spinner_while<T>(quiet: bool, message: &str, work: impl FnOnce() -> T) -> T {
+    if quiet || !std::io::stderr().is_terminal() {
+        return work();
+    }
+    let spinner = ProgressBar::new_spinner();
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+        spinner.set_style(style);
+    }
+    spinner.set_message(message.to_string());
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let result = work();
+    spinner.finish_and_clear();
+    result
+}

@@ -1,7 +1,9 @@
 //! An interrupted run leaves nothing, or a result clearly marked partial (issue 6):
-//! `vbi run --out DIR` stages its files in `DIR/.vbi-partial-<pid>/` and renames them
-//! into DIR only at the end, removing an earlier manifest.json first and writing the
-//! new one last (crates/vbi-cli/src/output.rs, docs/robustness.md).
+//! `vbi run --out DIR` makes `DIR/.vbi-partial-<pid>/` before it computes, stages its
+//! files there, and renames them into DIR only at the end, under the directory's lock,
+//! removing an earlier manifest.json and the earlier run's files first and renaming the
+//! new manifest in last (crates/vbi-cli/src/output.rs, docs/robustness.md). The next
+//! run removes the staging directories that killed runs left.
 //!
 //! The test kills (SIGKILL: `Child::kill` on Unix) Monte Carlo runs of Example 1 while
 //! they compute and while they write, in a directory that already holds a completed
@@ -76,29 +78,33 @@ fn killed_monte_carlo_runs_leave_no_truncated_summary() {
     let summary_before = std::fs::read(out.join("summary.json")).unwrap();
     assert_eq!(check_state(&out), "complete");
 
-    // Killed while computing (200 000 samples take tens of seconds): nothing changes,
-    // the results are staged only after the computation.
+    // Killed while computing (200 000 samples take tens of seconds): the visible files
+    // do not change. Since issue 17 the staging directory is made before the
+    // computation (the output path is checked first), so a SIGKILL leaves it behind as
+    // debris, which the next run into the directory removes.
+    let visible = |names: Vec<String>| names.into_iter().filter(|n| !n.starts_with('.')).collect::<Vec<_>>();
     let mut child = spawn_run(&out, "200000", "2");
     std::thread::sleep(Duration::from_millis(800));
     if child.try_wait().unwrap().is_none() {
         child.kill().unwrap();
         child.wait().unwrap();
-        assert_eq!(entries(&out), completed);
+        assert_eq!(visible(entries(&out)), completed);
         assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), summary_before);
     } else {
         // A machine fast enough to finish 200 000 samples in 0.8 s: a complete result.
         assert_eq!(check_state(&out), "complete");
     }
 
-    // Killed while writing: wait for the staging directory of this run to appear, then
-    // kill after a delay (0 to 20 ms spans the writes into staging and the renames).
+    // Killed while writing: wait for the first staged file of this run to appear
+    // (history.csv inside its staging directory), then kill after a delay (0 to 20 ms
+    // spans the writes into staging and the renames).
     let mut seen = Vec::new();
     for (i, delay_ms) in [0u64, 1, 3, 8, 20, 40, 80].into_iter().enumerate() {
         let mut child = spawn_run(&out, "20000", &(10 + i).to_string());
-        let marker = format!(".vbi-partial-{}", child.id());
+        let marker = out.join(format!(".vbi-partial-{}", child.id())).join("history.csv");
         let start = Instant::now();
         let mut exited = false;
-        while !entries(&out).contains(&marker) {
+        while !marker.exists() {
             if child.try_wait().unwrap().is_some() {
                 exited = true;
                 break;
@@ -116,8 +122,10 @@ fn killed_monte_carlo_runs_leave_no_truncated_summary() {
     }
     eprintln!("states after the kills: {seen:#?}");
 
-    // A later run in the same directory completes normally.
+    // A later run in the same directory completes normally and removes the debris of
+    // the killed runs (their staging directories' owner locks are free).
     assert_code(&run(vbi().args(["run", "example1", "--quiet", "--samples", "20", "--out"]).arg(&out)), 0);
     assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), summary_before);
-    assert!(matches!(check_state(&out), "complete" | "manifest + staging"));
+    assert_eq!(check_state(&out), "complete");
+    assert_eq!(entries(&out), completed, "debris or stale files left");
 }

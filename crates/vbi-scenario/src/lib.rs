@@ -208,6 +208,19 @@ fn parse_inner(
 /// Most values on one sweep axis.
 const MAX_SWEEP_VALUES: usize = 10_000;
 
+/// Most cells of a sweep (the product of its axes' lengths).
+pub const MAX_SWEEP_CELLS: usize = 10_000;
+
+/// `text` without its `[sweep]` table (the text itself if it has none or cannot be
+/// re-written; the caller has parsed it already).
+fn sweepless_text(text: &str) -> String {
+    let Ok(mut t) = text.parse::<toml::Table>() else { return text.to_string() };
+    if t.remove("sweep").is_none() {
+        return text.to_string();
+    }
+    toml::to_string(&t).unwrap_or_else(|_| text.to_string())
+}
+
 fn validate_sweep(
     ctx: &Ctx,
     text: &str,
@@ -231,7 +244,10 @@ fn validate_sweep(
             )),
         ));
     }
-    let mut axes: Vec<SweepAxis> = Vec::new();
+    // Structure first (paths, types, lengths), then the number of cells, and only then
+    // the values one by one: a grid far too large is refused before any value is
+    // checked (two axes of 10 000 values were once validated for minutes, issue 17).
+    let mut checked: Vec<document::RawSweepAxis> = Vec::new();
     for axis in raw {
         let path = format!("sweep.{}", axis.path);
         if let Some(found) = axis.not_array {
@@ -268,7 +284,7 @@ fn validate_sweep(
                 Some(help),
             ));
         }
-        if axes.iter().any(|a| a.path == axis.path) {
+        if checked.iter().any(|a| a.path == axis.path) {
             return Err(ctx.conflict(
                 &path,
                 Some(axis.key_span.clone()),
@@ -290,6 +306,28 @@ fn validate_sweep(
                 Some(format!("e.g. `{} = [...]` with the values to run", axis.path)),
             ));
         }
+        checked.push(axis);
+    }
+    let cells = checked.iter().map(|a| a.values.len() as f64).product::<f64>();
+    if cells > MAX_SWEEP_CELLS as f64 {
+        return Err(ctx.error(
+            ErrorKind::InvalidValue,
+            "sweep",
+            sweep_span.clone(),
+            format!(
+                "[sweep] has {cells:.0} cells ({}), above the limit of {MAX_SWEEP_CELLS}",
+                checked.iter().map(|a| format!("{} × `{}`", a.values.len(), a.path)).collect::<Vec<_>>().join(", ")
+            ),
+            "too many cells",
+            Some("a sweep runs every combination of its axes' values: sweep fewer values".into()),
+        ));
+    }
+    // Each value is checked against the scenario without its [sweep] table, so the cost
+    // of one check does not grow with the number of values (linear, not quadratic).
+    let sweepless = sweepless_text(text);
+    let mut axes: Vec<SweepAxis> = Vec::new();
+    for axis in checked {
+        let path = format!("sweep.{}", axis.path);
         let mut values = Vec::with_capacity(axis.values.len());
         for (k, (value, span)) in axis.values.into_iter().enumerate() {
             let item_path = format!("{path}[{k}]");
@@ -305,7 +343,7 @@ fn validate_sweep(
             };
             let mut with_value = overrides.to_vec();
             with_value.push((axis.path.clone(), value.clone()));
-            if let Err(inner) = parse_inner(text, origin, &with_value, false) {
+            if let Err(inner) = parse_inner(&sweepless, origin, &with_value, false) {
                 let inner_message =
                     inner.message().replace(&format!(" (set by the override `{} = {}`)", axis.path, value), "");
                 return Err(ctx.error(

@@ -78,3 +78,123 @@ pub fn check_sweep_plan_bytes(total: f64, cells: usize) -> Result<(), CliError> 
     }
     Ok(())
 }
+
+/// Memory the machine can give to this process, bytes: `VBI_MEMORY_AVAILABLE` if set
+/// (tests use it to stand for a small machine), else `MemAvailable` of /proc/meminfo.
+/// `None` when neither is known (then no memory check is made).
+pub fn available_memory() -> Option<f64> {
+    if let Some(v) = std::env::var("VBI_MEMORY_AVAILABLE").ok().and_then(|v| v.trim().parse::<f64>().ok()) {
+        return Some(v);
+    }
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+/// Memory a Monte Carlo run holds per sample, bytes: the per-sample record (three
+/// vectors of one value per probe), the copies the statistics sort, and, when results
+/// are written, the sample's samples.csv line (about 24 characters per number).
+/// Measured on Example 1 (1 probe): 231 B per sample without output.
+pub fn sample_bytes(probes: usize, with_output: bool) -> f64 {
+    let np = probes as f64;
+    let record = 96.0 + 3.0 * (8.0 * np + 32.0) + 16.0 * np;
+    let csv = if with_output { 24.0 + 72.0 * np } else { 0.0 };
+    record + csv
+}
+
+/// Refuse (exit code 2) work whose estimated memory, the sum of `parts` (what, bytes),
+/// exceeds the memory available, with the figures in the message.
+pub fn check_memory(parts: &[(&str, f64)], advice: &str) -> Result<(), CliError> {
+    let Some(available) = available_memory() else { return Ok(()) };
+    let total: f64 = parts.iter().map(|(_, b)| b).sum();
+    if total.is_nan() || total > available {
+        let detail = parts
+            .iter()
+            .filter(|(_, b)| *b > 0.0)
+            .map(|(w, b)| format!("{w} {}", gb(*b)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        return Err(CliError::input(format!(
+            "the run would need about {} of memory ({detail}), but only {} is available (MemAvailable, \
+             /proc/meminfo); {advice}",
+            gb(total),
+            gb(available)
+        )));
+    }
+    Ok(())
+}
+
+/// Bytes as "3.52 GB" (or MB below 1 GB).
+pub fn gb(bytes: f64) -> String {
+    if !bytes.is_finite() {
+        "more than can be counted".to_string()
+    } else if bytes >= 1e9 {
+        format!("{:.2} GB", bytes / 1e9)
+    } else {
+        format!("{:.1} MB", bytes / 1e6)
+    }
+}
+
+/// Smallest static deflection R_sm an impact factor is divided by, m (a nanometre; a
+/// real deck under a vehicle deflects by millimetres).
+pub const MIN_STATIC_DEFLECTION: f64 = 1e-9;
+
+/// Refuse (exit code 2) a run whose impact factor I = R_dm/R_sm − 1 cannot mean
+/// anything because the static deflection R_sm at a probe is not positive (the static
+/// loads do not push the deck down there, e.g. a moving force with `load` < 0) or is too
+/// small to divide by (all masses at 1e-300 kg once gave I = 3.5e287).
+pub fn check_references(
+    loaded: &crate::load::Loaded,
+    references: &[vbi::analysis::StaticReference],
+) -> Result<(), CliError> {
+    for r in references {
+        let rsm = r.max_deflection;
+        if !(rsm.is_finite() && rsm >= MIN_STATIC_DEFLECTION) {
+            let loads = loaded.model.vehicle.static_axle_loads(loaded.model.gravity);
+            return Err(CliError::input(format!(
+                "the largest static deflection at the probe x = {:.3} m is R_sm = {rsm:.3e} m: the impact factor \
+                 I = R_dm/R_sm − 1 has no meaning unless R_sm is at least {MIN_STATIC_DEFLECTION:e} m (the static \
+                 loads must push the deck down; here the static axle loads are [{}] N); check the vehicle's masses \
+                 or `load` ([vehicle.parameters]), `vehicle.gravity`, and `output.probes`",
+                r.probe,
+                loads.iter().map(|g| format!("{g:.3e}")).collect::<Vec<_>>().join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Refuse (exit code 1) results that are not finite, naming the likely keys.
+pub fn check_results(
+    _loaded: &crate::load::Loaded,
+    first: &vbi::analysis::RunReport,
+    mc: Option<&vbi::analysis::MonteCarloResult>,
+) -> Result<(), CliError> {
+    let mut bad: Vec<String> = Vec::new();
+    for (k, p) in first.probes.iter().enumerate() {
+        for (what, v) in [("R_dm", p.max_dynamic_deflection), ("I", p.impact_factor)] {
+            if !v.is_finite() {
+                bad.push(format!("probe {}: {what} = {v}", k + 1));
+            }
+        }
+    }
+    if let Some(mc) = mc {
+        for (k, p) in mc.probes.iter().enumerate() {
+            for (what, v) in [("mean I", p.impact_factor.mean), ("std of I", p.impact_factor.std)] {
+                if !v.is_finite() {
+                    bad.push(format!("probe {}: {what} = {v}", k + 1));
+                }
+            }
+        }
+    }
+    if bad.is_empty() {
+        return Ok(());
+    }
+    Err(CliError::runtime(format!(
+        "the run gave results that are not finite ({}); likely causes: `solver.time_step` too coarse for the \
+         kept modes (`bridge.modes`), extreme values in [vehicle.parameters], or a road too rough \
+         (`road.class`, `road.coefficient`)",
+        bad.join("; ")
+    )))
+}

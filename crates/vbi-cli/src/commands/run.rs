@@ -149,6 +149,10 @@ fn print_monte_carlo(mc: &MonteCarloResult) {
 }
 
 /// `vbi run SCENARIO [--out DIR] [--samples N] [--seed S] [--quiet]`.
+///
+/// Order: read and validate (exit 2), size and memory checks (exit 2), the output
+/// directory checked and its staging directory created (exit 1 if it cannot be), and
+/// only then the step plan and the samples.
 pub fn run(
     arg: &str,
     out: Option<&Path>,
@@ -157,22 +161,65 @@ pub fn run(
     quiet: bool,
     covariance: bool,
 ) -> Result<(), CliError> {
-    let loaded = load(arg, &overrides(samples, seed))?;
+    let ov = overrides(samples, seed);
+    let loaded = load(arg, &ov)?;
     let model = &loaded.model;
     crate::commands::limits::check_plan_size(model)?;
-    let plan = StepPlan::new(model)?;
+    let (plan_bytes, steps) = crate::commands::limits::plan_estimate(model)?;
     let wants_covariance = covariance
         || matches!(&loaded.random, Some((_, s)) if s.analysis == vbi_scenario::road::AnalysisMethod::Covariance);
-    if wants_covariance {
-        return run_covariance(&loaded, &plan, out);
+    let samples_n = loaded.spec.samples;
+    if !wants_covariance {
+        let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
+        check_size(samples_n, steps as usize, dofs)?;
+        let np = model.probes.len().max(1);
+        let per_sample = crate::commands::limits::sample_bytes(np, out.is_some());
+        let envelope = 4.0 * 8.0 * steps * np as f64 * (rayon::current_num_threads() as f64 + 2.0);
+        crate::commands::limits::check_memory(
+            &[
+                ("step plan", plan_bytes),
+                (&format!("{samples_n} samples at {per_sample:.0} B"), samples_n as f64 * per_sample),
+                ("envelope and history", envelope),
+            ],
+            "lower `road.samples` (or --samples), or raise `solver.time_step`",
+        )?;
+    } else {
+        crate::commands::limits::check_memory(&[("step plan", plan_bytes)], "raise `solver.time_step`")?;
     }
-    let samples = loaded.spec.samples;
-    check_size(samples, plan.steps(), plan.dofs())?;
+    let mut output = match out {
+        Some(dir) => {
+            let mut o = OutputDir::create(dir)?;
+            let mut given = serde_json::Map::new();
+            if let Some(n) = samples {
+                given.insert("samples".into(), n.into());
+            }
+            if let Some(s) = seed {
+                given.insert("seed".into(), s.into());
+            }
+            let mut effective_ov = ov.clone();
+            if covariance {
+                given.insert("analysis".into(), "covariance".into());
+                effective_ov.push(("road.analysis".into(), toml::Value::String("covariance".into())));
+            }
+            o.set_provenance(
+                serde_json::Value::Object(given),
+                Some(crate::load::effective_text(&loaded.source.text, &effective_ov)),
+            );
+            Some(o)
+        }
+        None => None,
+    };
+    let plan = progress::spinner_while(quiet, "building the step plan", || StepPlan::new(model))?;
+    if wants_covariance {
+        return run_covariance(&loaded, &plan, output);
+    }
+    let samples = samples_n;
     time_step_warnings(&loaded, plan.coefficients.dt);
     for line in describe(&loaded, &plan) {
         println!("{line}");
     }
     let references = probe_references(model);
+    crate::commands::limits::check_references(&loaded, &references)?;
     let first = run_once(model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
     let mc = if samples > 1 {
         let bar = progress::bar(samples as u64, quiet, "samples");
@@ -183,6 +230,7 @@ pub fn run(
     } else {
         None
     };
+    crate::commands::limits::check_results(&loaded, &first, mc.as_ref())?;
     match &mc {
         None => print_single(&first),
         Some(mc) => {
@@ -190,8 +238,7 @@ pub fn run(
             print_lift_off(&first);
         }
     }
-    if let Some(dir) = out {
-        let mut output = OutputDir::create(dir)?;
+    if let Some(mut output) = output.take() {
         let summary = match &mc {
             None => summary::single_summary(&loaded.spec.name, model, &plan, &loaded.road, &first),
             Some(mc) => summary::monte_carlo_summary(&loaded.spec.name, model, &plan, &loaded.road, mc, &first),
@@ -206,6 +253,7 @@ pub fn run(
         }
         let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         output.write("summary.json", text.as_bytes())?;
+        let dir = output.target().to_path_buf();
         output.publish(Some(&loaded.source.text), loaded.road.seed)?;
         println!("wrote {}", dir.display());
     }
@@ -213,7 +261,7 @@ pub fn run(
 }
 
 /// `vbi run` with `analysis = "covariance"` (or `--covariance`).
-fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<&Path>) -> Result<(), CliError> {
+fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<OutputDir>) -> Result<(), CliError> {
     use vbi::analysis::{CovarianceSettings, propagate_covariance};
     let Some((road, settings)) = &loaded.random else {
         return Err(CliError::input(
@@ -226,6 +274,7 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<&Path>) -> Resul
         println!("{line}");
     }
     let references = probe_references(model);
+    crate::commands::limits::check_references(loaded, &references)?;
     let cov_settings =
         CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: settings.pade_order };
     let started = std::time::Instant::now();
@@ -253,8 +302,7 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<&Path>) -> Resul
     }
     println!("note: {}", summary::CHARACTERISTIC_NOTE);
     let first = run_once(model, plan, &references, loaded.generator.as_ref(), 0, true)?;
-    if let Some(dir) = out {
-        let mut output = OutputDir::create(dir)?;
+    if let Some(mut output) = out {
         output.write("history.csv", summary::history_csv(model, plan, &first).as_bytes())?;
         output.write(
             "envelope.csv",
@@ -265,6 +313,7 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<&Path>) -> Resul
             summary::covariance_summary(&loaded.spec.name, model, plan, &loaded.road, &cov, &references, &first);
         let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         output.write("summary.json", text.as_bytes())?;
+        let dir = output.target().to_path_buf();
         output.publish(Some(&loaded.source.text), loaded.road.seed)?;
         println!("wrote {}", dir.display());
     }

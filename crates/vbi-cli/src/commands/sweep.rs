@@ -46,21 +46,53 @@ pub fn sweep(
         }
         cells = next;
     }
-    // Validate every cell before running any.
+    // The output directory is checked, and its staging directory made, before the
+    // cells are built or run.
+    let dir: PathBuf =
+        out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(format!("sweep-{}", sanitize(&first.spec.name))));
+    // Validate every cell, and bound the memory of all of them, before building any plan.
     let mut loaded_cells = Vec::with_capacity(cells.len());
     let mut plan_bytes = 0.0;
+    let mut sample_bytes = 0.0;
     for cell in &cells {
         let mut ov = base.clone();
         ov.extend(cell.iter().cloned());
         let loaded = load_source(source.clone(), &ov)?;
         crate::commands::limits::check_plan_size(&loaded.model)?;
         // Every cell's plan is held until the runs: bound their sum too.
-        plan_bytes += crate::commands::limits::plan_estimate(&loaded.model)?.0;
+        let (bytes, steps) = crate::commands::limits::plan_estimate(&loaded.model)?;
+        plan_bytes += bytes;
         crate::commands::limits::check_sweep_plan_bytes(plan_bytes, cells.len())?;
-        let plan = StepPlan::new(&loaded.model)?;
-        crate::commands::run::check_size(loaded.spec.samples, plan.steps(), plan.dofs())?;
-        loaded_cells.push((loaded, plan));
+        let dofs = loaded.model.vehicle.dof_count() + loaded.model.bridge.mode_count();
+        crate::commands::run::check_size(loaded.spec.samples, steps as usize, dofs)?;
+        let per = crate::commands::limits::sample_bytes(loaded.model.probes.len().max(1), false);
+        sample_bytes = f64::max(sample_bytes, per * loaded.spec.samples as f64);
+        loaded_cells.push(loaded);
     }
+    crate::commands::limits::check_memory(
+        &[(&format!("step plans of {} cells", cells.len()), plan_bytes), ("samples of the largest cell", sample_bytes)],
+        "sweep fewer values, lower `road.samples`, or raise `solver.time_step`",
+    )?;
+    let mut output = OutputDir::create(&dir)?;
+    let mut given = serde_json::Map::new();
+    if let Some(n) = samples {
+        given.insert("samples".into(), n.into());
+    }
+    if let Some(s) = seed {
+        given.insert("seed".into(), s.into());
+    }
+    output.set_provenance(serde_json::Value::Object(given), Some(crate::load::effective_text(&source.text, &base)));
+    let plan_bar = progress::bar(loaded_cells.len() as u64, quiet, "step plans");
+    let mut built = Vec::with_capacity(loaded_cells.len());
+    for loaded in loaded_cells {
+        let plan = StepPlan::new(&loaded.model)?;
+        let references = probe_references(&loaded.model);
+        crate::commands::limits::check_references(&loaded, &references)?;
+        plan_bar.inc(1);
+        built.push((loaded, plan));
+    }
+    plan_bar.finish_and_clear();
+    let loaded_cells = built;
     let total: u64 = loaded_cells.iter().map(|(l, _)| l.spec.samples as u64).sum();
     let bar = progress::bar(total, quiet, "sweep");
     let np = first.model.probes.len();
@@ -124,9 +156,6 @@ pub fn sweep(
     }
     bar.finish_and_clear();
     print!("{md}");
-    let dir: PathBuf =
-        out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(format!("sweep-{}", sanitize(&first.spec.name))));
-    let mut output = OutputDir::create(&dir)?;
     output.write("sweep.csv", csv.as_bytes())?;
     output.write("sweep.md", md.as_bytes())?;
     output.publish(Some(&source.text), first.road.seed)?;
