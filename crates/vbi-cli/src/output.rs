@@ -76,7 +76,8 @@ pub fn is_plain_name(name: &str) -> bool {
 
 /// Staging directories of this process, removed by the signal handler; the publish
 /// guard is held while a directory is being published, so that a signal waits for it.
-static ACTIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// Each entry: the staging directory, and the target when this run created it.
+static ACTIVE: Mutex<Vec<(PathBuf, Option<PathBuf>)>> = Mutex::new(Vec::new());
 static PUBLISHING: Mutex<()> = Mutex::new(());
 static HANDLER: std::sync::Once = std::sync::Once::new();
 
@@ -90,8 +91,11 @@ fn install_signal_cleanup() {
             if let Some(sig) = signals.forever().next() {
                 let _publishing = PUBLISHING.lock().unwrap_or_else(|e| e.into_inner());
                 let active = ACTIVE.lock().unwrap_or_else(|e| e.into_inner());
-                for dir in active.iter() {
-                    let _ = fs::remove_dir_all(dir);
+                for (staging, created) in active.iter() {
+                    let _ = fs::remove_dir_all(staging);
+                    if let Some(target) = created {
+                        let _ = fs::remove_dir(target);
+                    }
                 }
                 std::process::exit(128 + sig);
             }
@@ -267,7 +271,10 @@ impl OutputDir {
             owner.lock()?;
             owner
         };
-        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).push(staging.clone());
+        ACTIVE
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push((staging.clone(), created_target.then(|| target.to_path_buf())));
         Ok(Self {
             target: target.to_path_buf(),
             staging,
@@ -379,7 +386,7 @@ impl OutputDir {
 
     fn remove_staging(&self) {
         let _ = fs::remove_dir_all(&self.staging);
-        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| p != &self.staging);
+        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|(p, _)| p != &self.staging);
     }
 }
 

@@ -72,13 +72,47 @@ impl CsvData {
     }
 }
 
-/// Reads a CSV file with a header line; `Ok(None)` when it does not exist.
+/// Largest CSV file [`read_csv`] reads (1 GiB); callers with a manifest pass the exact
+/// sizes they expect to the `*_from` functions instead.
+pub const CSV_LIMIT: u64 = 1 << 30;
+
+/// Reads a CSV file with a header line; `Ok(None)` when it does not exist. Only a
+/// regular file of at most [`CSV_LIMIT`] bytes is read (a FIFO or a device such as
+/// `/dev/zero` is an error, and is not opened for reading).
 fn read_csv(path: &Path) -> Result<Option<CsvData>, PlotError> {
-    let text = match std::fs::read(path) {
-        Ok(bytes) => bytes,
+    let io = |source| PlotError::Io { path: path.to_path_buf(), source };
+    let meta = match std::fs::metadata(path) {
+        Ok(m) => m,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(source) => return Err(PlotError::Io { path: path.to_path_buf(), source }),
+        Err(e) => return Err(io(e)),
     };
+    if !meta.is_file() {
+        return Err(io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file")));
+    }
+    if meta.len() > CSV_LIMIT {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{} bytes, above the limit of {CSV_LIMIT} bytes", meta.len()),
+        )));
+    }
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(std::fs::File::open(path).map_err(io)?, CSV_LIMIT + 1),
+        &mut bytes,
+    )
+    .map_err(io)?;
+    if bytes.len() as u64 > CSV_LIMIT {
+        return Err(io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "the file grew while it was read")));
+    }
+    parse_csv(path, &bytes).map(Some)
+}
+
+/// Parses the bytes of a CSV file with a header line (`path` names it in errors).
+///
+/// vbi writes every line with its line end, at least one data row, and numbers: so a
+/// file whose last line has no line end (cut mid-way), a header alone, or a
+/// non-number is reported with its line.
+fn parse_csv(path: &Path, text: &[u8]) -> Result<CsvData, PlotError> {
     let csv_error = |e: csv::Error| {
         let line = e.position().map(|p| p.line()).unwrap_or(1);
         let message = match e.kind() {
@@ -90,7 +124,7 @@ fn read_csv(path: &Path) -> Result<Option<CsvData>, PlotError> {
         };
         PlotError::Csv { file: path.to_path_buf(), line, message }
     };
-    let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(false).from_reader(text.as_slice());
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(false).from_reader(text);
     let header: Vec<String> = reader.headers().map_err(csv_error)?.iter().map(|h| h.trim().to_string()).collect();
     if header.iter().all(String::is_empty) {
         return Err(PlotError::Csv { file: path.to_path_buf(), line: 1, message: "no header line".into() });
@@ -102,7 +136,28 @@ fn read_csv(path: &Path) -> Result<Option<CsvData>, PlotError> {
         lines.push(record.position().map(|p| p.line()).unwrap_or(0));
         rows.push(record.iter().map(str::to_string).collect());
     }
-    Ok(Some(CsvData { file: path.to_path_buf(), header, rows, lines }))
+    if !text.ends_with(b"\n") {
+        let line = text.iter().filter(|&&b| b == b'\n').count() as u64 + 1;
+        return Err(PlotError::Csv {
+            file: path.to_path_buf(),
+            line,
+            message: "the line is cut (no line end): the file is truncated".into(),
+        });
+    }
+    if rows.is_empty() {
+        return Err(PlotError::Csv { file: path.to_path_buf(), line: 1, message: "a header but no data rows".into() });
+    }
+    Ok(CsvData { file: path.to_path_buf(), header, rows, lines })
+}
+
+/// Refuse a column of which no value is finite (all NaN, say): nothing to draw, and
+/// vbi never writes one.
+fn require_finite(data: &CsvData, column: usize, values: &[f64]) -> Result<(), PlotError> {
+    if values.iter().any(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(data.error(2, format!("column '{}' has no finite value", data.header[column])))
+    }
 }
 
 fn scaled(values: &[f64], factor: f64) -> Vec<f64> {
@@ -112,6 +167,10 @@ fn scaled(values: &[f64], factor: f64) -> Vec<f64> {
 /// Charts of `history.csv`: `deflection_history` and `contact_forces` (each only when its columns exist).
 pub fn history_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(data) = read_csv(path)? else { return Ok(Vec::new()) };
+    history_from(&data)
+}
+
+fn history_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
     let time = data.column("time")?;
     let position = data.column("front_axle_position")?;
     if time.is_none() && position.is_none() {
@@ -129,7 +188,9 @@ pub fn history_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
         let mut chart =
             Chart::new("Bridge deflection under the moving vehicle", x_label, "Deflection (mm, positive down)");
         for (n, &(k, column)) in deflections.iter().enumerate() {
-            let y = scaled(&data.numbers(column)?, 1e3);
+            let raw = data.numbers(column)?;
+            require_finite(data, column, &raw)?;
+            let y = scaled(&raw, 1e3);
             chart.series.push(Series::new(format!("probe {k}"), x.clone(), y).with_color(n));
         }
         charts.push(("deflection_history".to_string(), chart));
@@ -153,6 +214,10 @@ pub fn history_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
 /// Chart of `envelope.csv`: `deflection_envelope`, the Monte Carlo mean and a ±1 std band per probe.
 pub fn envelope_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(data) = read_csv(path)? else { return Ok(Vec::new()) };
+    envelope_from(&data)
+}
+
+fn envelope_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(time) = data.column("time")? else {
         return Err(data.error(1, "no 'time' column"));
     };
@@ -163,9 +228,18 @@ pub fn envelope_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     let mut chart =
         Chart::new("Deflection envelope: Monte Carlo mean ± 1 std", "Time (s)", "Deflection (mm, positive down)");
     for (n, &(k, mean_column)) in means.iter().enumerate() {
-        let mean = scaled(&data.numbers(mean_column)?, 1e3);
+        let raw_mean = data.numbers(mean_column)?;
+        require_finite(data, mean_column, &raw_mean)?;
+        let mean = scaled(&raw_mean, 1e3);
         if let Some(std_column) = data.index(&format!("std_{k}")) {
-            let std = scaled(&data.numbers(std_column)?, 1e3);
+            let raw_std = data.numbers(std_column)?;
+            if let Some(r) = raw_std.iter().position(|&v| v < 0.0) {
+                return Err(data.error(
+                    data.lines[r],
+                    format!("column 'std_{k}': {} is negative (a standard deviation is ≥ 0)", raw_std[r]),
+                ));
+            }
+            let std = scaled(&raw_std, 1e3);
             chart.bands.push(Band::around(format!("probe {k}: ± 1 std"), time.clone(), &mean, &std).with_color(n));
         }
         chart.series.push(Series::new(format!("probe {k}: mean"), time.clone(), mean).with_color(n));
@@ -201,6 +275,10 @@ fn parameter_label(path: &str) -> String {
 /// Charts of `sweep.csv`: `sweep_impact_factor_k` for each probe k with an `impact_factor_mean_k` column.
 pub fn sweep_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(data) = read_csv(path)? else { return Ok(Vec::new()) };
+    sweep_from(&data)
+}
+
+fn sweep_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(samples) = data.index("samples") else {
         return Err(data.error(1, "no 'samples' column (the swept parameters come before it)"));
     };
@@ -247,8 +325,17 @@ pub fn sweep_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     let mut charts = Vec::new();
     for (k, mean_column) in data.indexed("impact_factor_mean_") {
         let mean = data.numbers(mean_column)?;
+        require_finite(data, mean_column, &mean)?;
         let sem = match data.index(&format!("impact_factor_sem_{k}")) {
-            Some(c) => Some(data.numbers(c)?),
+            Some(c) => {
+                let sem = data.numbers(c)?;
+                if let Some(r) = sem.iter().position(|&v| v < 0.0) {
+                    return Err(
+                        data.error(data.lines[r], format!("column 'impact_factor_sem_{k}': {} is negative", sem[r]))
+                    );
+                }
+                Some(sem)
+            }
             None => None,
         };
         let title = if sem.is_some() {
@@ -281,6 +368,34 @@ pub fn plot_directory(dir: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     charts.extend(envelope_charts(&dir.join("envelope.csv"))?);
     charts.extend(sweep_charts(&dir.join("sweep.csv"))?);
     Ok(charts)
+}
+
+/// The standard charts of CSV files already read: (path, bytes) pairs whose file names
+/// are `history.csv`, `envelope.csv` or `sweep.csv` (others are ignored), in that order
+/// of kinds. For a caller that has checked the files (e.g. against a manifest) and must
+/// draw exactly the bytes it checked.
+pub fn charts_from_sources(sources: &[(PathBuf, Vec<u8>)]) -> Result<Vec<(String, Chart)>, PlotError> {
+    let mut charts = Vec::new();
+    for (kind, build) in [
+        ("history.csv", history_from as fn(&CsvData) -> Result<Vec<(String, Chart)>, PlotError>),
+        ("envelope.csv", envelope_from),
+        ("sweep.csv", sweep_from),
+    ] {
+        for (path, bytes) in sources.iter().filter(|(p, _)| p.file_name().is_some_and(|n| n == kind)) {
+            charts.extend(build(&parse_csv(path, bytes)?)?);
+        }
+    }
+    Ok(charts)
+}
+
+/// Writes `<name>.svg` and `<name>.png` into `dir` for each chart of [`charts_from_sources`];
+/// returns the paths written.
+pub fn write_plots_from(dir: &Path, sources: &[(PathBuf, Vec<u8>)]) -> Result<Vec<PathBuf>, PlotError> {
+    let mut written = Vec::new();
+    for (name, chart) in charts_from_sources(sources)? {
+        written.extend(write_chart_files(dir, &name, &chart)?);
+    }
+    Ok(written)
 }
 
 /// Writes `<name>.svg` and `<name>.png` into `dir` for each chart of [`plot_directory`],
