@@ -77,7 +77,29 @@ pub fn overrides(samples: Option<u64>, seed: Option<u64>) -> Vec<(String, toml::
 pub fn load_source(source: Source, overrides: &[(String, toml::Value)]) -> Result<Loaded, CliError> {
     let spec = vbi_scenario::parse_scenario_with_overrides(&source.text, &source.origin, overrides)
         .map_err(|e| CliError::Input(miette::Report::new(e)))?;
-    let model = spec.build().map_err(|e| CliError::Input(miette::Report::new(e)))?;
+    load_spec(source, spec)
+}
+
+/// [`load_source`] for one cell of a sweep (its [sweep] values are not validated again:
+/// see [`vbi_scenario::parse_sweep_cell`]).
+pub fn load_cell(source: Source, overrides: &[(String, toml::Value)]) -> Result<Loaded, CliError> {
+    let spec = vbi_scenario::parse_sweep_cell(&source.text, &source.origin, overrides)
+        .map_err(|e| CliError::Input(miette::Report::new(e)))?;
+    load_spec(source, spec)
+}
+
+fn load_spec(source: Source, spec: ScenarioSpec) -> Result<Loaded, CliError> {
+    let b = &spec.bridge;
+    // Nodes: every element end, plus one per section boundary inside a span; 2 DOFs
+    // (w, θ) each. The build holds about eight dense n × n matrices (K, M, the Cholesky
+    // factor, the reduced matrix, eigenvectors, the static flexibility, workspace).
+    let dofs = 2.0 * ((b.spans.len() * b.elements_per_span) as f64 + 1.0 + b.segments.len() as f64);
+    crate::commands::limits::check_memory(
+        &[(&format!("bridge model of about {dofs:.0} FE DOFs"), 8.0 * 8.0 * dofs * dofs)],
+        "lower `bridge.elements_per_span`",
+    )?;
+    let model = crate::progress::spinner_while(false, "building the bridge model (eigen-solve)", || spec.build())
+        .map_err(|e| CliError::Input(miette::Report::new(e)))?;
     let (generator, road) = crate::load::road_generator(&spec, &source.base_dir, &model)?;
     let random = match &spec.road {
         vbi_scenario::road::RoadSettings::Random(settings) => Some((settings.to_numerics(), settings.clone())),
@@ -115,6 +137,9 @@ pub fn road_generator(
         )),
         RoadSettings::Random(settings) => {
             let road = settings.to_numerics();
+            if road.model == InputModel::Spatial {
+                check_profile_points(spec, model, road.grid_step, road.patch_length.unwrap_or(0.0))?;
+            }
             road.validate().map_err(|e| {
                 CliError::Input(miette::Report::new(spec.error_at(
                     vbi_scenario::ErrorKind::InvalidValue,
@@ -241,4 +266,62 @@ fn set_dotted(table: &mut toml::Table, parts: &[&str], value: toml::Value) {
             }
         }
     }
+}
+
+/// Most points of one sampled road profile (`road.grid_step` over the wheels' path):
+/// 2^24, 134 MB of elevations, held once per sample being computed.
+pub const MAX_SAMPLED_PROFILE_POINTS: f64 = (1u64 << 24) as f64;
+
+/// Refuse (exit code 2, at `road.grid_step`) a spatial random road whose profile would
+/// have more than [`MAX_SAMPLED_PROFILE_POINTS`] points: `grid_step = 1e-9`, or
+/// `grid_step = 1e-4` with `free_vibration = 100` (2.2e8 points), once failed at run
+/// time with a non-finite state instead.
+fn check_profile_points(spec: &ScenarioSpec, model: &Model, grid_step: f64, patch: f64) -> Result<(), CliError> {
+    let (lo, hi) = path_extent(model)?;
+    let length = hi - lo + 4.0 * grid_step + patch;
+    let points = length / grid_step + 1.0;
+    if points.is_finite() && points <= MAX_SAMPLED_PROFILE_POINTS {
+        let threads = rayon::current_num_threads() as f64;
+        return crate::commands::limits::check_memory(
+            &[(&format!("{threads} road profiles of {points:.3e} points"), 8.0 * points * threads)],
+            "raise `road.grid_step`",
+        );
+    }
+    Err(CliError::Input(miette::Report::new(spec.error_at(
+        vbi_scenario::ErrorKind::InvalidValue,
+        "road.grid_step",
+        key_span(spec, "road", "grid_step").or_else(|| spec.table_span("road")),
+        format!(
+            "`road.grid_step` = {grid_step} m gives a road profile of {points:.3e} points over the wheels' path of \
+             {length:.1} m, above the limit of {MAX_SAMPLED_PROFILE_POINTS:.3e} points"
+        ),
+        Some(format!(
+            "raise `road.grid_step` to at least {:.2e} m, or shorten the run (`motion.free_vibration`, \
+             `motion.duration`)",
+            length / (MAX_SAMPLED_PROFILE_POINTS - 1.0)
+        )),
+    ))))
+}
+
+/// The span of `key = value` inside the top-level `table` of the scenario text, found
+/// by its text (for diagnostics after validation; `None` when it is not written there).
+pub fn key_span(spec: &ScenarioSpec, table: &str, key: &str) -> Option<std::ops::Range<usize>> {
+    let span = spec.table_span(table)?;
+    let text = spec.source.get(span.start..)?;
+    let mut offset = 0;
+    for (n, line) in text.split_inclusive('\n').enumerate() {
+        let trimmed = line.trim_start();
+        if n > 0 && trimmed.starts_with('[') {
+            break;
+        }
+        if let Some(rest) = trimmed.strip_prefix(key)
+            && rest.trim_start().starts_with('=')
+        {
+            let start = span.start + offset + (line.len() - trimmed.len());
+            let end = span.start + offset + line.trim_end().len();
+            return Some(start..end);
+        }
+        offset += line.len();
+    }
+    None
 }

@@ -154,6 +154,12 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    if let Command::Run { quiet: true, .. }
+    | Command::Sweep { quiet: true, .. }
+    | Command::Reproduce { quiet: true, .. } = &cli.command
+    {
+        progress::set_quiet(true);
+    }
     let result = match cli.command {
         Command::Run { scenario, out, samples, seed, quiet, covariance } => {
             commands::run::run(&scenario, out.as_deref(), samples, seed, quiet, covariance)

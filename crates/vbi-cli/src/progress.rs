@@ -2,12 +2,26 @@
 
 use std::io::IsTerminal;
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+/// `--quiet` of the running command: no progress output anywhere.
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// Silence every progress bar and spinner of this process (`--quiet`).
+pub fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, Ordering::Relaxed);
+}
+
+fn hidden(quiet: bool) -> bool {
+    quiet || QUIET.load(Ordering::Relaxed) || !std::io::stderr().is_terminal()
+}
 
 /// A progress bar over `total` units, hidden when `quiet` or stderr is not a terminal.
 pub fn bar(total: u64, quiet: bool, message: &str) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    if quiet || !std::io::stderr().is_terminal() {
+    if hidden(quiet) {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
     if let Ok(style) = ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})") {
@@ -21,7 +35,7 @@ pub fn bar(total: u64, quiet: bool, message: &str) -> ProgressBar {
 /// not a terminal): for steps that can take seconds without a count to show (the step
 /// plan, an eigen-solve of a fine mesh).
 pub fn spinner_while<T>(quiet: bool, message: &str, work: impl FnOnce() -> T) -> T {
-    if quiet || !std::io::stderr().is_terminal() {
+    if hidden(quiet) {
         return work();
     }
     let spinner = ProgressBar::new_spinner();

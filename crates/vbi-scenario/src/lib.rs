@@ -119,6 +119,18 @@ pub fn parse_scenario_with_overrides(
     parse_inner(text, origin, overrides, true)
 }
 
+/// [`parse_scenario_with_overrides`] for one cell of a sweep: the `[sweep]` table is
+/// read but its values are not validated again (the whole scenario was parsed once with
+/// them), and the result has no sweep axes. Parsing every cell of an `n`-cell grid this
+/// way costs `n` parses, not `n` × the number of sweep values.
+pub fn parse_sweep_cell(
+    text: &str,
+    origin: &str,
+    overrides: &[(String, toml::Value)],
+) -> Result<ScenarioSpec, ScenarioError> {
+    parse_inner(text, origin, overrides, false)
+}
+
 fn default_name(origin: &str) -> String {
     Path::new(origin)
         .file_stem()

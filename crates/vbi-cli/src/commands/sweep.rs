@@ -6,7 +6,7 @@ use vbi::analysis::{probe_references, run_monte_carlo};
 use vbi::solve::StepPlan;
 
 use crate::error::CliError;
-use crate::load::{load_source, overrides, read_source};
+use crate::load::{load_cell, load_source, overrides, read_source};
 use crate::output::OutputDir;
 use crate::progress;
 
@@ -57,7 +57,7 @@ pub fn sweep(
     for cell in &cells {
         let mut ov = base.clone();
         ov.extend(cell.iter().cloned());
-        let loaded = load_source(source.clone(), &ov)?;
+        let loaded = load_cell(source.clone(), &ov)?;
         crate::commands::limits::check_plan_size(&loaded.model)?;
         // Every cell's plan is held until the runs: bound their sum too.
         let (bytes, steps) = crate::commands::limits::plan_estimate(&loaded.model)?;

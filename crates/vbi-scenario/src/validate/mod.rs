@@ -36,16 +36,23 @@ pub(crate) struct Quantity {
     pub max: f64,
     /// Why values above `max` are refused, when it is not physical absurdity.
     pub why_max: Option<&'static str>,
+    /// Why values below the lower bound are refused, when it is not plain physics.
+    pub why_min: Option<&'static str>,
 }
 
 pub(crate) const fn q(what: &'static str, unit: &'static str, lower: Lower, max: f64) -> Quantity {
-    Quantity { what, unit, lower, max, why_max: None }
+    Quantity { what, unit, lower, max, why_max: None, why_min: None }
 }
 
 impl Quantity {
     /// The same quantity with a specific reason for its upper limit.
     pub const fn because(self, why_max: &'static str) -> Quantity {
         Quantity { why_max: Some(why_max), ..self }
+    }
+
+    /// The same quantity with a specific reason for its lower limit.
+    pub const fn because_low(self, why_min: &'static str) -> Quantity {
+        Quantity { why_min: Some(why_min), ..self }
     }
 }
 
@@ -108,7 +115,7 @@ impl Ctx {
                 Some(span),
                 format!("`{path}` = {shown} is out of range: {what} must be {}", quantity.allowed()),
                 label,
-                None,
+                quantity.why_min.map(str::to_string),
             ));
         }
         if x > quantity.max {

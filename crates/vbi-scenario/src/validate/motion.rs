@@ -19,7 +19,11 @@ const TIME: Quantity = q("time", "s", Lower::NonNegative, 1e5);
 const DURATION: Quantity = q("duration", "s", Lower::Positive, 1e5);
 const TIME_STEP: Quantity = q("time step", "s", Lower::Positive, 1.0)
     .because("a step above 1 s cannot follow any bridge vibration; the paper uses 0.005 s");
-const BETA: Quantity = q("Newmark β", "", Lower::NonNegative, 10.0);
+const BETA: Quantity = q("Newmark β", "", Lower::Positive, 10.0).because_low(
+    "β = 0 (the explicit central-difference scheme) is not supported: the solver's implicit Newmark form \
+     divides by β (its effective matrix would be singular at step 0); use a small β > 0 with a fine time step, \
+     or the unconditionally stable β = 0.25",
+);
 const GAMMA: Quantity = q("Newmark γ", "", Lower::AtLeast(0.5), 10.0);
 
 /// Braking deceleration when not given, m/s² (model notes §5).

@@ -15,6 +15,10 @@ use crate::road::{
 const COEFFICIENT: Quantity = q("roughness coefficient Gd(n0)", "m³", Lower::Positive, 1.0);
 const CUTOFF: Quantity = q("cut-off frequency", "cycles/m", Lower::Positive, 10.0);
 const FREQUENCY: Quantity = q("spatial frequency", "cycles/m", Lower::Positive, 100.0);
+const N_MIN: Quantity = q("lowest spatial frequency", "cycles/m", Lower::AtLeast(1e-4), 100.0).because_low(
+    "wavelengths beyond 10 km are not road roughness, and the ISO power law's variance grows as 1/n_min: \
+     below about 1e-5 cycles/m the sampled profile overflows",
+);
 const WAVINESS: Quantity = q("waviness", "", Lower::Positive, 10.0);
 const PATCH: Quantity =
     q("tyre contact length", "m", Lower::Positive, 5.0).because("a tyre contact patch is a few tenths of a metre long");
@@ -203,7 +207,7 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawRoad>>, warnings: &mut Warnin
                 "the ISO power law is band-limited by `n_min` and `n_max` instead".into(),
             ));
         }
-        let n_min = ctx.num_or("road.n_min", r.n_min.as_ref(), DEFAULT_N_MIN, &FREQUENCY)?;
+        let n_min = ctx.num_or("road.n_min", r.n_min.as_ref(), DEFAULT_N_MIN, &N_MIN)?;
         let n_max = ctx.num_or("road.n_max", r.n_max.as_ref(), DEFAULT_N_MAX, &FREQUENCY)?;
         if n_max <= n_min {
             let span = r.n_max.as_ref().or(r.n_min.as_ref()).map(|v| v.span());
