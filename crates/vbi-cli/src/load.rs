@@ -306,7 +306,17 @@ fn check_profile_points(spec: &ScenarioSpec, model: &Model, grid_step: f64, patc
 /// The span of `key = value` inside the top-level `table` of the scenario text, found
 /// by its text (for diagnostics after validation; `None` when it is not written there).
 pub fn key_span(spec: &ScenarioSpec, table: &str, key: &str) -> Option<std::ops::Range<usize>> {
-    let span = spec.table_span(table)?;
+    let header = format!("[{table}]");
+    let span = spec.table_span(table).or_else(|| {
+        let mut offset = 0;
+        for line in spec.source.split_inclusive('\n') {
+            if line.trim() == header || line.trim_start().starts_with(&format!("{header} ")) {
+                return Some(offset..offset + line.trim_end().len());
+            }
+            offset += line.len();
+        }
+        None
+    })?;
     let text = spec.source.get(span.start..)?;
     let mut offset = 0;
     for (n, line) in text.split_inclusive('\n').enumerate() {
@@ -318,8 +328,8 @@ pub fn key_span(spec: &ScenarioSpec, table: &str, key: &str) -> Option<std::ops:
             && rest.trim_start().starts_with('=')
         {
             let start = span.start + offset + (line.len() - trimmed.len());
-            let end = span.start + offset + line.trim_end().len();
-            return Some(start..end);
+            let written = trimmed.split(" #").next().unwrap_or(trimmed).trim_end();
+            return Some(start..start + written.len());
         }
         offset += line.len();
     }

@@ -298,7 +298,7 @@ fn serde_error(ctx: &Ctx, index: &SpanIndex, e: &toml::de::Error) -> ScenarioErr
     if let Some(rest) = message.strip_prefix("invalid type: ") {
         let (found, expected) = rest.split_once(", expected ").unwrap_or((rest, "another type"));
         let expected = friendly_type(expected);
-        let found = found.replace("floating point", "float");
+        let found = friendly_found(ctx, span.as_ref(), &found.replace("floating point", "float"));
         return ctx.error(
             ErrorKind::WrongType,
             &path,
@@ -316,6 +316,19 @@ fn serde_error(ctx: &Ctx, index: &SpanIndex, e: &toml::de::Error) -> ScenarioErr
         message.to_string(),
         None,
     )
+}
+
+/// What serde calls the value found, in the scenario's terms: a TOML date-time reaches
+/// serde as a "map", and an integer beyond 64 bits as "integer `N` as i128".
+fn friendly_found(ctx: &Ctx, span: Option<&Range<usize>>, found: &str) -> String {
+    let written = span.and_then(|s| ctx.source.inner().get(s.clone())).map(str::trim).unwrap_or("");
+    if found == "map" && written.parse::<toml::value::Datetime>().is_ok() {
+        return format!("a date-time `{written}`");
+    }
+    if let Some(n) = found.strip_prefix("integer `").and_then(|r| r.strip_suffix("` as i128")) {
+        return format!("the integer {n}, which does not fit in 64 bits");
+    }
+    found.to_string()
 }
 
 fn display_path(path: &str) -> &str {

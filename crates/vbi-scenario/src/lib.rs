@@ -436,7 +436,13 @@ impl ScenarioSpec {
             | VbiError::TooLarge(_) => ErrorKind::Build,
             _ => ErrorKind::Numerics,
         };
+        let ill_conditioned = e.to_string().contains("eigen-solution");
         let help = match table {
+            "bridge" if ill_conditioned => {
+                "the eigenproblem is ill-conditioned: the section's stiffness (`E` × `I`, or `flexural_rigidity`) \
+                 is extreme for its `mass_per_length` and the supports (`bearing_stiffness`); check their values \
+                 and units (SI: N/m², m⁴, kg/m, N/m)"
+            }
             "bridge" => "check the spans, sections and supports in [bridge]",
             "vehicle" => "check the model and [vehicle.parameters]",
             _ => "check [motion]: the run must end (the vehicle leaves the deck, stops, or `duration` is set)",

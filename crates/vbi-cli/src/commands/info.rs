@@ -28,7 +28,7 @@ pub fn modes(arg: &str, as_json: bool) -> Result<(), CliError> {
 /// `vbi check SCENARIO`.
 pub fn check(arg: &str) -> Result<(), CliError> {
     let loaded = load(arg, &[])?;
-    crate::commands::limits::check_plan_size(&loaded.model)?;
+    crate::commands::limits::check_plan_size(&loaded)?;
     let plan = StepPlan::new(&loaded.model)?;
     crate::commands::run::time_step_warnings(&loaded, plan.coefficients.dt);
     println!("ok: the scenario is valid");

@@ -31,21 +31,56 @@ pub fn plan_estimate(model: &Model) -> Result<(f64, f64), CliError> {
 }
 
 /// Refuse (bad input, exit code 2) a scenario whose step plan would need more memory
-/// than the cap, before building it.
-pub fn check_plan_size(model: &Model) -> Result<(), CliError> {
+/// than the cap, before building it. The diagnostic points at `solver.time_step` (or
+/// the [solver] table), with the step count in exponent form: `time_step = 1e-300`
+/// once printed a 300-digit count, and `inf` without a key.
+pub fn check_plan_size(loaded: &crate::load::Loaded) -> Result<(), CliError> {
     let cap =
         std::env::var("VBI_MAX_PLAN_BYTES").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(DEFAULT_MAX_PLAN_BYTES);
-    let (bytes, steps) = plan_estimate(model)?;
+    let (bytes, steps) = plan_estimate(&loaded.model)?;
     if bytes.is_nan() || cap.is_nan() || bytes > cap {
-        return Err(CliError::input(format!(
-            "the run has {steps:.0} time steps and its step plan would need about {:.1} GB of memory, above the \
-             cap of {:.1} GB; raise `solver.time_step` or shorten the run (`motion.duration`), or set \
-             VBI_MAX_PLAN_BYTES",
-            bytes / 1e9,
-            cap / 1e9
+        let spec = &loaded.spec;
+        let span = crate::load::key_span(spec, "solver", "time_step")
+            .or_else(|| spec.table_span("solver"))
+            .or_else(|| spec.table_span("motion"));
+        return Err(CliError::Input(miette::Report::new(
+            spec.error_at(
+                vbi_scenario::ErrorKind::InvalidValue,
+                "solver.time_step",
+                span,
+                format!(
+                    "`solver.time_step` = {} s gives {} time steps; the run's step plan would need about {} of \
+                 memory, above the cap of {}",
+                    number(loaded.model.solver.time_step),
+                    count(steps),
+                    gb(bytes),
+                    gb(cap)
+                ),
+                Some(
+                    "raise `solver.time_step` or shorten the run (`motion.duration`, `motion.free_vibration`), or set \
+                 VBI_MAX_PLAN_BYTES (bytes)"
+                        .into(),
+                ),
+            ),
         )));
     }
     Ok(())
+}
+
+/// A number for messages: exponent form when very small or large.
+pub fn number(x: f64) -> String {
+    if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) { format!("{x:e}") } else { format!("{x}") }
+}
+
+/// A count for messages: plain below a million, else in exponent form ("1.200e7").
+pub fn count(n: f64) -> String {
+    if n.is_finite() && n < 1e6 {
+        format!("{n:.0}")
+    } else if n.is_finite() {
+        format!("{n:.3e}")
+    } else {
+        "too many".into()
+    }
 }
 
 /// Most cells of a sweep (the product of its axes' lengths).
@@ -129,6 +164,8 @@ pub fn check_memory(parts: &[(&str, f64)], advice: &str) -> Result<(), CliError>
 pub fn gb(bytes: f64) -> String {
     if !bytes.is_finite() {
         "more than can be counted".to_string()
+    } else if bytes >= 1e12 {
+        format!("{bytes:.2e} bytes")
     } else if bytes >= 1e9 {
         format!("{:.2} GB", bytes / 1e9)
     } else {

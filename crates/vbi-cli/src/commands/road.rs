@@ -91,6 +91,22 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
             "--length / --dx = {points:.3e} points, above the limit of {MAX_PROFILE_POINTS}"
         )));
     }
+    // Each line is `x,elevation` with 6 and 9 decimals: about 28 bytes; the text and
+    // the elevations (8 B) are held together before the file is written.
+    let file_bytes = 28.0 * (points + 1.0);
+    crate::commands::limits::check_memory(
+        &[("profile text", file_bytes), ("elevations", 8.0 * (points + 1.0))],
+        "lower --length or raise --dx",
+    )?;
+    if file_bytes > crate::fsread::PROFILE_LIMIT as f64 {
+        eprintln!(
+            "warning: the profile will be about {} on disk ({points:.3e} points), above the {} that \
+             `road.profile_file` reads: a scenario cannot use it as a measured road",
+            crate::commands::limits::gb(file_bytes),
+            crate::fsread::human_bytes(crate::fsread::PROFILE_LIMIT)
+        );
+    }
+    check_out_file(&args.out)?;
     let seed = args.seed.unwrap_or(1);
     let mut rng = sample_rng(seed, 0);
     let profile = generate_profile(&spectrum, 0.0, args.length, args.dx, InitialState::Stationary, &mut rng)
@@ -111,10 +127,24 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// `--out` of `vbi road` must be a new path or a regular file (replaced atomically):
+/// checked before the profile is generated.
+fn check_out_file(out: &std::path::Path) -> Result<(), CliError> {
+    match std::fs::metadata(out) {
+        Ok(m) if !m.is_file() => Err(CliError::runtime(format!(
+            "I/O error: cannot write `{}`: it is {}",
+            out.display(),
+            crate::output::kind_of(&m)
+        ))),
+        _ => Ok(()),
+    }
+}
+
 fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
     let overrides = crate::load::overrides(None, args.seed);
     let loaded = crate::load::load(scenario, &overrides)?;
-    crate::commands::limits::check_plan_size(&loaded.model)?;
+    crate::commands::limits::check_plan_size(&loaded)?;
+    check_out_file(&args.out)?;
     let plan = StepPlan::new(&loaded.model)?;
     let nw = plan.wheels();
     let points = plan.schedule.point_count();

@@ -164,11 +164,14 @@ pub fn run(
     let ov = overrides(samples, seed);
     let loaded = load(arg, &ov)?;
     let model = &loaded.model;
-    crate::commands::limits::check_plan_size(model)?;
+    crate::commands::limits::check_plan_size(&loaded)?;
     let (plan_bytes, steps) = crate::commands::limits::plan_estimate(model)?;
     let wants_covariance = covariance
         || matches!(&loaded.random, Some((_, s)) if s.analysis == vbi_scenario::road::AnalysisMethod::Covariance);
     let samples_n = loaded.spec.samples;
+    // The impact factor divides by the static deflection: refuse a run where it cannot
+    // mean anything before any work.
+    crate::commands::limits::check_references(&loaded, &probe_references(model))?;
     if !wants_covariance {
         let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
         check_size(samples_n, steps as usize, dofs)?;
@@ -219,7 +222,6 @@ pub fn run(
         println!("{line}");
     }
     let references = probe_references(model);
-    crate::commands::limits::check_references(&loaded, &references)?;
     let first = run_once(model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
     let mc = if samples > 1 {
         let bar = progress::bar(samples as u64, quiet, "samples");
@@ -274,7 +276,6 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<OutputDir>) -> R
         println!("{line}");
     }
     let references = probe_references(model);
-    crate::commands::limits::check_references(loaded, &references)?;
     let cov_settings =
         CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: settings.pade_order };
     let started = std::time::Instant::now();

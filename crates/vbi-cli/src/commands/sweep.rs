@@ -58,7 +58,8 @@ pub fn sweep(
         let mut ov = base.clone();
         ov.extend(cell.iter().cloned());
         let loaded = load_cell(source.clone(), &ov)?;
-        crate::commands::limits::check_plan_size(&loaded.model)?;
+        crate::commands::limits::check_references(&loaded, &probe_references(&loaded.model))?;
+        crate::commands::limits::check_plan_size(&loaded)?;
         // Every cell's plan is held until the runs: bound their sum too.
         let (bytes, steps) = crate::commands::limits::plan_estimate(&loaded.model)?;
         plan_bytes += bytes;
@@ -86,8 +87,6 @@ pub fn sweep(
     let mut built = Vec::with_capacity(loaded_cells.len());
     for loaded in loaded_cells {
         let plan = StepPlan::new(&loaded.model)?;
-        let references = probe_references(&loaded.model);
-        crate::commands::limits::check_references(&loaded, &references)?;
         plan_bar.inc(1);
         built.push((loaded, plan));
     }

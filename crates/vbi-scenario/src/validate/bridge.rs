@@ -15,7 +15,10 @@ const POSITION: Quantity = q("position along the deck", "m", Lower::NonNegative,
 const STIFFNESS: Quantity = q("support stiffness", "N/m", Lower::Positive, 1e15);
 const ROTATIONAL: Quantity = q("rotational stiffness", "N·m/rad", Lower::Positive, 1e15);
 const EI: Quantity = q("flexural rigidity", "N·m²", Lower::Positive, 1e16);
-const YOUNG: Quantity = q("Young's modulus", "N/m²", Lower::Positive, 1e13);
+const YOUNG: Quantity = q("Young's modulus", "N/m²", Lower::AtLeast(1e5), 1e13).because_low(
+    "no structural material is softer than 1e5 N/m² (rubber is about 1e6); a far smaller value makes the \
+     bridge's eigenproblem ill-conditioned (E = 1e-308 was reported as an inaccurate eigen-solution)",
+);
 const INERTIA: Quantity = q("second moment of area", "m⁴", Lower::Positive, 1e4);
 const MASS: Quantity = q("mass per length", "kg/m", Lower::Positive, 1e7);
 const DENSITY: Quantity = q("density", "kg/m³", Lower::Positive, 1e5);
