@@ -92,7 +92,8 @@ fn load_spec(source: Source, spec: ScenarioSpec) -> Result<Loaded, CliError> {
     let b = &spec.bridge;
     // Nodes: every element end, plus one per section boundary inside a span; 2 DOFs
     // (w, θ) each. The build holds about eight dense n × n matrices (K, M, the Cholesky
-    // factor, the reduced matrix, eigenvectors, the static flexibility, workspace).
+    // factor, the reduced matrix, eigenvectors, the static flexibility, workspace):
+    // 576 MB estimated for 3002 DOFs, 568 MB peak measured (`vbi check`, 1499 elements).
     let dofs = 2.0 * ((b.spans.len() * b.elements_per_span) as f64 + 1.0 + b.segments.len() as f64);
     crate::commands::limits::check_memory(
         &[(&format!("bridge model of about {dofs:.0} FE DOFs"), 8.0 * 8.0 * dofs * dofs)],

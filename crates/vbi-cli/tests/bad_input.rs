@@ -337,3 +337,263 @@ fn success_exit_codes() {
     }
     assert!(stdout(&run(vbi().arg("--version"))).contains(env!("CARGO_PKG_VERSION")));
 }
+
+/// Run `cmd` but give up after `secs` seconds (a FIFO once blocked `vbi` forever): the
+/// child is killed and the test fails with `what`.
+fn run_with_watchdog(cmd: &mut std::process::Command, secs: u64, what: &str) -> Output {
+    // The streams go to files, not pipes: a child blocked on a full pipe would look hung.
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    let base = std::env::temp_dir().join(format!("vbi-watchdog-{}-{n}", std::process::id()));
+    let (out_path, err_path) = (base.with_extension("out"), base.with_extension("err"));
+    let mut child = cmd
+        .stdout(std::fs::File::create(&out_path).unwrap())
+        .stderr(std::fs::File::create(&err_path).unwrap())
+        .spawn()
+        .expect("spawn vbi");
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > std::time::Duration::from_secs(secs) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: still running after {secs} s (blocked?)");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let o = Output { status, stdout: std::fs::read(&out_path).unwrap(), stderr: std::fs::read(&err_path).unwrap() };
+    let _ = std::fs::remove_file(&out_path);
+    let _ = std::fs::remove_file(&err_path);
+    o
+}
+
+fn mkfifo(path: &Path) {
+    let ok = std::process::Command::new("mkfifo").arg(path).status().expect("mkfifo runs").success();
+    assert!(ok, "mkfifo {}", path.display());
+}
+
+/// Issue 17, item 2: nothing bounded what was read. `vbi run` on a 2 GB sparse file
+/// aborted (exit 134), `/dev/zero` as the scenario or as `profile_file` took 8–12 GB,
+/// `vbi plot` of a history.csv linked to /dev/zero grew to 24 GB, and a FIFO blocked
+/// forever. Now: a regular file within its limit (scenario 16 MiB, profile 256 MiB),
+/// or exit 2 naming the file, at once.
+#[test]
+fn non_regular_and_oversized_inputs_are_refused() {
+    let dir = TempDir::new("bounded");
+    let out = dir.join("out");
+    // The scenario.
+    let fifo = dir.join("fifo.toml");
+    mkfifo(&fifo);
+    let sparse = dir.join("sparse.toml");
+    std::fs::File::create(&sparse).unwrap().set_len(2 << 30).unwrap();
+    for (file, needle) in [
+        (PathBuf::from("/dev/zero"), "a character device"),
+        (fifo.clone(), "a FIFO"),
+        (sparse.clone(), "above the limit of 16.0 MiB"),
+    ] {
+        let o = run_with_watchdog(vbi().arg("run").arg(&file).arg("--out").arg(&out), 30, needle);
+        assert_refused(&o, &out, needle);
+        let err = flat(&stderr(&o));
+        let name = file.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(err.contains(&name) && err.contains(needle), "{err}");
+    }
+    // The profile file.
+    let scenario = measured_scenario(dir.path());
+    for (target, needle) in [(None, "a character device"), (Some(()), "a FIFO")] {
+        let p = dir.join("p.csv");
+        let _ = std::fs::remove_file(&p);
+        match target {
+            None => std::os::unix::fs::symlink("/dev/zero", &p).unwrap(),
+            Some(()) => mkfifo(&p),
+        }
+        let o = run_with_watchdog(vbi().arg("run").arg(&scenario).arg("--out").arg(&out), 30, needle);
+        assert_refused(&o, &out, needle);
+        let err = flat(&stderr(&o));
+        assert!(err.contains("`road.profile_file` = \"p.csv\"") && err.contains(needle), "{err}");
+    }
+    // What `vbi plot` reads.
+    for (name, needle) in [("history.csv", "a character device"), ("envelope.csv", "a FIFO")] {
+        let d = TempDir::new("plot-bounded");
+        if needle == "a FIFO" {
+            mkfifo(&d.join(name));
+        } else {
+            std::os::unix::fs::symlink("/dev/zero", d.join(name)).unwrap();
+        }
+        let o = run_with_watchdog(vbi().arg("plot").arg(d.path()), 30, needle);
+        assert_code(&o, 2);
+        assert!(flat(&stderr(&o)).contains(needle) && stderr(&o).contains(name), "{}", stderr(&o));
+        assert_eq!(entries(d.path()), [name], "{name}: a figure or a lock file was left");
+    }
+}
+
+/// Issue 17, item 4: `--out` naming an existing file was found only after a 47 s Monte
+/// Carlo run, with a bare "File exists (os error 17)"; a dangling symlink, a symlink
+/// loop and /dev/null the same. The output path is now checked before any work: each
+/// case exits 1 at once (2 million samples would take minutes), naming the path and
+/// what it is, and changes nothing.
+#[test]
+fn output_path_is_checked_before_the_computation() {
+    let dir = TempDir::new("out-first");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let dangling = dir.join("dangling");
+    std::os::unix::fs::symlink(dir.join("nowhere"), &dangling).unwrap();
+    let looping = dir.join("loop");
+    std::os::unix::fs::symlink(&looping, &looping).unwrap();
+    for (out, what) in [
+        (file.clone(), "it is a regular file"),
+        (dangling.clone(), "it is a dangling symbolic link"),
+        (looping.clone(), "it is a symbolic link loop"),
+        (PathBuf::from("/dev/null"), "it is a character device"),
+    ] {
+        let o = run_with_watchdog(
+            vbi().args(["run", "example1", "--samples", "2000000", "--quiet", "--out"]).arg(&out),
+            60,
+            what,
+        );
+        assert_code(&o, 1);
+        let err = flat(&stderr(&o));
+        assert!(err.starts_with("error: I/O error") && err.contains(&out.display().to_string()), "{err}");
+        assert!(err.contains(what), "{what}: {err}");
+        assert!(stdout(&o).is_empty(), "{what}: the run started: {}", stdout(&o));
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+    assert!(std::fs::symlink_metadata(&dangling).unwrap().file_type().is_symlink());
+    assert!(!dir.join("nowhere").exists());
+}
+
+/// Issue 17, item 7: `samples = 40000000` was accepted at ~9 GB with no memory check,
+/// and fine meshes ran for minutes. Memory is now estimated before anything is
+/// allocated, against MemAvailable (here VBI_MEMORY_AVAILABLE stands for a 1 GB
+/// machine), with the figures in the message.
+#[test]
+fn memory_is_estimated_before_allocating() {
+    let dir = TempDir::new("memory");
+    let out = dir.join("out");
+    let o = run(vbi()
+        .env("VBI_MEMORY_AVAILABLE", "1e9")
+        .args(["run", "example1", "--samples", "40000000", "--out"])
+        .arg(&out));
+    assert_refused(&o, &out, "samples");
+    let err = flat(&stderr(&o));
+    assert!(err.contains("40000000 samples") && err.contains("GB") && err.contains("MemAvailable"), "{err}");
+    // The same run fits a machine with 100 GB (the estimate is what refused it).
+    let o = run(vbi().env("VBI_MEMORY_AVAILABLE", "1e11").env("VBI_MAX_SAMPLE_STEPS", "1e3").args([
+        "run",
+        "example1",
+        "--samples",
+        "40000000",
+    ]));
+    assert!(flat(&stderr(&o)).contains("sample-steps"), "{}", stderr(&o));
+    // A fine mesh: 1499 elements in each of 2 spans (about 6000 FE DOFs, the most allowed;
+    // its dense matrices need about 2.3 GB) on a 1 GB machine.
+    let text = example1_text()
+        .replace("spans = [30.0]", "spans = [15.0, 15.0]")
+        .replace("elements_per_span = 20", "elements_per_span = 1499");
+    let scenario = dir.join("fine.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let o = run(vbi().env("VBI_MEMORY_AVAILABLE", "1e9").arg("run").arg(&scenario).arg("--out").arg(&out));
+    assert_refused(&o, &out, "mesh");
+    let err = flat(&stderr(&o));
+    assert!(err.contains("FE DOFs") && err.contains("bridge.elements_per_span"), "{err}");
+}
+
+/// Issue 17, item 6: all truck masses at 1e-300 gave I = 3.5e287, and a moving force
+/// with `load = -1e8` gave R_sm = 0 and I = NaN, both reported as success. The impact
+/// factor divides by R_sm, so a run with R_sm below 1 nm is refused before any work.
+#[test]
+fn meaningless_impact_factors_are_refused() {
+    let dir = TempDir::new("meaningless");
+    let out = dir.join("out");
+    let road = "[road]\nclass = \"B\"\nsamples = 20\n";
+    let negative = format!(
+        "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[vehicle]\n\
+         model = \"moving-force\"\nparameters = {{ load = -1e8 }}\n\n[motion]\ninitial_speed = 10.0\n\n{road}"
+    );
+    let tiny = example1_text().replace(
+        "model = \"truck-5dof\"",
+        "model = \"truck-5dof\"\nparameters = { mp = 1e-300, mb = 1e-300, J = 1e-300, mf = 1e-300, mr = 1e-300 }",
+    );
+    for (name, text) in [("negative_load.toml", negative), ("tiny_masses.toml", tiny)] {
+        let scenario = dir.join(name);
+        std::fs::write(&scenario, text).unwrap();
+        let o = run(vbi().arg("run").arg(&scenario).arg("--out").arg(&out));
+        assert_refused(&o, &out, name);
+        let err = flat(&stderr(&o));
+        assert!(err.contains("R_sm") && err.contains("no meaning"), "{name}: {err}");
+        assert!(stdout(&o).is_empty(), "{name}: work started");
+    }
+}
+
+/// Issue 17, item 5: `road.grid_step = 1e-9`, and `grid_step = 1e-4` with
+/// `free_vibration = 100` (2.2e8 profile points), failed at run time with "non-finite
+/// state … in DOF 'seat'" and no key. The profile's point count is now checked first,
+/// at `road.grid_step`, with the smallest step that would do.
+#[test]
+fn grid_step_is_bounded_by_the_profile_length() {
+    let dir = TempDir::new("grid");
+    let out = dir.join("out");
+    let spatial = example1_text().replace("input = \"nonstationary\"", "input = \"spatial\"");
+    assert!(spatial.contains("input = \"spatial\""));
+    for (name, text) in [
+        ("fine.toml", spatial.replace("[road]", "[road]\ngrid_step = 1e-9")),
+        (
+            "long.toml",
+            spatial.replace("[road]", "[road]\ngrid_step = 1e-4").replace("[motion]", "[motion]\nfree_vibration = 100"),
+        ),
+    ] {
+        let scenario = dir.join(name);
+        std::fs::write(&scenario, text).unwrap();
+        let o = run(vbi().arg("run").arg(&scenario).arg("--out").arg(&out));
+        assert_refused(&o, &out, name);
+        let err = flat(&stderr(&o));
+        assert!(
+            err.contains("`road.grid_step`") && err.contains("points") && err.contains(&format!("{name}:")),
+            "{err}"
+        );
+    }
+}
+
+/// Issue 17, item 4: a [sweep] of two axes of 10 000 values was not refused within
+/// 120 s (each value was validated by re-parsing a text that holds all of them), and a
+/// 100 × 100 sweep spent 17.8 s and 3.5 GB before the plan-memory cap refused it. The
+/// cell count is now checked before any value, cells are parsed without re-validating
+/// the sweep, and every plan is estimated before any is built.
+#[test]
+fn large_sweeps_are_refused_up_front() {
+    let dir = TempDir::new("sweeps");
+    let out = dir.join("out");
+    let axis = |n: usize, step: f64, base: f64| {
+        (0..n).map(|k| format!("{:.4}", base + step * k as f64)).collect::<Vec<_>>().join(", ")
+    };
+    for (name, n, needle) in [("huge.toml", 10_000, "100000000 cells"), ("square.toml", 100, "memory")] {
+        let text = format!(
+            "{}\n[sweep]\nmotion.initial_speed = [{}]\nmotion.acceleration = [{}]\n",
+            example1_text(),
+            axis(n, 0.001, 5.0),
+            axis(n, 0.0001, 1.0)
+        );
+        let scenario = dir.join(name);
+        std::fs::write(&scenario, text).unwrap();
+        let o = run_with_watchdog(vbi().arg("sweep").arg(&scenario).arg("--out").arg(&out), 120, name);
+        assert_refused(&o, &out, name);
+        assert!(flat(&stderr(&o)).contains(needle), "{name}: {}", stderr(&o));
+    }
+}
+
+/// Issue 17, item 8: size refusals printed 300-digit or "inf" step counts without a key
+/// or a line. `solver.time_step = 1e-300` is now refused at its key, in exponent form.
+#[test]
+fn size_refusals_name_the_key_in_exponent_form() {
+    let dir = TempDir::new("digits");
+    let out = dir.join("out");
+    let scenario = dir.join("tiny_step.toml");
+    std::fs::write(&scenario, example1_text().replace("time_step = 0.005", "time_step = 1e-300")).unwrap();
+    let o = run(vbi().arg("run").arg(&scenario).arg("--out").arg(&out));
+    assert_refused(&o, &out, "1e-300");
+    let err = flat(&stderr(&o));
+    assert!(err.contains("`solver.time_step` = 1e-300 s") && err.contains("e300 time steps"), "{err}");
+    assert!(err.contains("tiny_step.toml:") && !err.contains("0000000000") && !err.contains("inf"), "{err}");
+}
