@@ -109,3 +109,76 @@ pub fn exercise(text: &str) -> Outcome {
         Err(_) => Outcome::PlanRefused,
     }
 }
+
+/// How far a profile CSV input got.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ProfileOutcome {
+    /// Not valid UTF-8 (the CLI refuses these before parsing).
+    NotText,
+    /// Refused by the reader, with a message.
+    Rejected,
+    /// Read; interpolated at its ends and in between.
+    Read,
+}
+
+/// Exercise the measured-profile reader (`road.profile_file`,
+/// [`vbi::road::profile::MeasuredProfile::parse_csv`]) on one input. A panic is a
+/// finding; so is an empty error message, a profile whose extent is not finite and
+/// ordered, or an elevation that is not finite inside it.
+pub fn exercise_profile(data: &[u8]) -> ProfileOutcome {
+    use vbi::road::RoadProfile;
+    let Ok(text) = std::str::from_utf8(data) else { return ProfileOutcome::NotText };
+    match vbi::road::profile::MeasuredProfile::parse_csv(text) {
+        Err(e) => {
+            assert!(!e.to_string().trim().is_empty(), "empty profile error for {text:?}");
+            ProfileOutcome::Rejected
+        }
+        Ok(p) => {
+            let (lo, hi) = p.extent();
+            assert!(lo.is_finite() && hi.is_finite() && lo <= hi, "extent {lo} … {hi}");
+            assert!(p.covers(lo, hi), "a profile does not cover its own extent");
+            for x in [lo, hi, 0.5 * (lo + hi), lo + 0.25 * (hi - lo), lo - 1.0, hi + 1.0] {
+                let z = p.elevation(x);
+                assert!(z.is_finite(), "elevation {z} at x = {x}");
+            }
+            ProfileOutcome::Read
+        }
+    }
+}
+
+/// How far a plot input got.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PlotOutcome {
+    /// Refused by every reader, with a message naming the file.
+    Rejected,
+    /// At least one chart was built (and drawn as SVG when small).
+    Drawn,
+}
+
+/// Exercise the readers of `vbi plot` ([`vbi_plot::csvplot::charts_from_sources`]) on
+/// one input, read as each of history.csv, envelope.csv and sweep.csv, and draw the
+/// charts (SVG) of inputs of at most 4 kB. A panic is a finding; so is an error that
+/// does not name the file.
+pub fn exercise_plot(data: &[u8]) -> PlotOutcome {
+    let mut outcome = PlotOutcome::Rejected;
+    for name in ["history.csv", "envelope.csv", "sweep.csv"] {
+        let sources = [(std::path::PathBuf::from(name), data.to_vec())];
+        match vbi_plot::csvplot::charts_from_sources(&sources) {
+            Err(e) => {
+                let m = e.to_string();
+                assert!(m.contains(name), "an error that does not name {name}: {m}");
+            }
+            Ok(charts) => {
+                if data.len() <= 4096 {
+                    for (_, chart) in &charts {
+                        let _ = vbi_plot::render_svg(chart);
+                    }
+                }
+                if !charts.is_empty() {
+                    outcome = PlotOutcome::Drawn;
+                }
+            }
+        }
+    }
+    outcome
+}
