@@ -45,6 +45,19 @@ impl From<std::io::Error> for CliError {
 
 impl From<vbi::VbiError> for CliError {
     fn from(e: vbi::VbiError) -> Self {
-        Self::Runtime(e.to_string())
+        match &e {
+            // A state that blew up: say where to look (issue 17: "non-finite state … in DOF
+            // `seat`" alone named no key).
+            vbi::VbiError::NonFinite { step, .. } => Self::Runtime(format!(
+                "{e}; likely causes: {}extreme values in [vehicle.parameters] or [bridge], or a road far too \
+                 rough (`road.class`, `road.coefficient`, `road.n_min`)",
+                if *step == 0 {
+                    "at the first step, the road input or the initial state (`road.grid_step`, `road.initial`); "
+                } else {
+                    "`solver.time_step` too coarse for the kept modes (`bridge.modes`) with `solver.beta` below ¼(½ + γ)²; "
+                }
+            )),
+            _ => Self::Runtime(e.to_string()),
+        }
     }
 }

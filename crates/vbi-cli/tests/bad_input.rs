@@ -597,3 +597,25 @@ fn size_refusals_name_the_key_in_exponent_form() {
     assert!(err.contains("`solver.time_step` = 1e-300 s") && err.contains("e300 time steps"), "{err}");
     assert!(err.contains("tiny_step.toml:") && !err.contains("0000000000") && !err.contains("inf"), "{err}");
 }
+
+/// Issue 17, item 5: a state that blew up was reported as "non-finite state … in DOF
+/// `seat`", exit 1 and no key. Newmark with β = 0.01 (conditionally stable, allowed with
+/// a warning) and 30 modes at 5 ms diverges: exit 1, the likely keys named, and the
+/// output directory this run created is removed again.
+#[test]
+fn non_finite_results_exit_1_naming_the_likely_keys() {
+    let dir = TempDir::new("non-finite");
+    let out = dir.join("out");
+    let text = std::fs::read_to_string(example("example1_smooth.toml"))
+        .unwrap()
+        .replace("[solver]", "[solver]\nbeta = 0.01")
+        .replace("modes = 3", "modes = 30");
+    let scenario = dir.join("unstable.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let o = run(vbi().arg("run").arg(&scenario).arg("--out").arg(&out));
+    assert_code(&o, 1);
+    let err = flat(&stderr(&o));
+    assert!(err.contains("non-finite") && err.contains("`solver.time_step`") && err.contains("`solver.beta`"), "{err}");
+    assert!(!err.contains("panicked"));
+    assert!(!out.exists(), "left {:?}", entries(&out));
+}
