@@ -239,13 +239,23 @@ fn bad_options_exit_2() {
         ("history.csv", "time,front_axle_position\n0,1\n0.1", "history.csv:3"),
         ("history.csv", "garbage", "history.csv:1"),
         ("sweep.csv", "a,b\n", "sweep.csv:1"),
+        // Issue 17, item 10: each of these was drawn with exit code 0.
+        (
+            "history.csv",
+            "time,front_axle_position,deflection_1\n0,0,0.001\n0.005,0.05,0.00",
+            "history.csv:3: the line is cut",
+        ),
+        ("history.csv", "time,front_axle_position,deflection_1\n", "no data rows"),
+        ("history.csv", "time,front_axle_position,deflection_1\n0,0,NaN\n0.1,1,NaN\n", "no finite value"),
+        ("envelope.csv", "time,mean_1,std_1\n0,0.001,0.0001\n0.005,0.001,-0.0001\n", "envelope.csv:3: column 'std_1'"),
+        ("summary.json", "{\"probes\": [", "summary.json` is not valid JSON"),
     ] {
         let bad = TempDir::new("bad-plot");
         std::fs::write(bad.join(file), text).unwrap();
         let r = run(vbi().arg("plot").arg(bad.path()));
         assert_eq!(r.status.code(), Some(2), "{file}: {}", stderr(&r));
         assert!(!stderr(&r).contains("panicked"));
-        assert!(stderr(&r).contains(needle), "{}", stderr(&r));
+        assert!(flat(&stderr(&r)).contains(needle), "{}", stderr(&r));
         assert_eq!(entries(bad.path()), [file], "no figure for a malformed {file}");
     }
 }

@@ -222,7 +222,9 @@ pub fn run(
         println!("{line}");
     }
     let references = probe_references(model);
-    let first = run_once(model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
+    let first = progress::spinner_while(quiet, "running sample 0", || {
+        run_once(model, &plan, &references, loaded.generator.as_ref(), 0, true)
+    })?;
     let mc = if samples > 1 {
         let bar = progress::bar(samples as u64, quiet, "samples");
         let result =
@@ -279,8 +281,10 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<OutputDir>) -> R
     let cov_settings =
         CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: settings.pade_order };
     let started = std::time::Instant::now();
-    let cov = propagate_covariance(model, plan, &references, road, &cov_settings)
-        .map_err(|e| CliError::input(format!("road.analysis = \"covariance\": {e}")))?;
+    let cov = progress::spinner_while(false, "propagating the covariance", || {
+        propagate_covariance(model, plan, &references, road, &cov_settings)
+    })
+    .map_err(|e| CliError::input(format!("road.analysis = \"covariance\": {e}")))?;
     let elapsed = started.elapsed().as_secs_f64();
     println!(
         "covariance propagation: {} states ({} road-filter states), {} steps in {:.2} ms",
@@ -302,7 +306,9 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<OutputDir>) -> R
         );
     }
     println!("note: {}", summary::CHARACTERISTIC_NOTE);
-    let first = run_once(model, plan, &references, loaded.generator.as_ref(), 0, true)?;
+    let first = progress::spinner_while(false, "running sample 0", || {
+        run_once(model, plan, &references, loaded.generator.as_ref(), 0, true)
+    })?;
     if let Some(mut output) = out {
         output.write("history.csv", summary::history_csv(model, plan, &first).as_bytes())?;
         output.write(
