@@ -478,6 +478,29 @@ mod tests {
         assert_eq!(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
     }
 
+    /// The lock excludes a second holder until it is released, and the lock file is gone
+    /// afterwards (a waiter on the removed file starts over on a new one).
+    #[test]
+    fn dir_lock_excludes_and_leaves_no_file() {
+        let dir = std::env::temp_dir().join(format!("vbi-dirlock-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let first = DirLock::acquire(&dir).unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        let d = dir.clone();
+        let waiter = std::thread::spawn(move || {
+            let second = DirLock::acquire(&d).unwrap();
+            tx.send(()).unwrap();
+            drop(second);
+        });
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        assert!(rx.try_recv().is_err(), "a second holder while the first holds the lock");
+        drop(first);
+        rx.recv_timeout(std::time::Duration::from_secs(10)).expect("the waiter gets the lock");
+        waiter.join().unwrap();
+        assert!(!dir.join(LOCK_FILE).exists());
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
     /// Manifest names that could reach outside the directory are never used.
     #[test]
     fn manifest_names_are_plain() {
