@@ -339,10 +339,8 @@ impl OutputDir {
             "scenario_sha256": scenario_text.map(sha256_hex),
             "scenario": scenario_text,
         });
-        if let (Some(p), Some(m)) = (self.provenance.take(), manifest.as_object_mut()) {
-            if let Some(p) = p.as_object() {
-                m.extend(p.clone());
-            }
+        if let (Some(serde_json::Value::Object(p)), Some(m)) = (self.provenance.take(), manifest.as_object_mut()) {
+            m.extend(p);
         }
         let text = serde_json::to_string_pretty(&manifest).map_err(io::Error::other)?;
         let staged_manifest = self.staging.join(MANIFEST);
