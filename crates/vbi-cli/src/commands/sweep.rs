@@ -127,6 +127,21 @@ pub fn sweep(
             run_monte_carlo(&loaded.model, plan, &references, loaded.generator.as_ref(), loaded.spec.samples, &|n| {
                 bar.inc(n as u64)
             })?;
+        // A cell whose statistics are not finite fails the sweep (exit 1), naming the cell,
+        // instead of writing NaN into sweep.csv.
+        if let Some(p) =
+            mc.probes.iter().find(|p| !(p.impact_factor.mean.is_finite() && p.impact_factor.std.is_finite()))
+        {
+            return Err(CliError::runtime(format!(
+                "the sweep cell {} gave a non-finite impact factor at the probe x = {:.3} m (mean {}, std {}); \
+                 likely causes: `solver.time_step` too coarse for the kept modes (`bridge.modes`), extreme values \
+                 in [vehicle.parameters], or a road far too rough",
+                cell.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect::<Vec<_>>().join(", "),
+                p.position,
+                p.impact_factor.mean,
+                p.impact_factor.std
+            )));
+        }
         let mut row: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
         row.push(mc.samples.to_string());
         let mut md_row: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
