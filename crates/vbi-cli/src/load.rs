@@ -25,8 +25,8 @@ pub struct Source {
 /// Read `arg`: a path to a TOML file, or the name of a built-in example.
 pub fn read_source(arg: &str) -> Result<Source, CliError> {
     let path = Path::new(arg);
-    if path.exists() {
-        let text = std::fs::read_to_string(path)
+    if path.exists() || std::fs::symlink_metadata(path).is_ok() {
+        let text = crate::fsread::read_text_bounded(path, crate::fsread::SCENARIO_LIMIT)
             .map_err(|e| CliError::input(format!("cannot read scenario file `{arg}`: {e}")))?;
         let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
         return Ok(Source { origin: arg.to_string(), text, base_dir });
@@ -77,7 +77,30 @@ pub fn overrides(samples: Option<u64>, seed: Option<u64>) -> Vec<(String, toml::
 pub fn load_source(source: Source, overrides: &[(String, toml::Value)]) -> Result<Loaded, CliError> {
     let spec = vbi_scenario::parse_scenario_with_overrides(&source.text, &source.origin, overrides)
         .map_err(|e| CliError::Input(miette::Report::new(e)))?;
-    let model = spec.build().map_err(|e| CliError::Input(miette::Report::new(e)))?;
+    load_spec(source, spec)
+}
+
+/// [`load_source`] for one cell of a sweep (its [sweep] values are not validated again:
+/// see [`vbi_scenario::parse_sweep_cell`]).
+pub fn load_cell(source: Source, overrides: &[(String, toml::Value)]) -> Result<Loaded, CliError> {
+    let spec = vbi_scenario::parse_sweep_cell(&source.text, &source.origin, overrides)
+        .map_err(|e| CliError::Input(miette::Report::new(e)))?;
+    load_spec(source, spec)
+}
+
+fn load_spec(source: Source, spec: ScenarioSpec) -> Result<Loaded, CliError> {
+    let b = &spec.bridge;
+    // Nodes: every element end, plus one per section boundary inside a span; 2 DOFs
+    // (w, θ) each. The build holds about eight dense n × n matrices (K, M, the Cholesky
+    // factor, the reduced matrix, eigenvectors, the static flexibility, workspace):
+    // 576 MB estimated for 3002 DOFs, 568 MB peak measured (`vbi check`, 1499 elements).
+    let dofs = 2.0 * ((b.spans.len() * b.elements_per_span) as f64 + 1.0 + b.segments.len() as f64);
+    crate::commands::limits::check_memory(
+        &[(&format!("bridge model of about {dofs:.0} FE DOFs"), 8.0 * 8.0 * dofs * dofs)],
+        "lower `bridge.elements_per_span`",
+    )?;
+    let model = crate::progress::spinner_while(false, "building the bridge model (eigen-solve)", || spec.build())
+        .map_err(|e| CliError::Input(miette::Report::new(e)))?;
     let (generator, road) = crate::load::road_generator(&spec, &source.base_dir, &model)?;
     let random = match &spec.road {
         vbi_scenario::road::RoadSettings::Random(settings) => Some((settings.to_numerics(), settings.clone())),
@@ -115,6 +138,9 @@ pub fn road_generator(
         )),
         RoadSettings::Random(settings) => {
             let road = settings.to_numerics();
+            if road.model == InputModel::Spatial {
+                check_profile_points(spec, model, road.grid_step, road.patch_length.unwrap_or(0.0))?;
+            }
             road.validate().map_err(|e| {
                 CliError::Input(miette::Report::new(spec.error_at(
                     vbi_scenario::ErrorKind::InvalidValue,
@@ -170,8 +196,8 @@ pub fn road_generator(
                     Some("a CSV file with the header `x,elevation` (m, m, elevation positive up), sorted by x".into()),
                 )))
             };
-            let text =
-                std::fs::read_to_string(&full).map_err(|e| bad(format!("cannot read `{}`: {e}", full.display())))?;
+            let text = crate::fsread::read_text_bounded(&full, crate::fsread::PROFILE_LIMIT)
+                .map_err(|e| bad(format!("cannot read `{}`: {e}", full.display())))?;
             let profile = vbi::road::profile::MeasuredProfile::parse_csv(&text)
                 .map_err(|e| bad(format!("`{}`: {e}", full.display())))?;
             let plan_extent = path_extent(model)?;
@@ -205,4 +231,108 @@ fn path_extent(model: &Model) -> Result<(f64, f64), CliError> {
     let start = model.motion.at(0.0).position;
     let end = model.motion.at(duration).position;
     Ok((start - model.vehicle.wheelbase(), end))
+}
+
+/// The scenario text with `overrides` applied (dotted paths; missing tables created,
+/// except that `road.samples`, `road.seed` and `road.analysis` need a `[road]` table, as
+/// in [`vbi_scenario::parse_scenario_with_overrides`]): what was actually run, for the
+/// manifest. Comments are not kept. The text itself when it cannot be re-written.
+pub fn effective_text(text: &str, overrides: &[(String, toml::Value)]) -> String {
+    if overrides.is_empty() {
+        return text.to_string();
+    }
+    let Ok(mut doc) = text.parse::<toml::Table>() else { return text.to_string() };
+    for (path, value) in overrides {
+        let parts: Vec<&str> = path.split('.').collect();
+        if parts.first() == Some(&"road") && !doc.contains_key("road") {
+            continue;
+        }
+        set_dotted(&mut doc, &parts, value.clone());
+    }
+    toml::to_string(&doc).unwrap_or_else(|_| text.to_string())
+}
+
+/// Set `parts` (a dotted path) in `table`, creating tables; nothing when a part on the
+/// way is not a table.
+fn set_dotted(table: &mut toml::Table, parts: &[&str], value: toml::Value) {
+    match parts {
+        [] => {}
+        [last] => {
+            table.insert(last.to_string(), value);
+        }
+        [first, rest @ ..] => {
+            let entry = table.entry(first.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            if let toml::Value::Table(t) = entry {
+                set_dotted(t, rest, value);
+            }
+        }
+    }
+}
+
+/// Most points of one sampled road profile (`road.grid_step` over the wheels' path):
+/// 2^24, 134 MB of elevations, held once per sample being computed.
+pub const MAX_SAMPLED_PROFILE_POINTS: f64 = (1u64 << 24) as f64;
+
+/// Refuse (exit code 2, at `road.grid_step`) a spatial random road whose profile would
+/// have more than [`MAX_SAMPLED_PROFILE_POINTS`] points: `grid_step = 1e-9`, or
+/// `grid_step = 1e-4` with `free_vibration = 100` (2.2e8 points), once failed at run
+/// time with a non-finite state instead.
+fn check_profile_points(spec: &ScenarioSpec, model: &Model, grid_step: f64, patch: f64) -> Result<(), CliError> {
+    let (lo, hi) = path_extent(model)?;
+    let length = hi - lo + 4.0 * grid_step + patch;
+    let points = length / grid_step + 1.0;
+    if points.is_finite() && points <= MAX_SAMPLED_PROFILE_POINTS {
+        let threads = rayon::current_num_threads() as f64;
+        return crate::commands::limits::check_memory(
+            &[(&format!("{threads} road profiles of {points:.3e} points"), 8.0 * points * threads)],
+            "raise `road.grid_step`",
+        );
+    }
+    Err(CliError::Input(miette::Report::new(spec.error_at(
+        vbi_scenario::ErrorKind::InvalidValue,
+        "road.grid_step",
+        key_span(spec, "road", "grid_step").or_else(|| spec.table_span("road")),
+        format!(
+            "`road.grid_step` = {grid_step} m gives a road profile of {points:.3e} points over the wheels' path of \
+             {length:.1} m, above the limit of {MAX_SAMPLED_PROFILE_POINTS:.3e} points"
+        ),
+        Some(format!(
+            "raise `road.grid_step` to at least {:.2e} m, or shorten the run (`motion.free_vibration`, \
+             `motion.duration`)",
+            length / (MAX_SAMPLED_PROFILE_POINTS - 1.0)
+        )),
+    ))))
+}
+
+/// The span of `key = value` inside the top-level `table` of the scenario text, found
+/// by its text (for diagnostics after validation; `None` when it is not written there).
+pub fn key_span(spec: &ScenarioSpec, table: &str, key: &str) -> Option<std::ops::Range<usize>> {
+    let header = format!("[{table}]");
+    let span = spec.table_span(table).or_else(|| {
+        let mut offset = 0;
+        for line in spec.source.split_inclusive('\n') {
+            if line.trim() == header || line.trim_start().starts_with(&format!("{header} ")) {
+                return Some(offset..offset + line.trim_end().len());
+            }
+            offset += line.len();
+        }
+        None
+    })?;
+    let text = spec.source.get(span.start..)?;
+    let mut offset = 0;
+    for (n, line) in text.split_inclusive('\n').enumerate() {
+        let trimmed = line.trim_start();
+        if n > 0 && trimmed.starts_with('[') {
+            break;
+        }
+        if let Some(rest) = trimmed.strip_prefix(key)
+            && rest.trim_start().starts_with('=')
+        {
+            let start = span.start + offset + (line.len() - trimmed.len());
+            let written = trimmed.split(" #").next().unwrap_or(trimmed).trim_end();
+            return Some(start..start + written.len());
+        }
+        offset += line.len();
+    }
+    None
 }

@@ -126,6 +126,18 @@ pub fn parse_scenario_with_overrides(
     parse_inner(text, origin, overrides, true)
 }
 
+/// [`parse_scenario_with_overrides`] for one cell of a sweep: the `[sweep]` table is
+/// read but its values are not validated again (the whole scenario was parsed once with
+/// them), and the result has no sweep axes. Parsing every cell of an `n`-cell grid this
+/// way costs `n` parses, not `n` × the number of sweep values.
+pub fn parse_sweep_cell(
+    text: &str,
+    origin: &str,
+    overrides: &[(String, toml::Value)],
+) -> Result<ScenarioSpec, ScenarioError> {
+    parse_inner(text, origin, overrides, false)
+}
+
 fn default_name(origin: &str) -> String {
     Path::new(origin)
         .file_stem()
@@ -221,6 +233,19 @@ fn parse_inner(
 /// Most values on one sweep axis.
 const MAX_SWEEP_VALUES: usize = 10_000;
 
+/// Most cells of a sweep (the product of its axes' lengths).
+pub const MAX_SWEEP_CELLS: usize = 10_000;
+
+/// `text` without its `[sweep]` table (the text itself if it has none or cannot be
+/// re-written; the caller has parsed it already).
+fn sweepless_text(text: &str) -> String {
+    let Ok(mut t) = text.parse::<toml::Table>() else { return text.to_string() };
+    if t.remove("sweep").is_none() {
+        return text.to_string();
+    }
+    toml::to_string(&t).unwrap_or_else(|_| text.to_string())
+}
+
 fn validate_sweep(
     ctx: &Ctx,
     text: &str,
@@ -244,7 +269,10 @@ fn validate_sweep(
             )),
         ));
     }
-    let mut axes: Vec<SweepAxis> = Vec::new();
+    // Structure first (paths, types, lengths), then the number of cells, and only then
+    // the values one by one: a grid far too large is refused before any value is
+    // checked (two axes of 10 000 values were once validated for minutes, issue 17).
+    let mut checked: Vec<document::RawSweepAxis> = Vec::new();
     for axis in raw {
         let path = format!("sweep.{}", axis.path);
         if let Some(found) = axis.not_array {
@@ -281,7 +309,7 @@ fn validate_sweep(
                 Some(help),
             ));
         }
-        if axes.iter().any(|a| a.path == axis.path) {
+        if checked.iter().any(|a| a.path == axis.path) {
             return Err(ctx.conflict(
                 &path,
                 Some(axis.key_span.clone()),
@@ -303,6 +331,28 @@ fn validate_sweep(
                 Some(format!("e.g. `{} = [...]` with the values to run", axis.path)),
             ));
         }
+        checked.push(axis);
+    }
+    let cells = checked.iter().map(|a| a.values.len() as f64).product::<f64>();
+    if cells > MAX_SWEEP_CELLS as f64 {
+        return Err(ctx.error(
+            ErrorKind::InvalidValue,
+            "sweep",
+            sweep_span.clone(),
+            format!(
+                "[sweep] has {cells:.0} cells ({}), above the limit of {MAX_SWEEP_CELLS}",
+                checked.iter().map(|a| format!("{} × `{}`", a.values.len(), a.path)).collect::<Vec<_>>().join(", ")
+            ),
+            "too many cells",
+            Some("a sweep runs every combination of its axes' values: sweep fewer values".into()),
+        ));
+    }
+    // Each value is checked against the scenario without its [sweep] table, so the cost
+    // of one check does not grow with the number of values (linear, not quadratic).
+    let sweepless = sweepless_text(text);
+    let mut axes: Vec<SweepAxis> = Vec::new();
+    for axis in checked {
+        let path = format!("sweep.{}", axis.path);
         let mut values = Vec::with_capacity(axis.values.len());
         for (k, (value, span)) in axis.values.into_iter().enumerate() {
             let item_path = format!("{path}[{k}]");
@@ -318,7 +368,7 @@ fn validate_sweep(
             };
             let mut with_value = overrides.to_vec();
             with_value.push((axis.path.clone(), value.clone()));
-            if let Err(inner) = parse_inner(text, origin, &with_value, false) {
+            if let Err(inner) = parse_inner(&sweepless, origin, &with_value, false) {
                 let inner_message =
                     inner.message().replace(&format!(" (set by the override `{} = {}`)", axis.path, value), "");
                 return Err(ctx.error(
@@ -402,7 +452,13 @@ impl ScenarioSpec {
             | VbiError::TooLarge(_) => ErrorKind::Build,
             _ => ErrorKind::Numerics,
         };
+        let ill_conditioned = e.to_string().contains("eigen-solution");
         let help = match table {
+            "bridge" if ill_conditioned => {
+                "the eigenproblem is ill-conditioned: the section's stiffness (`E` × `I`, or `flexural_rigidity`) \
+                 is extreme for its `mass_per_length` and the supports (`bearing_stiffness`); check their values \
+                 and units (SI: N/m², m⁴, kg/m, N/m)"
+            }
             "bridge" => "check the spans, sections and supports in [bridge]",
             "vehicle" => "check the model and [vehicle.parameters]",
             _ => "check [motion]: the run must end (the vehicle leaves the deck, stops, or `duration` is set)",
