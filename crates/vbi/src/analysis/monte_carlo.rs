@@ -393,26 +393,8 @@ fn run_block(
     // Columns of the operator that can be non-zero.
     let active = if damped_tyres { width } else { 3 * nd + nw };
 
-    // Wheel inputs, [point][wheel][sample].
-    let input_points = entry.input_schedule(plan).point_count();
-    let mut elev = vec![0.0; input_points * nw * B];
-    let mut rate = vec![0.0; input_points * nw * B];
-    inputs.fill_block(first as u64, count, &mut elev, &mut rate, B);
-    // A stationary entry: each lane's departure from the equilibrium start, from its
-    // inputs (a run-up's inputs come first and are dropped after it).
-    let mut departure_u = vec![0.0; nv * B];
-    let mut departure_v = vec![0.0; nv * B];
-    let random_entry = entry.departures(plan, &elev, &rate, count, B, first as u64, |lane, du, dv| {
-        for i in 0..nv {
-            departure_u[i * B + lane] = du[i];
-            departure_v[i * B + lane] = dv[i];
-        }
-    });
-    let skip = entry.run_up_steps() * nw * B;
-    if skip > 0 {
-        elev.drain(..skip);
-        rate.drain(..skip);
-    }
+    // Wheel inputs, [point][wheel][sample], and a stationary entry's departures.
+    let (elev, rate, departures) = block_inputs(plan, inputs, entry, first, count);
 
     // state rows: u (nd), v (nd), a (nd), r₊ (nw), ṙ₊ (nw).
     let mut state = vec![0.0f64; width * B];
@@ -435,7 +417,7 @@ fn run_block(
             }
         }
     }
-    if random_entry {
+    if let Some((departure_u, departure_v)) = &departures {
         for i in 0..nd {
             for k in 0..nv {
                 let cu = plan.initial_acceleration_from_vehicle_displacement[i * nv + k];
@@ -609,6 +591,42 @@ fn run_block(
     out
 }
 
+/// The wheel inputs of samples `first..first + count` over the plan's points
+/// (`[point][wheel][lane]`), and each lane's departure from the equilibrium start for a
+/// stationary entry (`(δu, u̇)`, `[dof][lane]`; `None` for the equilibrium start). A
+/// run-up's inputs come first in the generated block and are dropped after it. Kept out
+/// of line so that the block kernel's loop compiles as it did without entry states.
+#[inline(never)]
+fn block_inputs(
+    plan: &StepPlan,
+    inputs: &dyn PreparedInputs,
+    entry: &Entry,
+    first: usize,
+    count: usize,
+) -> (Vec<f64>, Vec<f64>, Option<(Vec<f64>, Vec<f64>)>) {
+    const B: usize = BLOCK;
+    let nv = plan.vehicle_dofs;
+    let nw = plan.wheels();
+    let input_points = entry.input_schedule(plan).point_count();
+    let mut elev = vec![0.0; input_points * nw * B];
+    let mut rate = vec![0.0; input_points * nw * B];
+    inputs.fill_block(first as u64, count, &mut elev, &mut rate, B);
+    let mut departure_u = vec![0.0; nv * B];
+    let mut departure_v = vec![0.0; nv * B];
+    let random_entry = entry.departures(plan, &elev, &rate, count, B, first as u64, |lane, du, dv| {
+        for i in 0..nv {
+            departure_u[i * B + lane] = du[i];
+            departure_v[i * B + lane] = dv[i];
+        }
+    });
+    let skip = entry.run_up_steps() * nw * B;
+    if skip > 0 {
+        elev.drain(..skip);
+        rate.drain(..skip);
+    }
+    (elev, rate, random_entry.then_some((departure_u, departure_v)))
+}
+
 /// Unilateral contact, step `n` of a block whose full-contact candidate is in `un`:
 /// every lane that was in flight, or whose candidate calls for a separation, is solved
 /// again, alone, with the map of its pattern until the pattern is consistent at the end
@@ -617,6 +635,7 @@ fn run_block(
 /// if a map could not be built (the caller re-runs the block's samples one by one,
 /// which reports the error).
 #[allow(clippy::too_many_arguments)]
+#[inline(never)]
 fn unilateral_step(
     plan: &StepPlan,
     maps: &ContactMaps<'_>,
