@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use crate::chart::Chart;
 use crate::error::PlotError;
 use crate::fsio::write_atomic;
-use crate::render::render_svg;
 use crate::html::escape;
+use crate::render::render_svg;
 use crate::table::Table;
 
 /// A figure of the report: an inline SVG and the file name of its PNG copy.
@@ -80,7 +80,6 @@ pub struct Report {
     /// Sections, in order.
     pub sections: Vec<Section>,
 }
-
 
 /// Percent-encodes a relative file name for an `href` (keeps letters, digits and `-._~/`).
 fn href(file: &str) -> String {

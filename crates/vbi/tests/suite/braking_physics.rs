@@ -11,7 +11,7 @@ use vbi::bridge::{DampingModel, Support};
 use vbi::model::{LongitudinalForces, Model};
 use vbi::motion::{Motion, RunLength, SpeedLaw};
 use vbi::road::{ProfileInputs, SmoothRoad};
-use vbi::solve::{Recorder, StepPlan, StepState, simulate};
+use vbi::solve::{StepPlan, simulate};
 
 fn smooth() -> ProfileInputs<SmoothRoad> {
     ProfileInputs { profile: SmoothRoad, label: "smooth".into() }
@@ -93,21 +93,6 @@ fn without_load_transfer_the_axle_loads_do_not_move() {
     let loads = m.vehicle.static_axle_loads(m.gravity);
     let (front, rear) = last_contact_forces(&m);
     assert!((front - loads[0]).abs() < 1e-6 * loads[0] && (rear - loads[1]).abs() < 1e-6 * loads[1]);
-}
-
-/// Keeps every state.
-#[derive(Default)]
-struct Keep {
-    u: Vec<Vec<f64>>,
-    v: Vec<Vec<f64>>,
-}
-
-impl Recorder for Keep {
-    fn record(&mut self, _plan: &StepPlan, s: &StepState<'_>) -> std::ops::ControlFlow<()> {
-        self.u.push(s.displacement.to_vec());
-        self.v.push(s.velocity.to_vec());
-        std::ops::ControlFlow::Continue(())
-    }
 }
 
 fn run_keep(m: &Model) -> (StepPlan, Keep) {

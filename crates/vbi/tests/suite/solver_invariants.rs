@@ -9,25 +9,10 @@ use vbi::bridge::{DampingModel, Support};
 use vbi::model::Model;
 use vbi::motion::{Motion, RunLength, SpeedLaw};
 use vbi::road::{CosineBump, ProfileInputs, SmoothRoad};
-use vbi::solve::{Recorder, StepPlan, StepState, simulate};
+use vbi::solve::{StepPlan, simulate};
 
 fn smooth() -> ProfileInputs<SmoothRoad> {
     ProfileInputs { profile: SmoothRoad, label: "smooth".into() }
-}
-
-/// Keeps every state.
-#[derive(Default)]
-struct Keep {
-    u: Vec<Vec<f64>>,
-    v: Vec<Vec<f64>>,
-}
-
-impl Recorder for Keep {
-    fn record(&mut self, _plan: &StepPlan, s: &StepState<'_>) -> std::ops::ControlFlow<()> {
-        self.u.push(s.displacement.to_vec());
-        self.v.push(s.velocity.to_vec());
-        std::ops::ControlFlow::Continue(())
-    }
 }
 
 fn inputs(plan: &StepPlan) -> (Vec<f64>, Vec<f64>) {

@@ -79,3 +79,20 @@ pub fn constant(v: f64) -> Motion {
 pub fn accelerating(v0: f64, a: f64) -> Motion {
     Motion { start: 0.0, initial_speed: v0, law: SpeedLaw::Uniform { acceleration: a, max_speed: None } }
 }
+
+/// A recorder that keeps every displacement and velocity.
+#[derive(Default)]
+pub struct Keep {
+    /// Displacements `[time point][dof]`.
+    pub u: Vec<Vec<f64>>,
+    /// Velocities `[time point][dof]`.
+    pub v: Vec<Vec<f64>>,
+}
+
+impl vbi::solve::Recorder for Keep {
+    fn record(&mut self, _plan: &vbi::solve::StepPlan, s: &vbi::solve::StepState<'_>) -> std::ops::ControlFlow<()> {
+        self.u.push(s.displacement.to_vec());
+        self.v.push(s.velocity.to_vec());
+        std::ops::ControlFlow::Continue(())
+    }
+}
