@@ -176,7 +176,7 @@ impl Entry {
         let skip = self.run_up_steps() * nw;
         let mut departure =
             EntryDeparture { displacement: vec![0.0; plan.vehicle_dofs], velocity: vec![0.0; plan.vehicle_dofs] };
-        let random = self.departures(plan, &elevation, &rate, 1, 1, sample, |_, u, v| {
+        let random = self.departures(&elevation, &rate, 1, 1, sample, |_, u, v| {
             departure.displacement.copy_from_slice(u);
             departure.velocity.copy_from_slice(v);
         });
@@ -191,7 +191,6 @@ impl Entry {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn departures(
         &self,
-        plan: &StepPlan,
         elevation: &[f64],
         rate: &[f64],
         count: usize,
@@ -221,7 +220,6 @@ impl Entry {
                     }
                     visit(lane, &y[..c.nv], &y[c.nv..]);
                 }
-                let _ = (plan, rate);
                 true
             }
             EntryKind::RunUp(r) => {
@@ -240,9 +238,9 @@ impl Conditional {
         let n2 = 2 * nv;
         let x0 = 3 * nv;
         // y = [u, u̇] (vehicle), x the filter state; Σ_yy, Σ_yx, Σ_xx.
-        let index_y = |i: usize| if i < nv { i } else { nv + (i - nv) };
-        let syy = DMatrix::from_fn(n2, n2, |i, k| joint[(index_y(i), index_y(k))]);
-        let syx = DMatrix::from_fn(n2, d, |i, m| joint[(index_y(i), x0 + m)]);
+        // The joint state is [u, u̇, ü, x]: y = (u, u̇) is its first 2nv entries.
+        let syy = DMatrix::from_fn(n2, n2, |i, k| joint[(i, k)]);
+        let syx = DMatrix::from_fn(n2, d, |i, m| joint[(i, x0 + m)]);
         let sxx = DMatrix::from_fn(d, d, |m, l| joint[(x0 + m, x0 + l)]);
         let sxx_inverse = sxx
             .clone()

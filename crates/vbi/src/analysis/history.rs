@@ -150,18 +150,15 @@ pub(crate) fn contact_force(plan: &StepPlan, state: &StepState<'_>, j: usize) ->
     if state.contact_pattern & (1 << j) != 0 {
         return 0.0;
     }
-    let g = plan.static_loads[j];
-    let Some(d) = plan.wheel_dof[j] else { return g };
-    let contact = &plan.contacts[state.point][j];
-    let nv = plan.vehicle_dofs;
-    let xi = &state.displacement[nv..];
-    let xi_dot = &state.velocity[nv..];
-    let (mut h, mut h_dot) = (state.elevation[j], state.elevation_rate[j]);
-    if contact.on_deck {
-        h += dot(&contact.mode_values, xi);
-        h_dot += dot(&contact.mode_values, xi_dot) + state.speed * dot(&contact.mode_slopes, xi);
-    }
-    g + plan.tyre_stiffness[j] * (h - state.displacement[d]) + plan.tyre_damping[j] * (h_dot - state.velocity[d])
+    crate::solve::contact::linear_contact_force(
+        plan,
+        state.point,
+        j,
+        state.displacement,
+        state.velocity,
+        state.elevation[j],
+        state.elevation_rate[j],
+    )
 }
 
 impl Recorder for HistoryRecorder {

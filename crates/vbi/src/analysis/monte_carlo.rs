@@ -613,7 +613,7 @@ fn block_inputs(
     inputs.fill_block(first as u64, count, &mut elev, &mut rate, B);
     let mut departure_u = vec![0.0; nv * B];
     let mut departure_v = vec![0.0; nv * B];
-    let random_entry = entry.departures(plan, &elev, &rate, count, B, first as u64, |lane, du, dv| {
+    let random_entry = entry.departures(&elev, &rate, count, B, first as u64, |lane, du, dv| {
         for i in 0..nv {
             departure_u[i * B + lane] = du[i];
             departure_v[i * B + lane] = dv[i];
@@ -685,7 +685,7 @@ fn unilateral_step(
             force[s] = g + kt * (h[s] - un[dof * BLOCK + s]);
         }
         if contact.on_deck {
-            for k in 0..nm_of(plan) {
+            for k in 0..plan.modes {
                 let kphi = kt * contact.mode_values[k];
                 let row = &un[(nv + k) * BLOCK..(nv + k + 1) * BLOCK];
                 for s in 0..BLOCK {
@@ -697,7 +697,7 @@ fn unilateral_step(
             for s in 0..out.count {
                 let mut hd = h_dot[s];
                 if contact.on_deck {
-                    for k in 0..nm_of(plan) {
+                    for k in 0..plan.modes {
                         hd += contact.mode_values[k] * candidate_velocity(nv + k, s)
                             + speed * contact.mode_slopes[k] * un[(nv + k) * BLOCK + s];
                     }
@@ -734,8 +734,8 @@ fn unilateral_step(
                 kernel_candidate(lane, un, s);
             } else {
                 let Ok(map) = maps.operator(n, pattern) else { return false };
-                let (u, v, a) = (lane.u.clone(), lane.v.clone(), lane.a.clone());
-                step_candidate(&map, &c, &u, &v, &a, &lane.e, &lane.r, &mut lane.un, &mut lane.vn, &mut lane.an);
+                let l = &mut *lane;
+                step_candidate(&map, &c, &l.u, &l.v, &l.a, &l.e, &l.r, &mut l.un, &mut l.vn, &mut l.an);
             }
             linear_contact_forces(plan, next, &lane.un, &lane.vn, &lane.e, &lane.r, &mut lane.forces);
             let wanted = pattern_of(plan, &lane.forces);
@@ -760,10 +760,6 @@ fn unilateral_step(
         out.contact[s].observe(c.dt, previous, pattern, &lane.forces, &mut lane_landed[s]);
     }
     true
-}
-
-fn nm_of(plan: &StepPlan) -> usize {
-    plan.modes
 }
 
 /// One lane of a block, gathered for the scalar unilateral-contact step.

@@ -79,24 +79,37 @@ pub fn linear_contact_forces(
     rate: &[f64],
     out: &mut [f64],
 ) {
-    let nv = plan.vehicle_dofs;
-    let speed = plan.schedule.speed[point];
     for (j, force) in out.iter_mut().enumerate() {
-        let g = plan.static_loads[j];
-        let Some(d) = plan.wheel_dof[j] else {
-            *force = g;
-            continue;
-        };
-        let contact = &plan.contacts[point][j];
-        let (mut h, mut h_dot) = (elevation[j], rate[j]);
-        if contact.on_deck {
-            for (k, (phi, psi)) in contact.mode_values.iter().zip(&contact.mode_slopes).enumerate() {
-                h += phi * u[nv + k];
-                h_dot += phi * v[nv + k] + speed * psi * u[nv + k];
-            }
-        }
-        *force = g + plan.tyre_stiffness[j] * (h - u[d]) + plan.tyre_damping[j] * (h_dot - v[d]);
+        *force = linear_contact_force(plan, point, j, u, v, elevation[j], rate[j]);
     }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The would-be linear contact force `G + kt(h − z) + ct(ḣ − ż)` of wheel `j` at time
+/// point `point` for displacements `u`, velocities `v` (`[z; ξ]`) and the road under the
+/// wheel (`elevation`, `rate`), N. A moving force's is its load.
+pub fn linear_contact_force(
+    plan: &StepPlan,
+    point: usize,
+    j: usize,
+    u: &[f64],
+    v: &[f64],
+    elevation: f64,
+    rate: f64,
+) -> f64 {
+    let g = plan.static_loads[j];
+    let Some(d) = plan.wheel_dof[j] else { return g };
+    let contact = &plan.contacts[point][j];
+    let nv = plan.vehicle_dofs;
+    let (mut h, mut h_dot) = (elevation, rate);
+    if contact.on_deck {
+        h += dot(&contact.mode_values, &u[nv..]);
+        h_dot += dot(&contact.mode_values, &v[nv..]) + plan.schedule.speed[point] * dot(&contact.mode_slopes, &u[nv..]);
+    }
+    g + plan.tyre_stiffness[j] * (h - u[d]) + plan.tyre_damping[j] * (h_dot - v[d])
 }
 
 /// The wheels whose would-be force is negative: the pattern these forces call for.

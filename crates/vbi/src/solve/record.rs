@@ -187,8 +187,9 @@ pub fn simulate_sample(
                 &held
             };
             step_candidate(map, &c, &u, &v, &a, e_next, r_next, &mut un, &mut vn, &mut an);
-            let Some(maps) = maps else { break };
-            let _ = maps;
+            if maps.is_none() {
+                break;
+            }
             linear_contact_forces(plan, next, &un, &vn, e_next, r_next, &mut forces);
             let wanted = pattern_of(plan, &forces);
             if wanted == pattern {
