@@ -9,6 +9,9 @@ pub enum CliError {
     Input(miette::Report),
     /// A failure at run time: numerics or writing results (exit code 1).
     Runtime(String),
+    /// Standard output was closed by its reader (a broken pipe): exit code 1, and
+    /// nothing more is printed.
+    ClosedOutput,
 }
 
 impl CliError {
@@ -33,6 +36,7 @@ impl CliError {
                 eprintln!("error: {message}");
                 ExitCode::from(1)
             }
+            Self::ClosedOutput => ExitCode::from(1),
         }
     }
 }

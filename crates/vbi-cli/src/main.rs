@@ -4,13 +4,11 @@
 //! run time (numerical fault, I/O error while writing results).
 
 mod commands;
+mod console;
 mod embedded;
 mod error;
-mod fsread;
 mod load;
-mod output;
 mod progress;
-mod summary;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -125,27 +123,7 @@ enum Command {
     },
 }
 
-/// Exit quietly (code 1: the output could not be written) when stdout is a pipe that was
-/// closed, as in `vbi bench | head`: `println!` reports that by panicking, and a
-/// backtrace is not the answer to it. Every other panic keeps the default report.
-fn exit_quietly_on_closed_stdout() {
-    let default_hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let payload = info.payload();
-        let message = payload
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| payload.downcast_ref::<&str>().copied())
-            .unwrap_or("");
-        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
-            std::process::exit(1);
-        }
-        default_hook(info);
-    }));
-}
-
 fn main() -> ExitCode {
-    exit_quietly_on_closed_stdout();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

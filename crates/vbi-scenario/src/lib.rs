@@ -15,9 +15,12 @@
 
 mod document;
 mod error;
+pub mod fsread;
 mod raw;
 pub mod road;
 mod schema;
+mod simulation;
+mod text;
 mod validate;
 mod vehicle_table;
 
@@ -34,6 +37,8 @@ use vbi::vehicle::VehicleSpec;
 pub use error::{ErrorKind, ScenarioError, ScenarioWarning, render_plain};
 pub use road::RoadSettings;
 pub use schema::SWEEP_PATHS;
+pub use simulation::{BuildError, wheel_path_extent};
+pub use text::effective_text;
 
 use document::Ctx;
 
@@ -61,6 +66,10 @@ pub struct ScenarioSpec {
     pub probes: Vec<f64>,
     /// The road (`[road]`; none: smooth).
     pub road: RoadSettings,
+    /// Directory that relative paths in the scenario (`road.profile_file`) are
+    /// resolved against (default "."; the parse functions cannot know it: set it to
+    /// the scenario file's directory).
+    pub base_dir: std::path::PathBuf,
     /// Monte Carlo samples (`road.samples`, default 1; always 1 for a deterministic road).
     pub samples: usize,
     /// Seed of the random road (`road.seed`, default 1).
@@ -216,6 +225,7 @@ fn parse_inner(
         solver,
         probes,
         road: road.road,
+        base_dir: std::path::PathBuf::from("."),
         samples: road.samples,
         seed: road.seed,
         sweep,
@@ -394,7 +404,7 @@ impl ScenarioSpec {
     /// [`VehicleSpec::set_parameter`], [`VehicleSpec::build`]), and a check that the
     /// run ends ([`vbi::motion::run_duration`]). A [`VbiError`] becomes a diagnostic
     /// pointing at the table it concerns.
-    pub fn build(&self) -> Result<Model, ScenarioError> {
+    pub fn build_model(&self) -> Result<Model, ScenarioError> {
         let bridge = Bridge::build(&self.bridge).map_err(|e| self.numerics_error("bridge", e))?;
         let mut vehicle_spec = VehicleSpec::with_defaults(&self.vehicle_model).ok_or_else(|| {
             self.numerics_error(
@@ -442,7 +452,7 @@ impl ScenarioSpec {
         self.table_spans.get(table).cloned()
     }
 
-    fn numerics_error(&self, table: &'static str, e: VbiError) -> ScenarioError {
+    pub(crate) fn numerics_error(&self, table: &'static str, e: VbiError) -> ScenarioError {
         let kind = match e {
             VbiError::Bridge(_)
             | VbiError::Vehicle(_)

@@ -135,6 +135,12 @@ impl Simulation {
         run_once(&self.model, &self.plan, &self.references, self.generator.as_ref(), sample, true)
     }
 
+    /// [`Self::run`] without the histories (extremes, impact factors, lift-off and
+    /// separations only): less memory and time for a long run.
+    pub fn run_without_history(&self, sample: u64) -> Result<RunReport, VbiError> {
+        run_once(&self.model, &self.plan, &self.references, self.generator.as_ref(), sample, false)
+    }
+
     /// Samples 0..`samples` and their statistics. Results do not depend on the number
     /// of threads.
     pub fn monte_carlo(&self, samples: usize, options: &MonteCarloOptions<'_>) -> Result<MonteCarloResult, VbiError> {

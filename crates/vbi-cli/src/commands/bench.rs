@@ -10,9 +10,10 @@
 use std::process::Command;
 use std::time::Instant;
 
-use vbi::analysis::{SampleResult, probe_references, run_monte_carlo};
-use vbi::solve::StepPlan;
+use vbi::analysis::SampleResult;
+use vbi::simulation::{MonteCarloOptions, Simulation};
 
+use crate::console::say;
 use crate::error::CliError;
 use crate::load::{load_source, read_source};
 
@@ -92,53 +93,54 @@ pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: boo
     if let Some(dt) = time_step {
         loaded.model.solver.time_step = dt;
     }
-    let plan = StepPlan::new(&loaded.model)?;
-    let references = probe_references(&loaded.model);
+    let loaded = loaded.simulation(true)?;
+    let simulation = &loaded.simulation;
+    let plan = simulation.plan();
     let setup = start.elapsed().as_secs_f64();
     let rss_before = status_bytes("VmRSS");
     let mut best = f64::INFINITY;
     let mut mean_if = 0.0;
     for _ in 0..repeat {
         let t0 = Instant::now();
-        let mc = run_monte_carlo(&loaded.model, &plan, &references, loaded.generator.as_ref(), samples, &|_| {})?;
+        let mc = simulation.monte_carlo(samples, &MonteCarloOptions::default())?;
         best = best.min(t0.elapsed().as_secs_f64());
         mean_if = mc.probes[0].impact_factor.mean;
     }
     let sample_steps = samples as f64 * plan.steps() as f64;
     let rate = sample_steps / best;
     let damped = plan.tyre_damping.iter().any(|&c| c != 0.0);
-    let flops = flops_per_sample_step(plan.dofs(), plan.modes, plan.wheels(), loaded.model.probes.len(), damped);
+    let flops = flops_per_sample_step(plan.dofs(), plan.modes, plan.wheels(), simulation.model().probes.len(), damped);
     let (peak, how) = peak_flops();
-    println!(
+    say!(
         "vbi bench: {} ({}), {} DOFs, {} steps of {} s",
         loaded.spec.name,
-        loaded.road.description,
+        loaded.facts.description,
         plan.dofs(),
         plan.steps(),
         plan.coefficients.dt
     );
-    println!("threads:              {}", rayon::current_num_threads());
-    println!("setup (parse, modes, plan, R_sm): {:.4} s", setup);
-    println!("samples:              {samples} (best of {repeat}: {best:.4} s), mean I = {mean_if:.4}");
-    println!("sample-steps/s:       {rate:.3e}");
-    println!("flop per sample-step: {flops:.0} (structural solve only; road generation not counted)");
-    println!(
+    say!("threads:              {}", rayon::current_num_threads());
+    say!("setup (parse, modes, plan, R_sm): {:.4} s", setup);
+    say!("samples:              {samples} (best of {repeat}: {best:.4} s), mean I = {mean_if:.4}");
+    say!("sample-steps/s:       {rate:.3e}");
+    say!("flop per sample-step: {flops:.0} (structural solve only; road generation not counted)");
+    say!(
         "flop bound:           {:.3e} sample-steps/s (peak / flop per sample-step; measured = {:.2} % of it)",
         peak / flops,
         100.0 * rate * flops / peak
     );
-    println!(
+    say!(
         "achieved:             {:.3e} flop/s = {:.2} % of peak {:.3e} flop/s ({how})",
         rate * flops,
         100.0 * rate * flops / peak,
         peak
     );
     if let (Some(hwm), Some(before)) = (status_bytes("VmHWM"), rss_before) {
-        println!("{PEAK_LINE:<21} {:.1} MiB (VmHWM; {:.1} MiB before the Monte Carlo runs)", mib(hwm), mib(before));
+        say!("{PEAK_LINE:<21} {:.1} MiB (VmHWM; {:.1} MiB before the Monte Carlo runs)", mib(hwm), mib(before));
     }
     deterministic_run(repeat)?;
     if scaling {
-        scaling_table(repeat, loaded.model.solver.time_step)?;
+        scaling_table(repeat, simulation.model().solver.time_step)?;
     }
     Ok(())
 }
@@ -147,21 +149,22 @@ pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: boo
 /// the step plan, and integrating with the history recorder, in steps per second.
 fn deterministic_run(repeat: usize) -> Result<(), CliError> {
     let loaded = load_source(read_source("example1_smooth")?, &[])?;
-    let references = probe_references(&loaded.model);
     let runs = 200 * repeat;
     let (mut plan_time, mut run_time) = (f64::INFINITY, f64::INFINITY);
     let mut steps = 0;
     for _ in 0..runs {
+        let model = loaded.model.clone();
         let t0 = Instant::now();
-        let plan = StepPlan::new(&loaded.model)?;
+        // The step plan and the static references.
+        let simulation = Simulation::new(model, loaded.road.clone())?;
         let t1 = Instant::now();
-        let report = vbi::analysis::run_once(&loaded.model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
+        let report = simulation.run(0)?;
         let t2 = Instant::now();
         steps = report.steps;
         plan_time = plan_time.min((t1 - t0).as_secs_f64());
         run_time = run_time.min((t2 - t1).as_secs_f64());
     }
-    println!(
+    say!(
         "deterministic run:    {steps} steps, {} DOFs: plan {:.3} ms + integration {:.3} ms = {:.3e} steps/s ({:.3} ms per 1000 steps; best of {runs})",
         loaded.model.vehicle.dof_count() + loaded.model.bridge.mode_count(),
         plan_time * 1e3,
@@ -222,18 +225,23 @@ fn run_cell(samples: usize, repeat: usize, time_step: f64) -> Result<Cell, CliEr
 /// `--scaling`: 1k, 10k and 100k samples at the time step `time_step` (steps ×1) and at
 /// half of it (steps ×2), each in its own process.
 fn scaling_table(repeat: usize, time_step: f64) -> Result<(), CliError> {
-    println!();
-    println!("scaling: each cell a fresh `vbi bench` process, best of {repeat}; peak RSS = its VmHWM");
-    println!(
+    say!();
+    say!("scaling: each cell a fresh `vbi bench` process, best of {repeat}; peak RSS = its VmHWM");
+    say!(
         "{:>8} {:>6} {:>10} {:>14} {:>12} {:>11}",
-        "samples", "steps", "time (s)", "sample-steps/s", "ns/smp-step", "peak (MiB)"
+        "samples",
+        "steps",
+        "time (s)",
+        "sample-steps/s",
+        "ns/smp-step",
+        "peak (MiB)"
     );
     let mut cells = Vec::new();
     for factor in [1.0, 2.0] {
         for samples in [1_000usize, 10_000, 100_000] {
             let cell = run_cell(samples, repeat, time_step / factor)?;
             let sample_steps = cell.samples as f64 * cell.steps as f64;
-            println!(
+            say!(
                 "{:>8} {:>6} {:>10.4} {:>14.3e} {:>12.2} {:>11}",
                 cell.samples,
                 cell.steps,
@@ -249,7 +257,7 @@ fn scaling_table(repeat: usize, time_step: f64) -> Result<(), CliError> {
     for row in cells.chunks(3) {
         if let (Some(a), Some(b)) = (row[1].peak, row[2].peak) {
             let growth = (b as f64 - a as f64) / (row[2].samples - row[1].samples) as f64;
-            println!(
+            say!(
                 "memory per added sample, {} steps (10k → 100k): {growth:.0} B \
                  (a per-sample result holds {per_sample} B for one probe, plus allocator overhead)",
                 row[1].steps

@@ -1,8 +1,8 @@
 //! `vbi modes`, `vbi check`, `vbi examples`.
 
 use serde_json::json;
-use vbi::solve::StepPlan;
 
+use crate::console::{say, say_raw};
 use crate::embedded;
 use crate::error::CliError;
 use crate::load::load;
@@ -14,13 +14,13 @@ pub fn modes(arg: &str, as_json: bool) -> Result<(), CliError> {
     let hz: Vec<f64> = omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
     if as_json {
         let v = json!({"angular_frequency": omega, "frequency_hz": hz});
-        println!("{v}");
+        say!("{v}");
         return Ok(());
     }
-    println!("{}: {} modes", loaded.spec.name, omega.len());
-    println!("{:>5}  {:>14}  {:>12}  {:>8}", "mode", "ω (rad/s)", "f (Hz)", "ζ");
+    say!("{}: {} modes", loaded.spec.name, omega.len());
+    say!("{:>5}  {:>14}  {:>12}  {:>8}", "mode", "ω (rad/s)", "f (Hz)", "ζ");
     for (i, (w, f)) in omega.iter().zip(&hz).enumerate() {
-        println!("{:>5}  {:>14.4}  {:>12.5}  {:>8.5}", i + 1, w, f, loaded.model.bridge.damping_ratios()[i]);
+        say!("{:>5}  {:>14.4}  {:>12.5}  {:>8.5}", i + 1, w, f, loaded.model.bridge.damping_ratios()[i]);
     }
     Ok(())
 }
@@ -29,14 +29,18 @@ pub fn modes(arg: &str, as_json: bool) -> Result<(), CliError> {
 pub fn check(arg: &str) -> Result<(), CliError> {
     let loaded = load(arg, &[])?;
     crate::commands::limits::check_plan_size(&loaded)?;
-    let plan = StepPlan::new(&loaded.model)?;
-    crate::commands::run::time_step_warnings(&loaded, plan.coefficients.dt);
-    println!("ok: the scenario is valid");
-    for line in crate::commands::run::describe(&loaded, &plan) {
-        println!("{line}");
+    let loaded = loaded.simulation(true)?;
+    let simulation = &loaded.simulation;
+    crate::commands::run::time_step_warnings(simulation.model(), simulation.plan().coefficients.dt);
+    say!("ok: the scenario is valid");
+    for line in crate::commands::run::describe(&loaded) {
+        say!("{line}");
     }
-    println!("probes:   [{}] m", loaded.model.probes.iter().map(|p| format!("{p:.3}")).collect::<Vec<_>>().join(", "));
-    println!("samples:  {}", loaded.spec.samples);
+    say!(
+        "probes:   [{}] m",
+        simulation.model().probes.iter().map(|p| format!("{p:.3}")).collect::<Vec<_>>().join(", ")
+    );
+    say!("samples:  {}", loaded.spec.samples);
     Ok(())
 }
 
@@ -46,13 +50,13 @@ pub fn examples(name: Option<&str>) -> Result<(), CliError> {
         None => {
             for (n, text) in embedded::EXAMPLES {
                 let first = text.lines().find(|l| l.starts_with('#')).unwrap_or("").trim_start_matches('#').trim();
-                println!("{n:<18} {first}");
+                say!("{n:<18} {first}");
             }
             Ok(())
         }
         Some(n) => match embedded::example(n) {
             Some(text) => {
-                print!("{text}");
+                say_raw!("{text}");
                 Ok(())
             }
             None => Err(CliError::input(format!("no built-in example `{n}`"))),

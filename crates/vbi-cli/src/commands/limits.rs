@@ -40,7 +40,8 @@ pub fn check_plan_size(loaded: &crate::load::Loaded) -> Result<(), CliError> {
     let (bytes, steps) = plan_estimate(&loaded.model)?;
     if bytes.is_nan() || cap.is_nan() || bytes > cap {
         let spec = &loaded.spec;
-        let span = crate::load::key_span(spec, "solver", "time_step")
+        let span = spec
+            .key_span("solver", "time_step")
             .or_else(|| spec.table_span("solver"))
             .or_else(|| spec.table_span("motion"));
         return Err(CliError::Input(miette::Report::new(
@@ -181,14 +182,11 @@ pub const MIN_STATIC_DEFLECTION: f64 = 1e-9;
 /// anything because the static deflection R_sm at a probe is not positive (the static
 /// loads do not push the deck down there, e.g. a moving force with `load` < 0) or is too
 /// small to divide by (all masses at 1e-300 kg once gave I = 3.5e287).
-pub fn check_references(
-    loaded: &crate::load::Loaded,
-    references: &[vbi::analysis::StaticReference],
-) -> Result<(), CliError> {
+pub fn check_references(model: &Model, references: &[vbi::analysis::StaticReference]) -> Result<(), CliError> {
     for r in references {
         let rsm = r.max_deflection;
         if !(rsm.is_finite() && rsm >= MIN_STATIC_DEFLECTION) {
-            let loads = loaded.model.vehicle.static_axle_loads(loaded.model.gravity);
+            let loads = model.vehicle.static_axle_loads(model.gravity);
             return Err(CliError::input(format!(
                 "the largest static deflection at the probe x = {:.3} m is R_sm = {rsm:.3e} m: the impact factor \
                  I = R_dm/R_sm − 1 has no meaning unless R_sm is at least {MIN_STATIC_DEFLECTION:e} m (the static \
@@ -204,7 +202,6 @@ pub fn check_references(
 
 /// Refuse (exit code 1) results that are not finite, naming the likely keys.
 pub fn check_results(
-    _loaded: &crate::load::Loaded,
     first: &vbi::analysis::RunReport,
     mc: Option<&vbi::analysis::MonteCarloResult>,
 ) -> Result<(), CliError> {

@@ -10,9 +10,10 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::console::say;
 use crate::error::CliError;
-use crate::fsread::{read_bounded, read_text_bounded};
-use crate::output::{DirLock, MANIFEST, MANIFEST_LIMIT, STAGING_PREFIX, is_plain_name, sha256_hex_bytes};
+use vbi_output::transaction::{DirLock, MANIFEST, MANIFEST_LIMIT, STAGING_PREFIX, is_plain_name, sha256_hex_bytes};
+use vbi_scenario::fsread::{read_bounded, read_text_bounded};
 
 /// The files `vbi plot` reads.
 const INPUTS: [&str; 4] = ["history.csv", "envelope.csv", "sweep.csv", "summary.json"];
@@ -123,7 +124,7 @@ pub fn plot(dir: &Path) -> Result<(), CliError> {
         )));
     }
     for p in written {
-        println!("wrote {}", p.display());
+        say!("wrote {}", p.display());
     }
     Ok(())
 }

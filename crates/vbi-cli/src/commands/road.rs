@@ -8,10 +8,10 @@ use vbi::road::inputs::InitialState;
 use vbi::road::profile::{MAX_PROFILE_POINTS, generate_profile};
 use vbi::road::sample_rng;
 use vbi::road::spectrum::{CLASS_NAMES, Convention, RoadSpectrum, SpectrumShape, class_coefficient};
-use vbi::solve::StepPlan;
 
+use crate::console::say;
 use crate::error::CliError;
-use crate::output::write_atomic;
+use vbi_output::transaction::write_atomic;
 
 /// Options of `vbi road`.
 #[derive(Debug, Args)]
@@ -98,12 +98,12 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
         &[("profile text", file_bytes), ("elevations", 8.0 * (points + 1.0))],
         "lower --length or raise --dx",
     )?;
-    if file_bytes > crate::fsread::PROFILE_LIMIT as f64 {
+    if file_bytes > vbi_scenario::fsread::PROFILE_LIMIT as f64 {
         eprintln!(
             "warning: the profile will be about {} on disk ({points:.3e} points), above the {} that \
              `road.profile_file` reads: a scenario cannot use it as a measured road",
             crate::commands::limits::gb(file_bytes),
-            crate::fsread::human_bytes(crate::fsread::PROFILE_LIMIT)
+            vbi_scenario::fsread::human_bytes(vbi_scenario::fsread::PROFILE_LIMIT)
         );
     }
     check_out_file(&args.out)?;
@@ -120,10 +120,10 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
         text.push_str(&format!("{:.6},{:.9e}\n", profile.start + k as f64 * profile.step, z));
     }
     write_atomic(&args.out, text.as_bytes())?;
-    println!("{}", spectrum.summary());
-    println!("profile: {} points over {} m (dx = {} m), seed {}", profile.elevation.len(), args.length, args.dx, seed);
-    println!("sample RMS {:.4} mm, theoretical RMS {:.4} mm", rms * 1e3, spectrum.rms() * 1e3);
-    println!("wrote {}", args.out.display());
+    say!("{}", spectrum.summary());
+    say!("profile: {} points over {} m (dx = {} m), seed {}", profile.elevation.len(), args.length, args.dx, seed);
+    say!("sample RMS {:.4} mm, theoretical RMS {:.4} mm", rms * 1e3, spectrum.rms() * 1e3);
+    say!("wrote {}", args.out.display());
     Ok(())
 }
 
@@ -134,7 +134,7 @@ fn check_out_file(out: &std::path::Path) -> Result<(), CliError> {
         Ok(m) if !m.is_file() => Err(CliError::runtime(format!(
             "I/O error: cannot write `{}`: it is {}",
             out.display(),
-            crate::output::kind_of(&m)
+            vbi_scenario::fsread::kind_of(&m)
         ))),
         _ => Ok(()),
     }
@@ -145,11 +145,13 @@ fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
     let loaded = crate::load::load(scenario, &overrides)?;
     crate::commands::limits::check_plan_size(&loaded)?;
     check_out_file(&args.out)?;
-    let plan = StepPlan::new(&loaded.model)?;
+    let loaded = loaded.simulation(true)?;
+    let simulation = &loaded.simulation;
+    let plan = simulation.plan();
     let nw = plan.wheels();
     let points = plan.schedule.point_count();
     // What the run integrates: with a run-up entry, the tail of the run-up's inputs.
-    let (e, _, _) = vbi::analysis::wheel_inputs(&loaded.model, &plan, loaded.generator.as_ref(), 0)?;
+    let (e, _, _) = vbi::analysis::wheel_inputs(simulation.model(), plan, simulation.generator(), 0)?;
     let mut text = String::from("time");
     for j in 1..=nw {
         text.push_str(&format!(",wheel_{j}"));
@@ -163,11 +165,11 @@ fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
         text.push('\n');
     }
     write_atomic(&args.out, text.as_bytes())?;
-    println!("road: {}", loaded.road.description);
-    if let Some(rms) = loaded.road.rms {
-        println!("theoretical RMS {:.4} mm, seed {}", rms * 1e3, loaded.road.seed.unwrap_or(0));
+    say!("road: {}", loaded.facts.description);
+    if let Some(rms) = loaded.facts.rms {
+        say!("theoretical RMS {:.4} mm, seed {}", rms * 1e3, loaded.facts.seed.unwrap_or(0));
     }
-    println!("wheel inputs of sample 0: {points} time points × {nw} wheels (wheel 1 = front axle), m, positive up");
-    println!("wrote {}", args.out.display());
+    say!("wheel inputs of sample 0: {points} time points × {nw} wheels (wheel 1 = front axle), m, positive up");
+    say!("wrote {}", args.out.display());
     Ok(())
 }

@@ -2,14 +2,17 @@
 
 use std::path::Path;
 
-use vbi::analysis::{MonteCarloResult, RunReport, probe_references, run_monte_carlo, run_once};
-use vbi::solve::StepPlan;
+use std::ops::ControlFlow;
 
+use vbi::analysis::{MonteCarloResult, RunReport, probe_references};
+use vbi::simulation::{MonteCarloOptions, Road};
+use vbi::solve::StepPlan;
+use vbi_output::{OutputDir, summary};
+
+use crate::console::say;
 use crate::error::CliError;
-use crate::load::{Loaded, load, overrides};
-use crate::output::OutputDir;
+use crate::load::{Ready, load, overrides};
 use crate::progress;
-use crate::summary;
 
 /// Work estimate: refuse runs above this many sample-steps unless VBI_MAX_SAMPLE_STEPS
 /// raises the cap.
@@ -97,8 +100,8 @@ fn longitudinal_lines(model: &vbi::model::Model, plan: &StepPlan) -> Vec<String>
     lines
 }
 
-pub fn describe(loaded: &Loaded, plan: &StepPlan) -> Vec<String> {
-    let model = &loaded.model;
+pub fn describe(loaded: &Ready) -> Vec<String> {
+    let (model, plan) = (loaded.simulation.model(), loaded.simulation.plan());
     let omega = model.bridge.angular_frequencies();
     let loads = model.vehicle.static_axle_loads(model.gravity);
     let mut lines = vec![
@@ -124,14 +127,14 @@ pub fn describe(loaded: &Loaded, plan: &StepPlan) -> Vec<String> {
             plan.schedule.front_position.first().copied().unwrap_or(0.0),
             plan.schedule.front_position.last().copied().unwrap_or(0.0)
         ),
-        format!("road:     {}", loaded.road.description),
+        format!("road:     {}", loaded.facts.description),
     ];
-    if let Some(rms) = loaded.road.rms {
+    if let Some(rms) = loaded.facts.rms {
         let mut line = format!("          RMS roughness {:.3} mm", rms * 1e3);
-        if let Some((c, other)) = &loaded.road.rms_other_convention {
+        if let Some((c, other)) = &loaded.facts.rms_other_convention {
             line.push_str(&format!(" ({c} convention: {:.3} mm)", other * 1e3));
         }
-        if let Some(seed) = loaded.road.seed {
+        if let Some(seed) = loaded.facts.seed {
             line.push_str(&format!(", seed {seed}"));
         }
         lines.push(line);
@@ -141,8 +144,7 @@ pub fn describe(loaded: &Loaded, plan: &StepPlan) -> Vec<String> {
 }
 
 /// Warn (stderr) when the time step is coarse for the kept modes or the vehicle.
-pub fn time_step_warnings(loaded: &Loaded, dt: f64) {
-    let model = &loaded.model;
+pub fn time_step_warnings(model: &vbi::model::Model, dt: f64) {
     let highest_bridge = model.bridge.angular_frequencies().iter().copied().fold(0.0, f64::max);
     let highest_vehicle = model.vehicle.natural_frequencies_on_rigid_road().iter().copied().fold(0.0, f64::max);
     for (what, omega) in
@@ -160,9 +162,9 @@ pub fn time_step_warnings(loaded: &Loaded, dt: f64) {
     }
 }
 
-fn print_single(report: &RunReport) {
+fn print_single(report: &RunReport) -> Result<(), CliError> {
     for p in &report.probes {
-        println!(
+        say!(
             "probe x = {:.3} m: R_sm = {:.4} mm (FE {:.4} mm), R_dm = {:.4} mm, I = {:.4}; moment I = {:.4}",
             p.position,
             p.reference.max_deflection * 1e3,
@@ -172,31 +174,31 @@ fn print_single(report: &RunReport) {
             p.moment_impact_factor
         );
     }
-    print_lift_off(report);
+    print_lift_off(report)
 }
 
-fn print_lift_off(report: &RunReport) {
-    print_lift_off_of(report, "");
+fn print_lift_off(report: &RunReport) -> Result<(), CliError> {
+    print_lift_off_of(report, "")
 }
 
 /// Sample 0's lift-off after a Monte Carlo summary, labelled as sample 0's so that it
 /// does not read as the whole study's.
-fn print_sample_lift_off(report: &RunReport) {
+fn print_sample_lift_off(report: &RunReport) -> Result<(), CliError> {
     if report.contact.is_none() {
-        print_lift_off_of(report, "sample 0: ");
+        print_lift_off_of(report, "sample 0: ")?;
     }
+    Ok(())
 }
 
-fn print_lift_off_of(report: &RunReport, prefix: &str) {
+fn print_lift_off_of(report: &RunReport, prefix: &str) -> Result<(), CliError> {
     if let Some(contact) = &report.contact {
-        print_separations(contact);
-        return;
+        return print_separations(contact);
     }
     if report.lift_off.is_empty() {
-        println!("{prefix}lift-off: none (every contact force stayed positive)");
+        say!("{prefix}lift-off: none (every contact force stayed positive)");
     }
     for e in &report.lift_off {
-        println!(
+        say!(
             "{prefix}lift-off: wheel {} ({}) first at t = {:.4} s, {} steps with negative contact force (min {:.1} N) — the linear contact model is invalid there",
             e.wheel + 1,
             e.wheel_name,
@@ -205,13 +207,14 @@ fn print_lift_off_of(report: &RunReport, prefix: &str) {
             e.min_force
         );
     }
+    Ok(())
 }
 
-fn print_monte_carlo(mc: &MonteCarloResult) {
-    println!("Monte Carlo: {} samples", mc.samples);
+fn print_monte_carlo(mc: &MonteCarloResult) -> Result<(), CliError> {
+    say!("Monte Carlo: {} samples", mc.samples);
     for p in &mc.probes {
         let s = &p.impact_factor;
-        println!(
+        say!(
             "probe x = {:.3} m: R_sm = {:.4} mm; I = {:.4} ± {:.4} (sem), std {:.4}, p05–p95 [{:.4}, {:.4}]; moment I = {:.4} ± {:.4}",
             p.position,
             p.reference.max_deflection * 1e3,
@@ -227,7 +230,7 @@ fn print_monte_carlo(mc: &MonteCarloResult) {
     if mc.per_sample.first().is_some_and(|s| s.contact.is_some()) {
         let summary = summary::separation_summary(mc);
         for w in &summary.wheels {
-            println!(
+            say!(
                 "separations (unilateral contact): wheel {} in {} of {} samples ({:.1} %), mean time in flight {:.4} s, largest landing force {:.2} kN",
                 w.wheel,
                 w.samples_with_separation,
@@ -237,25 +240,26 @@ fn print_monte_carlo(mc: &MonteCarloResult) {
                 w.max_landing_force / 1e3
             );
         }
-        println!(
+        say!(
             "contact iterations: {} re-solves, {} steps unresolved after {} iterations, {} contact-pattern maps built",
             summary.iterations,
             summary.unresolved_steps,
             vbi::solve::contact::MAX_CONTACT_ITERATIONS,
             mc.contact_maps
         );
-        return;
+        return Ok(());
     }
-    println!("samples with lift-off: {}", mc.lift_off_samples);
+    say!("samples with lift-off: {}", mc.lift_off_samples);
+    Ok(())
 }
 
-fn print_separations(contact: &vbi::solve::contact::ContactRecord) {
+fn print_separations(contact: &vbi::solve::contact::ContactRecord) -> Result<(), CliError> {
     if contact.separations.iter().all(|&n| n == 0) {
-        println!("separations: none (unilateral contact; every wheel stayed on the road)");
+        say!("separations: none (unilateral contact; every wheel stayed on the road)");
     }
     for (j, &count) in contact.separations.iter().enumerate() {
         if count > 0 {
-            println!(
+            say!(
                 "separations: wheel {} left the road {count} time(s), {:.4} s in flight, largest landing force {:.2} kN (unilateral contact)",
                 j + 1,
                 contact.time_off[j],
@@ -263,6 +267,7 @@ fn print_separations(contact: &vbi::solve::contact::ContactRecord) {
             );
         }
     }
+    Ok(())
 }
 
 /// `vbi run SCENARIO [--out DIR] [--samples N] [--seed S] [--quiet]`.
@@ -283,12 +288,11 @@ pub fn run(
     let model = &loaded.model;
     crate::commands::limits::check_plan_size(&loaded)?;
     let (plan_bytes, steps) = crate::commands::limits::plan_estimate(model)?;
-    let wants_covariance = covariance
-        || matches!(&loaded.random, Some((_, s)) if s.analysis == vbi_scenario::road::AnalysisMethod::Covariance);
+    let wants_covariance = covariance || loaded.analysis() == Some(vbi_scenario::road::AnalysisMethod::Covariance);
     let samples_n = loaded.spec.samples;
     // The impact factor divides by the static deflection: refuse a run where it cannot
     // mean anything before any work.
-    crate::commands::limits::check_references(&loaded, &probe_references(model))?;
+    crate::commands::limits::check_references(model, &probe_references(model))?;
     if !wants_covariance {
         let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
         check_size(samples_n, steps as usize, dofs)?;
@@ -323,48 +327,49 @@ pub fn run(
             }
             o.set_provenance(
                 serde_json::Value::Object(given),
-                Some(crate::load::effective_text(&loaded.source.text, &effective_ov)),
+                Some(vbi_scenario::effective_text(&loaded.source.text, &effective_ov)),
             );
             Some(o)
         }
         None => None,
     };
-    let plan = progress::spinner_while(quiet, "building the step plan", || StepPlan::new(model))?;
+    let loaded = loaded.simulation(quiet)?;
+    let simulation = &loaded.simulation;
     if wants_covariance {
-        return run_covariance(&loaded, &plan, output);
+        return run_covariance(&loaded, output);
     }
     let samples = samples_n;
-    time_step_warnings(&loaded, plan.coefficients.dt);
-    for line in describe(&loaded, &plan) {
-        println!("{line}");
+    time_step_warnings(simulation.model(), simulation.plan().coefficients.dt);
+    for line in describe(&loaded) {
+        say!("{line}");
     }
-    let references = probe_references(model);
-    let first = progress::spinner_while(quiet, "running sample 0", || {
-        run_once(model, &plan, &references, loaded.generator.as_ref(), 0, true)
-    })?;
+    let first = progress::spinner_while(quiet, "running sample 0", || simulation.run(0))?;
     let mc = if samples > 1 {
         let bar = progress::bar(samples as u64, quiet, "samples");
-        let result =
-            run_monte_carlo(model, &plan, &references, loaded.generator.as_ref(), samples, &|n| bar.inc(n as u64));
+        let tick = |n: usize| {
+            bar.inc(n as u64);
+            ControlFlow::Continue(())
+        };
+        let result = simulation.monte_carlo(samples, &MonteCarloOptions { progress: Some(&tick) });
         bar.finish_and_clear();
         Some(result?)
     } else {
         None
     };
-    crate::commands::limits::check_results(&loaded, &first, mc.as_ref())?;
+    crate::commands::limits::check_results(&first, mc.as_ref())?;
     match &mc {
-        None => print_single(&first),
+        None => print_single(&first)?,
         Some(mc) => {
-            print_monte_carlo(mc);
-            print_sample_lift_off(&first);
+            print_monte_carlo(mc)?;
+            print_sample_lift_off(&first)?;
         }
     }
     if let Some(mut output) = output.take() {
         let summary = match &mc {
-            None => summary::single_summary(&loaded.spec.name, model, &plan, &loaded.road, &first),
-            Some(mc) => summary::monte_carlo_summary(&loaded.spec.name, model, &plan, &loaded.road, mc, &first),
+            None => summary::single_summary(&loaded.spec.name, simulation, &loaded.facts, &first),
+            Some(mc) => summary::monte_carlo_summary(&loaded.spec.name, simulation, &loaded.facts, mc, &first),
         };
-        output.write("history.csv", summary::history_csv(model, &plan, &first).as_bytes())?;
+        output.write("history.csv", summary::history_csv(simulation, &first).as_bytes())?;
         if let Some(mc) = &mc {
             output.write("samples.csv", summary::samples_csv(mc).as_bytes())?;
             output.write(
@@ -375,35 +380,34 @@ pub fn run(
         let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         output.write("summary.json", text.as_bytes())?;
         let dir = output.target().to_path_buf();
-        output.publish(Some(&loaded.source.text), loaded.road.seed)?;
-        println!("wrote {}", dir.display());
+        output.publish(Some(&loaded.source.text), loaded.facts.seed)?;
+        say!("wrote {}", dir.display());
     }
     Ok(())
 }
 
 /// `vbi run` with `analysis = "covariance"` (or `--covariance`).
-fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<OutputDir>) -> Result<(), CliError> {
-    use vbi::analysis::{CovarianceSettings, propagate_covariance};
-    let Some((road, settings)) = &loaded.random else {
+fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError> {
+    use vbi::analysis::CovarianceSettings;
+    let simulation = &loaded.simulation;
+    let (vbi_scenario::RoadSettings::Random(settings), Road::Random(_)) = (&loaded.spec.road, simulation.road()) else {
         return Err(CliError::input(
             "covariance analysis needs a random road: add a [road] table with a class or coefficient",
         ));
     };
-    let model = &loaded.model;
-    time_step_warnings(loaded, plan.coefficients.dt);
-    for line in describe(loaded, plan) {
-        println!("{line}");
+    let plan = simulation.plan();
+    time_step_warnings(simulation.model(), plan.coefficients.dt);
+    for line in describe(loaded) {
+        say!("{line}");
     }
-    let references = probe_references(model);
+    let references = simulation.references();
     let cov_settings =
         CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: settings.pade_order };
     let started = std::time::Instant::now();
-    let cov = progress::spinner_while(false, "propagating the covariance", || {
-        propagate_covariance(model, plan, &references, road, &cov_settings)
-    })
-    .map_err(|e| CliError::input(format!("road.analysis = \"covariance\": {e}")))?;
+    let cov = progress::spinner_while(false, "propagating the covariance", || simulation.covariance(&cov_settings))
+        .map_err(|e| CliError::input(format!("road.analysis = \"covariance\": {e}")))?;
     let elapsed = started.elapsed().as_secs_f64();
-    println!(
+    say!(
         "covariance propagation: {} states ({} road-filter states), {} steps in {:.2} ms",
         cov.state_dimension,
         cov.filter_dimension,
@@ -412,7 +416,7 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<OutputDir>) -> R
     );
     for (p, r) in references.iter().enumerate() {
         let max_std = cov.std_deflection[p].iter().copied().fold(0.0, f64::max);
-        println!(
+        say!(
             "probe x = {:.3} m: R_sm = {:.4} mm, max std of deflection {:.4} mm; characteristic I (k = {}) = {:.4}; moment {:.4}",
             r.probe,
             r.max_deflection * 1e3,
@@ -422,24 +426,21 @@ fn run_covariance(loaded: &Loaded, plan: &StepPlan, out: Option<OutputDir>) -> R
             cov.characteristic_moment_impact_factor[p]
         );
     }
-    println!("note: {}", summary::CHARACTERISTIC_NOTE);
-    let first = progress::spinner_while(false, "running sample 0", || {
-        run_once(model, plan, &references, loaded.generator.as_ref(), 0, true)
-    })?;
+    say!("note: {}", summary::CHARACTERISTIC_NOTE);
+    let first = progress::spinner_while(false, "running sample 0", || simulation.run(0))?;
     if let Some(mut output) = out {
-        output.write("history.csv", summary::history_csv(model, plan, &first).as_bytes())?;
+        output.write("history.csv", summary::history_csv(simulation, &first).as_bytes())?;
         output.write(
             "envelope.csv",
             summary::envelope_csv(&cov.time, &cov.front_position, &cov.mean_deflection, &cov.std_deflection).as_bytes(),
         )?;
         output.write("covariance.csv", summary::covariance_csv(&cov).as_bytes())?;
-        let summary =
-            summary::covariance_summary(&loaded.spec.name, model, plan, &loaded.road, &cov, &references, &first);
+        let summary = summary::covariance_summary(&loaded.spec.name, simulation, &loaded.facts, &cov, &first);
         let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         output.write("summary.json", text.as_bytes())?;
         let dir = output.target().to_path_buf();
-        output.publish(Some(&loaded.source.text), loaded.road.seed)?;
-        println!("wrote {}", dir.display());
+        output.publish(Some(&loaded.source.text), loaded.facts.seed)?;
+        say!("wrote {}", dir.display());
     }
     Ok(())
 }

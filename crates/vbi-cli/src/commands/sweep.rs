@@ -2,12 +2,16 @@
 
 use std::path::{Path, PathBuf};
 
-use vbi::analysis::{probe_references, run_monte_carlo};
-use vbi::solve::StepPlan;
+use std::ops::ControlFlow;
 
+use vbi::analysis::probe_references;
+use vbi::simulation::MonteCarloOptions;
+use vbi_output::OutputDir;
+use vbi_output::sweep::SweepTable;
+
+use crate::console::{say, say_raw};
 use crate::error::CliError;
 use crate::load::{load_cell, load_source, overrides, read_source};
-use crate::output::OutputDir;
 use crate::progress;
 
 fn value_text(v: &toml::Value) -> String {
@@ -58,7 +62,7 @@ pub fn sweep(
         let mut ov = base.clone();
         ov.extend(cell.iter().cloned());
         let loaded = load_cell(source.clone(), &ov)?;
-        crate::commands::limits::check_references(&loaded, &probe_references(&loaded.model))?;
+        crate::commands::limits::check_references(&loaded.model, &probe_references(&loaded.model))?;
         crate::commands::limits::check_plan_size(&loaded)?;
         // Every cell's plan is held until the runs: bound their sum too.
         let (bytes, steps) = crate::commands::limits::plan_estimate(&loaded.model)?;
@@ -82,51 +86,25 @@ pub fn sweep(
     if let Some(s) = seed {
         given.insert("seed".into(), s.into());
     }
-    output.set_provenance(serde_json::Value::Object(given), Some(crate::load::effective_text(&source.text, &base)));
+    output.set_provenance(serde_json::Value::Object(given), Some(vbi_scenario::effective_text(&source.text, &base)));
     let plan_bar = progress::bar(loaded_cells.len() as u64, quiet, "step plans");
     let mut built = Vec::with_capacity(loaded_cells.len());
     for loaded in loaded_cells {
-        let plan = StepPlan::new(&loaded.model)?;
+        built.push(loaded.simulation(true)?);
         plan_bar.inc(1);
-        built.push((loaded, plan));
     }
     plan_bar.finish_and_clear();
-    let loaded_cells = built;
-    let total: u64 = loaded_cells.iter().map(|(l, _)| l.spec.samples as u64).sum();
+    let ready_cells = built;
+    let total: u64 = ready_cells.iter().map(|l| l.spec.samples as u64).sum();
     let bar = progress::bar(total, quiet, "sweep");
-    let np = first.model.probes.len();
-    let mut header: Vec<String> = axes.iter().map(|a| a.path.clone()).collect();
-    header.push("samples".into());
-    for k in 1..=np {
-        for f in [
-            "impact_factor_mean",
-            "impact_factor_sem",
-            "impact_factor_std",
-            "impact_factor_p05",
-            "impact_factor_p95",
-            "moment_impact_factor_mean",
-            "moment_impact_factor_sem",
-            "max_dynamic_deflection_mean",
-            "max_static_deflection",
-        ] {
-            header.push(format!("{f}_{k}"));
-        }
-    }
-    header.push("lift_off_samples".into());
-    let mut csv = header.join(",") + "\n";
-    let mut md = format!(
-        "# Sweep of {}\n\nImpact factor I = R_dm/R_sm − 1 at each probe: Monte Carlo mean ± standard error (std).\n\n| {} | samples | {} | lift-off samples |\n|{}\n",
-        first.spec.name,
-        axes.iter().map(|a| a.path.as_str()).collect::<Vec<_>>().join(" | "),
-        (1..=np).map(|k| format!("I at x = {:.2} m", first.model.probes[k - 1])).collect::<Vec<_>>().join(" | "),
-        "---|".repeat(axes.len() + np + 2)
-    );
-    for (cell, (loaded, plan)) in cells.iter().zip(&loaded_cells) {
-        let references = probe_references(&loaded.model);
-        let mc =
-            run_monte_carlo(&loaded.model, plan, &references, loaded.generator.as_ref(), loaded.spec.samples, &|n| {
-                bar.inc(n as u64)
-            })?;
+    let axis_paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
+    let mut table = SweepTable::new(&first.spec.name, &axis_paths, &first.model.probes);
+    let tick = |n: usize| {
+        bar.inc(n as u64);
+        ControlFlow::Continue(())
+    };
+    for (cell, ready) in cells.iter().zip(&ready_cells) {
+        let mc = ready.simulation.monte_carlo(ready.spec.samples, &MonteCarloOptions { progress: Some(&tick) })?;
         // A cell whose statistics are not finite fails the sweep (exit 1), naming the cell,
         // instead of writing NaN into sweep.csv.
         if let Some(p) =
@@ -142,38 +120,15 @@ pub fn sweep(
                 p.impact_factor.std
             )));
         }
-        let mut row: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
-        row.push(mc.samples.to_string());
-        let mut md_row: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
-        md_row.push(mc.samples.to_string());
-        for p in &mc.probes {
-            let s = &p.impact_factor;
-            for x in [
-                s.mean,
-                s.sem,
-                s.std,
-                s.p05,
-                s.p95,
-                p.moment_impact_factor.mean,
-                p.moment_impact_factor.sem,
-                p.max_dynamic_deflection.mean,
-                p.reference.max_deflection,
-            ] {
-                row.push(format!("{x:.6e}"));
-            }
-            md_row.push(format!("{:.4} ± {:.4} ({:.4})", s.mean, s.sem, s.std));
-        }
-        row.push(mc.lift_off_samples.to_string());
-        md_row.push(mc.lift_off_samples.to_string());
-        csv.push_str(&(row.join(",") + "\n"));
-        md.push_str(&format!("| {} |\n", md_row.join(" | ")));
+        let values: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
+        table.push(&values, &mc);
     }
     bar.finish_and_clear();
-    print!("{md}");
-    output.write("sweep.csv", csv.as_bytes())?;
-    output.write("sweep.md", md.as_bytes())?;
-    output.publish(Some(&source.text), first.road.seed)?;
-    println!("wrote {}", dir.display());
+    say_raw!("{}", table.markdown());
+    output.write("sweep.csv", table.csv().as_bytes())?;
+    output.write("sweep.md", table.markdown().as_bytes())?;
+    output.publish(Some(&source.text), first.facts.seed)?;
+    say!("wrote {}", dir.display());
     Ok(())
 }
 

@@ -5,8 +5,8 @@ use vbi_plot::{Section, Table};
 
 use super::{Study, ci, s, table, verdict};
 use crate::error::CliError;
-use crate::output::OutputDir;
-use crate::summary::separation_summary;
+use vbi_output::OutputDir;
+use vbi_output::summary::separation_summary;
 
 /// Cells rerun with unilateral contact.
 const WORST_CELLS: usize = 4;

@@ -5,7 +5,7 @@ use vbi_plot::{Section, Table};
 use super::verdict;
 use super::{LiftOffTally, SPEEDS, Study, ci, f, ov, s, table};
 use crate::error::CliError;
-use crate::output::OutputDir;
+use vbi_output::OutputDir;
 
 /// Example 1 at constant speed on the Poor road: equilibrium against stationary entry,
 /// for the non-stationary and spatial inputs.

@@ -1,16 +1,16 @@
 //! Fig. 12 and Table 5: Example 3 braking, with load transfer (the truck's default),
 //! the rise-time effect and load transfer on against off.
 
-use vbi::analysis::{SummaryStats, probe_references, run_once};
+use vbi::analysis::SummaryStats;
 use vbi::motion::SpeedLaw;
-use vbi::solve::StepPlan;
+
 use vbi_plot::{Band, Chart, LineStyle, Section, Series, Table};
 
 use super::verdict::{self, Verdict};
 use super::{LiftOffTally, PAPER_TABLE5, Study, against_paper, ci, f, figure, ov, s, table};
 use crate::error::CliError;
 use crate::load::{Source, load_source, read_source};
-use crate::output::OutputDir;
+use vbi_output::OutputDir;
 
 /// Rise times of the deceleration, s (the paper's three).
 const RISES: [f64; 3] = [0.6, 0.3, 0.0];
@@ -50,10 +50,8 @@ fn smooth_example3() -> Result<Source, CliError> {
 fn smooth_impact(study: &mut Study, rise: f64, load_transfer: bool) -> Result<f64, CliError> {
     let overrides =
         ov(&[("motion.braking.rise_time", f(rise)), ("vehicle.load_transfer", toml::Value::Boolean(load_transfer))]);
-    let loaded = load_source(smooth_example3()?, &overrides)?;
-    let plan = StepPlan::new(&loaded.model)?;
-    let references = probe_references(&loaded.model);
-    let report = run_once(&loaded.model, &plan, &references, loaded.generator.as_ref(), 0, false)?;
+    let loaded = load_source(smooth_example3()?, &overrides)?.simulation(true)?;
+    let report = loaded.simulation.run_without_history(0)?;
     study.bar.inc(1);
     Ok(report.probes[0].impact_factor)
 }
@@ -92,20 +90,20 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             for (i, fr) in fractions.iter().enumerate() {
                 let c = study.cell("example3", braking(input, *fr, rise))?;
                 cells_total += 1;
-                if c.loaded.model.longitudinal.load_transfer {
+                if c.loaded.simulation.model().longitudinal.load_transfer {
                     with_transfer += 1;
                 }
                 if transfer_moment.is_nan() {
-                    let vehicle = &c.loaded.model.vehicle;
+                    let vehicle = &c.loaded.simulation.model().vehicle;
                     let pitch = vehicle.load_transfer_force();
                     transfer_moment = pitch.iter().fold(0.0f64, |acc, &x| acc + x.abs());
-                    let deceleration = match c.loaded.model.motion.law {
+                    let deceleration = match c.loaded.simulation.model().motion.law {
                         SpeedLaw::Braking { deceleration, .. } => deceleration,
                         _ => f64::NAN,
                     };
                     deceleration_shown = deceleration;
                     if let Some(gain) = vehicle.steady_load_transfer(-deceleration) {
-                        let static_front = vehicle.static_axle_loads(c.loaded.model.gravity)[0];
+                        let static_front = vehicle.static_axle_loads(c.loaded.simulation.model().gravity)[0];
                         front_gain = (gain[0], gain[0] / static_front);
                     }
                 }
@@ -320,10 +318,10 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             }
             for c in &cells {
                 cells_total += 1;
-                if c.loaded.model.longitudinal.load_transfer {
+                if c.loaded.simulation.model().longitudinal.load_transfer {
                     with_transfer += 1;
                 }
-                lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, {}", c.loaded.road.input));
+                lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, {}", c.loaded.facts.input));
             }
             let (st, nn, sp) = (
                 &cells[0].mc.probes[0].impact_factor,

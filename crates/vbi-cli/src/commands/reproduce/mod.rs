@@ -5,18 +5,20 @@ use std::path::Path;
 use std::time::Instant;
 
 use indicatif::ProgressBar;
-use vbi::analysis::{MonteCarloResult, RunReport, SummaryStats, probe_references, run_monte_carlo, run_once};
+use vbi::analysis::{MonteCarloResult, RunReport, SummaryStats};
 use vbi::motion::{Motion, SpeedLaw};
 use vbi::road::WheelSchedule;
 use vbi::road::inputs::{InitialState, InputModel, RandomRoad};
 use vbi::road::spectrum::RoadSpectrum;
-use vbi::solve::StepPlan;
+use vbi::simulation::MonteCarloOptions;
+
 use vbi_plot::{Band, Chart, Figure, LineStyle, Report, Section, Series, Table};
 
+use crate::console::say;
 use crate::error::CliError;
-use crate::load::{Loaded, load_source, read_source};
-use crate::output::OutputDir;
+use crate::load::{Ready, load_source, read_source};
 use crate::progress;
+use vbi_output::OutputDir;
 
 mod contact;
 mod entry;
@@ -84,7 +86,7 @@ fn s(x: &str) -> toml::Value {
 
 /// One Monte Carlo cell: results plus sample 0's history.
 struct Cell {
-    loaded: Loaded,
+    loaded: Ready,
     mc: MonteCarloResult,
     first: RunReport,
 }
@@ -122,15 +124,13 @@ impl Study {
     fn cell(&mut self, example: &str, overrides: Overrides) -> Result<Cell, CliError> {
         let mut all = overrides;
         all.push(("road.samples".into(), toml::Value::Integer(self.samples as i64)));
-        let loaded = load_source(read_source(example)?, &all)?;
-        let plan = StepPlan::new(&loaded.model)?;
-        let references = probe_references(&loaded.model);
-        let first = run_once(&loaded.model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
-        let mc = run_monte_carlo(&loaded.model, &plan, &references, loaded.generator.as_ref(), self.samples, &|_| {})?;
+        let loaded = load_source(read_source(example)?, &all)?.simulation(true)?;
+        let first = loaded.simulation.run(0)?;
+        let mc = loaded.simulation.monte_carlo(self.samples, &MonteCarloOptions::default())?;
         self.cells_run += 1;
-        self.sample_steps += (self.samples * plan.steps()) as f64;
+        self.sample_steps += (self.samples * loaded.simulation.plan().steps()) as f64;
         self.bar.inc(1);
-        if mc.lift_off_samples > 0 && loaded.model.contact == vbi::model::ContactModel::Linear {
+        if mc.lift_off_samples > 0 && loaded.simulation.model().contact == vbi::model::ContactModel::Linear {
             let shown: Vec<String> = all[..all.len() - 1].iter().map(|(k, v)| format!("{k} = {v}")).collect();
             self.lift_cells.push(LiftCell {
                 example: example.to_string(),
@@ -143,11 +143,9 @@ impl Study {
         Ok(Cell { loaded, mc, first })
     }
 
-    fn deterministic(&mut self, example: &str, overrides: Overrides) -> Result<(Loaded, RunReport), CliError> {
-        let loaded = load_source(read_source(example)?, &overrides)?;
-        let plan = StepPlan::new(&loaded.model)?;
-        let references = probe_references(&loaded.model);
-        let report = run_once(&loaded.model, &plan, &references, loaded.generator.as_ref(), 0, true)?;
+    fn deterministic(&mut self, example: &str, overrides: Overrides) -> Result<(Ready, RunReport), CliError> {
+        let loaded = load_source(read_source(example)?, &overrides)?.simulation(true)?;
+        let report = loaded.simulation.run(0)?;
         self.bar.inc(1);
         Ok((loaded, report))
     }
@@ -231,12 +229,11 @@ fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> Option<f64> {
 
 /// The exact mean and covariance of a cell's model and road.
 fn covariance_of(cell: &Cell) -> Result<vbi::analysis::CovarianceResult, CliError> {
-    let (road, settings) =
-        cell.loaded.random.as_ref().ok_or_else(|| CliError::runtime("covariance needs a random road"))?;
-    let plan = StepPlan::new(&cell.loaded.model)?;
-    let references = probe_references(&cell.loaded.model);
+    let vbi_scenario::RoadSettings::Random(settings) = &cell.loaded.spec.road else {
+        return Err(CliError::runtime("covariance needs a random road"));
+    };
     let cs = vbi::analysis::CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: 1 };
-    Ok(vbi::analysis::propagate_covariance(&cell.loaded.model, &plan, &references, road, &cs)?)
+    Ok(cell.loaded.simulation.covariance(&cs)?)
 }
 
 /// Counts the samples in which a wheel lifted off, over the cells of a table.
@@ -487,7 +484,7 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
     };
     out.write("index.html", vbi_plot::render_html(&report).as_bytes())?;
     out.publish(None, Some(1))?;
-    println!(
+    say!(
         "wrote {}/index.html ({} Monte Carlo cells × {} samples, {:.2e} sample-steps, {:.1} s)",
         out_dir.display(),
         study.cells_run,
@@ -585,12 +582,12 @@ fn fig5_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliEr
             });
             k += 1;
             let p = &report.probes[0];
-            omega.push((bearing, loaded.model.bridge.angular_frequencies()[0]));
+            omega.push((bearing, loaded.simulation.model().bridge.angular_frequencies()[0]));
             r_dm.push(p.max_dynamic_deflection * 1e3);
             rows.push(vec![
                 format!("{bearing:.0e}"),
                 format!("{speed}"),
-                format!("{:.3}", loaded.model.bridge.angular_frequencies()[0]),
+                format!("{:.3}", loaded.simulation.model().bridge.angular_frequencies()[0]),
                 format!("{:.3}", p.reference.max_deflection * 1e3),
                 format!("{:.3}", p.max_dynamic_deflection * 1e3),
                 format!("{:.4}", p.impact_factor),
@@ -891,7 +888,7 @@ fn tables_2_4_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section
                 let non = run(study, "nonstationary")?;
                 let spat = run(study, "spatial")?;
                 for c in [&stat, &non, &spat] {
-                    lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, a = {a} m/s², {}", c.loaded.road.input));
+                    lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, a = {a} m/s², {}", c.loaded.facts.input));
                 }
                 let (ss, sn, sp) = (
                     &stat.mc.probes[0].impact_factor,
@@ -1112,7 +1109,7 @@ fn tables_2_4_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section
 fn scaling_section(out: &mut OutputDir, study: &mut Study, iso: &[[Cell; 2]]) -> Result<Section, CliError> {
     let mut rows = Vec::new();
     let mut k = 0;
-    let iso_rms = iso.first().and_then(|c| c[0].loaded.road.rms).unwrap_or(f64::NAN);
+    let iso_rms = iso.first().and_then(|c| c[0].loaded.facts.rms).unwrap_or(f64::NAN);
     let mut paper_rms = f64::NAN;
     let mut grid: Vec<(f64, f64, [SummaryStats; 2], [SummaryStats; 2])> = Vec::new();
     for v0 in SPEEDS {
@@ -1129,7 +1126,7 @@ fn scaling_section(out: &mut OutputDir, study: &mut Study, iso: &[[Cell; 2]]) ->
                         ("road.convention", s("paper")),
                     ]),
                 )?;
-                paper_rms = cell.loaded.road.rms.unwrap_or(f64::NAN);
+                paper_rms = cell.loaded.facts.rms.unwrap_or(f64::NAN);
                 paper.push(cell);
             }
             let (pt_stat, pt_non) = (PAPER_TABLES[1].2[k], PAPER_TABLES[1].3[k]);
@@ -1383,7 +1380,7 @@ fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, C
             rows,
         },
     )?;
-    let omega = cells[0].loaded.model.bridge.angular_frequencies();
+    let omega = cells[0].loaded.simulation.model().bridge.angular_frequencies();
     let worst = omega.iter().zip(PAPER_EXAMPLE2_OMEGA).map(|(w, p)| ((w - p) / p).abs()).fold(0.0, f64::max);
     let shown = omega.iter().map(|w| format!("{w:.2}")).collect::<Vec<_>>().join(", ");
     // The paper prints one decimal: within 0.5 % is agreement to its precision.

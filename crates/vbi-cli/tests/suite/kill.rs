@@ -15,13 +15,11 @@
 //!   records (the files belong to the run it describes); if it is not, a
 //!   `.vbi-partial-*` directory marks the directory as partial.
 
-mod common;
-
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-use common::*;
+use crate::common::*;
 
 fn spawn_run(out: &Path, samples: &str, seed: &str) -> Child {
     vbi()

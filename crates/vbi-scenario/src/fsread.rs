@@ -66,12 +66,12 @@ pub fn open_regular(path: &Path) -> Result<(File, u64), ReadError> {
     // (the path may have been swapped in between).
     let meta = std::fs::metadata(path).map_err(ReadError::Io)?;
     if !meta.is_file() {
-        return Err(ReadError::NotRegular(crate::output::kind_of(&meta)));
+        return Err(ReadError::NotRegular(kind_of(&meta)));
     }
     let file = OpenOptions::new().read(true).custom_flags(libc::O_NONBLOCK).open(path).map_err(ReadError::Io)?;
     let meta = file.metadata().map_err(ReadError::Io)?;
     if !meta.is_file() {
-        return Err(ReadError::NotRegular(crate::output::kind_of(&meta)));
+        return Err(ReadError::NotRegular(kind_of(&meta)));
     }
     Ok((file, meta.len()))
 }
@@ -115,5 +115,26 @@ mod tests {
         assert!(matches!(read_bounded(&path, 9), Err(ReadError::TooLarge { len: 10, limit: 9 })));
         assert_eq!(read_bounded(&path, 10).unwrap(), b"0123456789");
         let _ = std::fs::remove_file(&path);
+    }
+}
+
+/// What kind of thing `meta` describes, for messages.
+pub fn kind_of(meta: &std::fs::Metadata) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    let t = meta.file_type();
+    if t.is_file() {
+        "a regular file"
+    } else if t.is_dir() {
+        "a directory"
+    } else if t.is_fifo() {
+        "a FIFO (named pipe)"
+    } else if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a regular file"
     }
 }

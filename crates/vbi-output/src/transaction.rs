@@ -108,27 +108,6 @@ fn at(path: &Path, what: &str, e: io::Error) -> io::Error {
     io::Error::new(e.kind(), format!("{what} `{}`: {e}", path.display()))
 }
 
-/// What kind of thing `meta` describes, for messages.
-pub fn kind_of(meta: &fs::Metadata) -> &'static str {
-    use std::os::unix::fs::FileTypeExt;
-    let t = meta.file_type();
-    if t.is_file() {
-        "a regular file"
-    } else if t.is_dir() {
-        "a directory"
-    } else if t.is_fifo() {
-        "a FIFO (named pipe)"
-    } else if t.is_char_device() {
-        "a character device"
-    } else if t.is_block_device() {
-        "a block device"
-    } else if t.is_socket() {
-        "a socket"
-    } else {
-        "not a regular file"
-    }
-}
-
 /// Check that `target` can be an output directory: absent (it will be created) or a
 /// directory. Everything else is named in the error.
 pub fn check_target(target: &Path) -> io::Result<()> {
@@ -146,7 +125,7 @@ pub fn check_target(target: &Path) -> io::Result<()> {
         Err(e) => Err(at(target, "cannot inspect", e)),
         Ok(link) => match fs::metadata(target) {
             Ok(m) if m.is_dir() => Ok(()),
-            Ok(m) => bad(format!("it is {}", kind_of(&m))),
+            Ok(m) => bad(format!("it is {}", vbi_scenario::fsread::kind_of(&m))),
             Err(e) if link.file_type().is_symlink() && e.raw_os_error() == Some(libc::ELOOP) => {
                 bad("it is a symbolic link loop".into())
             }
@@ -409,7 +388,7 @@ fn remove_if_present(path: &Path) -> io::Result<()> {
 /// The files the manifest at `path` lists (plain names only); empty when there is no
 /// readable manifest.
 fn earlier_files(path: &Path) -> Vec<String> {
-    let Ok(bytes) = crate::fsread::read_bounded(path, MANIFEST_LIMIT) else { return Vec::new() };
+    let Ok(bytes) = vbi_scenario::fsread::read_bounded(path, MANIFEST_LIMIT) else { return Vec::new() };
     let Ok(v) = serde_json::from_slice::<serde_json::Value>(&bytes) else { return Vec::new() };
     v["files"]
         .as_array()

@@ -1,8 +1,6 @@
 //! `vbi modes`, `vbi check`, `vbi examples` and `vbi road`, run as a user would.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 
 /// `vbi modes --json` prints exactly one JSON object with the two arrays, nothing else.
 /// Example 2's frequencies: model notes §2/§8 ("our independent FE check gives 38.98,

@@ -3,13 +3,11 @@
 //! changed, staging debris is removed (on SIGINT/SIGTERM by the run itself, after a
 //! kill by the next run), and `vbi plot` draws only what the manifest vouches for.
 
-mod common;
-
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::*;
+use crate::common::*;
 
 /// A run into a used directory once kept the earlier run's covariance.csv and
 /// envelope.csv, unlisted, and `vbi plot` drew them (and the earlier figures stayed).

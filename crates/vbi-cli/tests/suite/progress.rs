@@ -3,11 +3,9 @@
 //! captured output stay clean). The terminal is a pseudo-terminal made by util-linux's
 //! `script`; where it is missing, that half is skipped (said on stderr).
 
-mod common;
-
 use std::process::Command;
 
-use common::*;
+use crate::common::*;
 
 /// Run `vbi ARGS` under a pseudo-terminal and return what it drew (stdout and stderr
 /// together, as the terminal shows them); `None` when `script` is not available.

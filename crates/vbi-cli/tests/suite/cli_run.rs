@@ -1,11 +1,9 @@
 //! `vbi run --out`, `vbi sweep`, `vbi plot`: the files written and what is in them.
 
-mod common;
-
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 
 /// A number field of a JSON object that must be present and finite.

@@ -2,12 +2,10 @@
 //! exits with code 2, names what is wrong, does not panic, and writes no output file.
 //! Run-time failures (a result that cannot be written) exit with code 1.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use common::*;
+use crate::common::*;
 
 /// The corpus of the scenario crate: `crates/vbi-scenario/tests/bad/*.toml`, each with
 /// its expected key path on the first line (`# expect: <key path>` or `syntax`), as

@@ -1,27 +1,10 @@
-//! summary.json, history.csv, samples.csv and envelope.csv.
+//! summary.json, history.csv, samples.csv, envelope.csv and covariance.csv.
 
 use serde_json::{Value, json};
 use vbi::analysis::{CovarianceResult, MonteCarloResult, ProbeResult, RunReport, SummaryStats};
-use vbi::model::Model;
-use vbi::solve::StepPlan;
+use vbi::simulation::Simulation;
 
-/// Facts about the road used, for reports.
-#[derive(Debug, Clone)]
-pub struct RoadFacts {
-    /// One-line description.
-    pub description: String,
-    /// Input model name ("smooth", "spatial", ...).
-    pub input: String,
-    /// RMS roughness of the spectrum used, m (None for deterministic roads).
-    pub rms: Option<f64>,
-    /// RMS of the same class under the other convention, m.
-    pub rms_other_convention: Option<(String, f64)>,
-    /// Seed.
-    pub seed: Option<u64>,
-    /// Trailing-wheel model of the time-domain inputs ("pade" or "exact"; None for the
-    /// other roads).
-    pub trailing: Option<String>,
-}
+pub use crate::road_facts::RoadFacts;
 
 fn stats_json(s: &SummaryStats) -> Value {
     json!({"mean": s.mean, "std": s.std, "sem": s.sem, "p05": s.p05, "p50": s.p50,
@@ -44,7 +27,8 @@ fn probe_json(p: &ProbeResult) -> Value {
 }
 
 /// The common header of every summary.
-fn header(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts) -> serde_json::Map<String, Value> {
+fn header(name: &str, simulation: &Simulation, road: &RoadFacts) -> serde_json::Map<String, Value> {
+    let (model, plan) = (simulation.model(), simulation.plan());
     let omega = model.bridge.angular_frequencies();
     let loads = model.vehicle.static_axle_loads(model.gravity);
     let mut m = serde_json::Map::new();
@@ -172,8 +156,8 @@ fn single_separation_json(contact: &vbi::solve::contact::ContactRecord) -> Value
 }
 
 /// summary.json of a single run.
-pub fn single_summary(name: &str, model: &Model, plan: &StepPlan, road: &RoadFacts, report: &RunReport) -> Value {
-    let mut m = header(name, model, plan, road);
+pub fn single_summary(name: &str, simulation: &Simulation, road: &RoadFacts, report: &RunReport) -> Value {
+    let mut m = header(name, simulation, road);
     m.insert("samples".into(), json!(1));
     m.insert("probes".into(), Value::Array(report.probes.iter().map(probe_json).collect()));
     m.insert(
@@ -198,13 +182,12 @@ pub fn single_summary(name: &str, model: &Model, plan: &StepPlan, road: &RoadFac
 /// sample 0 (its lift-off events are listed).
 pub fn monte_carlo_summary(
     name: &str,
-    model: &Model,
-    plan: &StepPlan,
+    simulation: &Simulation,
     road: &RoadFacts,
     mc: &MonteCarloResult,
     first_sample: &RunReport,
 ) -> Value {
-    let mut m = header(name, model, plan, road);
+    let mut m = header(name, simulation, road);
     m.insert("samples".into(), json!(mc.samples));
     let probes = mc
         .probes
@@ -250,7 +233,8 @@ fn csv_number(x: f64) -> String {
 /// history.csv: time, front_axle_position, speed, deflection_k (m, down) per probe,
 /// moment_k (N·m) per probe, contact_force_j (N) and elevation_j (m) per wheel, then
 /// every DOF.
-pub fn history_csv(model: &Model, plan: &StepPlan, report: &RunReport) -> String {
+pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
+    let (model, plan) = (simulation.model(), simulation.plan());
     let h = &report.history;
     let mut out = String::new();
     let mut cols = vec!["time".to_string(), "front_axle_position".into(), "speed".into()];
@@ -373,14 +357,13 @@ pub const CHARACTERISTIC_NOTE: &str = "characteristic impact factor = max_t(mean
 /// summary.json of a covariance run.
 pub fn covariance_summary(
     name: &str,
-    model: &Model,
-    plan: &StepPlan,
+    simulation: &Simulation,
     road: &RoadFacts,
     cov: &CovarianceResult,
-    references: &[vbi::analysis::StaticReference],
     first_sample: &RunReport,
 ) -> Value {
-    let mut m = header(name, model, plan, road);
+    let mut m = header(name, simulation, road);
+    let references = simulation.references();
     m.insert("analysis".into(), json!("covariance"));
     m.insert("samples".into(), json!(0));
     m.insert("characteristic_k".into(), json!(cov.characteristic_k));

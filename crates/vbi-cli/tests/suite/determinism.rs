@@ -2,9 +2,7 @@
 //! habit 8): each Monte Carlo sample has its own random stream derived from (seed,
 //! index), and the statistics are reduced in a fixed order.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 
 fn run_with_threads(threads: &str, out: &std::path::Path, seed: &str) {
     let o = run(vbi()

@@ -9,13 +9,11 @@
 //! complete run: every file listed, every hash matching, nothing unlisted (no stale
 //! file, no lock file, no staging directory), and the file set of one of the four runs.
 
-mod common;
-
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::process::Stdio;
 
-use common::*;
+use crate::common::*;
 
 /// SHA-256 by coreutils' `sha256sum`, independent of vbi's.
 fn sha256sum(path: &Path) -> String {

@@ -1,0 +1,14 @@
+//! The `vbi` command's integration tests, one test binary (one link instead of nine).
+//! Run one group with `cargo test --release -p vbi-cli --test suite MODULE::`.
+
+mod common;
+
+mod bad_input;
+mod cli_info;
+mod cli_run;
+mod concurrent_output;
+mod determinism;
+mod kill;
+mod output_transaction;
+mod progress;
+mod reproduce_report;

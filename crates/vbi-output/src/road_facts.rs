@@ -1,0 +1,70 @@
+//! What the outputs say about the road: its description, RMS and seed.
+
+use vbi::road::inputs::{InputModel, RandomRoad};
+use vbi::road::spectrum::{Convention, SpectrumShape};
+
+/// Facts about the road used, for reports.
+#[derive(Debug, Clone)]
+pub struct RoadFacts {
+    /// One-line description.
+    pub description: String,
+    /// Input model name ("smooth", "spatial", ...).
+    pub input: String,
+    /// RMS roughness of the spectrum used, m (None for deterministic roads).
+    pub rms: Option<f64>,
+    /// RMS of the same class under the other convention, m.
+    pub rms_other_convention: Option<(String, f64)>,
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Trailing-wheel model of the time-domain inputs ("pade" or "exact"; None for the
+    /// other roads).
+    pub trailing: Option<String>,
+}
+
+impl RoadFacts {
+    /// A perfectly smooth road.
+    pub fn smooth() -> Self {
+        Self::deterministic("smooth road".into(), "smooth")
+    }
+
+    /// A measured profile, described by `label` (e.g. "measured profile PATH").
+    pub fn measured(label: String) -> Self {
+        Self::deterministic(label, "measured")
+    }
+
+    fn deterministic(description: String, input: &str) -> Self {
+        Self { description, input: input.into(), rms: None, rms_other_convention: None, seed: None, trailing: None }
+    }
+
+    /// A random road; `class` is the class as the scenario names it ("C", "poor"),
+    /// `None` when the roughness coefficient was given instead.
+    pub fn random(road: &RandomRoad, class: Option<&str>) -> Self {
+        let sp = road.spectrum;
+        let other = match sp.convention {
+            Convention::Iso => Convention::Paper,
+            Convention::Paper => Convention::Iso,
+        };
+        let class = class.map(str::to_string).unwrap_or_else(|| format!("Gd(n0) = {:.3e} m³", sp.coefficient));
+        let time_domain = matches!(road.model, InputModel::Nonstationary | InputModel::Stationary);
+        let description =
+            format!(
+                "random road, class {class}, {} convention, {} spectrum, input `{}`, initial `{}`",
+                sp.convention.name(),
+                match sp.shape {
+                    SpectrumShape::Shaped { cutoff } => format!("shaped (n_c = {cutoff} cycles/m)"),
+                    SpectrumShape::PowerLaw { n_min, n_max, waviness } =>
+                        format!("ISO power law (w = {waviness}, {n_min}–{n_max} cycles/m)"),
+                },
+                road.model.name(),
+                road.initial.name(),
+            ) + &if time_domain { format!(", trailing wheels `{}`", road.trailing.name()) } else { String::new() };
+        Self {
+            description,
+            input: road.model.name().to_string(),
+            rms: Some(sp.rms()),
+            rms_other_convention: Some((other.name().to_string(), sp.with_convention(other).rms())),
+            seed: Some(road.seed),
+            trailing: time_domain.then(|| road.trailing.name().to_string()),
+        }
+    }
+}
