@@ -28,7 +28,7 @@ fn every_example_builds() {
     names.sort();
     for name in names {
         let spec = example(&name);
-        let model = spec.build().unwrap_or_else(|e| panic!("{name}: {}", e.render_plain()));
+        let model = spec.build_model().unwrap_or_else(|e| panic!("{name}: {}", e.render_plain()));
         assert_eq!(model.bridge.mode_count(), spec.bridge.modes, "{name}");
         assert_eq!(model.probes, spec.probes, "{name}");
         assert_eq!(model.vehicle.name, spec.vehicle_model, "{name}");
@@ -50,7 +50,7 @@ fn every_example_builds() {
 /// beam, so only the mesh (20 elements per span) differs.
 #[test]
 fn example2_frequencies_match_the_model_notes() {
-    let model = example("example2.toml").build().unwrap();
+    let model = example("example2.toml").build_model().unwrap();
     let expected = [38.98, 47.63, 75.24, 152.10];
     let got = model.bridge.angular_frequencies();
     for (g, e) in got.iter().zip(expected) {
@@ -64,7 +64,7 @@ fn example2_frequencies_match_the_model_notes() {
 #[test]
 fn example1_truck_weighs_what_the_model_notes_say() {
     let spec = example("example1.toml");
-    let model = spec.build().unwrap();
+    let model = spec.build_model().unwrap();
     let loads = model.vehicle.static_axle_loads(spec.gravity);
     let total: f64 = loads.iter().sum();
     assert!((total - 263.5e3).abs() <= 0.0005 * 263.5e3, "W = {total} N");

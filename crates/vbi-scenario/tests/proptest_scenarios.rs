@@ -211,7 +211,7 @@ proptest! {
                 prop_assert_eq!(spec.samples, 1);
             }
         }
-        let model = spec.build().map_err(|e| TestCaseError::fail(format!("{}\n{text}", e.render_plain())))?;
+        let model = spec.build_model().map_err(|e| TestCaseError::fail(format!("{}\n{text}", e.render_plain())))?;
         prop_assert!((model.bridge.length() - g.length()).abs() <= 1e-12 * g.length());
         let omega = model.bridge.angular_frequencies();
         prop_assert_eq!(omega.len(), g.modes);
@@ -264,7 +264,7 @@ proptest! {
         };
         let outcome = catch_unwind(AssertUnwindSafe(|| match parse_scenario(&text, "generated.toml") {
             Ok(spec) => {
-                let _ = spec.build();
+                let _ = spec.build_model();
                 None
             }
             Err(e) => {
