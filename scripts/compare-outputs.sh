@@ -3,6 +3,7 @@
 #
 #   scripts/compare-outputs.sh BASE_REF [WORKDIR]
 #
+# Every built-in example and every file in examples/ goes through the commands below.
 # Builds the release binary of BASE_REF (a git commit, branch or tag) in a temporary
 # worktree and the binary of the working tree, runs every built-in example through the
 # commands below with both, and compares the payloads byte for byte:
@@ -12,7 +13,7 @@
 #   vbi run EXAMPLE --covariance --out   (the examples whose road allows it)
 #   vbi modes EXAMPLE --json
 #   vbi road --class C --out FILE, vbi road --wheel-inputs EXAMPLE --out FILE
-#   vbi sweep EXAMPLE --samples 20       sweep.csv, sweep.md
+#   vbi sweep EXAMPLE --samples 8        sweep.csv, sweep.md (the examples with a [sweep])
 #   vbi reproduce --samples 50           every CSV table of the report
 #
 # The `vbi_version` field, the manifest's timestamps and its hashes of the binary are
@@ -40,23 +41,27 @@ echo "building $base_ref ..." >&2
 echo "building the working tree ..." >&2
 (cd "$root" && cargo build --release -q -p vbi-cli)
 base_bin="$work/base-target/release/vbi"
-new_bin="$root/target/release/vbi"
+new_bin="${CARGO_TARGET_DIR:-$root/target}/release/vbi"
 
 run_all() {
     local bin=$1 out=$2
     rm -rf "$out"
     mkdir -p "$out"
     local examples
-    examples=$("$bin" examples | awk 'NF && $1 !~ /:$/ {print $1}' | grep -E '^example')
+    # The built-in examples, and the example files of the repository (two carry a [sweep]).
+    examples="$("$bin" examples | awk 'NF {print $1}' | grep -E '^example') $(ls "$root"/examples/*.toml)"
     for example in $examples; do
-        "$bin" run "$example" --quiet --out "$out/run-$example" >/dev/null
-        "$bin" run "$example" --quiet --covariance --out "$out/cov-$example" >/dev/null 2>&1 ||
-            rm -rf "$out/cov-$example"
-        "$bin" modes "$example" --json >"$out/modes-$example.json"
-        "$bin" road --wheel-inputs "$example" --out "$out/wheels-$example.csv" >/dev/null 2>&1 ||
-            rm -f "$out/wheels-$example.csv"
-        "$bin" sweep "$example" --quiet --samples 20 --out "$out/sweep-$example" >/dev/null 2>&1 ||
-            rm -rf "$out/sweep-$example"
+        local name
+        name=$(basename "$example" .toml)
+        if [[ $example == *.toml ]]; then name="file-$name"; fi
+        "$bin" run "$example" --quiet --out "$out/run-$name" >/dev/null
+        "$bin" run "$example" --quiet --covariance --out "$out/cov-$name" >/dev/null 2>&1 ||
+            rm -rf "$out/cov-$name"
+        "$bin" modes "$example" --json >"$out/modes-$name.json"
+        "$bin" road --wheel-inputs "$example" --out "$out/wheels-$name.csv" >/dev/null 2>&1 ||
+            rm -f "$out/wheels-$name.csv"
+        "$bin" sweep "$example" --quiet --samples 8 --out "$out/sweep-$name" >/dev/null 2>&1 ||
+            rm -rf "$out/sweep-$name"
     done
     "$bin" road --class C --length 200 --out "$out/road-C.csv" >/dev/null
     "$bin" road --coefficient 1e-5 --convention paper --spectrum iso --seed 7 \

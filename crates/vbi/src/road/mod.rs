@@ -8,6 +8,7 @@
 //! Monte Carlo run only swaps the generator's sample index.
 
 pub mod config;
+pub mod input_moments;
 pub mod inputs;
 pub mod profile;
 mod spatial_plan;

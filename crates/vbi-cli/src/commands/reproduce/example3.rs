@@ -385,10 +385,10 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         (xs, ours, paper)
     };
     let mut trend_rows = Vec::new();
-    let by_v0 = super::levels_of(&grid5, &|g| g.1);
-    let by_class = super::levels_of(&grid5, &|g| g.0 as f64);
+    let by_v0 = super::tables::levels_of(&grid5, &|g| g.1);
+    let by_class = super::tables::levels_of(&grid5, &|g| g.0 as f64);
     let (x, o, p) = pick(&|g| g.0 as f64);
-    trend_rows.extend(super::trend_row(
+    trend_rows.extend(super::tables::trend_row(
         study,
         "Table 5, I against road class",
         "Example 3",
@@ -399,7 +399,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         ("at v0 = 5, 10, 15", &by_v0),
     ));
     let (x, o, p) = pick(&|g| g.1);
-    trend_rows.extend(super::trend_row(
+    trend_rows.extend(super::tables::trend_row(
         study,
         "Table 5, I against v0",
         "Example 3",
@@ -414,7 +414,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         Table {
             id: "table5_trends".into(),
             caption: "Trends of Table 5: least-squares slope of the cell means against the road class (Good = 0 … Very Poor = 3) or v0 (m/s), pooled over the other, with its 95 % interval; the same slope through the paper's values".into(),
-            header: super::trend_header("trend"),
+            header: super::tables::trend_header("trend"),
             rows: trend_rows,
         },
     )?;

@@ -1,0 +1,227 @@
+//! Example 1: Fig. 5 (bearing stiffness) and Figs. 6–7 (stationary against non-stationary).
+
+use super::*;
+
+/// Fig. 5: Example 1 at constant speed for the two bearing stiffnesses.
+pub(super) fn fig5_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliError> {
+    let mut chart = Chart::new(
+        "Fig. 5: Example 1, constant speed, smooth road",
+        "front-axle position (m)",
+        "mid-span deflection, down (mm)",
+    );
+    let mut rows = Vec::new();
+    let mut k = 0;
+    let (mut omega, mut r_dm) = (Vec::new(), Vec::new());
+    for speed in [10.0, 20.0] {
+        for (bearing, label) in [(1e9, "k = 1e9 N/m"), (1e8, "k = 1e8 N/m")] {
+            let (loaded, report) = study.deterministic(
+                "example1_smooth",
+                ov(&[
+                    ("motion.initial_speed", f(speed)),
+                    ("motion.acceleration", f(0.0)),
+                    ("bridge.bearing_stiffness", f(bearing)),
+                ]),
+            )?;
+            let h = &report.history;
+            chart.series.push(Series {
+                label: format!("{label}, {speed} m/s"),
+                x: h.front_position.clone(),
+                y: mm(&h.deflection[0]),
+                style: if speed < 15.0 { LineStyle::Solid } else { LineStyle::Dashed },
+                color: Some(k % 2),
+            });
+            k += 1;
+            let p = &report.probes[0];
+            omega.push((bearing, loaded.simulation.model().bridge.angular_frequencies()[0]));
+            r_dm.push(p.max_dynamic_deflection * 1e3);
+            rows.push(vec![
+                format!("{bearing:.0e}"),
+                format!("{speed}"),
+                format!("{:.3}", loaded.simulation.model().bridge.angular_frequencies()[0]),
+                format!("{:.3}", p.reference.max_deflection * 1e3),
+                format!("{:.3}", p.max_dynamic_deflection * 1e3),
+                format!("{:.4}", p.impact_factor),
+            ]);
+        }
+    }
+    let pick = |b: f64| omega.iter().find(|(k, _)| *k == b).map(|(_, w)| *w).unwrap_or(f64::NAN);
+    let (w_stiff, w_soft) = (pick(1e9), pick(1e8));
+    let (lo, hi) = r_dm.iter().fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
+    // Criterion: the mid-ranges agree within 25 %.
+    let ratio = (lo + hi) / (PAPER_DEFLECTION.0 + PAPER_DEFLECTION.1);
+    let deflection_verdict = if (0.8..=1.25).contains(&ratio) { Verdict::Matches } else { Verdict::Fails };
+    study.find(
+        deflection_verdict,
+        format!(
+            "Example 1 deflections: ours {lo:.2}–{hi:.2} mm on the smooth road, {:.1}–{:.1}× the paper's printed {:.2}–{:.2} mm",
+            lo / PAPER_DEFLECTION.1,
+            hi / PAPER_DEFLECTION.0,
+            PAPER_DEFLECTION.0,
+            PAPER_DEFLECTION.1
+        ),
+    );
+    let fig = figure(
+        out,
+        "fig5",
+        "Fig. 5: Example 1 mid-span deflection at constant speed, two bearing stiffnesses",
+        &chart,
+    )?;
+    let t = table(
+        out,
+        Table {
+            id: "fig5_table".into(),
+            caption: "Example 1, smooth road, constant speed: R_sm, R_dm and I".into(),
+            header: vec![
+                "bearing k (N/m)".into(),
+                "speed (m/s)".into(),
+                "ω1 (rad/s)".into(),
+                "R_sm (mm)".into(),
+                "R_dm (mm)".into(),
+                "I".into(),
+            ],
+            rows,
+        },
+    )?;
+    Ok(Section {
+        heading: "Fig. 5 — Example 1, elastomeric bearings".into(),
+        paragraphs: vec![format!(
+            "Smooth road, the 5-DOF truck at constant speed. The soft bearings (1e8 N/m) lower ω1 from {w_stiff:.2} to {w_soft:.2} rad/s. The paper compares with Chen et al. (2002) but gives no bearing stiffness; 1e9 N/m is the model notes' default and 1e8 N/m the soft case. <b>Deflections:</b> our maximum dynamic deflections are {lo:.2}–{hi:.2} mm, {:.1}–{:.1}× the paper's printed 1.53–1.73 mm for Example 1; its static W·L³/48EI for its own bridge and truck is about 15.4 mm (model notes §7), so we compare impact factors. The paper's printed deflections against ours (criterion: mid-ranges within 25 %): <b>{}</b>.",
+            lo / PAPER_DEFLECTION.1,
+            hi / PAPER_DEFLECTION.0,
+            deflection_verdict.word()
+        )],
+        figures: vec![fig],
+        tables: vec![t],
+    })
+}
+
+/// Figs. 6 and 7: stationary against non-stationary, Example 1 accelerating.
+pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(Section, ()), CliError> {
+    let mut figures = Vec::new();
+    let mut rows = Vec::new();
+    // Largest |Monte Carlo − exact| of the mean and of the std (mm), and the largest exact std.
+    let (mut dev_mean, mut dev_std, mut peak_std) = (0.0f64, 0.0f64, 0.0f64);
+    let mut values = Vec::new();
+    for (id, caption, a, class, paper) in [
+        ("fig6a", "Fig. 6(a): Example 1, 10 m/s at 4 m/s², Average road", 4.0, "average", [0.127, 0.212]),
+        ("fig6b", "Fig. 6(b): Example 1, 10 m/s at 4 m/s², Poor road", 4.0, "poor", [0.213, 0.323]),
+        (
+            "fig7",
+            "Fig. 7: Example 1, 10 m/s at 6 m/s², Average road (paper values from Table 3)",
+            6.0,
+            "average",
+            [0.195, 0.246],
+        ),
+    ] {
+        let mut cells = Vec::new();
+        for input in ["stationary", "nonstationary"] {
+            cells.push(study.cell(
+                "example1",
+                ov(&[
+                    ("motion.initial_speed", f(10.0)),
+                    ("motion.acceleration", f(a)),
+                    ("road.class", s(class)),
+                    ("road.input", s(input)),
+                ]),
+            )?);
+        }
+        let mut chart = deflection_chart(caption, &[("stationary", &cells[0]), ("non-stationary", &cells[1])], 0);
+        // The exact covariance envelope beside the Monte Carlo one (mean ± std).
+        for (k, (label, cell)) in [("stationary", &cells[0]), ("non-stationary", &cells[1])].iter().enumerate() {
+            let cov = covariance_of(cell)?;
+            let (m, sd) = (mm(&cov.mean_deflection[0]), mm(&cov.std_deflection[0]));
+            let (mc_m, mc_sd) = (mm(&cell.mc.envelope_mean[0]), mm(&cell.mc.envelope_std[0]));
+            for (j, &x) in cell.mc.front_position.iter().enumerate() {
+                let exact_m = interpolate(&cov.front_position, &m, x);
+                let exact_sd = interpolate(&cov.front_position, &sd, x);
+                if let (Some(em), Some(es)) = (exact_m, exact_sd) {
+                    dev_mean = dev_mean.max((mc_m[j] - em).abs());
+                    dev_std = dev_std.max((mc_sd[j] - es).abs());
+                    peak_std = peak_std.max(es);
+                }
+            }
+            for (sign, which) in [(1.0, "+"), (-1.0, "−")] {
+                chart.series.push(Series {
+                    label: if sign > 0.0 { format!("{label}: exact covariance mean ± std") } else { String::new() },
+                    x: cov.front_position.clone(),
+                    y: m.iter().zip(&sd).map(|(a, b)| a + sign * b).collect(),
+                    style: LineStyle::Dotted,
+                    color: Some(k),
+                });
+                let _ = which;
+            }
+        }
+        figures.push(figure(out, id, caption, &chart)?);
+        let (st, non) = (&cells[0].mc.probes[0].impact_factor, &cells[1].mc.probes[0].impact_factor);
+        for (label, stats, p) in [("stationary", st, paper[0]), ("non-stationary", non, paper[1])] {
+            let v = verdict::value(stats, p);
+            values.push(v);
+            study.find(
+                v,
+                format!(
+                    "{id}, {label}: the paper's I = {p:.3} against our single samples' p05–p95 {:.3}–{:.3}",
+                    stats.p05, stats.p95
+                ),
+            );
+        }
+        rows.push(vec![
+            id.to_string(),
+            format!("{a}"),
+            class.to_string(),
+            ci(st),
+            format!("{:.3}", paper[0]),
+            verdict::value_cell(st, paper[0]),
+            ci(non),
+            format!("{:.3}", paper[1]),
+            verdict::value_cell(non, paper[1]),
+            format!("{:.3}", cells[0].first.probes[0].impact_factor),
+            format!("{:.3}", cells[1].first.probes[0].impact_factor),
+        ]);
+    }
+    let std_error = 1.0 / (2.0 * study.samples as f64).sqrt();
+    let t = table(
+        out,
+        Table {
+            id: "fig67_table".into(),
+            caption: "Impact factors of Figs. 6–7: Monte Carlo mean ± 95 % half-width and the single sample drawn"
+                .into(),
+            header: vec![
+                "figure".into(),
+                "a (m/s²)".into(),
+                "road".into(),
+                "stationary I".into(),
+                "paper".into(),
+                "paper inside p05–p95?".into(),
+                "non-stationary I".into(),
+                "paper".into(),
+                "paper inside p05–p95?".into(),
+                "stationary, sample 0".into(),
+                "non-stationary, sample 0".into(),
+            ],
+            rows,
+        },
+    )?;
+    Ok((
+        Section {
+            heading: "Figs. 6 and 7 — stationary against non-stationary inputs".into(),
+            paragraphs: vec![
+                "The paper's Fig. 6 reports I = 0.127 (stationary) and 0.212 (non-stationary) on the Average road and 0.213 and 0.323 on the Poor road, from one realization each. The solid lines are one sample of each model; the shaded bands are the Monte Carlo mean ± one standard deviation over the samples, pointwise in time; the dotted lines are the same mean ± std computed exactly, without sampling, by propagating the covariance of the coupled system and its input filters (docs/covariance.md).".into(),
+                format!(
+                    "<b>Monte Carlo against exact, measured:</b> over the six curves the largest deviation of the Monte Carlo mean from the exact mean is {dev_mean:.3} mm and of the Monte Carlo std from the exact std {dev_std:.3} mm, that is {:.1} % and {:.1} % of the largest exact std ({peak_std:.2} mm). A std estimated from {} samples has a relative standard error of about 1/√(2n) = {:.1} %.",
+                    100.0 * dev_mean / peak_std,
+                    100.0 * dev_std / peak_std,
+                    study.samples,
+                    100.0 * std_error
+                ),
+                format!(
+                    "<b>The paper's values:</b> {} of {} lie inside the p05–p95 of our single samples (table below).",
+                    verdict::count(&values, Verdict::Matches),
+                    values.len()
+                ),
+            ],
+            figures,
+            tables: vec![t],
+        },
+        (),
+    ))
+}
