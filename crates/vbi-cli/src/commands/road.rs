@@ -114,11 +114,7 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
     let n = profile.elevation.len() as f64;
     let mean = profile.elevation.iter().sum::<f64>() / n;
     let rms = (profile.elevation.iter().map(|z| (z - mean) * (z - mean)).sum::<f64>() / n).sqrt();
-    let mut text = String::with_capacity(profile.elevation.len() * 28);
-    text.push_str("x,elevation\n");
-    for (k, z) in profile.elevation.iter().enumerate() {
-        text.push_str(&format!("{:.6},{:.9e}\n", profile.start + k as f64 * profile.step, z));
-    }
+    let text = vbi_output::road::profile_csv(&profile);
     write_atomic(&args.out, text.as_bytes())?;
     say!("{}", spectrum.summary());
     say!("profile: {} points over {} m (dx = {} m), seed {}", profile.elevation.len(), args.length, args.dx, seed);
@@ -152,18 +148,7 @@ fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
     let points = plan.schedule.point_count();
     // What the run integrates: with a run-up entry, the tail of the run-up's inputs.
     let (e, _, _) = vbi::analysis::wheel_inputs(simulation.model(), plan, simulation.generator(), 0)?;
-    let mut text = String::from("time");
-    for j in 1..=nw {
-        text.push_str(&format!(",wheel_{j}"));
-    }
-    text.push('\n');
-    for n in 0..points {
-        text.push_str(&format!("{:.6}", plan.schedule.times[n]));
-        for j in 0..nw {
-            text.push_str(&format!(",{:.9e}", e[n * nw + j]));
-        }
-        text.push('\n');
-    }
+    let text = vbi_output::road::wheel_inputs_csv(&plan.schedule.times[..points], &e, nw);
     write_atomic(&args.out, text.as_bytes())?;
     say!("road: {}", loaded.facts.description);
     if let Some(rms) = loaded.facts.rms {
