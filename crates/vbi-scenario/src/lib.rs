@@ -389,21 +389,34 @@ fn validate_sweep(
 
 impl ScenarioSpec {
     /// Build the numerical model: the bridge's FE model and modes
-    /// ([`Bridge::build`]), the vehicle from the library's defaults with the
-    /// scenario's parameter overrides ([`VehicleSpec::with_defaults`],
-    /// [`VehicleSpec::set_parameter`], [`VehicleSpec::build`]), and a check that the
-    /// run ends ([`vbi::motion::run_duration`]). A [`VbiError`] becomes a diagnostic
-    /// pointing at the table it concerns.
+    /// ([`Bridge::build`]), the vehicle from the library's defaults of
+    /// [`ScenarioSpec::vehicle_model`] with the scenario's parameter overrides
+    /// ([`vbi::vehicle::VehicleKind::defaults`], [`vbi::vehicle::ParameterInfo::set`],
+    /// [`VehicleSpec::build`]), and a check that the run ends
+    /// ([`vbi::motion::run_duration`]). A [`VbiError`] becomes a diagnostic pointing at
+    /// the table it concerns.
     pub fn build(&self) -> Result<Model, ScenarioError> {
         let bridge = Bridge::build(&self.bridge).map_err(|e| self.numerics_error("bridge", e))?;
-        let mut vehicle_spec = VehicleSpec::with_defaults(&self.vehicle_model).ok_or_else(|| {
+        let kind = vehicle_table::model_of(&self.vehicle_model).ok_or_else(|| {
             self.numerics_error(
                 "vehicle",
                 VbiError::Vehicle(format!("the library has no vehicle model \"{}\"", self.vehicle_model)),
             )
         })?;
+        let mut vehicle_spec = kind.defaults();
         for (name, value) in &self.vehicle_parameters {
-            vehicle_spec.set_parameter(name, *value).map_err(|e| self.numerics_error("vehicle", e))?;
+            let info = kind.parameters().iter().find(|p| p.name == name).ok_or_else(|| {
+                let allowed: Vec<&str> = kind.parameters().iter().map(|p| p.name).collect();
+                self.numerics_error(
+                    "vehicle",
+                    VbiError::Vehicle(format!(
+                        "{}: unknown parameter `{name}`; allowed: {}",
+                        kind.name(),
+                        allowed.join(", ")
+                    )),
+                )
+            })?;
+            info.set(&mut vehicle_spec, *value);
         }
         let vehicle = vehicle_spec.build().map_err(|e| self.numerics_error("vehicle", e))?;
         vbi::motion::run_duration(&self.motion, bridge.length(), vehicle.wheelbase(), &self.run_length)

@@ -1,128 +1,64 @@
 //! Validated road settings of a scenario (the `[road]` table).
 //!
-//! These mirror the numerics' `vbi::road::spectrum` and `vbi::road::inputs` types
-//! (being written concurrently); `RandomRoadSettings::to_numerics` will convert them
-//! once those land (see the `INTEGRATION:` note below).
+//! A random road is the numerics' own [`RandomRoad`] (spectrum, input model, initial
+//! state, seed, grid, tyre patch, trailing wheels), with what is genuinely the
+//! scenario's around it: the class name as written (for reports), the analysis method
+//! and its settings. The words of the file (`"average"`, `"nonstationary"`, `"pade"` …)
+//! are parsed here, in `validate::road`, into the numerics' types.
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-/// Low cut-off of the shaped spectrum, cycles/m (default 0.011; model notes §6).
-pub const DEFAULT_CUTOFF: f64 = 0.011;
-/// Lower spatial frequency of the ISO power law, cycles/m (default 0.011).
-pub const DEFAULT_N_MIN: f64 = 0.011;
-/// Upper spatial frequency of the ISO power law, cycles/m (default 2.83).
-pub const DEFAULT_N_MAX: f64 = 2.83;
-/// Waviness exponent w of the ISO power law Gd(n0)·(n/n0)^−w (default 2).
-pub const DEFAULT_WAVINESS: f64 = 2.0;
-/// Grid step of the spatial road profile, m (default 0.05).
-pub const DEFAULT_GRID_STEP: f64 = 0.05;
+pub use vbi::road::inputs::{DEFAULT_GRID_STEP, InitialState, InputModel, RandomRoad, TrailingWheels};
+pub use vbi::road::spectrum::{
+    Convention, DEFAULT_CUTOFF, DEFAULT_N_MAX, DEFAULT_N_MIN, DEFAULT_WAVINESS, RoadClass, RoadSpectrum, SpectrumShape,
+};
+
 /// Default seed of the random road.
 pub const DEFAULT_SEED: u64 = 1;
 /// Default k of the characteristic value mean + k·σ (1.645: the 95 % fractile of a
 /// normal law).
 pub const DEFAULT_CHARACTERISTIC_K: f64 = 1.645;
 
-/// Road class names accepted by `road.class`, with Gd(n0) in m³ (n0 = 0.1 cycles/m).
+/// Road class names accepted by `road.class`, with their ISO 8608 class (Gd(n0) =
+/// 16e-6·4^k m³ for class k, n0 = 0.1 cycles/m, [`RoadClass::coefficient`]).
 ///
-/// ISO 8608 classes A–H have Gd(n0) = 16e-6·4^k (the geometric mean of each class);
-/// the paper's "good", "average", "poor" and "very poor" (its Table 1) are A, B, C and D
+/// The paper's "good", "average", "poor" and "very poor" (its Table 1) are A, B, C and D
 /// (model notes §6). Matching is case-insensitive.
-pub const ROAD_CLASSES: [(&str, f64); 12] = [
-    ("A", 16e-6),
-    ("B", 64e-6),
-    ("C", 256e-6),
-    ("D", 1024e-6),
-    ("E", 4096e-6),
-    ("F", 16384e-6),
-    ("G", 65536e-6),
-    ("H", 262144e-6),
-    ("good", 16e-6),
-    ("average", 64e-6),
-    ("poor", 256e-6),
-    ("very-poor", 1024e-6),
+pub const ROAD_CLASSES: [(&str, RoadClass); 12] = [
+    ("A", RoadClass::A),
+    ("B", RoadClass::B),
+    ("C", RoadClass::C),
+    ("D", RoadClass::D),
+    ("E", RoadClass::E),
+    ("F", RoadClass::F),
+    ("G", RoadClass::G),
+    ("H", RoadClass::H),
+    ("good", RoadClass::A),
+    ("average", RoadClass::B),
+    ("poor", RoadClass::C),
+    ("very-poor", RoadClass::D),
 ];
 
 /// Gd(n0) of a class name, m³; `None` if unknown. Case-insensitive; "very poor" and
-/// "very_poor" are accepted for "very-poor" (as in `vbi::road::spectrum`).
+/// "very_poor" are accepted for "very-poor".
 pub fn class_coefficient(name: &str) -> Option<f64> {
-    class_entry(name).map(|(_, c)| c)
+    class_entry(name).map(|(_, c)| c.coefficient())
 }
 
-/// The canonical class name and its Gd(n0).
-pub(crate) fn class_entry(name: &str) -> Option<(&'static str, f64)> {
+/// The canonical class name and its class.
+pub(crate) fn class_entry(name: &str) -> Option<(&'static str, RoadClass)> {
     let normalized = name.trim().replace([' ', '_'], "-");
     ROAD_CLASSES.iter().find(|(n, _)| n.eq_ignore_ascii_case(&normalized)).copied()
 }
 
-/// Which constants scale the PSD (model notes §6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ConventionSetting {
-    /// ISO 8608: n0 = 0.1 cycles/m (default).
-    Iso,
-    /// The paper's Eqs. 15 and 20: n0 = 1/(2π), b = n0·√Gd (≈ 0.36× the ISO RMS).
-    Paper,
-}
-
-/// Shape of the displacement PSD.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SpectrumShapeSetting {
-    /// G(n) = Gd(n0)·n0²/(n² + n_c²) (`spectrum = "shaped"`, the default; paper Eq. 12).
-    Shaped {
-        /// Low cut-off n_c, cycles/m (default 0.011).
-        cutoff: f64,
-    },
-    /// G(n) = Gd(n0)·(n/n0)^−w on [n_min, n_max] (`spectrum = "iso"`).
-    PowerLaw {
-        /// Lower frequency, cycles/m (default 0.011).
-        n_min: f64,
-        /// Upper frequency, cycles/m (default 2.83).
-        n_max: f64,
-        /// Waviness w (default 2).
-        waviness: f64,
-    },
-}
-
-/// The road's PSD.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RoadSpectrumSettings {
-    /// The class name as written (normalized: `"C"`, `"poor"` …), if a class was given.
+/// How the scenario named the road's PSD, for reports (the PSD itself is
+/// [`RandomRoadSettings::road`]`.spectrum`).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct SpectrumLabel {
+    /// The class name as written (normalized: `"C"`, `"poor"` …), if a class was given
+    /// (`None` for `road.coefficient`).
     pub class: Option<String>,
-    /// Gd(n0), m³ (from the class or `road.coefficient`).
-    pub coefficient: f64,
-    /// Scaling convention (default ISO).
-    pub convention: ConventionSetting,
-    /// Shape (default shaped, n_c = 0.011 cycles/m).
-    pub shape: SpectrumShapeSetting,
-}
-
-/// How the wheel inputs are generated from the PSD (model notes §6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum InputModelSetting {
-    /// One profile q(x) along the path, sampled under every wheel (default).
-    Spatial,
-    /// The paper's time-domain filter with the true speed v(t) and a Padé delay.
-    Nonstationary,
-    /// The same filter with v frozen at the initial speed (the paper's baseline).
-    Stationary,
-}
-
-/// Initial state of the time-domain / spatial filters.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum InitialStateSetting {
-    /// Drawn from the stationary law (default).
-    Stationary,
-    /// Zero, as in the paper's Fig. 2.
-    Zero,
-}
-
-/// Trailing wheels of the time-domain inputs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TrailingSetting {
-    /// The paper's first-order Padé delay, Eq. 24 (default).
-    Pade,
-    /// The exact delay: the road the front wheel saw at the same point.
-    Exact,
 }
 
 /// How the statistics are obtained.
@@ -136,21 +72,18 @@ pub enum AnalysisMethod {
 }
 
 /// A random road with its generation and analysis settings.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RandomRoadSettings {
-    /// The PSD.
-    pub spectrum: RoadSpectrumSettings,
-    /// Wheel-input model (default spatial).
-    pub model: InputModelSetting,
-    /// Initial state (default stationary).
-    pub initial: InitialStateSetting,
-    /// Seed of the random streams (default 1; same as [`crate::ScenarioSpec::seed`]).
-    pub seed: u64,
-    /// Grid step of the spatial profile, m (default 0.05, at most 0.05).
-    pub grid_step: f64,
-    /// Tyre contact length of the moving-average filter on the spatial profile, m
-    /// (`None`, the default: no filter; spatial input only).
-    pub patch_length: Option<f64>,
+    /// The numerics' road: the PSD (Gd(n0) from the class or `road.coefficient`,
+    /// convention default ISO, shape default shaped with n_c = 0.011 cycles/m), the
+    /// wheel-input model (default spatial), the initial state (default stationary), the
+    /// seed (default 1; same as [`crate::ScenarioSpec::seed`]), the grid step (m,
+    /// default 0.05, at most 0.05), the tyre patch length (m, default none; spatial
+    /// input only) and the trailing wheels of the time-domain inputs (default Padé; the
+    /// spatial model's are always exact).
+    pub road: RandomRoad,
+    /// The class name as written, for reports.
+    pub spectrum: SpectrumLabel,
     /// Monte Carlo (default) or covariance propagation.
     pub analysis: AnalysisMethod,
     /// k of the characteristic value mean + k·σ (default 1.645).
@@ -158,9 +91,6 @@ pub struct RandomRoadSettings {
     /// Order (1–3) of the Padé delay that stands for the trailing wheels' exact delay
     /// when `analysis = "covariance"` is used with `input = "spatial"` (default 1).
     pub pade_order: usize,
-    /// How `nonstationary` and `stationary` give the trailing wheels' inputs (default
-    /// Padé; the spatial model's trailing wheels are always exact).
-    pub trailing: TrailingSetting,
 }
 
 /// The road of a scenario.
@@ -204,39 +134,29 @@ impl RoadSettings {
     }
 }
 
+/// Field by field (the numerics' `RandomRoad` has no `PartialEq`).
+impl PartialEq for RandomRoadSettings {
+    fn eq(&self, other: &Self) -> bool {
+        let (a, b) = (&self.road, &other.road);
+        a.spectrum == b.spectrum
+            && a.model == b.model
+            && a.initial == b.initial
+            && a.seed == b.seed
+            && a.grid_step == b.grid_step
+            && a.patch_length == b.patch_length
+            && a.trailing == b.trailing
+            && self.spectrum == other.spectrum
+            && self.analysis == other.analysis
+            && self.characteristic_k == other.characteristic_k
+            && self.pade_order == other.pade_order
+    }
+}
+
 impl RandomRoadSettings {
-    /// The numerics' description of this random road.
-    pub fn to_numerics(&self) -> vbi::road::inputs::RandomRoad {
-        use vbi::road::{inputs, spectrum};
-        let convention = match self.spectrum.convention {
-            ConventionSetting::Iso => spectrum::Convention::Iso,
-            ConventionSetting::Paper => spectrum::Convention::Paper,
-        };
-        let shape = match self.spectrum.shape {
-            SpectrumShapeSetting::Shaped { cutoff } => spectrum::SpectrumShape::Shaped { cutoff },
-            SpectrumShapeSetting::PowerLaw { n_min, n_max, waviness } => {
-                spectrum::SpectrumShape::PowerLaw { n_min, n_max, waviness }
-            }
-        };
-        inputs::RandomRoad {
-            spectrum: spectrum::RoadSpectrum { coefficient: self.spectrum.coefficient, convention, shape },
-            model: match self.model {
-                InputModelSetting::Spatial => inputs::InputModel::Spatial,
-                InputModelSetting::Nonstationary => inputs::InputModel::Nonstationary,
-                InputModelSetting::Stationary => inputs::InputModel::Stationary,
-            },
-            initial: match self.initial {
-                InitialStateSetting::Stationary => inputs::InitialState::Stationary,
-                InitialStateSetting::Zero => inputs::InitialState::Zero,
-            },
-            seed: self.seed,
-            grid_step: self.grid_step,
-            patch_length: self.patch_length,
-            trailing: match self.trailing {
-                TrailingSetting::Pade => inputs::TrailingWheels::Pade,
-                TrailingSetting::Exact => inputs::TrailingWheels::Exact,
-            },
-        }
+    /// The numerics' description of this random road (a copy of
+    /// [`RandomRoadSettings::road`]).
+    pub fn to_numerics(&self) -> RandomRoad {
+        self.road.clone()
     }
 }
 
@@ -252,6 +172,7 @@ mod tests {
         for (k, letter) in ["A", "B", "C", "D", "E", "F", "G", "H"].iter().enumerate() {
             let expected = 16e-6 * 4f64.powi(k as i32);
             let got = class_coefficient(letter).unwrap();
+            assert_eq!(got, RoadClass::ALL[k].coefficient());
             assert!((got - expected).abs() <= 1e-12 * expected, "{letter}: {got} vs {expected}");
             assert_eq!(class_coefficient(&letter.to_lowercase()), Some(got));
         }

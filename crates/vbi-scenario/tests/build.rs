@@ -35,8 +35,8 @@ fn every_example_builds() {
         let w = model.bridge.angular_frequencies();
         assert!(w.windows(2).all(|p| p[0] <= p[1]) && w[0] > 0.0, "{name}: {w:?}");
         // The scenario's mirror of the vehicle defaults is the library's.
-        let library = vbi::vehicle::VehicleSpec::with_defaults(&spec.vehicle_model).unwrap();
-        let mut library = library;
+        let kind = vbi::vehicle::VehicleKind::ALL.into_iter().find(|k| k.name() == spec.vehicle_model).unwrap();
+        let mut library = kind.defaults();
         for (k, v) in &spec.vehicle_parameters {
             library.set_parameter(k, *v).unwrap();
         }

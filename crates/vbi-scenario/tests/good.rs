@@ -6,10 +6,8 @@ use std::path::{Path, PathBuf};
 
 use vbi::bridge::{DampingModel, SectionProperties, SectionVariation, Support};
 use vbi::motion::{RunLength, SpeedLaw};
-use vbi::vehicle::VehicleSpec;
-use vbi_scenario::road::{
-    AnalysisMethod, ConventionSetting, InitialStateSetting, InputModelSetting, RandomRoadSettings, SpectrumShapeSetting,
-};
+use vbi::vehicle::{VehicleKind, VehicleSpec};
+use vbi_scenario::road::{AnalysisMethod, Convention, InitialState, InputModel, RandomRoadSettings, SpectrumShape};
 use vbi_scenario::{ErrorKind, RoadSettings, ScenarioSpec, parse_scenario, parse_scenario_with_overrides};
 
 const MINIMAL: &str = "\
@@ -129,14 +127,14 @@ fn example1_is_the_papers_first_bridge() {
     assert_eq!(spec.probes, vec![15.0]);
     let road = random(&spec);
     assert_eq!(road.spectrum.class.as_deref(), Some("average"));
-    assert_eq!(road.spectrum.coefficient, 64e-6, "average = ISO B (paper Table 1)");
-    assert_eq!(road.spectrum.convention, ConventionSetting::Iso);
-    assert_eq!(road.spectrum.shape, SpectrumShapeSetting::Shaped { cutoff: 0.011 });
-    assert_eq!(road.model, InputModelSetting::Nonstationary);
-    assert_eq!(road.initial, InitialStateSetting::Stationary);
-    assert_eq!((road.grid_step, road.patch_length), (0.05, None));
+    assert_eq!(road.road.spectrum.coefficient, 64e-6, "average = ISO B (paper Table 1)");
+    assert_eq!(road.road.spectrum.convention, Convention::Iso);
+    assert_eq!(road.road.spectrum.shape, SpectrumShape::Shaped { cutoff: 0.011 });
+    assert_eq!(road.road.model, InputModel::Nonstationary);
+    assert_eq!(road.road.initial, InitialState::Stationary);
+    assert_eq!((road.road.grid_step, road.road.patch_length), (0.05, None));
     assert_eq!((road.analysis, road.characteristic_k), (AnalysisMethod::MonteCarlo, 1.645));
-    assert_eq!((spec.samples, spec.seed, road.seed), (100, 1, 1));
+    assert_eq!((spec.samples, spec.seed, road.road.seed), (100, 1, 1));
 }
 
 #[test]
@@ -163,7 +161,7 @@ fn example2_is_the_stepped_three_span_beam() {
         .collect();
     assert_eq!(ei, vec![1.96e9, 3.92e9, 1.96e9]);
     assert_eq!(spec.probes, vec![10.0, 30.0]);
-    assert_eq!(random(&spec).spectrum.coefficient, 256e-6);
+    assert_eq!(random(&spec).road.spectrum.coefficient, 256e-6);
 }
 
 /// Example 3's stand-in deck (model notes §2): d(x) = 1.0 + 0.8·(1 − |x − x_s|/6.4)²
@@ -271,7 +269,7 @@ fn vehicle_models_and_parameters() {
     let e = parse_scenario(&bad, "").unwrap_err();
     assert_eq!(e.key_path(), Some("vehicle.parameters.j"));
     assert!(e.help_text().unwrap().contains("did you mean `J`?"), "{e:?}");
-    for model in VehicleSpec::MODEL_NAMES {
+    for model in VehicleKind::ALL.map(VehicleKind::name) {
         let text = format!("{MINIMAL}\n[vehicle]\nmodel = \"{model}\"\n");
         assert_eq!(parse_ok(&text, "").vehicle_model, model);
     }
@@ -304,24 +302,24 @@ fn road_variants() {
     let spec = parse_ok(&iso, "");
     let r = random(&spec);
     assert_eq!(r.spectrum.class, None);
-    assert_eq!(r.spectrum.coefficient, 1e-4);
-    assert_eq!(r.spectrum.shape, SpectrumShapeSetting::PowerLaw { n_min: 0.05, n_max: 2.83, waviness: 2.5 });
-    assert_eq!(r.spectrum.convention, ConventionSetting::Paper);
-    assert_eq!((r.model, r.initial), (InputModelSetting::Spatial, InitialStateSetting::Zero));
-    assert_eq!((r.seed, spec.seed, spec.samples), (42, 42, 7));
-    assert_eq!((r.patch_length, r.grid_step, r.characteristic_k), (Some(0.2), 0.02, 2.0));
+    assert_eq!(r.road.spectrum.coefficient, 1e-4);
+    assert_eq!(r.road.spectrum.shape, SpectrumShape::PowerLaw { n_min: 0.05, n_max: 2.83, waviness: 2.5 });
+    assert_eq!(r.road.spectrum.convention, Convention::Paper);
+    assert_eq!((r.road.model, r.road.initial), (InputModel::Spatial, InitialState::Zero));
+    assert_eq!((r.road.seed, spec.seed, spec.samples), (42, 42, 7));
+    assert_eq!((r.road.patch_length, r.road.grid_step, r.characteristic_k), (Some(0.2), 0.02, 2.0));
     assert!(spec.warnings.is_empty());
     // The ISO power law with a time-domain input is allowed, with a warning.
     let iso_time = format!("{MINIMAL}\n[road]\nclass = \"B\"\nspectrum = \"iso\"\ninput = \"stationary\"\n");
     let spec = parse_ok(&iso_time, "");
-    assert_eq!(random(&spec).model, InputModelSetting::Stationary);
+    assert_eq!(random(&spec).road.model, InputModel::Stationary);
     assert_eq!(spec.warnings.len(), 1);
     assert_eq!(spec.warnings[0].key_path(), Some("road.spectrum"));
     // Letters are case-insensitive and normalized.
     let c = format!("{MINIMAL}\n[road]\nclass = \"c\"\n");
     let r = parse_ok(&c, "");
     assert_eq!(random(&r).spectrum.class.as_deref(), Some("C"));
-    assert_eq!(random(&r).model, InputModelSetting::Spatial, "spatial is the default input");
+    assert_eq!(random(&r).road.model, InputModel::Spatial, "spatial is the default input");
     // Covariance analysis with a time-domain input.
     let cov = format!("{MINIMAL}\n[road]\nclass = \"B\"\ninput = \"nonstationary\"\nanalysis = \"covariance\"\n");
     assert_eq!(random(&parse_ok(&cov, "")).analysis, AnalysisMethod::Covariance);
@@ -365,7 +363,7 @@ fn overrides_replace_and_create_values() {
     )
     .unwrap_or_else(|e| panic!("{}", e.render_plain()));
     assert_eq!(spec.motion.initial_speed, 15.0);
-    assert_eq!(random(&spec).spectrum.coefficient, 256e-6);
+    assert_eq!(random(&spec).road.spectrum.coefficient, 256e-6);
     assert_eq!((spec.samples, spec.seed), (5, 9));
     assert_eq!(spec.bridge.supports[0].vertical_stiffness, Some(1e8));
     assert_eq!(spec.vehicle_parameters, vec![("kf".to_string(), 2.0e6)]);

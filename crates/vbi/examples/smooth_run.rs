@@ -5,12 +5,12 @@
 use vbi::bridge::{Bridge, paper};
 use vbi::model::Model;
 use vbi::motion::{Motion, SpeedLaw};
-use vbi::vehicle::VehicleSpec;
+use vbi::vehicle::VehicleKind;
 use vbi::{Road, Simulation};
 
 fn main() -> Result<(), vbi::VbiError> {
     let bridge = Bridge::build(&paper::example1_spec(Some(1e9)))?;
-    let truck = VehicleSpec::with_defaults("truck-5dof").expect("a built-in model").build()?;
+    let truck = VehicleKind::Truck5Dof.defaults().build()?;
     // 10 m/s, braking at 5 m/s² from 12 m after a 0.3 s rise; load transfer is on.
     let motion = Motion {
         start: 0.0,

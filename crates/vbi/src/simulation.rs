@@ -7,13 +7,13 @@
 //! use vbi::motion::{Motion, SpeedLaw};
 //! use vbi::model::Model;
 //! use vbi::road::inputs::{InputModel, RandomRoad};
-//! use vbi::road::spectrum::RoadSpectrum;
+//! use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 //! use vbi::simulation::{MonteCarloOptions, Road, Simulation};
-//! use vbi::vehicle::VehicleSpec;
+//! use vbi::vehicle::VehicleKind;
 //!
 //! // The paper's Example 1: a 30 m span on bearings, its truck at 10 m/s.
 //! let bridge = Bridge::build(&paper::example1_spec(Some(1e9))).unwrap();
-//! let truck = VehicleSpec::with_defaults("truck-5dof").unwrap().build().unwrap();
+//! let truck = VehicleKind::Truck5Dof.defaults().build().unwrap();
 //! let motion = Motion { start: 0.0, initial_speed: 10.0, law: SpeedLaw::Constant };
 //! let model = Model::new(bridge, truck, motion, vec![15.0]);
 //!
@@ -23,7 +23,7 @@
 //! assert!(run.probes[0].impact_factor.abs() < 0.2);
 //!
 //! // A Poor (ISO C) road: 128 Monte Carlo samples.
-//! let road = RandomRoad::new(RoadSpectrum::from_class("C").unwrap(), InputModel::Nonstationary, 1);
+//! let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), InputModel::Nonstationary, 1);
 //! let random = Simulation::new(model, Road::Random(road)).unwrap();
 //! let mc = random.monte_carlo(128, &MonteCarloOptions::default()).unwrap();
 //! assert!(mc.probes[0].impact_factor.mean > run.probes[0].impact_factor);

@@ -217,6 +217,23 @@ impl Ctx {
         }
     }
 
+    /// An optional word of `table` (matched as by [`Ctx::word`]) as its value, or
+    /// `default` if the key is absent: the file's words become typed values here.
+    pub fn choice_or<T: Copy>(
+        &self,
+        path: &str,
+        value: Option<&S<String>>,
+        table: &[(&'static str, T)],
+        default: T,
+    ) -> Res<T> {
+        let Some(value) = value else {
+            return Ok(default);
+        };
+        let names: Vec<&'static str> = table.iter().map(|(name, _)| *name).collect();
+        let word = self.word(path, value, &names)?;
+        Ok(table.iter().find(|(name, _)| *name == word).map_or(default, |(_, t)| *t))
+    }
+
     /// A required key is missing from the table at `table_span`.
     pub fn missing(
         &self,

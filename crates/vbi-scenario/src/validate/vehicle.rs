@@ -1,6 +1,6 @@
 //! `[vehicle]`: model, gravity and parameter overrides.
 
-use vbi::vehicle::VehicleSpec;
+use vbi::vehicle::{ParameterKind, VehicleKind, VehicleSpec};
 
 use std::ops::Range;
 
@@ -10,7 +10,7 @@ use super::{Lower, Quantity, Res, Warnings, q};
 use crate::document::Ctx;
 use crate::error::{ErrorKind, quoted_list, suggest};
 use crate::raw::{RawVehicle, S};
-use crate::vehicle_table::{ParameterKind, parameters_of};
+use crate::vehicle_table::MODELS;
 
 const GRAVITY: Quantity = q("gravity", "m/s²", Lower::Positive, 100.0);
 const SHARE: Quantity = q("the front axle's share of the longitudinal force", "", Lower::NonNegative, 1.0);
@@ -22,7 +22,7 @@ pub(crate) const CONTACTS: [&str; 2] = ["linear", "unilateral"];
 pub(crate) const ENTRY_STATES: [&str; 2] = ["equilibrium", "stationary"];
 
 /// Default vehicle model.
-pub(crate) const DEFAULT_MODEL: &str = "truck-5dof";
+pub(crate) const DEFAULT_MODEL: VehicleKind = VehicleKind::Truck5Dof;
 
 pub(crate) struct VehicleOut {
     pub spec: VehicleSpec,
@@ -63,20 +63,19 @@ pub(crate) fn default_load_transfer(model: &str) -> bool {
 pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut Warnings) -> Res<VehicleOut> {
     let raw = raw.map(S::into_inner);
     let model_raw = raw.as_ref().and_then(|r| r.model.as_ref());
-    let model: &'static str = ctx.word_or("vehicle.model", model_raw, &VehicleSpec::MODEL_NAMES, DEFAULT_MODEL)?;
+    let kind = ctx.choice_or("vehicle.model", model_raw, &MODELS, DEFAULT_MODEL)?;
+    let model = kind.name();
     let gravity =
         ctx.num_or("vehicle.gravity", raw.as_ref().and_then(|r| r.gravity.as_ref()), vbi::STANDARD_GRAVITY, &GRAVITY)?;
-    let allowed = parameters_of(model).unwrap_or(&[]);
-    let names: Vec<&str> = allowed.iter().map(|(n, _)| *n).collect();
-    let mut spec = VehicleSpec::with_defaults(model).ok_or_else(|| {
-        ctx.error(ErrorKind::InvalidValue, "vehicle.model", None, format!("no defaults for model `{model}`"), "", None)
-    })?;
+    let allowed = kind.parameters();
+    let names: Vec<&str> = allowed.iter().map(|p| p.name).collect();
+    let mut spec = kind.defaults();
     let mut parameters = Vec::new();
     if let Some(table) = raw.as_ref().and_then(|r| r.parameters.as_ref()) {
         for (name, value) in table.get_ref() {
             let n = name.get_ref().as_str();
             let path = format!("vehicle.parameters.{n}");
-            let Some(&(canonical, kind)) = allowed.iter().find(|(a, _)| *a == n) else {
+            let Some(info) = allowed.iter().find(|p| p.name == n) else {
                 let suggestion = suggest(n, names.iter().copied());
                 let mut help = match suggestion {
                     Some(s) => format!("did you mean `{s}`? "),
@@ -95,10 +94,9 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut War
                     Some(help),
                 ));
             };
-            let x = ctx.num(&path, value, &quantity_of(kind))?;
-            spec.set_parameter(canonical, x)
-                .map_err(|e| ctx.error(ErrorKind::InvalidValue, &path, Some(value.span()), e.to_string(), "", None))?;
-            parameters.push((canonical.to_string(), x));
+            let x = ctx.num(&path, value, &quantity_of(info.kind))?;
+            info.set(&mut spec, x);
+            parameters.push((info.name.to_string(), x));
         }
     }
     let raw_ref = raw.as_ref();
@@ -205,7 +203,7 @@ pub(crate) fn check_entry(
     span: Option<Range<usize>>,
     road: &crate::road::RoadSettings,
 ) -> Res<()> {
-    use crate::road::{InitialStateSetting, RoadSettings};
+    use crate::road::{InitialState, RoadSettings};
     if entry != EntryState::Stationary {
         return Ok(());
     }
@@ -220,7 +218,7 @@ pub(crate) fn check_entry(
              profile that covers it"
                 .into(),
         )),
-        RoadSettings::Random(r) if r.initial == InitialStateSetting::Zero => Err(ctx.conflict(
+        RoadSettings::Random(r) if r.road.initial == InitialState::Zero => Err(ctx.conflict(
             "vehicle.entry_state",
             span,
             "`vehicle.entry_state` = \"stationary\" contradicts `road.initial` = \"zero\": a vehicle in its \

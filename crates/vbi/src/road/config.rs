@@ -1,5 +1,9 @@
 //! The random roads' configuration: which wheel-input model, how the trailing wheels
 //! see the road, and the filters' initial state.
+//!
+//! The scenario words for these values (`"spatial"`, `"pade"`, `"zero"` …) are parsed
+//! by `vbi-scenario`; [`InputModel::name`] and the other `name` methods give them back
+//! for output.
 
 /// Default grid step of spatial profiles, m (model notes §6: dx ≤ 0.05 m).
 pub const DEFAULT_GRID_STEP: f64 = 0.05;
@@ -19,20 +23,6 @@ pub enum InputModel {
 }
 
 impl InputModel {
-    /// Canonical names, in declaration order.
-    pub const NAMES: &[&str] = &["spatial", "nonstationary", "stationary", "smooth"];
-
-    /// Parse a name (case-insensitive; `non-stationary` is accepted).
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name.trim().to_ascii_lowercase().as_str() {
-            "spatial" => Some(Self::Spatial),
-            "nonstationary" | "non-stationary" | "non_stationary" => Some(Self::Nonstationary),
-            "stationary" => Some(Self::Stationary),
-            "smooth" => Some(Self::Smooth),
-            _ => None,
-        }
-    }
-
     /// The canonical name.
     pub fn name(self) -> &'static str {
         match self {
@@ -63,18 +53,6 @@ pub enum TrailingWheels {
 }
 
 impl TrailingWheels {
-    /// Canonical names, in declaration order.
-    pub const NAMES: &[&str] = &["pade", "exact"];
-
-    /// Parse `"pade"` (or `"padé"`) or `"exact"` (case-insensitive).
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name.trim().to_lowercase().as_str() {
-            "pade" | "padé" => Some(Self::Pade),
-            "exact" => Some(Self::Exact),
-            _ => None,
-        }
-    }
-
     /// The canonical name.
     pub fn name(self) -> &'static str {
         match self {
@@ -95,18 +73,6 @@ pub enum InitialState {
 }
 
 impl InitialState {
-    /// Canonical names.
-    pub const NAMES: &[&str] = &["stationary", "zero"];
-
-    /// Parse `"stationary"` or `"zero"` (case-insensitive).
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name.trim().to_ascii_lowercase().as_str() {
-            "stationary" => Some(Self::Stationary),
-            "zero" => Some(Self::Zero),
-            _ => None,
-        }
-    }
-
     /// The canonical name.
     pub fn name(self) -> &'static str {
         match self {

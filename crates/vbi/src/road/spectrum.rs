@@ -45,35 +45,74 @@ pub const DEFAULT_N_MAX: f64 = 2.83;
 /// Default waviness w of the power-law spectrum (dimensionless).
 pub const DEFAULT_WAVINESS: f64 = 2.0;
 
+/// An ISO 8608 roughness class, A (smoothest) to H.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RoadClass {
+    /// Gd(n0) = 16e-6 m³ (the paper's "good").
+    A,
+    /// Gd(n0) = 64e-6 m³ (the paper's "average").
+    B,
+    /// Gd(n0) = 256e-6 m³ (the paper's "poor").
+    C,
+    /// Gd(n0) = 1024e-6 m³ (the paper's "very poor").
+    D,
+    /// Gd(n0) = 4096e-6 m³.
+    E,
+    /// Gd(n0) = 16384e-6 m³.
+    F,
+    /// Gd(n0) = 65536e-6 m³.
+    G,
+    /// Gd(n0) = 262144e-6 m³.
+    H,
+}
+
+impl RoadClass {
+    /// The classes A–H in order.
+    pub const ALL: [RoadClass; 8] = [Self::A, Self::B, Self::C, Self::D, Self::E, Self::F, Self::G, Self::H];
+
+    /// Gd(n0) of the class, m³: the geometric mean `16e-6·4^k` of class k (A = 0 … H = 7).
+    pub fn coefficient(self) -> f64 {
+        16e-6 * 4f64.powi(self as i32)
+    }
+
+    /// The class letter.
+    pub fn letter(self) -> char {
+        (b'A' + self as u8) as char
+    }
+}
+
 /// Names accepted by [`class_coefficient`] (case-insensitive): the ISO 8608 classes
 /// A–H and the paper's Table 1 names (good = A, average = B, poor = C, very-poor = D).
 pub const CLASS_NAMES: &[&str] = &["A", "B", "C", "D", "E", "F", "G", "H", "good", "average", "poor", "very-poor"];
 
-/// Gd(n0) of a roughness class, m³: ISO 8608 class k (A = 0 … H = 7) has the geometric
-/// mean `16e-6·4^k`; the paper's names map to A–D. Case-insensitive; `"very poor"` and
-/// `"very_poor"` are accepted for `"very-poor"`. `None` for an unknown name.
+/// Gd(n0) of a roughness class by name, m³ ([`RoadClass::coefficient`]); the paper's
+/// names map to A–D. Case-insensitive; `"very poor"` and `"very_poor"` are accepted for
+/// `"very-poor"`. `None` for an unknown name.
+///
+/// For the CLI's `vbi road --class` flag; scenarios parse their class names in
+/// `vbi-scenario` and pass a [`RoadClass`] or a coefficient.
 pub fn class_coefficient(name: &str) -> Option<f64> {
     let lower = name.trim().to_ascii_lowercase();
-    let index = match lower.as_str() {
-        "a" | "good" => 0,
-        "b" | "average" => 1,
-        "c" | "poor" => 2,
-        "d" | "very-poor" | "very poor" | "very_poor" => 3,
-        "e" => 4,
-        "f" => 5,
-        "g" => 6,
-        "h" => 7,
+    let class = match lower.as_str() {
+        "a" | "good" => RoadClass::A,
+        "b" | "average" => RoadClass::B,
+        "c" | "poor" => RoadClass::C,
+        "d" | "very-poor" | "very poor" | "very_poor" => RoadClass::D,
+        "e" => RoadClass::E,
+        "f" => RoadClass::F,
+        "g" => RoadClass::G,
+        "h" => RoadClass::H,
         _ => return None,
     };
-    Some(16e-6 * 4f64.powi(index))
+    Some(class.coefficient())
 }
 
 /// The ISO 8608 class letter whose geometric mean equals `coefficient` (to 1e-9
 /// relative), if any.
 pub fn class_letter(coefficient: f64) -> Option<char> {
-    (0..8).find_map(|k| {
-        let gd = 16e-6 * 4f64.powi(k);
-        ((coefficient - gd).abs() <= 1e-9 * gd).then(|| (b'A' + k as u8) as char)
+    RoadClass::ALL.into_iter().find_map(|class| {
+        let gd = class.coefficient();
+        ((coefficient - gd).abs() <= 1e-9 * gd).then(|| class.letter())
     })
 }
 
@@ -88,7 +127,8 @@ pub enum Convention {
 }
 
 impl Convention {
-    /// Names accepted by [`Convention::from_name`].
+    /// Names accepted by [`Convention::from_name`] (for the CLI's `--convention` flag;
+    /// scenarios parse `road.convention` in `vbi-scenario`).
     pub const NAMES: &[&str] = &["iso", "paper"];
 
     /// Parse `"iso"` or `"paper"` (case-insensitive).
@@ -174,7 +214,18 @@ impl RoadSpectrum {
         Self { coefficient, convention: Convention::Iso, shape: SpectrumShape::default() }
     }
 
-    /// The default shaped ISO spectrum of a named class (see [`CLASS_NAMES`]).
+    /// A spectrum with the given coefficient Gd(n0) (m³), convention and shape.
+    pub fn new(coefficient: f64, convention: Convention, shape: SpectrumShape) -> Self {
+        Self { coefficient, convention, shape }
+    }
+
+    /// The default shaped ISO spectrum of an ISO 8608 class.
+    pub fn iso_class(class: RoadClass) -> Self {
+        Self::iso(class.coefficient())
+    }
+
+    /// The default shaped ISO spectrum of a named class (see [`CLASS_NAMES`]), for the
+    /// CLI; the typed form is [`RoadSpectrum::iso_class`].
     pub fn from_class(name: &str) -> Result<Self, VbiError> {
         class_coefficient(name).map(Self::iso).ok_or_else(|| {
             VbiError::Road(format!("unknown roughness class `{name}` (expected one of {})", CLASS_NAMES.join(", ")))

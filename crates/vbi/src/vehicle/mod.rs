@@ -24,6 +24,8 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 mod spec;
 
+pub use spec::{ParameterInfo, ParameterKind, VehicleKind};
+
 /// One contact point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wheel {

@@ -5,71 +5,195 @@ use nalgebra::{DMatrix, DVector};
 use super::{HalfCarParameters, MassPoint, QuarterCarParameters, TruckParameters, VehicleModel, VehicleSpec, Wheel};
 use crate::error::VbiError;
 
-const MOVING_FORCE_NAMES: [&str; 1] = ["load"];
-const SPRUNG_MASS_NAMES: [&str; 3] = ["mass", "stiffness", "damping"];
-const QUARTER_CAR_NAMES: [&str; 8] = ["ms", "mu", "ks", "cs", "kt", "ct", "hs", "hu"];
-const HALF_CAR_NAMES: [&str; 17] =
-    ["mb", "J", "mf", "mr", "l1", "l2", "kf", "kr", "cf", "cr", "ktf", "ktr", "ctf", "ctr", "hb", "hf", "hr"];
-const TRUCK_NAMES: [&str; 22] = [
-    "mp", "mb", "J", "mf", "mr", "l1", "l2", "l3", "kp", "kf", "kr", "ktf", "ktr", "cp", "cf", "cr", "ctf", "ctr",
-    "hp", "hb", "hf", "hr",
-];
-
-/// What a parameter's value must satisfy.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Rule {
-    /// Masses, inertias, stiffnesses, lengths: finite and > 0.
-    Positive,
-    /// Dampings: finite and ≥ 0.
-    NonNegative,
-    /// A load: finite, any sign.
-    Finite,
+/// What a vehicle parameter is: its unit and the rule its value must satisfy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParameterKind {
+    /// A mass, kg, finite and > 0.
+    Mass,
+    /// A pitch inertia, kg·m², finite and > 0.
+    Inertia,
+    /// An axle or seat distance from the body centroid, m, finite and > 0.
+    Distance,
+    /// A stiffness, N/m, finite and > 0.
+    Stiffness,
+    /// A damping coefficient, N·s/m, finite and ≥ 0.
+    Damping,
+    /// A load, N, finite, any sign (a negative load pulls the deck up).
+    Force,
+    /// The height of a mass's centre above the road, m, finite and > 0.
+    Height,
 }
 
-/// Rule and unit of a parameter, from its name (shared by every model).
-fn rule_and_unit(name: &str) -> (Rule, &'static str) {
-    match name {
-        "load" => (Rule::Finite, "N"),
-        "mass" | "ms" | "mu" | "mp" | "mb" | "mf" | "mr" => (Rule::Positive, "kg"),
-        "J" => (Rule::Positive, "kg·m²"),
-        "l1" | "l2" | "l3" | "hp" | "hb" | "hf" | "hr" | "hs" | "hu" => (Rule::Positive, "m"),
-        "stiffness" | "ks" | "kt" | "kp" | "kf" | "kr" | "ktf" | "ktr" => (Rule::Positive, "N/m"),
-        _ => (Rule::NonNegative, "N·s/m"),
+impl ParameterKind {
+    /// The SI unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Mass => "kg",
+            Self::Inertia => "kg·m²",
+            Self::Distance | Self::Height => "m",
+            Self::Stiffness => "N/m",
+            Self::Damping => "N·s/m",
+            Self::Force => "N",
+        }
+    }
+
+    /// What `value` fails to be (`"positive and finite"` …), or `None` if it is valid.
+    pub fn violated_requirement(self, value: f64) -> Option<&'static str> {
+        match self {
+            Self::Force => (!value.is_finite()).then_some("finite"),
+            Self::Damping => (!(value.is_finite() && value >= 0.0)).then_some("non-negative and finite"),
+            _ => (!(value.is_finite() && value > 0.0)).then_some("positive and finite"),
+        }
     }
 }
 
+/// One row of a vehicle model's parameter table: the model-notes name, its kind (unit
+/// and rule), its default, and where it lives in the [`VehicleSpec`].
+#[derive(Debug, Clone, Copy)]
+pub struct ParameterInfo {
+    /// The model-notes name, e.g. `"kf"` or `"J"` (case-sensitive).
+    pub name: &'static str,
+    /// Unit and rule.
+    pub kind: ParameterKind,
+    /// The documented default.
+    pub default: f64,
+    slot: fn(&mut VehicleSpec) -> Option<&mut f64>,
+}
+
+impl ParameterInfo {
+    /// The SI unit ([`ParameterKind::unit`]).
+    pub fn unit(&self) -> &'static str {
+        self.kind.unit()
+    }
+
+    /// The value of this parameter in `spec`; `None` if `spec` is another model.
+    pub fn get(&self, spec: &VehicleSpec) -> Option<f64> {
+        (self.slot)(&mut spec.clone()).map(|slot| *slot)
+    }
+
+    /// Set this parameter in `spec`; false (and `spec` unchanged) if `spec` is another
+    /// model. The value is checked by [`VehicleSpec::build`], not here.
+    pub fn set(&self, spec: &mut VehicleSpec, value: f64) -> bool {
+        match (self.slot)(spec) {
+            Some(slot) => {
+                *slot = value;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+/// One table per model: the defaults (a `const` of the model's type) and the
+/// [`ParameterInfo`] rows, both from one list of `field = "name", Kind, default;`.
+macro_rules! parameter_table {
+    ($table:ident, $defaults:ident: $variant:ident($ty:ident) { $($field:ident = $name:literal, $kind:ident, $default:expr;)* }) => {
+        const $defaults: $ty = $ty { $($field: $default),* };
+        const $table: &[ParameterInfo] = &[$(ParameterInfo {
+            name: $name,
+            kind: ParameterKind::$kind,
+            default: $default,
+            slot: |spec| match spec {
+                VehicleSpec::$variant(p) => Some(&mut p.$field),
+                _ => None,
+            },
+        }),*];
+    };
+    ($table:ident, $defaults:ident: $variant:ident { $($field:ident = $name:literal, $kind:ident, $default:expr;)* }) => {
+        const $defaults: VehicleSpec = VehicleSpec::$variant { $($field: $default),* };
+        const $table: &[ParameterInfo] = &[$(ParameterInfo {
+            name: $name,
+            kind: ParameterKind::$kind,
+            default: $default,
+            slot: |spec| match spec {
+                VehicleSpec::$variant { $field, .. } => Some($field),
+                _ => None,
+            },
+        }),*];
+    };
+}
+
+parameter_table!(MOVING_FORCE, MOVING_FORCE_DEFAULTS: MovingForce {
+    load = "load", Force, 1.0e5;
+});
+
+// The VBI-2D / Yang & Yau vehicle.
+parameter_table!(SPRUNG_MASS, SPRUNG_MASS_DEFAULTS: SprungMass {
+    mass = "mass", Mass, 5750.0;
+    stiffness = "stiffness", Stiffness, 1.595e6;
+    damping = "damping", Damping, 0.0;
+});
+
+parameter_table!(QUARTER_CAR, QUARTER_CAR_DEFAULTS: QuarterCar(QuarterCarParameters) {
+    ms = "ms", Mass, 4500.0;
+    mu = "mu", Mass, 500.0;
+    ks = "ks", Stiffness, 1.0e6;
+    cs = "cs", Damping, 1.0e4;
+    kt = "kt", Stiffness, 3.5e6;
+    ct = "ct", Damping, 0.0;
+    hs = "hs", Height, 1.0;
+    hu = "hu", Height, 0.5;
+});
+
+// The truck without its seat: [`HalfCarParameters::from_truck`] of the default truck.
+parameter_table!(HALF_CAR, HALF_CAR_DEFAULTS: HalfCar(HalfCarParameters) {
+    mb = "mb", Mass, TRUCK_DEFAULTS.mb + TRUCK_DEFAULTS.mp;
+    j = "J", Inertia, TRUCK_DEFAULTS.j;
+    mf = "mf", Mass, TRUCK_DEFAULTS.mf;
+    mr = "mr", Mass, TRUCK_DEFAULTS.mr;
+    l1 = "l1", Distance, TRUCK_DEFAULTS.l1;
+    l2 = "l2", Distance, TRUCK_DEFAULTS.l2;
+    kf = "kf", Stiffness, TRUCK_DEFAULTS.kf;
+    kr = "kr", Stiffness, TRUCK_DEFAULTS.kr;
+    cf = "cf", Damping, TRUCK_DEFAULTS.cf;
+    cr = "cr", Damping, TRUCK_DEFAULTS.cr;
+    ktf = "ktf", Stiffness, TRUCK_DEFAULTS.ktf;
+    ktr = "ktr", Stiffness, TRUCK_DEFAULTS.ktr;
+    ctf = "ctf", Damping, TRUCK_DEFAULTS.ctf;
+    ctr = "ctr", Damping, TRUCK_DEFAULTS.ctr;
+    hb = "hb", Height,
+        (TRUCK_DEFAULTS.mb * TRUCK_DEFAULTS.hb + TRUCK_DEFAULTS.mp * TRUCK_DEFAULTS.hp)
+            / (TRUCK_DEFAULTS.mb + TRUCK_DEFAULTS.mp);
+    hf = "hf", Height, TRUCK_DEFAULTS.hf;
+    hr = "hr", Height, TRUCK_DEFAULTS.hr;
+});
+
+// The paper's truck, model notes §3 (J, l3, cp, ctf, ctr and the heights are not
+// given by the paper).
+parameter_table!(TRUCK, TRUCK_DEFAULTS: Truck5Dof(TruckParameters) {
+    mp = "mp", Mass, 850.0;
+    mb = "mb", Mass, 21_015.0;
+    j = "J", Inertia, 6.0e4;
+    mf = "mf", Mass, 2500.0;
+    mr = "mr", Mass, 2500.0;
+    l1 = "l1", Distance, 1.2;
+    l2 = "l2", Distance, 3.0;
+    l3 = "l3", Distance, 1.0;
+    kp = "kp", Stiffness, 230_710.0;
+    kf = "kf", Stiffness, 1_932_600.0;
+    kr = "kr", Stiffness, 2_029_200.0;
+    ktf = "ktf", Stiffness, 2.08e6;
+    ktr = "ktr", Stiffness, 3.7e6;
+    cp = "cp", Damping, 8.0e3;
+    cf = "cf", Damping, 1.0e4;
+    cr = "cr", Damping, 1.0e4;
+    ctf = "ctf", Damping, 0.0;
+    ctr = "ctr", Damping, 0.0;
+    hp = "hp", Height, 1.8;
+    hb = "hb", Height, 1.5;
+    hf = "hf", Height, 0.5;
+    hr = "hr", Height, 0.5;
+});
+
 impl Default for TruckParameters {
     fn default() -> Self {
-        Self {
-            mp: 850.0,
-            mb: 21_015.0,
-            j: 6.0e4,
-            mf: 2500.0,
-            mr: 2500.0,
-            l1: 1.2,
-            l2: 3.0,
-            l3: 1.0,
-            kp: 230_710.0,
-            kf: 1_932_600.0,
-            kr: 2_029_200.0,
-            ktf: 2.08e6,
-            ktr: 3.7e6,
-            cp: 8.0e3,
-            cf: 1.0e4,
-            cr: 1.0e4,
-            ctf: 0.0,
-            ctr: 0.0,
-            hp: 1.8,
-            hb: 1.5,
-            hf: 0.5,
-            hr: 0.5,
-        }
+        TRUCK_DEFAULTS
     }
 }
 
 impl Default for QuarterCarParameters {
     fn default() -> Self {
-        Self { ms: 4500.0, mu: 500.0, ks: 1.0e6, cs: 1.0e4, kt: 3.5e6, ct: 0.0, hs: 1.0, hu: 0.5 }
+        QUARTER_CAR_DEFAULTS
     }
 }
 
@@ -103,74 +227,114 @@ impl HalfCarParameters {
 }
 
 impl Default for HalfCarParameters {
+    /// [`HalfCarParameters::from_truck`] of the default truck.
     fn default() -> Self {
-        Self::from_truck(&TruckParameters::default())
+        HALF_CAR_DEFAULTS
+    }
+}
+
+/// The vehicle models, without their parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VehicleKind {
+    /// [`VehicleSpec::MovingForce`].
+    MovingForce,
+    /// [`VehicleSpec::SprungMass`].
+    SprungMass,
+    /// [`VehicleSpec::QuarterCar`].
+    QuarterCar,
+    /// [`VehicleSpec::HalfCar`].
+    HalfCar,
+    /// [`VehicleSpec::Truck5Dof`].
+    Truck5Dof,
+}
+
+impl VehicleKind {
+    /// Every model, simplest first.
+    pub const ALL: [VehicleKind; 5] =
+        [Self::MovingForce, Self::SprungMass, Self::QuarterCar, Self::HalfCar, Self::Truck5Dof];
+
+    /// The model's name in scenarios and output (`"truck-5dof"` …).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MovingForce => "moving-force",
+            Self::SprungMass => "sprung-mass",
+            Self::QuarterCar => "quarter-car",
+            Self::HalfCar => "half-car",
+            Self::Truck5Dof => "truck-5dof",
+        }
+    }
+
+    /// The model's parameter table, in the model notes' order.
+    pub fn parameters(self) -> &'static [ParameterInfo] {
+        match self {
+            Self::MovingForce => MOVING_FORCE,
+            Self::SprungMass => SPRUNG_MASS,
+            Self::QuarterCar => QUARTER_CAR,
+            Self::HalfCar => HALF_CAR,
+            Self::Truck5Dof => TRUCK,
+        }
+    }
+
+    /// The model with its documented defaults (those of [`VehicleKind::parameters`]).
+    pub fn defaults(self) -> VehicleSpec {
+        match self {
+            Self::MovingForce => MOVING_FORCE_DEFAULTS,
+            Self::SprungMass => SPRUNG_MASS_DEFAULTS,
+            Self::QuarterCar => VehicleSpec::QuarterCar(QUARTER_CAR_DEFAULTS),
+            Self::HalfCar => VehicleSpec::HalfCar(HALF_CAR_DEFAULTS),
+            Self::Truck5Dof => VehicleSpec::Truck5Dof(TRUCK_DEFAULTS),
+        }
     }
 }
 
 impl VehicleSpec {
-    /// The model names accepted in scenarios.
-    pub const MODEL_NAMES: [&'static str; 5] = ["moving-force", "sprung-mass", "quarter-car", "half-car", "truck-5dof"];
-
-    /// The spec of model `name` with its documented defaults; `None` if unknown.
-    ///
-    /// Defaults: moving force `load` = 1.0e5 N; sprung mass `mass` = 5750 kg,
-    /// `stiffness` = 1.595e6 N/m, `damping` = 0 (the VBI-2D / Yang & Yau vehicle);
-    /// quarter car [`QuarterCarParameters::default`]; half car
-    /// [`HalfCarParameters::default`]; truck [`TruckParameters::default`].
-    pub fn with_defaults(name: &str) -> Option<VehicleSpec> {
-        match name {
-            "moving-force" => Some(VehicleSpec::MovingForce { load: 1.0e5 }),
-            "sprung-mass" => Some(VehicleSpec::SprungMass { mass: 5750.0, stiffness: 1.595e6, damping: 0.0 }),
-            "quarter-car" => Some(VehicleSpec::QuarterCar(QuarterCarParameters::default())),
-            "half-car" => Some(VehicleSpec::HalfCar(HalfCarParameters::default())),
-            "truck-5dof" => Some(VehicleSpec::Truck5Dof(TruckParameters::default())),
-            _ => None,
+    /// Which model this is.
+    pub fn kind(&self) -> VehicleKind {
+        match self {
+            VehicleSpec::MovingForce { .. } => VehicleKind::MovingForce,
+            VehicleSpec::SprungMass { .. } => VehicleKind::SprungMass,
+            VehicleSpec::QuarterCar(_) => VehicleKind::QuarterCar,
+            VehicleSpec::HalfCar(_) => VehicleKind::HalfCar,
+            VehicleSpec::Truck5Dof(_) => VehicleKind::Truck5Dof,
         }
     }
 
-    /// Scenario name of this model.
+    /// Scenario name of this model ([`VehicleKind::name`]).
     pub fn model_name(&self) -> &'static str {
-        match self {
-            VehicleSpec::MovingForce { .. } => "moving-force",
-            VehicleSpec::SprungMass { .. } => "sprung-mass",
-            VehicleSpec::QuarterCar(_) => "quarter-car",
-            VehicleSpec::HalfCar(_) => "half-car",
-            VehicleSpec::Truck5Dof(_) => "truck-5dof",
-        }
+        self.kind().name()
     }
 
-    /// Names of the parameters this model accepts as overrides.
-    pub fn parameter_names(&self) -> &'static [&'static str] {
-        match self {
-            VehicleSpec::MovingForce { .. } => &MOVING_FORCE_NAMES,
-            VehicleSpec::SprungMass { .. } => &SPRUNG_MASS_NAMES,
-            VehicleSpec::QuarterCar(_) => &QUARTER_CAR_NAMES,
-            VehicleSpec::HalfCar(_) => &HALF_CAR_NAMES,
-            VehicleSpec::Truck5Dof(_) => &TRUCK_NAMES,
-        }
+    /// This model's parameter table ([`VehicleKind::parameters`]).
+    pub fn parameters(&self) -> &'static [ParameterInfo] {
+        self.kind().parameters()
     }
 
-    /// Override one parameter by its model-notes name (e.g. "kf", "J", "mass").
-    /// Returns an error naming the allowed names if `name` is unknown. Names are
-    /// case-sensitive. The value is checked by [`VehicleSpec::build`], not here.
+    /// Names of the parameters this model accepts as overrides, in table order.
+    pub fn parameter_names(&self) -> Vec<&'static str> {
+        self.parameters().iter().map(|p| p.name).collect()
+    }
+
+    /// Override one parameter by its model-notes name (e.g. "kf", "J", "mass"), a
+    /// lookup in [`VehicleSpec::parameters`]. Returns an error naming the allowed names
+    /// if `name` is unknown. Names are case-sensitive. The value is checked by
+    /// [`VehicleSpec::build`], not here.
     pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), VbiError> {
-        let model = self.model_name();
-        let allowed = self.parameter_names();
-        match self.parameter_mut(name) {
-            Some(slot) => {
-                *slot = value;
+        match self.parameters().iter().find(|p| p.name == name) {
+            Some(info) => {
+                info.set(self, value);
                 Ok(())
             }
-            None => {
-                Err(VbiError::Vehicle(format!("{model}: unknown parameter `{name}`; allowed: {}", allowed.join(", "))))
-            }
+            None => Err(VbiError::Vehicle(format!(
+                "{}: unknown parameter `{name}`; allowed: {}",
+                self.model_name(),
+                self.parameter_names().join(", ")
+            ))),
         }
     }
 
     /// Current value of a parameter by name.
     pub fn parameter(&self, name: &str) -> Option<f64> {
-        self.clone().parameter_mut(name).map(|slot| *slot)
+        self.parameters().iter().find(|p| p.name == name).and_then(|p| p.get(self))
     }
 
     /// Check signs and finiteness, then build the generic model.
@@ -190,95 +354,20 @@ impl VehicleSpec {
     }
 
     fn validate(&self) -> Result<(), VbiError> {
-        let model = self.model_name();
-        for &name in self.parameter_names() {
-            let Some(value) = self.parameter(name) else {
+        for info in self.parameters() {
+            let Some(value) = info.get(self) else {
                 continue;
             };
-            let (rule, unit) = rule_and_unit(name);
-            let requirement = match rule {
-                Rule::Positive if !(value.is_finite() && value > 0.0) => "positive and finite",
-                Rule::NonNegative if !(value.is_finite() && value >= 0.0) => "non-negative and finite",
-                Rule::Finite if !value.is_finite() => "finite",
-                _ => continue,
-            };
-            return Err(VbiError::Vehicle(format!(
-                "{model}: parameter `{name}` must be {requirement} ({unit}), got {value}"
-            )));
+            if let Some(requirement) = info.kind.violated_requirement(value) {
+                return Err(VbiError::Vehicle(format!(
+                    "{}: parameter `{}` must be {requirement} ({}), got {value}",
+                    self.model_name(),
+                    info.name,
+                    info.unit()
+                )));
+            }
         }
         Ok(())
-    }
-
-    fn parameter_mut(&mut self, name: &str) -> Option<&mut f64> {
-        let slot = match self {
-            VehicleSpec::MovingForce { load } => match name {
-                "load" => load,
-                _ => return None,
-            },
-            VehicleSpec::SprungMass { mass, stiffness, damping } => match name {
-                "mass" => mass,
-                "stiffness" => stiffness,
-                "damping" => damping,
-                _ => return None,
-            },
-            VehicleSpec::QuarterCar(p) => match name {
-                "ms" => &mut p.ms,
-                "mu" => &mut p.mu,
-                "ks" => &mut p.ks,
-                "cs" => &mut p.cs,
-                "kt" => &mut p.kt,
-                "ct" => &mut p.ct,
-                "hs" => &mut p.hs,
-                "hu" => &mut p.hu,
-                _ => return None,
-            },
-            VehicleSpec::HalfCar(p) => match name {
-                "mb" => &mut p.mb,
-                "J" => &mut p.j,
-                "mf" => &mut p.mf,
-                "mr" => &mut p.mr,
-                "l1" => &mut p.l1,
-                "l2" => &mut p.l2,
-                "kf" => &mut p.kf,
-                "kr" => &mut p.kr,
-                "cf" => &mut p.cf,
-                "cr" => &mut p.cr,
-                "ktf" => &mut p.ktf,
-                "ktr" => &mut p.ktr,
-                "ctf" => &mut p.ctf,
-                "ctr" => &mut p.ctr,
-                "hb" => &mut p.hb,
-                "hf" => &mut p.hf,
-                "hr" => &mut p.hr,
-                _ => return None,
-            },
-            VehicleSpec::Truck5Dof(p) => match name {
-                "mp" => &mut p.mp,
-                "mb" => &mut p.mb,
-                "J" => &mut p.j,
-                "mf" => &mut p.mf,
-                "mr" => &mut p.mr,
-                "l1" => &mut p.l1,
-                "l2" => &mut p.l2,
-                "l3" => &mut p.l3,
-                "kp" => &mut p.kp,
-                "kf" => &mut p.kf,
-                "kr" => &mut p.kr,
-                "ktf" => &mut p.ktf,
-                "ktr" => &mut p.ktr,
-                "cp" => &mut p.cp,
-                "cf" => &mut p.cf,
-                "cr" => &mut p.cr,
-                "ctf" => &mut p.ctf,
-                "ctr" => &mut p.ctr,
-                "hp" => &mut p.hp,
-                "hb" => &mut p.hb,
-                "hf" => &mut p.hf,
-                "hr" => &mut p.hr,
-                _ => return None,
-            },
-        };
-        Some(slot)
     }
 }
 
@@ -436,5 +525,33 @@ fn truck(p: &TruckParameters) -> VehicleModel {
             MassPoint { dof: REAR, mass: p.mr, offset: p.l1 + p.l2, height: p.hr, height_name: "hr" },
         ],
         pitch_dof: Some(PITCH),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The half car's table defaults are `from_truck` of the truck's, bit for bit.
+    #[test]
+    fn half_car_defaults_are_the_lumped_truck() {
+        assert_eq!(HalfCarParameters::default(), HalfCarParameters::from_truck(&TruckParameters::default()));
+    }
+
+    /// Every row reads and writes its own field: setting each parameter to a distinct
+    /// value and reading all of them back gives those values.
+    #[test]
+    fn every_row_has_its_own_slot() {
+        for kind in VehicleKind::ALL {
+            let mut spec = kind.defaults();
+            assert_eq!(spec.kind(), kind);
+            for (i, info) in kind.parameters().iter().enumerate() {
+                assert_eq!(info.get(&spec), Some(info.default), "{}.{}", kind.name(), info.name);
+                assert!(info.set(&mut spec, 1000.0 + i as f64));
+            }
+            for (i, info) in kind.parameters().iter().enumerate() {
+                assert_eq!(info.get(&spec), Some(1000.0 + i as f64), "{}.{}", kind.name(), info.name);
+            }
+        }
     }
 }

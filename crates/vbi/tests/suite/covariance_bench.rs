@@ -12,7 +12,7 @@ use vbi::analysis::{probe_references, run_monte_carlo};
 use vbi::bridge::{Bridge, paper};
 use vbi::motion::{Motion, SpeedLaw};
 use vbi::road::inputs::{InputModel, RandomRoad};
-use vbi::road::spectrum::RoadSpectrum;
+use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 use vbi::solve::StepPlan;
 
 fn best_of(repeat: usize, mut f: impl FnMut()) -> f64 {
@@ -43,7 +43,7 @@ fn covariance_versus_monte_carlo_timing() {
         let m = model(bridge, vehicle("truck-5dof", &[]), motion, 0.005, vec![15.0]);
         let plan = StepPlan::new(&m).unwrap();
         let references = probe_references(&m);
-        let road = RandomRoad::new(RoadSpectrum::from_class("average").unwrap(), input, 1);
+        let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::B), input, 1);
         let settings = CovarianceSettings { pade_order: order, ..CovarianceSettings::default() };
         let t_cov = best_of(20, || {
             propagate_covariance(&m, &plan, &references, &road, &settings).unwrap();

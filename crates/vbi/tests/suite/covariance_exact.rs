@@ -20,7 +20,7 @@ use vbi::bridge::{Bridge, paper};
 use vbi::model::Model;
 use vbi::motion::{Motion, SpeedLaw};
 use vbi::road::inputs::{InitialState, InputModel, RandomRoad, lower_cholesky};
-use vbi::road::spectrum::RoadSpectrum;
+use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 use vbi::road::{ProfileInputs, SmoothRoad};
 use vbi::solve::{StepPlan, simulate};
 
@@ -38,7 +38,7 @@ fn braking() -> Motion {
 }
 
 fn road(model: InputModel, initial: InitialState) -> RandomRoad {
-    let mut r = RandomRoad::new(RoadSpectrum::from_class("average").unwrap(), model, 7);
+    let mut r = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::B), model, 7);
     r.initial = initial;
     r
 }

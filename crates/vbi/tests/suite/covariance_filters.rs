@@ -11,7 +11,7 @@ use vbi::analysis::{probe_references, run_once};
 use vbi::bridge::{Bridge, paper};
 use vbi::model::Model;
 use vbi::road::inputs::{InitialState, InputModel, RandomRoad};
-use vbi::road::spectrum::{RoadSpectrum, SpectrumShape};
+use vbi::road::spectrum::{RoadClass, RoadSpectrum, SpectrumShape};
 use vbi::road::{ProfileInputs, SmoothRoad};
 use vbi::solve::StepPlan;
 
@@ -63,7 +63,7 @@ fn truck_model() -> Model {
 }
 
 fn spatial(initial: InitialState) -> RandomRoad {
-    let mut r = RandomRoad::new(RoadSpectrum::from_class("poor").unwrap(), InputModel::Spatial, 3);
+    let mut r = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), InputModel::Spatial, 3);
     r.initial = initial;
     r
 }
@@ -179,7 +179,7 @@ fn smooth_road_has_zero_covariance() {
     let m = truck_model();
     let plan = StepPlan::new(&m).unwrap();
     let references = probe_references(&m);
-    let road = RandomRoad::new(RoadSpectrum::from_class("average").unwrap(), InputModel::Smooth, 1);
+    let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::B), InputModel::Smooth, 1);
     let cov = propagate_covariance(&m, &plan, &references, &road, &CovarianceSettings::default()).unwrap();
     assert!(cov.std_deflection.iter().chain(&cov.std_contact_force).flatten().all(|s| *s == 0.0));
     let smooth = ProfileInputs { profile: SmoothRoad, label: "smooth".into() };
@@ -196,7 +196,7 @@ fn characteristic_impact_factor_is_the_pointwise_envelope() {
     let m = truck_model();
     let plan = StepPlan::new(&m).unwrap();
     let references = probe_references(&m);
-    let road = RandomRoad::new(RoadSpectrum::from_class("average").unwrap(), InputModel::Nonstationary, 1);
+    let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::B), InputModel::Nonstationary, 1);
     let mut last = f64::NEG_INFINITY;
     for k in [0.0, 1.645, 3.0] {
         let settings = CovarianceSettings { characteristic_k: k, ..CovarianceSettings::default() };
@@ -238,7 +238,7 @@ fn unsupported_configurations_are_clear_errors() {
     let message = refused(&damped, &spatial(InitialState::Stationary), ok);
     assert!(message.contains("tyre damping"), "{message}");
 
-    let nonstationary = RandomRoad::new(RoadSpectrum::from_class("poor").unwrap(), InputModel::Nonstationary, 1);
+    let nonstationary = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), InputModel::Nonstationary, 1);
     let message = refused(&m, &nonstationary, CovarianceSettings { pade_order: 2, ..ok });
     assert!(message.contains("spatial model only"), "{message}");
 

@@ -25,7 +25,7 @@ use vbi::model::Model;
 use vbi::motion::{Motion, SpeedLaw};
 use vbi::road::WheelInputGenerator;
 use vbi::road::inputs::{InputModel, RandomRoad};
-use vbi::road::spectrum::RoadSpectrum;
+use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 use vbi::solve::{Recorder, StepPlan, StepState, simulate};
 
 const SAMPLES: usize = 20_000;
@@ -45,7 +45,7 @@ fn braking() -> Motion {
 
 /// The paper's "average" road (ISO B), shaped spectrum, stationary initial state.
 fn road(model: InputModel, seed: u64) -> RandomRoad {
-    RandomRoad::new(RoadSpectrum::from_class("average").unwrap(), model, seed)
+    RandomRoad::new(RoadSpectrum::iso_class(RoadClass::B), model, seed)
 }
 
 /// Largest and RMS relative deviation of `sample` from `exact` over the points where

@@ -13,7 +13,7 @@ use vbi::model::{EntryState, LongitudinalForces, Model};
 use vbi::motion::{Motion, RunLength, SpeedLaw};
 use vbi::road::WheelInputGenerator;
 use vbi::road::inputs::{InputModel, RandomRoad};
-use vbi::road::spectrum::RoadSpectrum;
+use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 use vbi::solve::StepPlan;
 
 fn example1(vehicle_name: &str, motion: Motion, entry: EntryState) -> Model {
@@ -25,7 +25,7 @@ fn example1(vehicle_name: &str, motion: Motion, entry: EntryState) -> Model {
 }
 
 fn poor(model: InputModel, seed: u64) -> RandomRoad {
-    RandomRoad::new(RoadSpectrum::from_class("poor").unwrap(), model, seed)
+    RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), model, seed)
 }
 
 /// The vehicle's (u, u̇) at t = 0 of `samples` samples.
@@ -196,7 +196,7 @@ fn covariance_from_a_stationary_entry_matches_monte_carlo() {
 /// one (the stationary law of a vehicle on a smooth road is rest): bit for bit.
 #[test]
 fn stationary_entry_on_a_smooth_road_is_the_equilibrium_start() {
-    let smooth = RandomRoad::new(RoadSpectrum::from_class("poor").unwrap(), InputModel::Smooth, 1);
+    let smooth = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), InputModel::Smooth, 1);
     let m = example1("truck-5dof", accelerating(10.0, 4.0), EntryState::Stationary);
     let mut eq = m.clone();
     eq.entry = EntryState::Equilibrium;

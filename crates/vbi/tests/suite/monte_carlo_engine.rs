@@ -18,7 +18,7 @@ use vbi::model::Model;
 use vbi::motion::Motion;
 use vbi::road::WheelInputGenerator;
 use vbi::road::inputs::{InputModel, RandomRoad, TrailingWheels};
-use vbi::road::spectrum::RoadSpectrum;
+use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 use vbi::solve::StepPlan;
 use vbi::vehicle::VehicleModel;
 
@@ -252,7 +252,7 @@ fn lift_off_is_counted_per_sample() {
     assert_eq!(counts[0], 0, "a class A road must not lift the light car off");
     assert!(counts[1] > 0 && counts[1] < SAMPLES, "class B: {} of {SAMPLES} lifted off", counts[1]);
     assert_eq!(counts[2], SAMPLES, "a class G road must lift the light car off in every sample");
-    let smooth = RandomRoad::new(RoadSpectrum::from_class("A").unwrap(), InputModel::Smooth, 9);
+    let smooth = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::A), InputModel::Smooth, 9);
     assert_eq!(monte_carlo(&m, &plan, &smooth, 10).lift_off_samples, 0, "smooth road");
 }
 

@@ -17,7 +17,7 @@ use vbi::bridge::{Bridge, paper};
 use vbi::model::Model;
 use vbi::motion::Motion;
 use vbi::road::inputs::{InputModel, RandomRoad, TrailingWheels};
-use vbi::road::spectrum::RoadSpectrum;
+use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 use vbi::solve::StepPlan;
 use vbi::vehicle::VehicleModel;
 
@@ -30,7 +30,7 @@ fn example1(vehicle: VehicleModel, motion: Motion) -> Model {
 
 /// The paper's "poor" road (ISO 8608 class C), shaped spectrum, stationary initial state.
 fn poor_road(model: InputModel, seed: u64) -> RandomRoad {
-    RandomRoad::new(RoadSpectrum::from_class("poor").expect("known class"), model, seed)
+    RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), model, seed)
 }
 
 fn monte_carlo(m: &Model, plan: &StepPlan, road: &RandomRoad, samples: usize) -> MonteCarloResult {

@@ -13,7 +13,7 @@ use road_common::{distance, mean_and_se, uniform_schedule};
 use vbi::road::inputs::{
     InitialState, InputModel, RandomRoad, RoadStateSpace, TrailingWheels, pade_stationary_covariance, pade_transition,
 };
-use vbi::road::spectrum::{Convention, RoadSpectrum, SpectrumShape};
+use vbi::road::spectrum::{Convention, RoadClass, RoadSpectrum, SpectrumShape};
 use vbi::road::{WheelInputGenerator, WheelSchedule};
 
 /// Elevations of `count` samples: result[sample][n * wheels + j].
@@ -297,7 +297,7 @@ fn rear_wheel_pade_error_against_the_exact_delay() {
     // comes from the spread of the per-sample time averages; tolerance 3.5 SE. The rear
     // input keeps the variance σ² (the Padé filter is all-pass).
     let l = 4.2;
-    let spectrum = RoadSpectrum::from_class("B").unwrap();
+    let spectrum = RoadSpectrum::iso_class(RoadClass::B);
     let omega = spectrum.filter_rate();
     let reference = pade_error_reference(&spectrum, l);
     let sigma2 = spectrum.variance();
@@ -463,10 +463,9 @@ fn same_seed_gives_identical_inputs_in_any_order_and_thread_count() {
     let schedule = uniform_schedule(-5.0, 15.0, -3.0, 0.005, 600, &[0.0, 4.2]);
     let forward: Vec<u64> = (0..24).collect();
     let reverse: Vec<u64> = (0..24).rev().collect();
-    let power_law =
-        RoadSpectrum { shape: SpectrumShape::default_power_law(), ..RoadSpectrum::from_class("C").unwrap() };
+    let power_law = RoadSpectrum { shape: SpectrumShape::default_power_law(), ..RoadSpectrum::iso_class(RoadClass::C) };
     for model in [InputModel::Spatial, InputModel::Nonstationary, InputModel::Stationary] {
-        for spectrum in [RoadSpectrum::from_class("C").unwrap(), power_law] {
+        for spectrum in [RoadSpectrum::iso_class(RoadClass::C), power_law] {
             let r = RandomRoad {
                 patch_length: (model == InputModel::Spatial).then_some(0.2),
                 ..RandomRoad::new(spectrum, model, 77)
@@ -515,14 +514,14 @@ fn different_sample_indices_give_uncorrelated_inputs() {
 
 #[test]
 fn smooth_model_and_invalid_roads() {
-    let r = RandomRoad::new(RoadSpectrum::from_class("A").unwrap(), InputModel::Smooth, 1);
+    let r = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::A), InputModel::Smooth, 1);
     assert!(!r.is_random());
     let schedule = uniform_schedule(0.0, 10.0, 0.0, 0.01, 10, &[0.0, 4.2]);
     let (mut e, mut rate) = (vec![1.0; 22], vec![1.0; 22]);
     r.generate(&schedule, 0, &mut e, &mut rate);
     assert!(e.iter().chain(&rate).all(|&x| x == 0.0));
 
-    let mut bad = RandomRoad::new(RoadSpectrum::from_class("A").unwrap(), InputModel::Spatial, 1);
+    let mut bad = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::A), InputModel::Spatial, 1);
     assert!(bad.is_random() && bad.description().contains("spatial"));
     bad.grid_step = 0.1;
     assert!(bad.validate().unwrap_err().to_string().contains("grid_step"));
@@ -532,11 +531,11 @@ fn smooth_model_and_invalid_roads() {
     bad.model = InputModel::Nonstationary;
     bad.patch_length = Some(0.2);
     assert!(bad.validate().unwrap_err().to_string().contains("patch_length"));
-    assert_eq!(InputModel::from_name("Non-Stationary"), Some(InputModel::Nonstationary));
-    for name in InputModel::NAMES {
-        assert_eq!(InputModel::from_name(name).unwrap().name(), *name);
-    }
-    assert_eq!(InitialState::from_name("zero"), Some(InitialState::Zero));
+    let names: Vec<&str> = [InputModel::Spatial, InputModel::Nonstationary, InputModel::Stationary, InputModel::Smooth]
+        .map(InputModel::name)
+        .to_vec();
+    assert_eq!(names, ["spatial", "nonstationary", "stationary", "smooth"]);
+    assert_eq!(InitialState::Zero.name(), "zero");
     assert_eq!(InitialState::default(), InitialState::Stationary);
 }
 
@@ -552,7 +551,7 @@ fn exact_discretization_matches_van_loan_matrix_exponential() {
     // form) and α = 1.001·Ω_c (both sides of the series/direct switch at |α − Ω_c|·ds =
     // 1e-3), at small and large steps. Tolerance 1e-9 relative to σ²: the
     // reference itself loses a few digits.
-    let spectrum = RoadSpectrum::from_class("B").unwrap();
+    let spectrum = RoadSpectrum::iso_class(RoadClass::B);
     let omega = spectrum.filter_rate();
     let space =
         RoadStateSpace::new(omega, spectrum.filter_gain(), vec![4.2, 2.0 / omega, 2.0 / (1.001 * omega)]).unwrap();
@@ -586,7 +585,7 @@ fn exact_discretization_matches_van_loan_matrix_exponential() {
 fn stationary_covariance_solves_the_lyapunov_equation() {
     // A·P + P·Aᵀ + B·Bᵀ = 0 (residual < 1e-12·b²); every wheel input has variance σ²
     // (the Padé delay is all-pass); the 2×2 helpers agree with the general system.
-    let spectrum = RoadSpectrum::from_class("A").unwrap();
+    let spectrum = RoadSpectrum::iso_class(RoadClass::A);
     let (omega, b) = (spectrum.filter_rate(), spectrum.filter_gain());
     let space = RoadStateSpace::new(omega, b, vec![1.3, 4.2, 11.0]).unwrap();
     let d = space.dimension();

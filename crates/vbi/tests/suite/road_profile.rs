@@ -11,7 +11,7 @@ use vbi::road::inputs::InitialState;
 use vbi::road::profile::{GriddedProfile, MeasuredProfile, harmonic_profile, moving_average, ou_profile};
 use vbi::road::sample_rng;
 use vbi::road::spectral::welch_psd;
-use vbi::road::spectrum::{Convention, RoadSpectrum, SpectrumShape};
+use vbi::road::spectrum::{Convention, RoadClass, RoadSpectrum, SpectrumShape};
 
 const STEP: f64 = 0.05;
 /// Octave bands from 0.02 to 2 cycles/m (the last one is shortened to end at 2).
@@ -158,7 +158,7 @@ fn harmonic_profile_variance_matches_closed_form_within_three_se() {
     // over a period is Σ (a_k² + b_k²)/2); SE ≈ 3–5 % (few low-frequency bins carry most
     // of the variance); tolerance 3 SE.
     for shape in [SpectrumShape::default_power_law(), SpectrumShape::default()] {
-        let s = RoadSpectrum { shape, ..RoadSpectrum::from_class("B").unwrap() };
+        let s = RoadSpectrum { shape, ..RoadSpectrum::iso_class(RoadClass::B) };
         let target = match shape {
             SpectrumShape::PowerLaw { n_min, n_max, .. } => s.coefficient * 0.01 * (1.0 / n_min - 1.0 / n_max),
             SpectrumShape::Shaped { cutoff } => PI * 0.01 * s.coefficient / (2.0 * cutoff),
@@ -182,7 +182,7 @@ fn paper_convention_profile_is_the_iso_profile_scaled_by_sqrt_0_128() {
     // Same seed, same normals: the paper convention changes only the gain, so the
     // variance ratio of the two profiles is κ = 12.5/π⁴ = 0.12833 exactly (model notes
     // §6: "about 0.128×"); tolerance 1e-10 (rounding).
-    let iso = RoadSpectrum::from_class("B").unwrap();
+    let iso = RoadSpectrum::iso_class(RoadClass::B);
     let paper = iso.with_convention(Convention::Paper);
     let generate = |s: &RoadSpectrum| {
         let mut rng = sample_rng(5, 0);
@@ -201,7 +201,7 @@ fn tyre_patch_filters_the_psd_by_sinc_squared() {
     // PSD times sinc²(π·n·a) (the box filter) times sinc⁴(π·n·Δx) (the average is of
     // the linear interpolant). At 2 cycles/m the box factor is 0.25, so a wrong patch
     // length or a missing factor 1/a is far outside ±10 %; sample as in the PSD test.
-    let s = RoadSpectrum::from_class("C").unwrap();
+    let s = RoadSpectrum::iso_class(RoadClass::C);
     let a = 0.3;
     let bands = band_ratios(
         |r| {
@@ -247,7 +247,7 @@ fn gridded_profile_interpolates_linearly_and_clamps_outside() {
 
 #[test]
 fn ou_profile_with_zero_initial_state_starts_at_zero_and_covers_the_length() {
-    let s = RoadSpectrum::from_class("A").unwrap();
+    let s = RoadSpectrum::iso_class(RoadClass::A);
     let mut rng = sample_rng(1, 0);
     let p = ou_profile(&s, 3.0, 10.02, 0.05, InitialState::Zero, &mut rng).unwrap();
     assert_eq!(p.elevation[0], 0.0);

@@ -2,7 +2,9 @@
 
 use std::f64::consts::PI;
 
-use vbi::road::spectrum::{CLASS_NAMES, Convention, DEFAULT_CUTOFF, RoadSpectrum, SpectrumShape, class_coefficient};
+use vbi::road::spectrum::{
+    CLASS_NAMES, Convention, DEFAULT_CUTOFF, RoadClass, RoadSpectrum, SpectrumShape, class_coefficient,
+};
 
 /// Composite Simpson on a log grid of `n` (even) intervals over [lo, hi].
 fn integrate_log(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: usize) -> f64 {
@@ -59,7 +61,7 @@ fn shaped_variance_matches_numeric_integral_of_the_psd() {
         assert!((s.filter_variance() - closed).abs() <= 1e-12 * closed);
     }
     // Class A: σ = 4.78 mm (hand calculation: √(π·0.01·16e-6/0.022) = 4.780e-3 m).
-    let a = RoadSpectrum::from_class("A").unwrap();
+    let a = RoadSpectrum::iso_class(RoadClass::A);
     assert!((a.rms() - 4.780e-3).abs() < 1e-6, "{}", a.rms());
 }
 
@@ -68,7 +70,7 @@ fn filter_gain_reproduces_the_target_psd() {
     // For dq/dx = −Ω_c q + b w the one-sided PSD in cycles/m is b²/(2π²)/(n² + n_c²)
     // (derivation in docs/road.md); it must equal Gd·n0²/(n² + n_c²) with n0 = 0.1
     // (ISO). Exact identity up to rounding: tolerance 1e-12.
-    let s = RoadSpectrum::from_class("C").unwrap();
+    let s = RoadSpectrum::iso_class(RoadClass::C);
     let b = s.filter_gain();
     assert!((b - PI * 0.1 * (2.0 * s.coefficient).sqrt()).abs() < 1e-15);
     for n in [0.0, 0.005, 0.011, 0.1, 1.0, 10.0] {
@@ -140,7 +142,7 @@ fn invalid_spectra_are_rejected_with_a_message() {
 
 #[test]
 fn summary_prints_both_rms_values() {
-    let s = RoadSpectrum::from_class("B").unwrap();
+    let s = RoadSpectrum::iso_class(RoadClass::B);
     let text = s.summary();
     let iso_mm = format!("{:.3} mm (iso)", s.rms() * 1e3);
     let paper_mm = format!("{:.3} mm (paper)", s.with_convention(Convention::Paper).rms() * 1e3);

@@ -8,15 +8,15 @@ use vbi::bridge::{Bridge, paper};
 use vbi::model::Model;
 use vbi::motion::{Motion, SpeedLaw};
 use vbi::road::inputs::{InputModel, RandomRoad};
-use vbi::road::spectrum::RoadSpectrum;
+use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 use vbi::simulation::MonteCarloOptions;
 use vbi::solve::StepPlan;
-use vbi::vehicle::VehicleSpec;
+use vbi::vehicle::VehicleKind;
 use vbi::{Road, Simulation, VbiError};
 
 fn example1() -> Model {
     let bridge = Bridge::build(&paper::example1_spec(Some(1e9))).unwrap();
-    let truck = VehicleSpec::with_defaults("truck-5dof").unwrap().build().unwrap();
+    let truck = VehicleKind::Truck5Dof.defaults().build().unwrap();
     let motion =
         Motion { start: 0.0, initial_speed: 10.0, law: SpeedLaw::Uniform { acceleration: 4.0, max_speed: None } };
     Model::new(bridge, truck, motion, vec![15.0])
@@ -28,7 +28,7 @@ fn example1() -> Model {
 fn simulation_gives_what_the_analysis_functions_give() {
     let model = example1();
     assert!(model.longitudinal.load_transfer, "Model::new has the scenario's default: load transfer for the truck");
-    let road = RandomRoad::new(RoadSpectrum::from_class("C").unwrap(), InputModel::Spatial, 4);
+    let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), InputModel::Spatial, 4);
     let simulation = Simulation::new(model.clone(), Road::Random(road.clone())).unwrap();
     let plan = StepPlan::new(&model).unwrap();
     let references = probe_references(&model);
@@ -41,7 +41,7 @@ fn simulation_gives_what_the_analysis_functions_give() {
 /// before all samples are done (checked between groups of 4096 samples).
 #[test]
 fn progress_callback_cancels_a_monte_carlo_run() {
-    let road = RandomRoad::new(RoadSpectrum::from_class("B").unwrap(), InputModel::Nonstationary, 1);
+    let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::B), InputModel::Nonstationary, 1);
     let simulation = Simulation::new(example1(), Road::Random(road)).unwrap();
     let seen = std::sync::atomic::AtomicUsize::new(0);
     let stop = |n: usize| {

@@ -11,7 +11,7 @@ use vbi::bridge::{Bridge, paper};
 use vbi::model::{ContactModel, Model};
 use vbi::motion::{Motion, RunLength, SpeedLaw};
 use vbi::road::inputs::{InputModel, RandomRoad};
-use vbi::road::spectrum::RoadSpectrum;
+use vbi::road::spectrum::{RoadClass, RoadSpectrum};
 use vbi::road::{CosineBump, ProfileInputs, RoadProfile, SmoothRoad, WheelInputGenerator};
 use vbi::solve::{Recorder, StepPlan, StepState, simulate_sample};
 
@@ -250,7 +250,7 @@ fn without_separation_unilateral_contact_is_the_linear_model_bit_for_bit() {
     let linear = model(bridge, vehicle("truck-5dof", &[]), accelerating(10.0, 4.0), 0.005, vec![15.0]);
     let mut unilateral = linear.clone();
     unilateral.contact = ContactModel::Unilateral;
-    let road = RandomRoad::new(RoadSpectrum::from_class("A").unwrap(), InputModel::Nonstationary, 7);
+    let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::A), InputModel::Nonstationary, 7);
     let mc = |m: &Model| {
         let plan = StepPlan::new(m).unwrap();
         run_monte_carlo(m, &plan, &probe_references(m), &road, 256, &|_| {}).unwrap()
@@ -278,7 +278,7 @@ fn separating_samples_agree_between_engines_and_thread_counts() {
     let bridge = Bridge::build(&paper::example1_spec(Some(1e9))).unwrap();
     let mut m = model(bridge, vehicle("truck-5dof", &[]), accelerating(10.0, 4.0), 0.005, vec![15.0]);
     m.contact = ContactModel::Unilateral;
-    let road = RandomRoad::new(RoadSpectrum::from_class("D").unwrap(), InputModel::Nonstationary, 9);
+    let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::D), InputModel::Nonstationary, 9);
     let plan = StepPlan::new(&m).unwrap();
     let references = probe_references(&m);
     let run = |threads: usize| {

@@ -3,10 +3,16 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use proptest::prelude::*;
-use vbi::vehicle::{HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleModel, VehicleSpec};
+use vbi::vehicle::{HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleKind, VehicleModel, VehicleSpec};
 
 fn build(name: &str) -> VehicleModel {
-    VehicleSpec::with_defaults(name).expect("known model").build().expect("defaults are valid")
+    VehicleKind::ALL
+        .into_iter()
+        .find(|k| k.name() == name)
+        .expect("known model")
+        .defaults()
+        .build()
+        .expect("defaults are valid")
 }
 
 fn asymmetry(matrix: &DMatrix<f64>) -> f64 {
@@ -68,14 +74,13 @@ fn check_structure(model: &VehicleModel) {
 
 #[test]
 fn every_default_model_has_consistent_matrices() {
-    for name in VehicleSpec::MODEL_NAMES {
-        let spec = VehicleSpec::with_defaults(name).expect("every listed name has defaults");
+    for name in VehicleKind::ALL.map(VehicleKind::name) {
+        let spec = VehicleKind::ALL.into_iter().find(|k| k.name() == name).expect("known model").defaults();
         assert_eq!(spec.model_name(), name);
         let model = spec.build().expect("defaults are valid");
         assert_eq!(model.name, name);
         check_structure(&model);
     }
-    assert!(VehicleSpec::with_defaults("bicycle").is_none());
 }
 
 #[test]
@@ -291,7 +296,7 @@ fn truck_pitch_sign_convention() {
 
 #[test]
 fn frequencies_are_ascending_and_one_per_dof() {
-    for name in VehicleSpec::MODEL_NAMES {
+    for name in VehicleKind::ALL.map(VehicleKind::name) {
         let model = build(name);
         let omega = model.natural_frequencies_on_rigid_road();
         assert_eq!(omega.len(), model.dof_count(), "{name}");

@@ -2,10 +2,10 @@
 
 use nalgebra::{DMatrix, DVector};
 use vbi::VbiError;
-use vbi::vehicle::{TruckParameters, VehicleModel, VehicleSpec};
+use vbi::vehicle::{TruckParameters, VehicleKind, VehicleModel, VehicleSpec};
 
 fn defaults(name: &str) -> VehicleSpec {
-    VehicleSpec::with_defaults(name).expect("known model")
+    VehicleKind::ALL.into_iter().find(|k| k.name() == name).expect("known model").defaults()
 }
 
 fn message(error: VbiError) -> String {
@@ -84,10 +84,10 @@ fn documented_defaults_are_readable_by_name() {
 
 #[test]
 fn every_parameter_override_is_stored_and_changes_the_model() {
-    for model_name in VehicleSpec::MODEL_NAMES {
+    for model_name in VehicleKind::ALL.map(VehicleKind::name) {
         let base = defaults(model_name);
         let base_model = base.build().unwrap();
-        for &name in base.parameter_names() {
+        for name in base.parameter_names() {
             let old = base.parameter(name).unwrap();
             let new = if old == 0.0 { 123.0 } else { old * 1.37 };
             let mut spec = base.clone();
@@ -173,7 +173,7 @@ fn truck_overrides_change_the_right_entries() {
 
 #[test]
 fn unknown_names_are_rejected_with_the_allowed_list() {
-    for model_name in VehicleSpec::MODEL_NAMES {
+    for model_name in VehicleKind::ALL.map(VehicleKind::name) {
         let mut spec = defaults(model_name);
         let before = spec.clone();
         let text = message(spec.set_parameter("kx", 1.0).unwrap_err());
@@ -193,9 +193,9 @@ fn unknown_names_are_rejected_with_the_allowed_list() {
 
 #[test]
 fn bad_values_are_rejected_by_build_naming_parameter_and_value() {
-    for model_name in VehicleSpec::MODEL_NAMES {
+    for model_name in VehicleKind::ALL.map(VehicleKind::name) {
         let base = defaults(model_name);
-        for &name in base.parameter_names() {
+        for name in base.parameter_names() {
             let is_damping = name.starts_with('c') || name == "damping";
             let is_load = name == "load";
             let mut bad = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY];

@@ -1,7 +1,7 @@
 //! Static axle loads of every model against lever-rule statics and the model notes.
 
 use vbi::STANDARD_GRAVITY;
-use vbi::vehicle::{HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleSpec};
+use vbi::vehicle::{HalfCarParameters, QuarterCarParameters, TruckParameters, VehicleKind, VehicleSpec};
 
 const G: f64 = STANDARD_GRAVITY;
 
@@ -47,7 +47,7 @@ fn truck_static_loads_match_the_lever_rule() {
 fn truck_static_loads_match_the_model_notes() {
     // Model notes §3: G1 ≈ 179.7 kN, G2 ≈ 83.8 kN, total 263.5 kN (rounded to 0.1 kN,
     // i.e. ≤ 0.03 % for G1; tolerance 0.1 % covers the rounding).
-    let model = VehicleSpec::with_defaults("truck-5dof").unwrap().build().unwrap();
+    let model = VehicleKind::Truck5Dof.defaults().build().unwrap();
     let loads = model.static_axle_loads(G);
     for (actual, published) in [(loads[0], 179.7e3), (loads[1], 83.8e3)] {
         assert!(relative_error(actual, published) < 1e-3, "{actual} vs {published}");
@@ -93,11 +93,11 @@ fn single_wheel_models_carry_their_whole_weight() {
     assert_eq!(loads.len(), 1);
     assert!(relative_error(loads[0], expected) < 1e-12, "{} vs {expected}", loads[0]);
 
-    let sprung = VehicleSpec::with_defaults("sprung-mass").unwrap().build().unwrap();
+    let sprung = VehicleKind::SprungMass.defaults().build().unwrap();
     let loads = sprung.static_axle_loads(G);
     assert!(relative_error(loads[0], 5750.0 * G) < 1e-12, "{}", loads[0]);
 
-    let mut force = VehicleSpec::with_defaults("moving-force").unwrap();
+    let mut force = VehicleKind::MovingForce.defaults();
     force.set_parameter("load", 2.5e5).unwrap();
     let model = force.build().unwrap();
     // The constant load, whatever the gravity.
@@ -107,7 +107,7 @@ fn single_wheel_models_carry_their_whole_weight() {
 
 #[test]
 fn inconsistent_hand_built_models_give_nan_loads_not_a_panic() {
-    let mut model = VehicleSpec::with_defaults("truck-5dof").unwrap().build().unwrap();
+    let mut model = VehicleKind::Truck5Dof.defaults().build().unwrap();
     model.wheels[0].tyre_stiffness = 0.0;
     model.wheels[1].tyre_stiffness = 0.0; // free-floating: K + K_t singular
     assert!(model.static_axle_loads(G).iter().all(|load| load.is_nan()));

@@ -4,7 +4,7 @@
 use vbi::bridge::{Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support};
 use vbi::model::{Model, SolverSettings};
 use vbi::motion::{Motion, RunLength, SpeedLaw};
-use vbi::vehicle::{VehicleModel, VehicleSpec};
+use vbi::vehicle::{VehicleKind, VehicleModel};
 
 /// A uniform single-span beam with the given supports.
 pub fn uniform_span(
@@ -47,7 +47,7 @@ pub fn example1_bridge(k: Option<f64>, modes: usize, elements: usize) -> Bridge 
 
 /// A vehicle from its scenario name with overrides.
 pub fn vehicle(name: &str, overrides: &[(&str, f64)]) -> VehicleModel {
-    let mut spec = VehicleSpec::with_defaults(name).expect("known model");
+    let mut spec = VehicleKind::ALL.into_iter().find(|k| k.name() == name).expect("known model").defaults();
     for (k, v) in overrides {
         spec.set_parameter(k, *v).expect("known parameter");
     }
