@@ -2,7 +2,7 @@
 //! intact.
 //!
 //! INTEGRATION: these tests call the numerics (`Bridge::build`,
-//! `VehicleSpec::with_defaults`, …), which were still `todo!()` on this branch when it
+//! `VehicleKind::defaults`, …), which were still `todo!()` on this branch when it
 //! was written. They are `#[ignore]`d here; remove the `#[ignore]` once the bridge,
 //! vehicle and motion branches are merged. (They were run against a local merge of
 //! those branches; see the report.)
