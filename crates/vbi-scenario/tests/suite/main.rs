@@ -1,0 +1,11 @@
+//! The scenario crate's integration tests, as one test binary (one link instead of one
+//! per file). Each module is one former test file; run one with
+//! `cargo test --release -p vbi-scenario --test suite MODULE::`. The bad-input corpus
+//! stays in `tests/bad/`, its snapshots are `suite/snapshots/suite__bad__*.snap`.
+
+mod bad;
+mod build;
+mod examples;
+mod good;
+mod proptest_scenarios;
+mod robust;
