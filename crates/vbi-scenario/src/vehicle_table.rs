@@ -1,144 +1,82 @@
-//! The vehicle models' parameter names and kinds, for validation with units, ranges and
-//! suggestions. The defaults and the assignment by name are the vehicle library's own
-//! (`vbi::vehicle::VehicleSpec::{with_defaults, set_parameter}`); a test checks that this
-//! table lists exactly the library's `parameter_names()`.
+//! The vehicle models' scenario words (`vehicle.model`). Their parameters, with units,
+//! rules and defaults, are the library's one table
+//! ([`vbi::vehicle::VehicleKind::parameters`]); the scenario adds the ranges
+//! (`validate::vehicle`), and a test checks that docs/scenario.md lists that table.
 
-#[cfg(test)]
-use vbi::vehicle::VehicleSpec;
+use vbi::vehicle::VehicleKind;
 
-/// What a parameter is, for its range check.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum ParameterKind {
-    /// kg, > 0.
-    Mass,
-    /// kg·m², > 0.
-    Inertia,
-    /// m, > 0 (axle and seat distances from the centroid).
-    Distance,
-    /// N/m, > 0.
-    Stiffness,
-    /// N·s/m, ≥ 0.
-    Damping,
-    /// N, any sign (a negative load pulls the deck up).
-    Force,
-    /// m, > 0: height of a mass's centre above the road.
-    Height,
+/// `vehicle.model` words and their models.
+pub(crate) const MODELS: [(&str, VehicleKind); 5] = [
+    ("moving-force", VehicleKind::MovingForce),
+    ("sprung-mass", VehicleKind::SprungMass),
+    ("quarter-car", VehicleKind::QuarterCar),
+    ("half-car", VehicleKind::HalfCar),
+    ("truck-5dof", VehicleKind::Truck5Dof),
+];
+
+/// The model of a `vehicle.model` word (exact); `None` if unknown.
+pub(crate) fn model_of(name: &str) -> Option<VehicleKind> {
+    MODELS.iter().find(|(word, _)| *word == name).map(|(_, kind)| *kind)
 }
 
-impl ParameterKind {
-    pub fn unit(self) -> &'static str {
-        match self {
-            Self::Mass => "kg",
-            Self::Inertia => "kg·m²",
-            Self::Distance => "m",
-            Self::Stiffness => "N/m",
-            Self::Damping => "N·s/m",
-            Self::Force => "N",
-            Self::Height => "m",
+/// The markdown table of every model's parameters (name, unit, default), as
+/// docs/scenario.md shows it between [`DOCS_BEGIN`] and [`DOCS_END`].
+#[cfg(test)]
+fn docs_table() -> String {
+    let mut table = String::from("| model | parameter | unit | default |\n|---|---|---|---|\n");
+    for (word, kind) in MODELS {
+        for p in kind.parameters() {
+            table.push_str(&format!("| `{word}` | `{}` | {} | {} |\n", p.name, p.unit(), docs_number(p.default)));
         }
     }
+    table
 }
 
-/// Model name → its parameters (model-notes names) with their kinds.
-pub(crate) const PARAMETERS: &[(&str, &[(&str, ParameterKind)])] = {
-    use ParameterKind::*;
-    &[
-        ("moving-force", &[("load", Force)]),
-        ("sprung-mass", &[("mass", Mass), ("stiffness", Stiffness), ("damping", Damping)]),
-        (
-            "quarter-car",
-            &[
-                ("ms", Mass),
-                ("mu", Mass),
-                ("ks", Stiffness),
-                ("cs", Damping),
-                ("kt", Stiffness),
-                ("ct", Damping),
-                ("hs", Height),
-                ("hu", Height),
-            ],
-        ),
-        (
-            "half-car",
-            &[
-                ("mb", Mass),
-                ("J", Inertia),
-                ("mf", Mass),
-                ("mr", Mass),
-                ("l1", Distance),
-                ("l2", Distance),
-                ("kf", Stiffness),
-                ("kr", Stiffness),
-                ("cf", Damping),
-                ("cr", Damping),
-                ("ktf", Stiffness),
-                ("ktr", Stiffness),
-                ("ctf", Damping),
-                ("ctr", Damping),
-                ("hb", Height),
-                ("hf", Height),
-                ("hr", Height),
-            ],
-        ),
-        (
-            "truck-5dof",
-            &[
-                ("mp", Mass),
-                ("mb", Mass),
-                ("J", Inertia),
-                ("mf", Mass),
-                ("mr", Mass),
-                ("l1", Distance),
-                ("l2", Distance),
-                ("l3", Distance),
-                ("kp", Stiffness),
-                ("kf", Stiffness),
-                ("kr", Stiffness),
-                ("ktf", Stiffness),
-                ("ktr", Stiffness),
-                ("cp", Damping),
-                ("cf", Damping),
-                ("cr", Damping),
-                ("ctf", Damping),
-                ("ctr", Damping),
-                ("hp", Height),
-                ("hb", Height),
-                ("hf", Height),
-                ("hr", Height),
-            ],
-        ),
-    ]
-};
-
-/// The parameters of `model`; `None` if the model is unknown.
-pub(crate) fn parameters_of(model: &str) -> Option<&'static [(&'static str, ParameterKind)]> {
-    PARAMETERS.iter().find(|(m, _)| *m == model).map(|(_, p)| *p)
+/// A default as the docs print it: as written below 1e6 (up to four decimals, with
+/// "≈" if rounded), in e-notation from 1e6.
+#[cfg(test)]
+fn docs_number(x: f64) -> String {
+    if x.abs() >= 1e6 {
+        return format!("{x:e}");
+    }
+    let exact = format!("{x}");
+    let rounded = format!("{x:.4}");
+    if exact.len() <= rounded.len() { exact } else { format!("≈ {}", rounded.trim_end_matches('0')) }
 }
+
+/// The markers around the generated table in docs/scenario.md.
+#[cfg(test)]
+const DOCS_BEGIN: &str = "<!-- vehicle-parameters: generated from vbi::vehicle::VehicleKind::parameters (test in crates/vbi-scenario/src/vehicle_table.rs; VBI_UPDATE_DOCS=1 rewrites it) -->\n";
+#[cfg(test)]
+const DOCS_END: &str = "<!-- /vehicle-parameters -->";
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The table lists exactly the library's parameters of every model, each of which the
-    /// library accepts by that name; an unknown name is refused.
+    /// docs/scenario.md lists exactly the library's parameter table: every model's
+    /// names, units and defaults, in order. With `VBI_UPDATE_DOCS=1` the test writes
+    /// the table into the file instead.
     #[test]
-    fn parameter_table_matches_the_library() {
-        for (model, params) in PARAMETERS {
-            let mut spec = VehicleSpec::with_defaults(model).unwrap();
-            assert_eq!(spec.model_name(), *model);
-            let mut ours: Vec<&str> = params.iter().map(|(n, _)| *n).collect();
-            let mut theirs: Vec<&str> = spec.parameter_names().to_vec();
-            ours.sort_unstable();
-            theirs.sort_unstable();
-            assert_eq!(ours, theirs, "{model}");
-            for (name, _) in *params {
-                assert!(spec.set_parameter(name, 1.0).is_ok(), "{model}.{name}");
-            }
-            assert!(spec.set_parameter("nonsense", 1.0).is_err());
+    fn docs_list_the_parameter_table() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/scenario.md");
+        let text = std::fs::read_to_string(path).expect("docs/scenario.md");
+        let begin = text.find(DOCS_BEGIN).expect("the begin marker") + DOCS_BEGIN.len();
+        let end = begin + text[begin..].find(DOCS_END).expect("the end marker");
+        let expected = docs_table();
+        if std::env::var_os("VBI_UPDATE_DOCS").is_some() {
+            std::fs::write(path, format!("{}{expected}{}", &text[..begin], &text[end..])).expect("write the docs");
+            return;
         }
-        assert_eq!(PARAMETERS.len(), VehicleSpec::MODEL_NAMES.len());
-        for name in VehicleSpec::MODEL_NAMES {
-            assert!(parameters_of(name).is_some(), "{name}");
+        assert_eq!(text[begin..end], expected, "docs/scenario.md's vehicle parameter table is stale");
+    }
+
+    /// Every model has its word, which is the name it reports in output.
+    #[test]
+    fn every_model_has_its_word() {
+        assert_eq!(MODELS.len(), VehicleKind::ALL.len());
+        for kind in VehicleKind::ALL {
+            assert_eq!(model_of(kind.name()), Some(kind));
         }
     }
 }

@@ -4,9 +4,7 @@ use super::*;
 
 /// A schedule for wheel-input figures: the two axles of the paper's truck.
 fn wheel_schedule(motion: Motion, duration: f64, dt: f64) -> Result<WheelSchedule, CliError> {
-    let truck = vbi::vehicle::VehicleSpec::with_defaults("truck-5dof")
-        .ok_or_else(|| CliError::runtime("the vehicle library has no truck-5dof"))?
-        .build()?;
+    let truck = vbi::vehicle::VehicleKind::Truck5Dof.defaults().build()?;
     let offsets = truck.wheels.iter().map(|w| w.offset).collect();
     Ok(WheelSchedule::from_motion(&motion, offsets, dt, (duration / dt).round() as usize))
 }
