@@ -56,8 +56,8 @@ fn quantity_of(kind: ParameterKind) -> Quantity {
 }
 
 /// Whether load transfer is on by default for `model`: the models with a pitch DOF.
-pub(crate) fn default_load_transfer(model: &str) -> bool {
-    matches!(model, "truck-5dof" | "half-car")
+pub(crate) fn default_load_transfer(kind: VehicleKind) -> bool {
+    matches!(kind, VehicleKind::Truck5Dof | VehicleKind::HalfCar)
 }
 
 pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut Warnings) -> Res<VehicleOut> {
@@ -101,10 +101,10 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut War
     }
     let raw_ref = raw.as_ref();
     let load_transfer =
-        raw_ref.and_then(|r| r.load_transfer.as_ref()).map(|b| *b.get_ref()).unwrap_or(default_load_transfer(model));
+        raw_ref.and_then(|r| r.load_transfer.as_ref()).map(|b| *b.get_ref()).unwrap_or(default_load_transfer(kind));
     if let Some(flag) = raw_ref.and_then(|r| r.load_transfer.as_ref())
         && *flag.get_ref()
-        && !default_load_transfer(model)
+        && !default_load_transfer(kind)
     {
         warnings.push(
             ctx,
@@ -120,7 +120,7 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut War
     let brake_front_share = match raw_ref.and_then(|r| r.brake_front_share.as_ref()) {
         Some(v) => {
             let share = ctx.num("vehicle.brake_front_share", v, &SHARE)?;
-            if !matches!(model, "truck-5dof" | "half-car") {
+            if !matches!(kind, VehicleKind::Truck5Dof | VehicleKind::HalfCar) {
                 return Err(ctx.conflict(
                     "vehicle.brake_front_share",
                     Some(v.span()),
@@ -143,7 +143,7 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut War
         "unilateral" => vbi::model::ContactModel::Unilateral,
         _ => vbi::model::ContactModel::Linear,
     };
-    if contact == vbi::model::ContactModel::Unilateral && model == "moving-force" {
+    if contact == vbi::model::ContactModel::Unilateral && kind == VehicleKind::MovingForce {
         warnings.push(
             ctx,
             "vehicle.contact",
@@ -169,14 +169,15 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawVehicle>>, warnings: &mut War
 
 /// A body whose centre sits below an axle's is legal but unlikely (a warning names it).
 fn body_below_axles_warning(ctx: &Ctx, spec: &VehicleSpec, raw: Option<&RawVehicle>, warnings: &mut Warnings) {
-    let (body, axles): (&str, &[&str]) = match spec.model_name() {
-        "truck-5dof" | "half-car" => ("hb", &["hf", "hr"]),
-        "quarter-car" => ("hs", &["hu"]),
+    let (body, axles): (&str, &[&str]) = match spec.kind() {
+        VehicleKind::Truck5Dof | VehicleKind::HalfCar => ("hb", &["hf", "hr"]),
+        VehicleKind::QuarterCar => ("hs", &["hu"]),
         _ => return,
     };
-    let Some(hb) = spec.parameter(body) else { return };
+    let value = |name: &str| spec.parameters().iter().find(|p| p.name == name).and_then(|p| p.get(spec));
+    let Some(hb) = value(body) else { return };
     for &axle in axles {
-        let Some(ha) = spec.parameter(axle) else { continue };
+        let Some(ha) = value(axle) else { continue };
         if hb < ha {
             let span = raw
                 .and_then(|r| r.parameters.as_ref())
