@@ -7,7 +7,8 @@ use clap::Args;
 use vbi::road::inputs::InitialState;
 use vbi::road::profile::{MAX_PROFILE_POINTS, generate_profile};
 use vbi::road::sample_rng;
-use vbi::road::spectrum::{CLASS_NAMES, Convention, RoadSpectrum, SpectrumShape, class_coefficient};
+use vbi::road::spectrum::{Convention, RoadSpectrum, SpectrumShape};
+use vbi_scenario::road::{ROAD_CLASSES, class_coefficient};
 
 use crate::console::say;
 use crate::error::CliError;
@@ -60,13 +61,21 @@ fn spectrum_from_args(args: &RoadArgs) -> Result<RoadSpectrum, CliError> {
             return Err(CliError::input("give --class (A–H, good, average, poor, very-poor) or --coefficient (m³)"));
         }
         (Some(c), None) => class_coefficient(c).ok_or_else(|| {
-            CliError::input(format!("--class `{c}` is not a road class; allowed: {}", CLASS_NAMES.join(", ")))
+            let names: Vec<&str> = ROAD_CLASSES.iter().map(|(name, _)| *name).collect();
+            CliError::input(format!("--class `{c}` is not a road class; allowed: {}", names.join(", ")))
         })?,
         (None, Some(v)) => v,
     };
-    let convention = Convention::from_name(&args.convention).ok_or_else(|| {
-        CliError::input(format!("--convention `{}` is not allowed; use `iso` or `paper`", args.convention))
-    })?;
+    let convention = match args.convention.trim().to_ascii_lowercase().as_str() {
+        "iso" => Convention::Iso,
+        "paper" => Convention::Paper,
+        _ => {
+            return Err(CliError::input(format!(
+                "--convention `{}` is not allowed; use `iso` or `paper`",
+                args.convention
+            )));
+        }
+    };
     let shape = match args.spectrum.as_str() {
         "shaped" => SpectrumShape::default(),
         "iso" => SpectrumShape::default_power_law(),

@@ -11,7 +11,7 @@ fn wheel_schedule(motion: Motion, duration: f64, dt: f64) -> Result<WheelSchedul
 
 /// Figs. 2 and 3: wheel inputs over time, one sample with the theoretical ±σ(t).
 pub(super) fn wheel_input_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliError> {
-    let spectrum = RoadSpectrum::from_class("average").map_err(|e| CliError::runtime(e.to_string()))?;
+    let spectrum = RoadSpectrum::iso_class(vbi::road::spectrum::RoadClass::B);
     let cases: [(&str, &str, InputModel, InitialState, Motion, f64); 4] = [
         (
             "fig2ab",
