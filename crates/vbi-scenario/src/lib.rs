@@ -444,12 +444,10 @@ impl ScenarioSpec {
 
     fn numerics_error(&self, table: &'static str, e: VbiError) -> ScenarioError {
         let kind = match e {
-            VbiError::Bridge(_)
-            | VbiError::Vehicle(_)
-            | VbiError::Motion(_)
-            | VbiError::Road(_)
-            | VbiError::NotPositiveDefinite { .. }
-            | VbiError::TooLarge(_) => ErrorKind::Build,
+            VbiError::NotPositiveDefinite { .. } | VbiError::TooLarge(_) | VbiError::TooManySteps { .. } => {
+                ErrorKind::Build
+            }
+            _ if e.subsystem().is_some() => ErrorKind::Build,
             _ => ErrorKind::Numerics,
         };
         let ill_conditioned = e.to_string().contains("eigen-solution");

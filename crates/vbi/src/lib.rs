@@ -29,7 +29,7 @@ pub mod simulation;
 pub mod solve;
 pub mod vehicle;
 
-pub use error::VbiError;
+pub use error::{Subsystem, VbiError};
 pub use simulation::{Road, Simulation};
 
 /// Standard gravity used for static axle loads, m/s² (a scenario may change it).

@@ -1,7 +1,9 @@
 //! A validated, ready-to-run model: bridge, vehicle, motion, solver settings, probes.
 
 use crate::bridge::Bridge;
+use crate::error::VbiError;
 use crate::motion::{Motion, RunLength};
+use crate::road::WheelSchedule;
 use crate::vehicle::VehicleModel;
 
 /// Newmark-β settings.
@@ -133,5 +135,31 @@ impl Model {
             entry: EntryState::Equilibrium,
             contact: ContactModel::Linear,
         }
+    }
+
+    /// Total simulated time, s ([`crate::motion::run_duration`] of the motion over this
+    /// deck and wheelbase, under the end-of-run rules).
+    pub fn run_duration(&self) -> Result<f64, VbiError> {
+        crate::motion::run_duration(&self.motion, self.bridge.length(), self.vehicle.wheelbase(), &self.run_length)
+    }
+
+    /// Number of time steps of the run ([`crate::motion::step_count`] of
+    /// [`Self::run_duration`] at the solver's time step).
+    pub fn step_count(&self) -> Result<usize, VbiError> {
+        crate::motion::step_count(self.run_duration()?, self.solver.time_step)
+    }
+
+    /// The kinematics of every time point of the run: what [`crate::solve::StepPlan`]
+    /// and the wheel inputs use.
+    pub fn schedule(&self) -> Result<WheelSchedule, VbiError> {
+        let steps = self.step_count()?;
+        let offsets = self.vehicle.wheels.iter().map(|w| w.offset).collect();
+        Ok(WheelSchedule::from_motion(&self.motion, offsets, self.solver.time_step, steps))
+    }
+
+    /// Smallest and largest x any wheel visits over the run's time points, m
+    /// ([`WheelSchedule::path_extent`] of [`Self::schedule`]).
+    pub fn wheel_path_extent(&self) -> Result<(f64, f64), VbiError> {
+        Ok(self.schedule()?.path_extent())
     }
 }

@@ -3,7 +3,7 @@
 //! The position `s(t)` is that of the front axle, m; `start` is its position at t = 0
 //! (0 is the bridge entry, negative is on the approach).
 
-use crate::error::VbiError;
+use crate::error::{Subsystem, VbiError};
 
 /// How the speed changes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -222,40 +222,54 @@ impl Motion {
     /// speed ≥ 0, a speed cap > 0 and not below the initial speed, a braking
     /// deceleration > 0 and a rise time ≥ 0.
     pub fn validate(&self) -> Result<(), VbiError> {
-        let fail = |message: String| Err(VbiError::Motion(message));
         if !self.start.is_finite() {
-            return fail(format!("start must be finite (m), got {}", self.start));
+            return Err(VbiError::invalid(Subsystem::Motion, "start", "finite (m)", self.start));
         }
         if !(self.initial_speed.is_finite() && self.initial_speed >= 0.0) {
-            return fail(format!("initial_speed must be finite and ≥ 0 (m/s), got {}", self.initial_speed));
+            return Err(VbiError::invalid(
+                Subsystem::Motion,
+                "initial_speed",
+                "finite and ≥ 0 (m/s)",
+                self.initial_speed,
+            ));
         }
         match self.law {
             SpeedLaw::Constant => {}
             SpeedLaw::Uniform { acceleration, max_speed } => {
                 if !acceleration.is_finite() {
-                    return fail(format!("acceleration must be finite (m/s²), got {acceleration}"));
+                    return Err(VbiError::invalid(Subsystem::Motion, "acceleration", "finite (m/s²)", acceleration));
                 }
                 if let Some(cap) = max_speed {
                     if !(cap.is_finite() && cap > 0.0) {
-                        return fail(format!("max_speed must be finite and > 0 (m/s), got {cap}"));
+                        return Err(VbiError::invalid(Subsystem::Motion, "max_speed", "finite and > 0 (m/s)", cap));
                     }
                     if cap < self.initial_speed {
-                        return fail(format!(
+                        return Err(VbiError::Motion(format!(
                             "max_speed ({cap} m/s) is below initial_speed ({} m/s)",
                             self.initial_speed
-                        ));
+                        )));
                     }
                 }
             }
             SpeedLaw::Braking { position, deceleration, rise_time } => {
                 if !position.is_finite() {
-                    return fail(format!("braking position must be finite (m), got {position}"));
+                    return Err(VbiError::invalid(Subsystem::Motion, "braking position", "finite (m)", position));
                 }
                 if !(deceleration.is_finite() && deceleration > 0.0) {
-                    return fail(format!("braking deceleration must be finite and > 0 (m/s²), got {deceleration}"));
+                    return Err(VbiError::invalid(
+                        Subsystem::Motion,
+                        "braking deceleration",
+                        "finite and > 0 (m/s²)",
+                        deceleration,
+                    ));
                 }
                 if !(rise_time.is_finite() && rise_time >= 0.0) {
-                    return fail(format!("braking rise_time must be finite and ≥ 0 (s), got {rise_time}"));
+                    return Err(VbiError::invalid(
+                        Subsystem::Motion,
+                        "braking rise_time",
+                        "finite and ≥ 0 (s)",
+                        rise_time,
+                    ));
                 }
             }
         }
@@ -361,21 +375,20 @@ impl Default for RunLength {
 /// (`deck_length` > 0, `wheelbase` ≥ 0, times ≥ 0, `duration` > 0, all finite).
 pub fn run_duration(motion: &Motion, deck_length: f64, wheelbase: f64, rules: &RunLength) -> Result<f64, VbiError> {
     motion.validate()?;
-    let fail = |message: String| Err(VbiError::Motion(message));
     if !(deck_length.is_finite() && deck_length > 0.0) {
-        return fail(format!("deck length must be finite and > 0 (m), got {deck_length}"));
+        return Err(VbiError::invalid(Subsystem::Motion, "deck length", "finite and > 0 (m)", deck_length));
     }
     if !(wheelbase.is_finite() && wheelbase >= 0.0) {
-        return fail(format!("wheelbase must be finite and ≥ 0 (m), got {wheelbase}"));
+        return Err(VbiError::invalid(Subsystem::Motion, "wheelbase", "finite and ≥ 0 (m)", wheelbase));
     }
     for (name, value) in [("free_vibration", rules.free_vibration), ("hold_after_stop", rules.hold_after_stop)] {
         if !(value.is_finite() && value >= 0.0) {
-            return fail(format!("{name} must be finite and ≥ 0 (s), got {value}"));
+            return Err(VbiError::invalid(Subsystem::Motion, name, "finite and ≥ 0 (s)", value));
         }
     }
     if let Some(duration) = rules.duration {
         if !(duration.is_finite() && duration > 0.0) {
-            return fail(format!("duration must be finite and > 0 (s), got {duration}"));
+            return Err(VbiError::invalid(Subsystem::Motion, "duration", "finite and > 0 (s)", duration));
         }
         return Ok(duration);
     }
@@ -390,18 +403,39 @@ pub fn run_duration(motion: &Motion, deck_length: f64, wheelbase: f64, rules: &R
                 } else {
                     "the vehicle never leaves the deck and never stops"
                 };
-                return fail(format!(
-                    "the run never ends: {reason}; the last axle must pass x = {deck_length} m \
-                     (front axle at {exit_position} m). Set a `duration`"
-                ));
+                return Err(VbiError::RunNeverEnds { reason, deck_length, exit_position });
             }
         },
     };
     if total <= 0.0 {
-        return fail(format!(
-            "the run has zero length: the last axle is already past the deck end \
-             (x = {deck_length} m) at t = 0 and free_vibration is 0"
-        ));
+        return Err(VbiError::ZeroLengthRun { deck_length });
     }
     Ok(total)
+}
+
+/// Most time steps a run may have (the step plan holds one map per step).
+pub const MAX_STEPS: f64 = 5.0e7;
+
+/// Time steps of a run of `duration` s at `time_step` s, `ceil(duration / time_step)`,
+/// unchecked: it may be 0, above [`MAX_STEPS`], infinite or NaN (memory estimates use
+/// it before refusing a run).
+pub fn raw_step_count(duration: f64, time_step: f64) -> f64 {
+    (duration / time_step).ceil()
+}
+
+/// Time steps of a run of `duration` s at `time_step` s: `ceil(duration / time_step)`,
+/// at least 1 and at most [`MAX_STEPS`].
+///
+/// # Errors
+/// [`VbiError::RunShorterThanStep`] if that gives no step (or is not finite),
+/// [`VbiError::TooManySteps`] above the limit.
+pub fn step_count(duration: f64, time_step: f64) -> Result<usize, VbiError> {
+    let steps = raw_step_count(duration, time_step);
+    if !steps.is_finite() || steps < 1.0 {
+        return Err(VbiError::RunShorterThanStep { duration, time_step });
+    }
+    if steps > MAX_STEPS {
+        return Err(VbiError::TooManySteps { steps, duration, time_step });
+    }
+    Ok(steps as usize)
 }

@@ -46,7 +46,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use super::history::ProbeGeometry;
 use super::reference::StaticReference;
 use super::single::impact_factor;
-use crate::error::VbiError;
+use crate::error::{Subsystem, VbiError};
 use crate::model::Model;
 use crate::road::WheelSchedule;
 use crate::road::inputs::{InitialState, InputModel, RandomRoad, RoadStateSpace, TrailingWheels};
@@ -154,7 +154,7 @@ impl PadeDelay {
             return Err(VbiError::Road(format!("Padé order must be 1 to {MAX_PADE_ORDER}, got {order}")));
         }
         if !(distance.is_finite() && distance > 0.0) {
-            return Err(VbiError::Road(format!("Padé delay distance must be finite and > 0 m, got {distance}")));
+            return Err(VbiError::invalid(Subsystem::Road, "Padé delay distance", "finite and > 0 m", distance));
         }
         let k = order;
         // Denominator D(x) = Σ c_i x^i, c_i = (2k − i)!·k!/((2k)!·i!·(k − i)!); N(x) = D(−x).
@@ -371,7 +371,7 @@ impl RoadFilter {
     pub fn transition(&self, ds: f64, phi: &mut [f64], q: &mut [f64], work: &mut [f64]) -> Result<(), VbiError> {
         let d = self.dimension;
         if !(ds.is_finite() && ds >= 0.0) {
-            return Err(VbiError::Road(format!("road step must be finite and ≥ 0 m, got {ds}")));
+            return Err(VbiError::invalid(Subsystem::Road, "road step", "finite and ≥ 0 m", ds));
         }
         match &self.kind {
             FilterKind::Smooth => Ok(()),
@@ -568,14 +568,10 @@ pub fn propagate_covariance(
 ) -> Result<CovarianceResult, VbiError> {
     let k_char = settings.characteristic_k;
     if !(k_char.is_finite() && k_char >= 0.0) {
-        return Err(VbiError::Road(format!("characteristic_k must be finite and ≥ 0, got {k_char}")));
+        return Err(VbiError::invalid(Subsystem::Road, "characteristic_k", "finite and ≥ 0", k_char));
     }
     if references.len() != model.probes.len() {
-        return Err(VbiError::Road(format!(
-            "{} static references for {} probes",
-            references.len(),
-            model.probes.len()
-        )));
+        return Err(VbiError::ReferenceCount { references: references.len(), probes: model.probes.len() });
     }
     let nd = plan.dofs();
     let nw = plan.wheels();

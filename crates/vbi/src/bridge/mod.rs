@@ -217,10 +217,7 @@ impl Bridge {
         let asm = fe::assemble(&mesh, &spec.supports)?;
         let free = asm.stiffness.nrows();
         if spec.modes > free {
-            return Err(VbiError::Bridge(format!(
-                "{} modes requested but the FE model has only {free} free DOFs",
-                spec.modes
-            )));
+            return Err(VbiError::TooManyModes { requested: spec.modes, free });
         }
         let flexibility = fe::factor_stiffness(&asm.stiffness)?.inverse();
         let modes = fe::solve_modes(&asm, mesh.nodes.len(), spec.modes)?;

@@ -28,7 +28,7 @@
 use super::profile::{GriddedProfile, OuLayout, harmonic_profile, moving_average};
 use super::spectrum::{RoadSpectrum, SpectrumShape};
 use super::{EntryRoad, PreparedInputs, RoadProfile, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
-use crate::error::VbiError;
+use crate::error::{Subsystem, VbiError};
 
 pub use super::config::{DEFAULT_GRID_STEP, InitialState, InputModel, TrailingWheels};
 use super::spatial_plan::{ProfileSource, SpatialPlan};
@@ -86,7 +86,7 @@ impl RandomRoad {
         }
         if let Some(patch) = self.patch_length {
             if !(patch.is_finite() && patch > 0.0) {
-                return Err(VbiError::Road(format!("patch_length must be finite and > 0 m, got {patch}")));
+                return Err(VbiError::invalid(Subsystem::Road, "patch_length", "finite and > 0 m", patch));
             }
             if self.model != InputModel::Spatial {
                 return Err(VbiError::Road(format!(
@@ -111,11 +111,7 @@ impl RandomRoad {
         check_schedule(schedule)?;
         let size = schedule.point_count() * schedule.wheel_count();
         if elevation.len() != size || rate.len() != size {
-            return Err(VbiError::Road(format!(
-                "wheel-input buffers have {} and {} values, expected {size}",
-                elevation.len(),
-                rate.len()
-            )));
+            return Err(VbiError::BufferLength { elevation: elevation.len(), rate: rate.len(), expected: size });
         }
         if size == 0 {
             return Ok(());
@@ -303,23 +299,28 @@ impl RandomRoad {
 pub(super) fn check_schedule(schedule: &WheelSchedule) -> Result<(), VbiError> {
     let n = schedule.point_count();
     if schedule.front_position.len() != n || schedule.speed.len() != n {
-        return Err(VbiError::Road(format!(
-            "schedule has {n} times but {} positions and {} speeds",
-            schedule.front_position.len(),
-            schedule.speed.len()
-        )));
+        return Err(VbiError::ScheduleLength {
+            times: n,
+            positions: schedule.front_position.len(),
+            speeds: schedule.speed.len(),
+        });
     }
     if !(schedule.time_step.is_finite() && schedule.time_step > 0.0) {
-        return Err(VbiError::Road(format!("time step must be > 0, got {}", schedule.time_step)));
+        return Err(VbiError::invalid(Subsystem::Road, "time step", "> 0", schedule.time_step));
     }
     if let Some(d) = schedule.wheel_offsets.iter().find(|d| !(d.is_finite() && **d >= 0.0)) {
-        return Err(VbiError::Road(format!("wheel offsets must be finite and ≥ 0 m, got {d}")));
+        return Err(VbiError::invalid(Subsystem::Road, "wheel offsets", "finite and ≥ 0 m", *d));
     }
     if let Some(i) = schedule.front_position.iter().position(|s| !s.is_finite()) {
-        return Err(VbiError::Road(format!("front-axle position at point {i} is not finite")));
+        return Err(VbiError::NonFinitePosition { point: i });
     }
     if let Some(i) = schedule.speed.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-        return Err(VbiError::Road(format!("speed at point {i} must be finite and ≥ 0, got {}", schedule.speed[i])));
+        return Err(VbiError::invalid(
+            Subsystem::Road,
+            format!("speed at point {i}"),
+            "finite and ≥ 0",
+            schedule.speed[i],
+        ));
     }
     Ok(())
 }

@@ -26,7 +26,7 @@ use realfft::num_complex::Complex;
 use super::RoadProfile;
 use super::config::InitialState;
 use super::spectrum::RoadSpectrum;
-use crate::error::VbiError;
+use crate::error::{Subsystem, VbiError};
 
 /// Largest number of grid points a generated profile may have.
 pub const MAX_PROFILE_POINTS: usize = 1 << 27;
@@ -91,13 +91,13 @@ impl RoadProfile for GriddedProfile {
 
 fn check_grid(start: f64, length: f64, step: f64) -> Result<usize, VbiError> {
     if !start.is_finite() {
-        return Err(VbiError::Road(format!("profile start must be finite, got {start}")));
+        return Err(VbiError::invalid(Subsystem::Road, "profile start", "finite", start));
     }
     if !(length.is_finite() && length >= 0.0) {
-        return Err(VbiError::Road(format!("profile length must be finite and ≥ 0, got {length}")));
+        return Err(VbiError::invalid(Subsystem::Road, "profile length", "finite and ≥ 0", length));
     }
     if !(step.is_finite() && step > 0.0) {
-        return Err(VbiError::Road(format!("grid step must be finite and > 0, got {step}")));
+        return Err(VbiError::invalid(Subsystem::Road, "grid step", "finite and > 0", step));
     }
     let intervals = (length / step - 1e-9).ceil().max(0.0);
     if intervals >= MAX_PROFILE_POINTS as f64 {

@@ -2,7 +2,7 @@
 //! travelled: the OU and Padé transitions, their stationary laws, and a robust
 //! Cholesky factor for drawing from them.
 
-use crate::error::VbiError;
+use crate::error::{Subsystem, VbiError};
 
 /// Lower Cholesky factor of a symmetric positive semi-definite `dim`×`dim` matrix
 /// (row-major), robust to (near-)singular input: a pivot that is not positive, or below
@@ -78,7 +78,7 @@ impl RoadStateSpace {
             return Err(VbiError::Road(format!("filter rate {rate} and gain {gain} must be finite and > 0")));
         }
         if let Some(l) = trailing.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
-            return Err(VbiError::Road(format!("trailing-wheel distance must be finite and > 0 m, got {l}")));
+            return Err(VbiError::invalid(Subsystem::Road, "trailing-wheel distance", "finite and > 0 m", *l));
         }
         Ok(Self { rate, gain, trailing })
     }

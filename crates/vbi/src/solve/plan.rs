@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::VbiError;
+use crate::error::{Subsystem, VbiError};
 use crate::model::Model;
 use crate::road::WheelSchedule;
 
@@ -197,24 +197,8 @@ impl StepPlan {
         let vehicle = &model.vehicle;
         let settings = model.solver;
         let coefficients = NewmarkCoefficients::new(settings.time_step, settings.beta, settings.gamma);
-        let duration =
-            crate::motion::run_duration(&model.motion, bridge.length(), vehicle.wheelbase(), &model.run_length)?;
-        let steps_f = (duration / settings.time_step).ceil();
-        if !steps_f.is_finite() || steps_f < 1.0 {
-            return Err(VbiError::Motion(format!(
-                "the run lasts {duration} s, which gives no time step of {} s",
-                settings.time_step
-            )));
-        }
-        if steps_f > 5.0e7 {
-            return Err(VbiError::TooLarge(format!(
-                "{steps_f:.0} time steps (duration {duration} s / time step {} s); the limit is 5e7",
-                settings.time_step
-            )));
-        }
-        let steps = steps_f as usize;
-        let offsets = model.vehicle.wheels.iter().map(|w| w.offset).collect();
-        let schedule = WheelSchedule::from_motion(&model.motion, offsets, settings.time_step, steps);
+        let schedule = model.schedule()?;
+        let steps = schedule.point_count() - 1;
 
         let nv = vehicle.dof_count();
         let nm = bridge.mode_count();
@@ -426,7 +410,7 @@ impl StepPlan {
         }
         let offset = settings.surface_offset;
         if !(offset.is_finite() && offset >= 0.0) {
-            return Err(VbiError::Bridge(format!("surface_offset must be finite and ≥ 0 m, got {offset}")));
+            return Err(VbiError::invalid(Subsystem::Bridge, "surface_offset", "finite and ≥ 0 m", offset));
         }
         if offset > 0.0 {
             let shares = longitudinal_shares(&self.static_loads, settings.brake_front_share)?;
@@ -614,7 +598,7 @@ pub fn longitudinal_shares(static_loads: &[f64], front: Option<f64>) -> Result<V
         return Ok(static_loads.iter().map(|g| g / total).collect());
     };
     if !(front.is_finite() && (0.0..=1.0).contains(&front)) {
-        return Err(VbiError::Vehicle(format!("brake_front_share must be in [0, 1], got {front}")));
+        return Err(VbiError::invalid(Subsystem::Vehicle, "brake_front_share", "in [0, 1]", front));
     }
     if static_loads.len() < 2 {
         return Err(VbiError::Vehicle("brake_front_share needs a vehicle with two or more axles".into()));

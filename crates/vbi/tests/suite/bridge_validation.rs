@@ -3,12 +3,13 @@
 
 use std::sync::Arc;
 
-use vbi::VbiError;
+use vbi::Subsystem;
 use vbi::bridge::{Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support, paper};
 
 fn rejected(spec: &BridgeSpec, needle: &str) {
     match Bridge::build(spec) {
-        Err(VbiError::Bridge(msg)) => {
+        Err(e) if e.subsystem() == Some(Subsystem::Bridge) => {
+            let msg = e.to_string();
             assert!(msg.contains(needle), "message {msg:?} lacks {needle:?}");
         }
         other => panic!("expected VbiError::Bridge containing {needle:?}, got {other:?}"),

@@ -5,7 +5,6 @@ use crate::common;
 
 use common::*;
 use nalgebra::Complex;
-use vbi::VbiError;
 use vbi::analysis::covariance::{CovarianceSettings, PadeDelay, RoadFilter, propagate_covariance};
 use vbi::analysis::{probe_references, run_once};
 use vbi::bridge::{Bridge, paper};
@@ -14,6 +13,7 @@ use vbi::road::inputs::{InitialState, InputModel, RandomRoad};
 use vbi::road::spectrum::{RoadSpectrum, SpectrumShape};
 use vbi::road::{ProfileInputs, SmoothRoad};
 use vbi::solve::StepPlan;
+use vbi::{Subsystem, VbiError};
 
 /// The textbook diagonal Padé approximants of e^{−x} (e.g. Baker & Graves-Morris,
 /// *Padé Approximants*, or any table of delay approximations):
@@ -221,7 +221,7 @@ fn refused(m: &Model, road: &RandomRoad, settings: CovarianceSettings) -> String
     let plan = StepPlan::new(m).unwrap();
     let references = probe_references(m);
     match propagate_covariance(m, &plan, &references, road, &settings) {
-        Err(VbiError::Road(message)) => message,
+        Err(e) if e.subsystem() == Some(Subsystem::Road) => e.to_string(),
         other => panic!("expected a road error, got {other:?}"),
     }
 }
@@ -259,7 +259,10 @@ fn unsupported_configurations_are_clear_errors() {
         assert!(message.contains("characteristic_k"), "{message}");
     }
     let plan = StepPlan::new(&m).unwrap();
-    assert!(matches!(propagate_covariance(&m, &plan, &[], &nonstationary, &ok), Err(VbiError::Road(_))));
+    assert!(matches!(
+        propagate_covariance(&m, &plan, &[], &nonstationary, &ok),
+        Err(VbiError::ReferenceCount { references: 0, .. })
+    ));
     // The power law is fine for the time-domain models: they use the filter with n_c = n_min.
     let mut power_nonstationary = nonstationary.clone();
     power_nonstationary.spectrum.shape = SpectrumShape::default_power_law();

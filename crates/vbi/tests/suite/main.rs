@@ -18,6 +18,7 @@ mod covariance_exact;
 mod covariance_filters;
 mod covariance_monte_carlo;
 mod entry_state;
+mod error_messages;
 mod monte_carlo_engine;
 mod monte_carlo_statistics;
 mod motion_laws;

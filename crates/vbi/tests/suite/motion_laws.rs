@@ -1,7 +1,7 @@
 //! Speed laws (model notes §5): closed-form values, phase continuity, stops, and an
 //! independent check by integrating the reported acceleration numerically.
 
-use vbi::VbiError;
+use vbi::Subsystem;
 use vbi::motion::{Kinematics, Motion, SpeedLaw};
 
 fn uniform(start: f64, initial_speed: f64, acceleration: f64, max_speed: Option<f64>) -> Motion {
@@ -310,7 +310,8 @@ fn validate_rejects_impossible_laws_naming_the_value() {
     ];
     for (motion, needle) in cases {
         match motion.validate() {
-            Err(VbiError::Motion(message)) => {
+            Err(e) if e.subsystem() == Some(Subsystem::Motion) => {
+                let message = e.to_string();
                 assert!(message.contains(needle), "{message} should mention {needle}")
             }
             other => panic!("{motion:?}: expected a motion error, got {other:?}"),

@@ -1,8 +1,8 @@
 //! End-of-run rules (model notes §5): last axle off the deck + free vibration, hold
 //! after a stop on the deck, `duration` override, and runs that would never end.
 
-use vbi::VbiError;
 use vbi::motion::{Motion, RunLength, SpeedLaw, run_duration};
+use vbi::{Subsystem, VbiError};
 
 const DECK: f64 = 30.0;
 /// The paper's truck: l1 + l2 = 4.2 m.
@@ -23,7 +23,7 @@ fn assert_close(actual: f64, expected: f64) {
 
 fn motion_error(result: Result<f64, VbiError>) -> String {
     match result {
-        Err(VbiError::Motion(message)) => message,
+        Err(e) if e.subsystem() == Some(Subsystem::Motion) => e.to_string(),
         other => panic!("expected a motion error, got {other:?}"),
     }
 }

@@ -10,7 +10,7 @@ fn defaults(name: &str) -> VehicleSpec {
 
 fn message(error: VbiError) -> String {
     match error {
-        VbiError::Vehicle(message) => message,
+        e if e.subsystem() == Some(vbi::Subsystem::Vehicle) => e.to_string(),
         other => panic!("expected VbiError::Vehicle, got {other:?}"),
     }
 }
