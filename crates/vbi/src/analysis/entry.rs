@@ -97,6 +97,10 @@ struct RunUp {
     c: NewmarkCoefficients,
 }
 
+/// One sample's wheel inputs over the plan's points (elevation m, rate m/s;
+/// `[point][wheel]`) and its departure from the equilibrium start (`None` for it).
+pub type SampleInputs = (Vec<f64>, Vec<f64>, Option<EntryDeparture>);
+
 impl Entry {
     /// The entry of `model` on `plan` under the road of `generator`.
     pub fn new(model: &Model, plan: &StepPlan, generator: &dyn WheelInputGenerator) -> Result<Entry, VbiError> {
@@ -163,16 +167,11 @@ impl Entry {
 
     /// Wheel inputs of sample `sample` over the plan's points, and its departure from
     /// the equilibrium start (`None` for the equilibrium start).
-    pub fn sample(
-        &self,
-        plan: &StepPlan,
-        inputs: &dyn PreparedInputs,
-        sample: u64,
-    ) -> (Vec<f64>, Vec<f64>, Option<EntryDeparture>) {
+    pub fn sample(&self, plan: &StepPlan, inputs: &dyn PreparedInputs, sample: u64) -> Result<SampleInputs, VbiError> {
         let nw = plan.wheels();
         let total = self.input_schedule(plan).point_count() * nw;
         let (mut elevation, mut rate) = (vec![0.0; total], vec![0.0; total]);
-        inputs.fill(sample, &mut elevation, &mut rate);
+        inputs.fill(sample, &mut elevation, &mut rate)?;
         let skip = self.run_up_steps() * nw;
         let mut departure =
             EntryDeparture { displacement: vec![0.0; plan.vehicle_dofs], velocity: vec![0.0; plan.vehicle_dofs] };
@@ -182,7 +181,7 @@ impl Entry {
         });
         let main_e = elevation.split_off(skip);
         let main_r = rate.split_off(skip);
-        (main_e, main_r, random.then_some(departure))
+        Ok((main_e, main_r, random.then_some(departure)))
     }
 
     /// Departures of `count` samples `first..` whose inputs over [`Self::input_schedule`]

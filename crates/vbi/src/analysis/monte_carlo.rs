@@ -193,7 +193,7 @@ pub fn run_monte_carlo_cancellable(
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let blocks = samples.div_ceil(BLOCK);
     let entry = Entry::new(model, plan, generator)?;
-    let prepared = generator.prepare(entry.input_schedule(plan));
+    let prepared = generator.prepare(entry.input_schedule(plan))?;
     let prepared: &dyn PreparedInputs = prepared.as_ref();
     let operators = BlockOperators::new(plan);
     let maps = plan.unilateral.then(|| ContactMaps::new(plan));
@@ -211,22 +211,26 @@ pub fn run_monte_carlo_cancellable(
         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(VbiError::Interrupted);
         }
-        let outputs: Vec<BlockOutput> = group
+        let outputs: Vec<Result<BlockOutput, VbiError>> = group
             .par_iter()
             .map(|&b| {
                 let first = b * BLOCK;
                 let count = BLOCK.min(samples - first);
-                let out = run_block(plan, &operators, &geometry, prepared, &entry, maps.as_ref(), first, count);
+                // The road of a block is checked once, before its steps.
+                let inputs = block_inputs(plan, prepared, &entry, first, count)?;
+                let out = run_block(plan, &operators, &geometry, maps.as_ref(), inputs, first, count);
                 progress(count);
-                out
+                Ok(out)
             })
             .collect();
+        // The first failure in sample order, whatever the thread count.
+        let outputs = outputs.into_iter().collect::<Result<Vec<BlockOutput>, VbiError>>()?;
 
         // A non-finite state: locate it exactly with the single-sample integrator.
         for out in &outputs {
             if out.non_finite {
                 for s in 0..out.count {
-                    let (e, r, departure) = entry.sample(plan, prepared, (out.first + s) as u64);
+                    let (e, r, departure) = entry.sample(plan, prepared, (out.first + s) as u64)?;
                     simulate_sample(plan, &e, &r, departure.as_ref(), maps.as_ref(), &mut ())?;
                 }
                 return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
@@ -374,9 +378,8 @@ fn run_block(
     plan: &StepPlan,
     operators: &BlockOperators,
     geometry: &ProbeGeometry,
-    inputs: &dyn PreparedInputs,
-    entry: &Entry,
     maps: Option<&ContactMaps<'_>>,
+    inputs: BlockInputs,
     first: usize,
     count: usize,
 ) -> BlockOutput {
@@ -394,7 +397,7 @@ fn run_block(
     let active = if damped_tyres { width } else { 3 * nd + nw };
 
     // Wheel inputs, [point][wheel][sample], and a stationary entry's departures.
-    let (elev, rate, departures) = block_inputs(plan, inputs, entry, first, count);
+    let (elev, rate, departures) = inputs;
 
     // state rows: u (nd), v (nd), a (nd), r₊ (nw), ṙ₊ (nw).
     let mut state = vec![0.0f64; width * B];
@@ -603,14 +606,14 @@ fn block_inputs(
     entry: &Entry,
     first: usize,
     count: usize,
-) -> (Vec<f64>, Vec<f64>, Option<(Vec<f64>, Vec<f64>)>) {
+) -> Result<BlockInputs, VbiError> {
     const B: usize = BLOCK;
     let nv = plan.vehicle_dofs;
     let nw = plan.wheels();
     let input_points = entry.input_schedule(plan).point_count();
     let mut elev = vec![0.0; input_points * nw * B];
     let mut rate = vec![0.0; input_points * nw * B];
-    inputs.fill_block(first as u64, count, &mut elev, &mut rate, B);
+    inputs.fill_block(first as u64, count, &mut elev, &mut rate, B)?;
     let mut departure_u = vec![0.0; nv * B];
     let mut departure_v = vec![0.0; nv * B];
     let random_entry = entry.departures(&elev, &rate, count, B, first as u64, |lane, du, dv| {
@@ -624,8 +627,12 @@ fn block_inputs(
         elev.drain(..skip);
         rate.drain(..skip);
     }
-    (elev, rate, random_entry.then_some((departure_u, departure_v)))
+    Ok((elev, rate, random_entry.then_some((departure_u, departure_v))))
 }
+
+/// A block's wheel inputs (elevation, rate; `[point][wheel][lane]`) and its lanes'
+/// entry departures (`(δu, u̇)`, `[dof][lane]`; `None` for the equilibrium start).
+type BlockInputs = (Vec<f64>, Vec<f64>, Option<(Vec<f64>, Vec<f64>)>);
 
 /// Unilateral contact, step `n` of a block whose full-contact candidate is in `un`:
 /// every lane that was in flight, or whose candidate calls for a separation, is solved

@@ -66,8 +66,8 @@ pub fn run_once(
     keep_history: bool,
 ) -> Result<RunReport, VbiError> {
     let entry = Entry::new(model, plan, generator)?;
-    let prepared = generator.prepare(entry.input_schedule(plan));
-    let (elevation, rate, departure) = entry.sample(plan, prepared.as_ref(), sample);
+    let prepared = generator.prepare(entry.input_schedule(plan))?;
+    let (elevation, rate, departure) = entry.sample(plan, prepared.as_ref(), sample)?;
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let names = model.vehicle.wheels.iter().map(|w| w.name.clone()).collect();
     let mut recorder = HistoryRecorder::new(geometry, names, keep_history);
@@ -107,8 +107,8 @@ pub fn wheel_inputs(
     plan: &StepPlan,
     generator: &dyn WheelInputGenerator,
     sample: u64,
-) -> Result<(Vec<f64>, Vec<f64>, Option<super::EntryDeparture>), VbiError> {
+) -> Result<super::entry::SampleInputs, VbiError> {
     let entry = Entry::new(model, plan, generator)?;
-    let prepared = generator.prepare(entry.input_schedule(plan));
-    Ok(entry.sample(plan, prepared.as_ref(), sample))
+    let prepared = generator.prepare(entry.input_schedule(plan))?;
+    entry.sample(plan, prepared.as_ref(), sample)
 }

@@ -98,9 +98,9 @@ impl RandomRoad {
         Ok(())
     }
 
-    /// As [`WheelInputGenerator::generate`], but returning an error (invalid road or
-    /// schedule, or a profile too long to build) instead of filling NaN.
-    pub fn try_generate(
+    /// [`WheelInputGenerator::generate`] of this road: an error for an invalid road or
+    /// schedule, buffers of the wrong length, or a profile too long to build.
+    fn generate_checked(
         &self,
         schedule: &WheelSchedule,
         sample: u64,
@@ -109,10 +109,7 @@ impl RandomRoad {
     ) -> Result<(), VbiError> {
         self.validate()?;
         check_schedule(schedule)?;
-        let size = schedule.point_count() * schedule.wheel_count();
-        if elevation.len() != size || rate.len() != size {
-            return Err(VbiError::BufferLength { elevation: elevation.len(), rate: rate.len(), expected: size });
-        }
+        let size = check_buffers(schedule, elevation, rate)?;
         if size == 0 {
             return Ok(());
         }
@@ -219,8 +216,7 @@ impl RandomRoad {
         elevation: &mut [f64],
         rate: &mut [f64],
     ) -> Result<(), VbiError> {
-        self.time_domain_plan(schedule)?.fill(sample, elevation, rate);
-        Ok(())
+        self.time_domain_plan(schedule)?.fill(sample, elevation, rate)
     }
 
     /// The per-step exact transitions and noise factors of the time-domain models on
@@ -296,6 +292,16 @@ impl RandomRoad {
     }
 }
 
+/// Check that `elevation` and `rate` hold `points × wheels` values of `schedule`; that
+/// size.
+pub(super) fn check_buffers(schedule: &WheelSchedule, elevation: &[f64], rate: &[f64]) -> Result<usize, VbiError> {
+    let size = schedule.point_count() * schedule.wheel_count();
+    if elevation.len() != size || rate.len() != size {
+        return Err(VbiError::BufferLength { elevation: elevation.len(), rate: rate.len(), expected: size });
+    }
+    Ok(size)
+}
+
 pub(super) fn check_schedule(schedule: &WheelSchedule) -> Result<(), VbiError> {
     let n = schedule.point_count();
     if schedule.front_position.len() != n || schedule.speed.len() != n {
@@ -346,32 +352,32 @@ impl RandomRoad {
 }
 
 impl WheelInputGenerator for RandomRoad {
-    /// Fills the inputs of sample `sample`; on an invalid road or schedule (see
-    /// [`RandomRoad::try_generate`]) every value is NaN, which the solver reports.
-    fn generate(&self, schedule: &WheelSchedule, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        if self.try_generate(schedule, sample, elevation, rate).is_err() {
-            elevation.fill(f64::NAN);
-            rate.fill(f64::NAN);
-        }
+    /// Fills the inputs of sample `sample`; an error for an invalid road or schedule,
+    /// buffers of the wrong length, or a profile too long to build.
+    fn generate(
+        &self,
+        schedule: &WheelSchedule,
+        sample: u64,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+    ) -> Result<(), VbiError> {
+        self.generate_checked(schedule, sample, elevation, rate)
     }
 
     fn is_random(&self) -> bool {
         self.model != InputModel::Smooth
     }
 
-    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Box<dyn PreparedInputs + 'a> {
-        let time_domain = matches!(self.model, InputModel::Nonstationary | InputModel::Stationary);
-        if self.validate().is_ok() && check_schedule(schedule).is_ok() {
-            if time_domain && let Ok(plan) = self.time_domain_plan(schedule) {
-                return Box::new(plan);
-            }
-            if self.model == InputModel::Spatial
-                && let Ok(plan) = self.spatial_plan(schedule)
-            {
-                return Box::new(plan);
-            }
-        }
-        Box::new(Unprepared { generator: self, schedule })
+    /// The road and the schedule are checked here, and the time-domain and spatial
+    /// plans built: a road that cannot be built is refused with its cause.
+    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Result<Box<dyn PreparedInputs + 'a>, VbiError> {
+        self.validate()?;
+        check_schedule(schedule)?;
+        Ok(match self.model {
+            InputModel::Nonstationary | InputModel::Stationary => Box::new(self.time_domain_plan(schedule)?),
+            InputModel::Spatial => Box::new(self.spatial_plan(schedule)?),
+            InputModel::Smooth => Box::new(Unprepared { generator: self, schedule }),
+        })
     }
 
     fn description(&self) -> String {

@@ -91,7 +91,17 @@ pub trait WheelInputGenerator: Send + Sync {
     /// every time point `n` of `schedule` and wheel `j`, for sample `sample`. Both slices
     /// have length `schedule.point_count() * schedule.wheel_count()`. The result depends
     /// only on (`self`, `schedule`, `sample`).
-    fn generate(&self, schedule: &WheelSchedule, sample: u64, elevation: &mut [f64], rate: &mut [f64]);
+    ///
+    /// # Errors
+    /// Whatever keeps the road from being built on `schedule` (an invalid road or
+    /// schedule, buffers of the wrong length, a profile too long to build).
+    fn generate(
+        &self,
+        schedule: &WheelSchedule,
+        sample: u64,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+    ) -> Result<(), crate::VbiError>;
 
     /// True if different samples differ (a random road).
     fn is_random(&self) -> bool;
@@ -99,8 +109,12 @@ pub trait WheelInputGenerator: Send + Sync {
     /// Precompute what every sample on `schedule` shares (for the time-domain models:
     /// the exact per-step transition and noise factors). Filling a sample from the
     /// prepared form gives exactly what [`WheelInputGenerator::generate`] gives.
-    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Box<dyn PreparedInputs + 'a> {
-        Box::new(Unprepared { generator: self, schedule })
+    ///
+    /// # Errors
+    /// As [`WheelInputGenerator::generate`]: a road that cannot be built on `schedule`
+    /// is refused here, before any sample.
+    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Result<Box<dyn PreparedInputs + 'a>, crate::VbiError> {
+        Ok(Box::new(Unprepared { generator: self, schedule }))
     }
 
     /// One line describing the road for reports.
@@ -141,23 +155,31 @@ pub enum EntryRoad {
 /// Wheel inputs prepared for one schedule (see [`WheelInputGenerator::prepare`]).
 pub trait PreparedInputs: Send + Sync {
     /// Fill sample `sample`, with the layout of [`WheelInputGenerator::generate`].
-    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]);
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) -> Result<(), crate::VbiError>;
 
     /// Fill samples `first..first + count` into a block laid out structure-of-arrays:
     /// value `k` of sample `first + s` (in the layout of `fill`) goes to index
     /// `k·stride + s` (the Monte Carlo engine's layout; `count ≤ stride`). The values
     /// are exactly those of `fill`; lanes `count..stride` are left as they are. The
     /// default fills a scratch copy per sample and scatters it.
-    fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
+    fn fill_block(
+        &self,
+        first: u64,
+        count: usize,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+        stride: usize,
+    ) -> Result<(), crate::VbiError> {
         let size = elevation.len() / stride;
         let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
         for lane in 0..count {
-            self.fill(first + lane as u64, &mut e, &mut r);
+            self.fill(first + lane as u64, &mut e, &mut r)?;
             for k in 0..size {
                 elevation[k * stride + lane] = e[k];
                 rate[k * stride + lane] = r[k];
             }
         }
+        Ok(())
     }
 }
 
@@ -168,8 +190,8 @@ struct Unprepared<'a, G: ?Sized> {
 }
 
 impl<G: WheelInputGenerator + ?Sized> PreparedInputs for Unprepared<'_, G> {
-    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        self.generator.generate(self.schedule, sample, elevation, rate);
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) -> Result<(), crate::VbiError> {
+        self.generator.generate(self.schedule, sample, elevation, rate)
     }
 }
 
@@ -229,7 +251,14 @@ pub struct ProfileInputs<P: RoadProfile> {
 }
 
 impl<P: RoadProfile> WheelInputGenerator for ProfileInputs<P> {
-    fn generate(&self, schedule: &WheelSchedule, _sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
+    fn generate(
+        &self,
+        schedule: &WheelSchedule,
+        _sample: u64,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+    ) -> Result<(), crate::VbiError> {
+        inputs::check_buffers(schedule, elevation, rate)?;
         let wheels = schedule.wheel_count();
         for n in 0..schedule.point_count() {
             for j in 0..wheels {
@@ -238,6 +267,7 @@ impl<P: RoadProfile> WheelInputGenerator for ProfileInputs<P> {
                 rate[n * wheels + j] = self.profile.slope(x) * schedule.speed[n];
             }
         }
+        Ok(())
     }
     fn is_random(&self) -> bool {
         false

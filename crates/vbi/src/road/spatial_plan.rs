@@ -73,14 +73,9 @@ impl<'a> SpatialPlan<'a> {
 
     /// Read sample `sample`'s profile at every tap: `put(i, elevation, rate)`, with
     /// exactly the arithmetic of `GriddedProfile::elevation` and `slope` (times the
-    /// speed). NaN everywhere if the profile cannot be built.
-    pub(super) fn read(&self, sample: u64, mut put: impl FnMut(usize, f64, f64)) {
-        let Ok(profile) = self.road.profile(self.schedule, sample) else {
-            for i in 0..self.taps.len() {
-                put(i, f64::NAN, f64::NAN);
-            }
-            return;
-        };
+    /// speed). An error if the profile cannot be built.
+    pub(super) fn read(&self, sample: u64, mut put: impl FnMut(usize, f64, f64)) -> Result<(), VbiError> {
+        let profile = self.road.profile(self.schedule, sample)?;
         let e = &profile.elevation;
         for (i, tap) in self.taps.iter().enumerate() {
             match *tap {
@@ -90,16 +85,24 @@ impl<'a> SpatialPlan<'a> {
                 SpatialTap::Edge { index } => put(i, e[index], 0.0),
             }
         }
+        Ok(())
     }
 }
 
 impl PreparedInputs for SpatialPlan<'_> {
     /// A block of one sample.
-    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        self.fill_block(sample, 1, elevation, rate, 1);
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) -> Result<(), VbiError> {
+        self.fill_block(sample, 1, elevation, rate, 1)
     }
 
-    fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
+    fn fill_block(
+        &self,
+        first: u64,
+        count: usize,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+        stride: usize,
+    ) -> Result<(), VbiError> {
         // Lane-parallel only while a block's profiles stay small (64 MB).
         let layout = self.lanes_layout.as_ref().filter(|l| l.points() * count * 8 <= LANE_PARALLEL_MAX_BYTES);
         let Some(layout) = layout else {
@@ -107,9 +110,9 @@ impl PreparedInputs for SpatialPlan<'_> {
                 self.read(first + lane as u64, |i, e, r| {
                     elevation[i * stride + lane] = e;
                     rate[i * stride + lane] = r;
-                });
+                })?;
             }
-            return;
+            return Ok(());
         };
         // The block's profiles, [grid point][lane], drawn as `read` draws them.
         let mut rngs: Vec<ChaCha8Rng> =
@@ -133,5 +136,6 @@ impl PreparedInputs for SpatialPlan<'_> {
                 }
             }
         }
+        Ok(())
     }
 }

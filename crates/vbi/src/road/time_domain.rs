@@ -8,6 +8,7 @@ use rand_distr::StandardNormal;
 
 use super::config::InitialState;
 use super::{PreparedInputs, sample_rng};
+use crate::error::VbiError;
 
 /// What every sample of a time-domain model shares on one schedule.
 pub(super) struct TimeDomainPlan {
@@ -240,11 +241,18 @@ impl TimeDomainPlan {
 
 impl PreparedInputs for TimeDomainPlan {
     /// A block of one sample.
-    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        self.fill_block(sample, 1, elevation, rate, 1);
+    fn fill(&self, sample: u64, elevation: &mut [f64], rate: &mut [f64]) -> Result<(), VbiError> {
+        self.fill_block(sample, 1, elevation, rate, 1)
     }
 
-    fn fill_block(&self, first: u64, count: usize, elevation: &mut [f64], rate: &mut [f64], stride: usize) {
+    fn fill_block(
+        &self,
+        first: u64,
+        count: usize,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+        stride: usize,
+    ) -> Result<(), VbiError> {
         let wheels = self.wheels;
         let mut rngs: Vec<ChaCha8Rng> = (0..count).map(|lane| sample_rng(self.seed, first + lane as u64)).collect();
         match &self.delay {
@@ -285,6 +293,7 @@ impl PreparedInputs for TimeDomainPlan {
                 *r = (e - e_prev) / dt;
             }
         }
+        Ok(())
     }
 }
 

@@ -99,7 +99,7 @@ fn run_keep(m: &Model) -> (StepPlan, Keep) {
     let plan = StepPlan::new(m).unwrap();
     let n = plan.schedule.point_count() * plan.wheels();
     let (mut e, mut r) = (vec![0.0; n], vec![0.0; n]);
-    vbi::road::WheelInputGenerator::generate(&smooth(), &plan.schedule, 0, &mut e, &mut r);
+    vbi::road::WheelInputGenerator::generate(&smooth(), &plan.schedule, 0, &mut e, &mut r).unwrap();
     let mut keep = Keep::default();
     simulate(&plan, &e, &r, &mut keep).unwrap();
     (plan, keep)

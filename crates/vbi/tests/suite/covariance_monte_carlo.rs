@@ -199,7 +199,7 @@ fn ensemble(m: &Model, plan: &StepPlan, road: &RandomRoad, samples: usize) -> (M
             let mut acc = Accumulate { rows: &geometry.deflection_rows, nw, values: vec![0.0; size] };
             let mut out = Moments { count: 0.0, mean: vec![0.0; size], m2: vec![0.0; size] };
             for s in c * chunk..((c + 1) * chunk).min(samples) {
-                road.generate(&plan.schedule, s as u64, &mut e, &mut r);
+                road.generate(&plan.schedule, s as u64, &mut e, &mut r).unwrap();
                 simulate(plan, &e, &r, &mut acc).unwrap();
                 out.count += 1.0;
                 for k in 0..size {

@@ -376,3 +376,21 @@ fn progress_adds_up_and_zero_samples_is_an_error() {
     assert_eq!(calls.load(Ordering::Relaxed), 130usize.div_ceil(vbi::analysis::monte_carlo::BLOCK));
     assert!(run_monte_carlo(&m, &plan, &references, &generator, 0, &|_| {}).is_err());
 }
+
+/// Regression: a road that cannot be built (here a grid step above 0.05 m) used to be
+/// filled with NaN and reported as `non-finite state at t = NaN s (step 0) in DOF
+/// `unknown``; `prepare` now refuses it and the error names the road's fault.
+#[test]
+fn bad_road_is_reported_with_its_cause_not_as_a_non_finite_state() {
+    let m = example1(vehicle("quarter-car", &[]), constant(20.0));
+    let plan = StepPlan::new(&m).unwrap();
+    let references = probe_references(&m);
+    for model in MODELS {
+        let mut bad = road(model, "C", 3);
+        bad.grid_step = 0.1;
+        let error = run_monte_carlo(&m, &plan, &references, &bad, 10, &|_| {}).unwrap_err();
+        assert!(error.to_string().starts_with("road: grid_step"), "{model:?}: {error}");
+        let error = run_once(&m, &plan, &references, &bad, 0, false).unwrap_err();
+        assert!(error.to_string().starts_with("road: grid_step"), "{model:?}: {error}");
+    }
+}

@@ -23,7 +23,7 @@ fn ensemble(road: &RandomRoad, schedule: &WheelSchedule, count: u64) -> Vec<Vec<
         .map(|i| {
             let mut e = vec![0.0; size];
             let mut r = vec![0.0; size];
-            road.try_generate(schedule, i, &mut e, &mut r).unwrap();
+            road.generate(schedule, i, &mut e, &mut r).unwrap();
             e
         })
         .collect()
@@ -398,7 +398,7 @@ fn zero_speed_freezes_time_domain_inputs() {
         let schedule = uniform_schedule(3.0, 0.0, 0.0, 0.005, 200, &[0.0, 4.2]);
         let size = schedule.point_count() * 2;
         let (mut e, mut rate) = (vec![0.0; size], vec![0.0; size]);
-        r.generate(&schedule, 0, &mut e, &mut rate);
+        r.generate(&schedule, 0, &mut e, &mut rate).unwrap();
         assert!(e[0] != 0.0 && e[1] != 0.0);
         for n in 0..schedule.point_count() {
             assert_eq!(e[2 * n], e[0]);
@@ -414,7 +414,7 @@ fn time_domain_rate_is_the_backward_difference() {
     let schedule = uniform_schedule(0.0, 12.0, 1.0, 0.005, 100, &[0.0, 3.0, 4.2]);
     let size = schedule.point_count() * 3;
     let (mut e, mut rate) = (vec![0.0; size], vec![0.0; size]);
-    r.generate(&schedule, 3, &mut e, &mut rate);
+    r.generate(&schedule, 3, &mut e, &mut rate).unwrap();
     assert_eq!(&rate[..3], &[0.0; 3]);
     for i in 3..size {
         assert_eq!(rate[i], (e[i] - e[i - 3]) / 0.005);
@@ -428,7 +428,7 @@ fn spatial_rate_is_slope_times_speed() {
     let profile = r.spatial_profile(&schedule, 4).unwrap();
     let size = schedule.point_count() * 2;
     let (mut e, mut rate) = (vec![0.0; size], vec![0.0; size]);
-    r.generate(&schedule, 4, &mut e, &mut rate);
+    r.generate(&schedule, 4, &mut e, &mut rate).unwrap();
     use vbi::road::RoadProfile;
     for n in 0..schedule.point_count() {
         for j in 0..2 {
@@ -447,7 +447,7 @@ fn bits(road: &RandomRoad, schedule: &WheelSchedule, order: &[u64]) -> Vec<(u64,
         .map(|&i| {
             let size = schedule.point_count() * schedule.wheel_count();
             let (mut e, mut r) = (vec![0.0; size], vec![0.0; size]);
-            road.generate(schedule, i, &mut e, &mut r);
+            road.generate(schedule, i, &mut e, &mut r).unwrap();
             (i, e.iter().chain(&r).map(|x| x.to_bits()).collect())
         })
         .collect();
@@ -519,15 +519,18 @@ fn smooth_model_and_invalid_roads() {
     assert!(!r.is_random());
     let schedule = uniform_schedule(0.0, 10.0, 0.0, 0.01, 10, &[0.0, 4.2]);
     let (mut e, mut rate) = (vec![1.0; 22], vec![1.0; 22]);
-    r.generate(&schedule, 0, &mut e, &mut rate);
+    r.generate(&schedule, 0, &mut e, &mut rate).unwrap();
     assert!(e.iter().chain(&rate).all(|&x| x == 0.0));
 
     let mut bad = RandomRoad::new(RoadSpectrum::from_class("A").unwrap(), InputModel::Spatial, 1);
     assert!(bad.is_random() && bad.description().contains("spatial"));
     bad.grid_step = 0.1;
     assert!(bad.validate().unwrap_err().to_string().contains("grid_step"));
-    bad.generate(&schedule, 0, &mut e, &mut rate);
-    assert!(e.iter().all(|x| x.is_nan()));
+    // A bad road is refused with its cause (it once filled NaN, reported as a non-finite
+    // state at t = NaN in DOF `unknown`).
+    let refused = bad.generate(&schedule, 0, &mut e, &mut rate).unwrap_err();
+    assert!(refused.to_string().contains("grid_step"), "{refused}");
+    assert!(bad.prepare(&schedule).err().unwrap().to_string().contains("grid_step"));
     bad.grid_step = 0.05;
     bad.model = InputModel::Nonstationary;
     bad.patch_length = Some(0.2);
@@ -643,14 +646,14 @@ fn block_fill_equals_one_sample_fill_bit_for_bit() {
                     let schedule = WheelSchedule { wheel_offsets: offsets[..wheels].to_vec(), ..schedule.clone() };
                     let size = schedule.point_count() * wheels;
                     let r = RandomRoad { trailing, ..road("C", Convention::Iso, model, initial, 109) };
-                    let prepared = r.prepare(&schedule);
+                    let prepared = r.prepare(&schedule).unwrap();
                     let (mut block_e, mut block_r) = (vec![0.0; size * stride], vec![0.0; size * stride]);
-                    prepared.fill_block(first, count, &mut block_e, &mut block_r, stride);
+                    prepared.fill_block(first, count, &mut block_e, &mut block_r, stride).unwrap();
                     for lane in 0..count {
                         let (mut e, mut rt) = (vec![0.0; size], vec![0.0; size]);
-                        prepared.fill(first + lane as u64, &mut e, &mut rt);
+                        prepared.fill(first + lane as u64, &mut e, &mut rt).unwrap();
                         let (mut ge, mut gr) = (vec![0.0; size], vec![0.0; size]);
-                        r.try_generate(&schedule, first + lane as u64, &mut ge, &mut gr).unwrap();
+                        r.generate(&schedule, first + lane as u64, &mut ge, &mut gr).unwrap();
                         for k in 0..size {
                             let label =
                                 format!("{model:?} {trailing:?} {initial:?} {wheels} wheels, lane {lane}, value {k}");

@@ -18,7 +18,7 @@ fn smooth() -> ProfileInputs<SmoothRoad> {
 fn inputs(plan: &StepPlan) -> (Vec<f64>, Vec<f64>) {
     let n = plan.schedule.point_count() * plan.wheels();
     let (mut e, mut r) = (vec![0.0; n], vec![0.0; n]);
-    vbi::road::WheelInputGenerator::generate(&smooth(), &plan.schedule, 0, &mut e, &mut r);
+    vbi::road::WheelInputGenerator::generate(&smooth(), &plan.schedule, 0, &mut e, &mut r).unwrap();
     (e, r)
 }
 

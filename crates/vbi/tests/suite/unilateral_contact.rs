@@ -53,7 +53,7 @@ fn run_with(
     let plan = StepPlan::new(m).unwrap();
     let n = plan.schedule.point_count() * plan.wheels();
     let (mut e, mut r) = (vec![0.0; n], vec![0.0; n]);
-    road.generate(&plan.schedule, 0, &mut e, &mut r);
+    road.generate(&plan.schedule, 0, &mut e, &mut r).unwrap();
     let mut keep = Keep::default();
     let record = simulate_sample(&plan, &e, &r, departure, None, &mut keep).unwrap();
     (plan, keep, record)

@@ -323,7 +323,7 @@ fn wheel_input_section(out: &mut OutputDir, study: &mut Study) -> Result<Section
         road.initial = initial;
         let points = sch.point_count();
         let (mut e, mut r) = (vec![0.0; points * 2], vec![0.0; points * 2]);
-        vbi::road::WheelInputGenerator::generate(&road, &sch, 0, &mut e, &mut r);
+        vbi::road::WheelInputGenerator::generate(&road, &sch, 0, &mut e, &mut r)?;
         let sigma = theoretical_sigma(&road, &sch)?;
         let title = match id {
             "fig2ab" => "Fig. 2(a, b): from rest at 2 m/s², non-stationary",
