@@ -162,4 +162,43 @@ impl Model {
     pub fn wheel_path_extent(&self) -> Result<(f64, f64), VbiError> {
         Ok(self.schedule()?.path_extent())
     }
+
+    /// A hash of everything a [`crate::solve::StepPlan`] is built from: the bridge's
+    /// modes, the vehicle's matrices and wheels, the motion, the end-of-run rules, the
+    /// solver settings, gravity, the longitudinal forces and the contact model (not
+    /// the probes or the entry state, which the plan does not hold). Bit for bit: two
+    /// models with the same fingerprint give the same plan.
+    pub fn fingerprint(&self) -> u64 {
+        use std::hash::Hasher;
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        self.bridge.hash_modal(&mut hasher);
+        let v = &self.vehicle;
+        for matrix in [&v.mass, &v.damping, &v.stiffness] {
+            hasher.write_usize(matrix.nrows());
+            for x in matrix.iter() {
+                hasher.write_u64(x.to_bits());
+            }
+        }
+        for values in [&v.gravity_mass, &v.constant_loads] {
+            hasher.write_usize(values.len());
+            for x in values {
+                hasher.write_u64(x.to_bits());
+            }
+        }
+        // `{:?}` of an f64 is its shortest round-trip form: exact.
+        let rest = format!(
+            "{:?}{:?}{:?}{:?}{:?}{:?}{:?}{:?}{:?}",
+            v.wheels,
+            v.masses,
+            v.pitch_dof,
+            self.motion,
+            self.run_length,
+            self.solver,
+            self.gravity.to_bits(),
+            self.longitudinal,
+            self.contact
+        );
+        hasher.write(rest.as_bytes());
+        hasher.finish()
+    }
 }

@@ -573,6 +573,7 @@ pub fn propagate_covariance(
     if references.len() != model.probes.len() {
         return Err(VbiError::ReferenceCount { references: references.len(), probes: model.probes.len() });
     }
+    plan.check_model(model)?;
     let nd = plan.dofs();
     let nw = plan.wheels();
     let points = plan.schedule.point_count();

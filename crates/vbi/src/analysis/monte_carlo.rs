@@ -190,6 +190,7 @@ pub fn run_monte_carlo_cancellable(
     if samples == 0 {
         return Err(VbiError::TooLarge("a Monte Carlo run needs at least one sample".into()));
     }
+    plan.check_model(model)?;
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let blocks = samples.div_ceil(BLOCK);
     let entry = Entry::new(model, plan, generator)?;

@@ -65,6 +65,7 @@ pub fn run_once(
     sample: u64,
     keep_history: bool,
 ) -> Result<RunReport, VbiError> {
+    plan.check_model(model)?;
     let entry = Entry::new(model, plan, generator)?;
     let prepared = generator.prepare(entry.input_schedule(plan))?;
     let (elevation, rate, departure) = entry.sample(plan, prepared.as_ref(), sample)?;
@@ -108,6 +109,7 @@ pub fn wheel_inputs(
     generator: &dyn WheelInputGenerator,
     sample: u64,
 ) -> Result<super::entry::SampleInputs, VbiError> {
+    plan.check_model(model)?;
     let entry = Entry::new(model, plan, generator)?;
     let prepared = generator.prepare(entry.input_schedule(plan))?;
     entry.sample(plan, prepared.as_ref(), sample)

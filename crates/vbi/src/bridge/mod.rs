@@ -177,6 +177,20 @@ pub struct Bridge {
     residuals: Vec<f64>,
 }
 
+impl Bridge {
+    /// Feed what a step plan depends on (the mesh, the nodal mode values, the
+    /// frequencies and the damping) to `hasher`, bit for bit. A bridge cannot change
+    /// after [`Bridge::build`], so this is its identity for [`crate::model::Model::fingerprint`].
+    pub(crate) fn hash_modal(&self, hasher: &mut impl std::hash::Hasher) {
+        for values in [&self.spec_spans, &self.nodes, &self.nodal, &self.omegas, &self.damping_ratios] {
+            hasher.write_usize(values.len());
+            for v in values.iter() {
+                hasher.write_u64(v.to_bits());
+            }
+        }
+    }
+}
+
 impl fmt::Debug for Bridge {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         // The FE matrices are summarized: a model's debug print stays readable.

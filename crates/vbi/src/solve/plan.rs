@@ -139,6 +139,8 @@ pub struct StepPlan {
     /// The position-independent blocks (M, C, K), for the maps of other contact
     /// patterns.
     pub base_blocks: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+    /// [`Model::fingerprint`] of the model the plan was built from.
+    pub(crate) fingerprint: u64,
 }
 
 /// A set of wheels off the road: bit j set means wheel j is in flight (its tyre
@@ -191,6 +193,41 @@ struct Coupled {
 }
 
 impl StepPlan {
+    /// Refuse a `model` this plan was not built from.
+    ///
+    /// # Errors
+    /// [`VbiError::PlanMismatch`] naming the first thing that differs: the DOF count,
+    /// the wheel count, the time step, the step count, or (for anything else the plan
+    /// depends on) the model's [`Model::fingerprint`].
+    pub fn check_model(&self, model: &Model) -> Result<(), VbiError> {
+        let mismatch = |what, plan: String, model: String| Err(VbiError::PlanMismatch { what, plan, model });
+        let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
+        if self.dofs() != dofs {
+            return mismatch("DOFs", self.dofs().to_string(), dofs.to_string());
+        }
+        if self.wheels() != model.vehicle.wheels.len() {
+            return mismatch("wheels", self.wheels().to_string(), model.vehicle.wheels.len().to_string());
+        }
+        if self.schedule.time_step.to_bits() != model.solver.time_step.to_bits() {
+            return mismatch(
+                "time step",
+                format!("{} s", self.schedule.time_step),
+                format!("{} s", model.solver.time_step),
+            );
+        }
+        let fingerprint = model.fingerprint();
+        if self.fingerprint != fingerprint {
+            // The step count is only worked out when something differs.
+            if let Ok(steps) = model.step_count()
+                && steps != self.steps()
+            {
+                return mismatch("steps", self.steps().to_string(), steps.to_string());
+            }
+            return mismatch("fingerprint", format!("{:016x}", self.fingerprint), format!("{fingerprint:016x}"));
+        }
+        Ok(())
+    }
+
     /// Build the schedule and all step maps of `model`.
     pub fn new(model: &Model) -> Result<StepPlan, VbiError> {
         let bridge = &model.bridge;
@@ -249,6 +286,7 @@ impl StepPlan {
             mass_slopes: Vec::new(),
             unilateral: model.contact == crate::model::ContactModel::Unilateral,
             base_blocks: (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)),
+            fingerprint: model.fingerprint(),
         };
         if plan.unilateral && wheels > MAX_UNILATERAL_WHEELS {
             return Err(VbiError::Vehicle(format!(

@@ -55,3 +55,41 @@ fn progress_callback_cancels_a_monte_carlo_run() {
     let smooth = Simulation::new(example1(), Road::Smooth).unwrap();
     assert!(smooth.covariance(&Default::default()).is_err(), "covariance needs a random road");
 }
+
+/// A step plan used with a model it was not built from is refused (`PlanMismatch`)
+/// by every analysis that takes `(model, plan)`, instead of running the wrong maps.
+#[test]
+fn a_plan_from_another_model_is_refused() {
+    use crate::common;
+    use vbi::analysis::covariance::{CovarianceSettings, propagate_covariance};
+    use vbi::solve::StepPlan;
+
+    let bridge = common::example1_bridge(Some(1e9), 3, 20);
+    let base = common::model(bridge, common::vehicle("quarter-car", &[]), common::constant(20.0), 0.005, vec![15.0]);
+    let plan = StepPlan::new(&base).unwrap();
+    let road = RandomRoad::new(RoadSpectrum::from_class("C").unwrap(), InputModel::Nonstationary, 1);
+    let references = probe_references(&base);
+    run_once(&base, &plan, &references, &road, 0, false).expect("the plan's own model runs");
+
+    let mut faster = base.clone();
+    faster.motion.initial_speed = 25.0;
+    let mut finer = base.clone();
+    finer.solver.time_step = 0.004;
+    let mut stiffer = base.clone();
+    stiffer.vehicle.stiffness *= 1.01;
+    let mut heavier_truck = base.clone();
+    heavier_truck.vehicle = common::vehicle("half-car", &[]);
+    let cases = [(faster, "steps"), (finer, "time step"), (stiffer, "fingerprint"), (heavier_truck, "DOFs")];
+    for (other, what) in cases {
+        let references = probe_references(&other);
+        let is_mismatch = |e: VbiError| matches!(e, VbiError::PlanMismatch { what: w, .. } if w == what);
+        assert!(is_mismatch(run_once(&other, &plan, &references, &road, 0, false).unwrap_err()), "{what}");
+        assert!(is_mismatch(run_monte_carlo(&other, &plan, &references, &road, 3, &|_| {}).unwrap_err()), "{what}");
+        let settings = CovarianceSettings::default();
+        assert!(is_mismatch(propagate_covariance(&other, &plan, &references, &road, &settings).unwrap_err()), "{what}");
+    }
+    // Probes are not part of the plan: moving them is fine.
+    let mut moved = base.clone();
+    moved.probes = vec![7.5];
+    run_once(&moved, &plan, &probe_references(&moved), &road, 0, false).expect("probes may differ");
+}
