@@ -13,7 +13,9 @@ mod reference;
 pub use history::{HistoryRecorder, LiftOffEvent, ProbeGeometry, RunHistory};
 pub use reference::{StaticReference, static_reference};
 mod single;
-pub use single::{ProbeResult, RunReport, impact_factor, probe_references, run_once, wheel_inputs};
+pub use single::{
+    ProbeImpact, ProbeResult, RunReport, impact_factor, probe_impact, probe_references, run_once, wheel_inputs,
+};
 pub mod monte_carlo;
 pub use monte_carlo::{MonteCarloResult, ProbeStatistics, SampleResult, SummaryStats, run_monte_carlo};
 pub mod covariance;

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use super::entry::Entry;
 use super::history::ProbeGeometry;
 use super::reference::StaticReference;
-use super::single::impact_factor;
+use super::single::probe_impact;
 use crate::error::VbiError;
 use crate::model::Model;
 use crate::road::{PreparedInputs, WheelInputGenerator};
@@ -244,12 +244,11 @@ pub fn run_monte_carlo_cancellable(
                 let mut ifs = Vec::with_capacity(np);
                 let mut mifs = Vec::with_capacity(np);
                 for (p, reference) in references.iter().enumerate() {
-                    let d = out.max_deflection[p * BLOCK + s];
-                    r_dm.push(d);
-                    ifs.push(impact_factor(d, reference.max_deflection));
-                    let m_s = reference.extreme_moment;
-                    let m_d = if m_s >= 0.0 { out.max_moment[p * BLOCK + s] } else { out.min_moment[p * BLOCK + s] };
-                    mifs.push(impact_factor(m_d, m_s));
+                    let k = p * BLOCK + s;
+                    let impact = probe_impact(reference, out.max_deflection[k], out.max_moment[k], out.min_moment[k]);
+                    r_dm.push(impact.max_dynamic_deflection);
+                    ifs.push(impact.impact_factor);
+                    mifs.push(impact.moment_impact_factor);
                 }
                 per_sample.push(SampleResult {
                     index: (out.first + s) as u64,

@@ -54,6 +54,34 @@ pub fn impact_factor(dynamic: f64, reference: f64) -> f64 {
     if reference.abs() > 0.0 { dynamic / reference - 1.0 } else { f64::NAN }
 }
 
+/// What a run's extremes at one probe give against its static reference.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProbeImpact {
+    /// R_dm: largest downward dynamic deflection, m.
+    pub max_dynamic_deflection: f64,
+    /// I = R_dm/R_sm − 1 on deflection.
+    pub impact_factor: f64,
+    /// The dynamic moment in the sense of the static extreme (the largest if the
+    /// static extreme moment is ≥ 0, else the smallest), N·m.
+    pub extreme_dynamic_moment: f64,
+    /// Impact factor on bending moment.
+    pub moment_impact_factor: f64,
+}
+
+/// Reduce a probe's extremes over a run (largest downward deflection m, largest and
+/// smallest moment N·m) to impact factors against `reference`: the one reduction of a
+/// single run, of every Monte Carlo sample and of a sweep cell.
+pub fn probe_impact(reference: &StaticReference, max_deflection: f64, max_moment: f64, min_moment: f64) -> ProbeImpact {
+    let m_s = reference.extreme_moment;
+    let m_d = if m_s >= 0.0 { max_moment } else { min_moment };
+    ProbeImpact {
+        max_dynamic_deflection: max_deflection,
+        impact_factor: impact_factor(max_deflection, reference.max_deflection),
+        extreme_dynamic_moment: m_d,
+        moment_impact_factor: impact_factor(m_d, m_s),
+    }
+}
+
 /// Simulate sample `sample` of `generator` over `plan` and reduce it. The vehicle
 /// starts as `model.entry` says ([`Entry`]); its wheel inputs are those of
 /// [`wheel_inputs`].
@@ -77,16 +105,15 @@ pub fn run_once(
         .iter()
         .enumerate()
         .map(|(p, reference)| {
-            let r_dm = recorder.max_deflection[p];
-            let m_s = reference.extreme_moment;
-            let m_d = if m_s >= 0.0 { recorder.max_moment[p] } else { recorder.min_moment[p] };
+            let impact =
+                probe_impact(reference, recorder.max_deflection[p], recorder.max_moment[p], recorder.min_moment[p]);
             ProbeResult {
                 position: reference.probe,
                 reference: *reference,
-                max_dynamic_deflection: r_dm,
-                impact_factor: impact_factor(r_dm, reference.max_deflection),
-                extreme_dynamic_moment: m_d,
-                moment_impact_factor: impact_factor(m_d, m_s),
+                max_dynamic_deflection: impact.max_dynamic_deflection,
+                impact_factor: impact.impact_factor,
+                extreme_dynamic_moment: impact.extreme_dynamic_moment,
+                moment_impact_factor: impact.moment_impact_factor,
             }
         })
         .collect();

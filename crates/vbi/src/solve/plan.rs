@@ -228,6 +228,32 @@ impl StepPlan {
         Ok(())
     }
 
+    /// Estimated memory of a step plan, bytes, for `dofs` coupled DOFs (vehicle DOFs +
+    /// modes), `wheels` wheels, `modes` bridge modes and `steps` time steps (a count
+    /// that may not have been checked yet: see [`crate::motion::raw_step_count`]).
+    ///
+    /// Per step, the layout of a [`StepOperator`]: the three `dofs × dofs` maps, the
+    /// load response and the two `dofs × wheels` maps (8 bytes a value, six vector
+    /// headers of 24 bytes), and per wheel its [`WheelContact`] (mode values and slopes,
+    /// 72 bytes of headers and flag). Measured on Example 1 (8 DOFs, 2 wheels): 2.6 kB per
+    /// step against 2.2 kB counted; the estimate is scaled by 1.25 to cover that.
+    pub fn estimated_bytes(dofs: usize, wheels: usize, modes: usize, steps: f64) -> f64 {
+        let nd = dofs as f64;
+        let nw = wheels as f64;
+        let nm = modes as f64;
+        let per_step = 8.0 * (3.0 * nd * nd + nd + 2.0 * nd * nw + 2.0 * nw * nm) + 6.0 * 24.0 + nw * 72.0;
+        1.25 * per_step * steps
+    }
+
+    /// [`Self::estimated_bytes`] of the plan `model` would build, and its (unchecked)
+    /// number of steps, without building it.
+    pub fn estimate_for(model: &Model) -> Result<(f64, f64), VbiError> {
+        let steps = crate::motion::raw_step_count(model.run_duration()?, model.solver.time_step);
+        let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
+        let bytes = Self::estimated_bytes(dofs, model.vehicle.wheels.len(), model.bridge.mode_count(), steps);
+        Ok((bytes, steps))
+    }
+
     /// Build the schedule and all step maps of `model`.
     pub fn new(model: &Model) -> Result<StepPlan, VbiError> {
         let bridge = &model.bridge;

@@ -93,3 +93,25 @@ fn a_plan_from_another_model_is_refused() {
     moved.probes = vec![7.5];
     run_once(&moved, &plan, &probe_references(&moved), &road, 0, false).expect("probes may differ");
 }
+
+/// The model's step count, schedule and wheel path are the plan's, worked out without
+/// building it; the memory estimate follows the `StepOperator` layout.
+#[test]
+fn model_step_count_path_and_plan_estimate_agree_with_the_plan() {
+    use crate::common;
+    use vbi::solve::StepPlan;
+
+    let bridge = common::example1_bridge(Some(1e9), 3, 20);
+    let m =
+        common::model(bridge, common::vehicle("truck-5dof", &[]), common::accelerating(10.0, 1.5), 0.005, vec![15.0]);
+    let plan = StepPlan::new(&m).unwrap();
+    assert_eq!(m.step_count().unwrap(), plan.steps());
+    assert_eq!(m.schedule().unwrap(), plan.schedule);
+    assert_eq!(m.wheel_path_extent().unwrap(), plan.schedule.path_extent());
+    let (bytes, steps) = StepPlan::estimate_for(&m).unwrap();
+    assert_eq!(steps, plan.steps() as f64);
+    let (nd, nw, nm) = (plan.dofs() as f64, plan.wheels() as f64, plan.modes as f64);
+    // The layout the CLI's size limit used (crates/vbi-cli/src/commands/limits.rs).
+    let per_step = 8.0 * (3.0 * nd * nd + nd + 2.0 * nd * nw + 2.0 * nw * nm) + 6.0 * 24.0 + nw * 72.0;
+    assert_eq!(bytes, 1.25 * per_step * steps);
+}
