@@ -159,6 +159,16 @@ pub enum VbiError {
         /// Free DOFs of the FE model.
         free: usize,
     },
+    /// A probe outside the deck.
+    #[error("bridge: probe {probe} at x = {position} m is off the deck [0, {length}] m")]
+    ProbeOffDeck {
+        /// Probe number, 1-based.
+        probe: usize,
+        /// Its position, m.
+        position: f64,
+        /// Deck length, m.
+        length: f64,
+    },
     /// A matrix that must be positive definite is not.
     #[error("{what} is not positive definite")]
     NotPositiveDefinite {
@@ -202,7 +212,9 @@ impl VbiError {
     /// interruption.
     pub fn subsystem(&self) -> Option<Subsystem> {
         match self {
-            VbiError::Bridge(_) | VbiError::TooManyModes { .. } => Some(Subsystem::Bridge),
+            VbiError::Bridge(_) | VbiError::TooManyModes { .. } | VbiError::ProbeOffDeck { .. } => {
+                Some(Subsystem::Bridge)
+            }
             VbiError::Vehicle(_) => Some(Subsystem::Vehicle),
             VbiError::Motion(_)
             | VbiError::RunNeverEnds { .. }

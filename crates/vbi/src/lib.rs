@@ -20,6 +20,7 @@
 
 pub mod analysis;
 pub mod bridge;
+pub mod builder;
 pub mod error;
 pub mod model;
 pub mod motion;

@@ -218,6 +218,17 @@ impl Motion {
         self.phases().as_slice().iter().find_map(|phase| phase.time_to(x).map(|tau| phase.start_time + tau))
     }
 
+    /// Constant speed `speed` (m/s) from front-axle position `start` (m).
+    pub fn constant(start: f64, speed: f64) -> Motion {
+        Motion { start, initial_speed: speed, law: SpeedLaw::Constant }
+    }
+
+    /// Uniform acceleration `acceleration` (m/s², negative to slow down; no speed cap)
+    /// from `initial_speed` (m/s) at front-axle position `start` (m).
+    pub fn accelerating(start: f64, initial_speed: f64, acceleration: f64) -> Motion {
+        Motion { start, initial_speed, law: SpeedLaw::Uniform { acceleration, max_speed: None } }
+    }
+
     /// Check that the motion is physically meaningful: every value finite, the initial
     /// speed ≥ 0, a speed cap > 0 and not below the initial speed, a braking
     /// deceleration > 0 and a rise time ≥ 0.

@@ -88,3 +88,27 @@ fn run_length_errors_carry_their_values() {
     assert!(matches!(step_count(0.0, 0.005), Err(VbiError::RunShorterThanStep { .. })));
     assert!(matches!(step_count(1.0, 1e-9), Err(VbiError::TooManySteps { .. })));
 }
+
+/// The model builder refuses what no plan can run, with typed errors.
+#[test]
+fn model_builder_checks_its_inputs() {
+    use crate::common;
+    use vbi::builder::ModelBuilder;
+
+    let bridge = common::example1_bridge(None, 3, 20);
+    let car = common::vehicle("quarter-car", &[]);
+    let start = || ModelBuilder::new(bridge.clone()).vehicle(car.clone()).motion(Motion::constant(0.0, 20.0));
+    assert!(start().probes(vec![0.0, 15.0, 30.0]).build().is_ok());
+    assert_eq!(
+        start().time_step(0.0).build().unwrap_err(),
+        VbiError::invalid(Subsystem::Motion, "time step (s)", "finite and > 0", 0.0)
+    );
+    assert_eq!(
+        start().probes(vec![15.0, -1.0]).build().unwrap_err(),
+        VbiError::ProbeOffDeck { probe: 2, position: -1.0, length: 30.0 }
+    );
+    assert!(matches!(start().motion(Motion::constant(0.0, 0.0)).build(), Err(VbiError::RunNeverEnds { .. })));
+    assert!(matches!(start().time_step(1e-9).build(), Err(VbiError::TooManySteps { .. })));
+    let no_vehicle = ModelBuilder::new(bridge.clone()).motion(Motion::constant(0.0, 20.0)).build();
+    assert_eq!(no_vehicle.unwrap_err().subsystem(), Some(Subsystem::Vehicle));
+}

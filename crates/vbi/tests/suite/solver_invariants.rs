@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 use vbi::analysis::{probe_references, run_once};
 use vbi::bridge::{DampingModel, Support};
 use vbi::model::Model;
-use vbi::motion::{Motion, RunLength, SpeedLaw};
+use vbi::motion::{Motion, RunLength};
 use vbi::road::{CosineBump, ProfileInputs, SmoothRoad};
 use vbi::solve::{StepPlan, simulate};
 
@@ -43,9 +43,15 @@ fn parked_undamped_truck_conserves_energy() {
         DampingModel::Modal { ratios: vec![0.0] },
     );
     let truck = vehicle("truck-5dof", &[("cp", 0.0), ("cf", 0.0), ("cr", 0.0)]);
-    let mut m =
-        model(bridge, truck, Motion { start: 17.0, initial_speed: 0.0, law: SpeedLaw::Constant }, 0.005, vec![15.0]);
-    m.run_length = RunLength { duration: Some(10.0), ..RunLength::default() };
+    // Parked: the run only ends because its duration is set.
+    let m = vbi::builder::ModelBuilder::new(bridge)
+        .vehicle(truck)
+        .motion(Motion::constant(17.0, 0.0))
+        .run_length(RunLength { duration: Some(10.0), ..RunLength::default() })
+        .probes(vec![15.0])
+        .longitudinal(Default::default())
+        .build()
+        .unwrap();
     let plan = StepPlan::new(&m).unwrap();
     let (e, r) = inputs(&plan);
     let mut keep = Keep::default();

@@ -1,9 +1,10 @@
 //! Builders shared by the integration tests.
 #![allow(dead_code)]
 
-use vbi::bridge::{Bridge, BridgeSpec, DampingModel, SectionProperties, SectionVariation, Segment, Support};
-use vbi::model::{Model, SolverSettings};
-use vbi::motion::{Motion, RunLength, SpeedLaw};
+use vbi::bridge::{Bridge, DampingModel, Support};
+use vbi::builder::ModelBuilder;
+use vbi::model::{LongitudinalForces, Model};
+use vbi::motion::Motion;
 use vbi::vehicle::{VehicleModel, VehicleSpec};
 
 /// A uniform single-span beam with the given supports.
@@ -16,19 +17,7 @@ pub fn uniform_span(
     elements: usize,
     damping: DampingModel,
 ) -> Bridge {
-    let spec = BridgeSpec {
-        spans: vec![length],
-        segments: vec![Segment {
-            from: 0.0,
-            to: length,
-            section: SectionVariation::Uniform(SectionProperties { flexural_rigidity: ei, mass_per_length: m }),
-        }],
-        supports: vec![support, support],
-        elements_per_span: elements,
-        modes,
-        damping,
-    };
-    Bridge::build(&spec).expect("bridge builds")
+    Bridge::build(&vbi::builder::uniform_span(length, ei, m, support, modes, elements, damping)).expect("bridge builds")
 }
 
 /// The paper's Example 1 bridge (L = 30 m, EI = 9.6e9, m = 1.5e4) on bearings `k`
@@ -54,30 +43,26 @@ pub fn vehicle(name: &str, overrides: &[(&str, f64)]) -> VehicleModel {
     spec.build().expect("vehicle builds")
 }
 
-/// A model with a constant-speed or accelerating motion from x = start.
+/// A checked model with time step `dt` (s) and every longitudinal force off.
 pub fn model(bridge: Bridge, vehicle: VehicleModel, motion: Motion, dt: f64, probes: Vec<f64>) -> Model {
-    Model {
-        bridge,
-        vehicle,
-        motion,
-        run_length: RunLength::default(),
-        solver: SolverSettings { time_step: dt, ..SolverSettings::default() },
-        probes,
-        gravity: vbi::STANDARD_GRAVITY,
-        longitudinal: Default::default(),
-        entry: Default::default(),
-        contact: Default::default(),
-    }
+    ModelBuilder::new(bridge)
+        .vehicle(vehicle)
+        .motion(motion)
+        .time_step(dt)
+        .probes(probes)
+        .longitudinal(LongitudinalForces::default())
+        .build()
+        .expect("model builds")
 }
 
 /// Constant speed `v` from the bridge entry.
 pub fn constant(v: f64) -> Motion {
-    Motion { start: 0.0, initial_speed: v, law: SpeedLaw::Constant }
+    Motion::constant(0.0, v)
 }
 
 /// Uniform acceleration from the bridge entry.
 pub fn accelerating(v0: f64, a: f64) -> Motion {
-    Motion { start: 0.0, initial_speed: v0, law: SpeedLaw::Uniform { acceleration: a, max_speed: None } }
+    Motion::accelerating(0.0, v0, a)
 }
 
 /// A recorder that keeps every displacement and velocity.
