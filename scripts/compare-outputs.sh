@@ -40,7 +40,7 @@ echo "building $base_ref ..." >&2
 echo "building the working tree ..." >&2
 (cd "$root" && cargo build --release -q -p vbi-cli)
 base_bin="$work/base-target/release/vbi"
-new_bin="$root/target/release/vbi"
+new_bin="${CARGO_TARGET_DIR:-$root/target}/release/vbi"
 
 run_all() {
     local bin=$1 out=$2
