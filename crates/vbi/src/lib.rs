@@ -20,6 +20,7 @@
 
 pub mod analysis;
 pub mod bridge;
+pub mod builder;
 pub mod error;
 pub mod model;
 pub mod motion;
@@ -29,7 +30,7 @@ pub mod simulation;
 pub mod solve;
 pub mod vehicle;
 
-pub use error::VbiError;
+pub use error::{Subsystem, VbiError};
 pub use simulation::{Road, Simulation};
 
 /// Standard gravity used for static axle loads, m/s² (a scenario may change it).

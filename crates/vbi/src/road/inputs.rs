@@ -28,7 +28,7 @@
 use super::profile::{GriddedProfile, OuLayout, harmonic_profile, moving_average};
 use super::spectrum::{RoadSpectrum, SpectrumShape};
 use super::{EntryRoad, PreparedInputs, RoadProfile, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
-use crate::error::VbiError;
+use crate::error::{Subsystem, VbiError};
 
 pub use super::config::{DEFAULT_GRID_STEP, InitialState, InputModel, TrailingWheels};
 use super::spatial_plan::{ProfileSource, SpatialPlan};
@@ -86,7 +86,7 @@ impl RandomRoad {
         }
         if let Some(patch) = self.patch_length {
             if !(patch.is_finite() && patch > 0.0) {
-                return Err(VbiError::Road(format!("patch_length must be finite and > 0 m, got {patch}")));
+                return Err(VbiError::invalid(Subsystem::Road, "patch_length", "finite and > 0 m", patch));
             }
             if self.model != InputModel::Spatial {
                 return Err(VbiError::Road(format!(
@@ -98,9 +98,9 @@ impl RandomRoad {
         Ok(())
     }
 
-    /// As [`WheelInputGenerator::generate`], but returning an error (invalid road or
-    /// schedule, or a profile too long to build) instead of filling NaN.
-    pub fn try_generate(
+    /// [`WheelInputGenerator::generate`] of this road: an error for an invalid road or
+    /// schedule, buffers of the wrong length, or a profile too long to build.
+    fn generate_checked(
         &self,
         schedule: &WheelSchedule,
         sample: u64,
@@ -109,14 +109,7 @@ impl RandomRoad {
     ) -> Result<(), VbiError> {
         self.validate()?;
         check_schedule(schedule)?;
-        let size = schedule.point_count() * schedule.wheel_count();
-        if elevation.len() != size || rate.len() != size {
-            return Err(VbiError::Road(format!(
-                "wheel-input buffers have {} and {} values, expected {size}",
-                elevation.len(),
-                rate.len()
-            )));
-        }
+        let size = check_buffers(schedule, elevation, rate)?;
         if size == 0 {
             return Ok(());
         }
@@ -223,8 +216,7 @@ impl RandomRoad {
         elevation: &mut [f64],
         rate: &mut [f64],
     ) -> Result<(), VbiError> {
-        self.time_domain_plan(schedule)?.fill(sample, elevation, rate);
-        Ok(())
+        self.time_domain_plan(schedule)?.fill(sample, elevation, rate)
     }
 
     /// The per-step exact transitions and noise factors of the time-domain models on
@@ -300,26 +292,41 @@ impl RandomRoad {
     }
 }
 
+/// Check that `elevation` and `rate` hold `points × wheels` values of `schedule`; that
+/// size.
+pub(super) fn check_buffers(schedule: &WheelSchedule, elevation: &[f64], rate: &[f64]) -> Result<usize, VbiError> {
+    let size = schedule.point_count() * schedule.wheel_count();
+    if elevation.len() != size || rate.len() != size {
+        return Err(VbiError::BufferLength { elevation: elevation.len(), rate: rate.len(), expected: size });
+    }
+    Ok(size)
+}
+
 pub(super) fn check_schedule(schedule: &WheelSchedule) -> Result<(), VbiError> {
     let n = schedule.point_count();
     if schedule.front_position.len() != n || schedule.speed.len() != n {
-        return Err(VbiError::Road(format!(
-            "schedule has {n} times but {} positions and {} speeds",
-            schedule.front_position.len(),
-            schedule.speed.len()
-        )));
+        return Err(VbiError::ScheduleLength {
+            times: n,
+            positions: schedule.front_position.len(),
+            speeds: schedule.speed.len(),
+        });
     }
     if !(schedule.time_step.is_finite() && schedule.time_step > 0.0) {
-        return Err(VbiError::Road(format!("time step must be > 0, got {}", schedule.time_step)));
+        return Err(VbiError::invalid(Subsystem::Road, "time step", "> 0", schedule.time_step));
     }
     if let Some(d) = schedule.wheel_offsets.iter().find(|d| !(d.is_finite() && **d >= 0.0)) {
-        return Err(VbiError::Road(format!("wheel offsets must be finite and ≥ 0 m, got {d}")));
+        return Err(VbiError::invalid(Subsystem::Road, "wheel offsets", "finite and ≥ 0 m", *d));
     }
     if let Some(i) = schedule.front_position.iter().position(|s| !s.is_finite()) {
-        return Err(VbiError::Road(format!("front-axle position at point {i} is not finite")));
+        return Err(VbiError::NonFinitePosition { point: i });
     }
     if let Some(i) = schedule.speed.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-        return Err(VbiError::Road(format!("speed at point {i} must be finite and ≥ 0, got {}", schedule.speed[i])));
+        return Err(VbiError::invalid(
+            Subsystem::Road,
+            format!("speed at point {i}"),
+            "finite and ≥ 0",
+            schedule.speed[i],
+        ));
     }
     Ok(())
 }
@@ -345,32 +352,32 @@ impl RandomRoad {
 }
 
 impl WheelInputGenerator for RandomRoad {
-    /// Fills the inputs of sample `sample`; on an invalid road or schedule (see
-    /// [`RandomRoad::try_generate`]) every value is NaN, which the solver reports.
-    fn generate(&self, schedule: &WheelSchedule, sample: u64, elevation: &mut [f64], rate: &mut [f64]) {
-        if self.try_generate(schedule, sample, elevation, rate).is_err() {
-            elevation.fill(f64::NAN);
-            rate.fill(f64::NAN);
-        }
+    /// Fills the inputs of sample `sample`; an error for an invalid road or schedule,
+    /// buffers of the wrong length, or a profile too long to build.
+    fn generate(
+        &self,
+        schedule: &WheelSchedule,
+        sample: u64,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+    ) -> Result<(), VbiError> {
+        self.generate_checked(schedule, sample, elevation, rate)
     }
 
     fn is_random(&self) -> bool {
         self.model != InputModel::Smooth
     }
 
-    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Box<dyn PreparedInputs + 'a> {
-        let time_domain = matches!(self.model, InputModel::Nonstationary | InputModel::Stationary);
-        if self.validate().is_ok() && check_schedule(schedule).is_ok() {
-            if time_domain && let Ok(plan) = self.time_domain_plan(schedule) {
-                return Box::new(plan);
-            }
-            if self.model == InputModel::Spatial
-                && let Ok(plan) = self.spatial_plan(schedule)
-            {
-                return Box::new(plan);
-            }
-        }
-        Box::new(Unprepared { generator: self, schedule })
+    /// The road and the schedule are checked here, and the time-domain and spatial
+    /// plans built: a road that cannot be built is refused with its cause.
+    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Result<Box<dyn PreparedInputs + 'a>, VbiError> {
+        self.validate()?;
+        check_schedule(schedule)?;
+        Ok(match self.model {
+            InputModel::Nonstationary | InputModel::Stationary => Box::new(self.time_domain_plan(schedule)?),
+            InputModel::Spatial => Box::new(self.spatial_plan(schedule)?),
+            InputModel::Smooth => Box::new(Unprepared { generator: self, schedule }),
+        })
     }
 
     fn description(&self) -> String {

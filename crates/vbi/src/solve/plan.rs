@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::VbiError;
+use crate::error::{Subsystem, VbiError};
 use crate::model::Model;
 use crate::road::WheelSchedule;
 
@@ -139,6 +139,8 @@ pub struct StepPlan {
     /// The position-independent blocks (M, C, K), for the maps of other contact
     /// patterns.
     pub base_blocks: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+    /// [`Model::fingerprint`] of the model the plan was built from.
+    pub(crate) fingerprint: u64,
 }
 
 /// A set of wheels off the road: bit j set means wheel j is in flight (its tyre
@@ -191,30 +193,75 @@ struct Coupled {
 }
 
 impl StepPlan {
+    /// Refuse a `model` this plan was not built from.
+    ///
+    /// # Errors
+    /// [`VbiError::PlanMismatch`] naming the first thing that differs: the DOF count,
+    /// the wheel count, the time step, the step count, or (for anything else the plan
+    /// depends on) the model's [`Model::fingerprint`].
+    pub fn check_model(&self, model: &Model) -> Result<(), VbiError> {
+        let mismatch = |what, plan: String, model: String| Err(VbiError::PlanMismatch { what, plan, model });
+        let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
+        if self.dofs() != dofs {
+            return mismatch("DOFs", self.dofs().to_string(), dofs.to_string());
+        }
+        if self.wheels() != model.vehicle.wheels.len() {
+            return mismatch("wheels", self.wheels().to_string(), model.vehicle.wheels.len().to_string());
+        }
+        if self.schedule.time_step.to_bits() != model.solver.time_step.to_bits() {
+            return mismatch(
+                "time step",
+                format!("{} s", self.schedule.time_step),
+                format!("{} s", model.solver.time_step),
+            );
+        }
+        let fingerprint = model.fingerprint();
+        if self.fingerprint != fingerprint {
+            // The step count is only worked out when something differs.
+            if let Ok(steps) = model.step_count()
+                && steps != self.steps()
+            {
+                return mismatch("steps", self.steps().to_string(), steps.to_string());
+            }
+            return mismatch("fingerprint", format!("{:016x}", self.fingerprint), format!("{fingerprint:016x}"));
+        }
+        Ok(())
+    }
+
+    /// Estimated memory of a step plan, bytes, for `dofs` coupled DOFs (vehicle DOFs +
+    /// modes), `wheels` wheels, `modes` bridge modes and `steps` time steps (a count
+    /// that may not have been checked yet: see [`crate::motion::raw_step_count`]).
+    ///
+    /// Per step, the layout of a [`StepOperator`]: the three `dofs × dofs` maps, the
+    /// load response and the two `dofs × wheels` maps (8 bytes a value, six vector
+    /// headers of 24 bytes), and per wheel its [`WheelContact`] (mode values and slopes,
+    /// 72 bytes of headers and flag). Measured on Example 1 (8 DOFs, 2 wheels): 2.6 kB per
+    /// step against 2.2 kB counted; the estimate is scaled by 1.25 to cover that.
+    pub fn estimated_bytes(dofs: usize, wheels: usize, modes: usize, steps: f64) -> f64 {
+        let nd = dofs as f64;
+        let nw = wheels as f64;
+        let nm = modes as f64;
+        let per_step = 8.0 * (3.0 * nd * nd + nd + 2.0 * nd * nw + 2.0 * nw * nm) + 6.0 * 24.0 + nw * 72.0;
+        1.25 * per_step * steps
+    }
+
+    /// [`Self::estimated_bytes`] of the plan `model` would build, and its (unchecked)
+    /// number of steps, without building it.
+    pub fn estimate_for(model: &Model) -> Result<(f64, f64), VbiError> {
+        let steps = crate::motion::raw_step_count(model.run_duration()?, model.solver.time_step);
+        let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
+        let bytes = Self::estimated_bytes(dofs, model.vehicle.wheels.len(), model.bridge.mode_count(), steps);
+        Ok((bytes, steps))
+    }
+
     /// Build the schedule and all step maps of `model`.
     pub fn new(model: &Model) -> Result<StepPlan, VbiError> {
         let bridge = &model.bridge;
         let vehicle = &model.vehicle;
         let settings = model.solver;
         let coefficients = NewmarkCoefficients::new(settings.time_step, settings.beta, settings.gamma);
-        let duration =
-            crate::motion::run_duration(&model.motion, bridge.length(), vehicle.wheelbase(), &model.run_length)?;
-        let steps_f = (duration / settings.time_step).ceil();
-        if !steps_f.is_finite() || steps_f < 1.0 {
-            return Err(VbiError::Motion(format!(
-                "the run lasts {duration} s, which gives no time step of {} s",
-                settings.time_step
-            )));
-        }
-        if steps_f > 5.0e7 {
-            return Err(VbiError::TooLarge(format!(
-                "{steps_f:.0} time steps (duration {duration} s / time step {} s); the limit is 5e7",
-                settings.time_step
-            )));
-        }
-        let steps = steps_f as usize;
-        let offsets = model.vehicle.wheels.iter().map(|w| w.offset).collect();
-        let schedule = WheelSchedule::from_motion(&model.motion, offsets, settings.time_step, steps);
+        let schedule = model.schedule()?;
+        let steps = schedule.point_count() - 1;
 
         let nv = vehicle.dof_count();
         let nm = bridge.mode_count();
@@ -265,6 +312,7 @@ impl StepPlan {
             mass_slopes: Vec::new(),
             unilateral: model.contact == crate::model::ContactModel::Unilateral,
             base_blocks: (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)),
+            fingerprint: model.fingerprint(),
         };
         if plan.unilateral && wheels > MAX_UNILATERAL_WHEELS {
             return Err(VbiError::Vehicle(format!(
@@ -426,7 +474,7 @@ impl StepPlan {
         }
         let offset = settings.surface_offset;
         if !(offset.is_finite() && offset >= 0.0) {
-            return Err(VbiError::Bridge(format!("surface_offset must be finite and ≥ 0 m, got {offset}")));
+            return Err(VbiError::invalid(Subsystem::Bridge, "surface_offset", "finite and ≥ 0 m", offset));
         }
         if offset > 0.0 {
             let shares = longitudinal_shares(&self.static_loads, settings.brake_front_share)?;
@@ -614,7 +662,7 @@ pub fn longitudinal_shares(static_loads: &[f64], front: Option<f64>) -> Result<V
         return Ok(static_loads.iter().map(|g| g / total).collect());
     };
     if !(front.is_finite() && (0.0..=1.0).contains(&front)) {
-        return Err(VbiError::Vehicle(format!("brake_front_share must be in [0, 1], got {front}")));
+        return Err(VbiError::invalid(Subsystem::Vehicle, "brake_front_share", "in [0, 1]", front));
     }
     if static_loads.len() < 2 {
         return Err(VbiError::Vehicle("brake_front_share needs a vehicle with two or more axles".into()));

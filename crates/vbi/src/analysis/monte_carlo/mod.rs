@@ -9,10 +9,13 @@
 
 use rayon::prelude::*;
 
+mod results;
+pub use results::{MonteCarloResult, ProbeStatistics, SampleResult, SummaryStats};
+
 use super::entry::Entry;
 use super::history::ProbeGeometry;
 use super::reference::StaticReference;
-use super::single::impact_factor;
+use super::single::probe_impact;
 use crate::error::VbiError;
 use crate::model::Model;
 use crate::road::{PreparedInputs, WheelInputGenerator};
@@ -25,125 +28,6 @@ pub const BLOCK: usize = 64;
 /// Blocks run in parallel before their partial results are reduced (bounds the memory
 /// of a run with many samples).
 const GROUP_BLOCKS: usize = 64;
-
-/// Summary statistics of one quantity over the samples.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SummaryStats {
-    /// Mean.
-    pub mean: f64,
-    /// Sample standard deviation (n − 1 in the denominator; 0 for one sample).
-    pub std: f64,
-    /// Standard error of the mean, std/√n.
-    pub sem: f64,
-    /// 5th percentile (linear interpolation between order statistics).
-    pub p05: f64,
-    /// Median.
-    pub p50: f64,
-    /// 95th percentile.
-    pub p95: f64,
-    /// Smallest value.
-    pub min: f64,
-    /// Largest value.
-    pub max: f64,
-}
-
-impl SummaryStats {
-    /// Statistics of `values` (in a fixed order, so the result is reproducible).
-    pub fn of(values: &[f64]) -> SummaryStats {
-        let n = values.len();
-        if n == 0 {
-            return SummaryStats {
-                mean: f64::NAN,
-                std: f64::NAN,
-                sem: f64::NAN,
-                p05: f64::NAN,
-                p50: f64::NAN,
-                p95: f64::NAN,
-                min: f64::NAN,
-                max: f64::NAN,
-            };
-        }
-        let mean = values.iter().sum::<f64>() / n as f64;
-        let var =
-            if n > 1 { values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
-        let std = var.sqrt();
-        let mut sorted = values.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        let q = |p: f64| {
-            let h = p * (n - 1) as f64;
-            let lo = h.floor() as usize;
-            let hi = (lo + 1).min(n - 1);
-            sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-        };
-        SummaryStats {
-            mean,
-            std,
-            sem: std / (n as f64).sqrt(),
-            p05: q(0.05),
-            p50: q(0.5),
-            p95: q(0.95),
-            min: sorted[0],
-            max: sorted[n - 1],
-        }
-    }
-}
-
-/// What one sample produced.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SampleResult {
-    /// Sample index (its random stream).
-    pub index: u64,
-    /// R_dm per probe, m.
-    pub max_dynamic_deflection: Vec<f64>,
-    /// Impact factor on deflection per probe.
-    pub impact_factor: Vec<f64>,
-    /// Impact factor on moment per probe.
-    pub moment_impact_factor: Vec<f64>,
-    /// True if any wheel's contact force went negative (linear contact), or any wheel
-    /// separated (unilateral contact).
-    pub lifted_off: bool,
-    /// What the unilateral contact did (`None` with linear contact).
-    pub contact: Option<ContactRecord>,
-}
-
-/// Statistics at one probe.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ProbeStatistics {
-    /// Probe position, m.
-    pub position: f64,
-    /// Static reference.
-    pub reference: StaticReference,
-    /// R_dm over samples, m.
-    pub max_dynamic_deflection: SummaryStats,
-    /// I on deflection.
-    pub impact_factor: SummaryStats,
-    /// I on moment.
-    pub moment_impact_factor: SummaryStats,
-}
-
-/// The result of a Monte Carlo run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MonteCarloResult {
-    /// Number of samples.
-    pub samples: usize,
-    /// Per-sample results, in index order.
-    pub per_sample: Vec<SampleResult>,
-    /// Per-probe statistics.
-    pub probes: Vec<ProbeStatistics>,
-    /// Times of the envelope, s.
-    pub time: Vec<f64>,
-    /// Front-axle position at each time, m.
-    pub front_position: Vec<f64>,
-    /// Ensemble mean of the deflection, `[probe][time point]`, m (down).
-    pub envelope_mean: Vec<Vec<f64>>,
-    /// Ensemble standard deviation of the deflection (n − 1), `[probe][time point]`, m.
-    pub envelope_std: Vec<Vec<f64>>,
-    /// Number of samples in which a wheel lifted off (linear contact) or separated
-    /// (unilateral contact).
-    pub lift_off_samples: usize,
-    /// Unilateral contact: the number of (step, pattern) maps that were built.
-    pub contact_maps: usize,
-}
 
 /// Per-block partial results.
 struct BlockOutput {
@@ -190,10 +74,11 @@ pub fn run_monte_carlo_cancellable(
     if samples == 0 {
         return Err(VbiError::TooLarge("a Monte Carlo run needs at least one sample".into()));
     }
+    plan.check_model(model)?;
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let blocks = samples.div_ceil(BLOCK);
     let entry = Entry::new(model, plan, generator)?;
-    let prepared = generator.prepare(entry.input_schedule(plan));
+    let prepared = generator.prepare(entry.input_schedule(plan))?;
     let prepared: &dyn PreparedInputs = prepared.as_ref();
     let operators = BlockOperators::new(plan);
     let maps = plan.unilateral.then(|| ContactMaps::new(plan));
@@ -211,22 +96,26 @@ pub fn run_monte_carlo_cancellable(
         if cancel.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(VbiError::Interrupted);
         }
-        let outputs: Vec<BlockOutput> = group
+        let outputs: Vec<Result<BlockOutput, VbiError>> = group
             .par_iter()
             .map(|&b| {
                 let first = b * BLOCK;
                 let count = BLOCK.min(samples - first);
-                let out = run_block(plan, &operators, &geometry, prepared, &entry, maps.as_ref(), first, count);
+                // The road of a block is checked once, before its steps.
+                let inputs = block_inputs(plan, prepared, &entry, first, count)?;
+                let out = run_block(plan, &operators, &geometry, maps.as_ref(), inputs, first, count);
                 progress(count);
-                out
+                Ok(out)
             })
             .collect();
+        // The first failure in sample order, whatever the thread count.
+        let outputs = outputs.into_iter().collect::<Result<Vec<BlockOutput>, VbiError>>()?;
 
         // A non-finite state: locate it exactly with the single-sample integrator.
         for out in &outputs {
             if out.non_finite {
                 for s in 0..out.count {
-                    let (e, r, departure) = entry.sample(plan, prepared, (out.first + s) as u64);
+                    let (e, r, departure) = entry.sample(plan, prepared, (out.first + s) as u64)?;
                     simulate_sample(plan, &e, &r, departure.as_ref(), maps.as_ref(), &mut ())?;
                 }
                 return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
@@ -239,12 +128,11 @@ pub fn run_monte_carlo_cancellable(
                 let mut ifs = Vec::with_capacity(np);
                 let mut mifs = Vec::with_capacity(np);
                 for (p, reference) in references.iter().enumerate() {
-                    let d = out.max_deflection[p * BLOCK + s];
-                    r_dm.push(d);
-                    ifs.push(impact_factor(d, reference.max_deflection));
-                    let m_s = reference.extreme_moment;
-                    let m_d = if m_s >= 0.0 { out.max_moment[p * BLOCK + s] } else { out.min_moment[p * BLOCK + s] };
-                    mifs.push(impact_factor(m_d, m_s));
+                    let k = p * BLOCK + s;
+                    let impact = probe_impact(reference, out.max_deflection[k], out.max_moment[k], out.min_moment[k]);
+                    r_dm.push(impact.max_dynamic_deflection);
+                    ifs.push(impact.impact_factor);
+                    mifs.push(impact.moment_impact_factor);
                 }
                 per_sample.push(SampleResult {
                     index: (out.first + s) as u64,
@@ -374,9 +262,8 @@ fn run_block(
     plan: &StepPlan,
     operators: &BlockOperators,
     geometry: &ProbeGeometry,
-    inputs: &dyn PreparedInputs,
-    entry: &Entry,
     maps: Option<&ContactMaps<'_>>,
+    inputs: BlockInputs,
     first: usize,
     count: usize,
 ) -> BlockOutput {
@@ -394,7 +281,7 @@ fn run_block(
     let active = if damped_tyres { width } else { 3 * nd + nw };
 
     // Wheel inputs, [point][wheel][sample], and a stationary entry's departures.
-    let (elev, rate, departures) = block_inputs(plan, inputs, entry, first, count);
+    let (elev, rate, departures) = inputs;
 
     // state rows: u (nd), v (nd), a (nd), r₊ (nw), ṙ₊ (nw).
     let mut state = vec![0.0f64; width * B];
@@ -603,14 +490,14 @@ fn block_inputs(
     entry: &Entry,
     first: usize,
     count: usize,
-) -> (Vec<f64>, Vec<f64>, Option<(Vec<f64>, Vec<f64>)>) {
+) -> Result<BlockInputs, VbiError> {
     const B: usize = BLOCK;
     let nv = plan.vehicle_dofs;
     let nw = plan.wheels();
     let input_points = entry.input_schedule(plan).point_count();
     let mut elev = vec![0.0; input_points * nw * B];
     let mut rate = vec![0.0; input_points * nw * B];
-    inputs.fill_block(first as u64, count, &mut elev, &mut rate, B);
+    inputs.fill_block(first as u64, count, &mut elev, &mut rate, B)?;
     let mut departure_u = vec![0.0; nv * B];
     let mut departure_v = vec![0.0; nv * B];
     let random_entry = entry.departures(&elev, &rate, count, B, first as u64, |lane, du, dv| {
@@ -624,8 +511,12 @@ fn block_inputs(
         elev.drain(..skip);
         rate.drain(..skip);
     }
-    (elev, rate, random_entry.then_some((departure_u, departure_v)))
+    Ok((elev, rate, random_entry.then_some((departure_u, departure_v))))
 }
+
+/// A block's wheel inputs (elevation, rate; `[point][wheel][lane]`) and its lanes'
+/// entry departures (`(δu, u̇)`, `[dof][lane]`; `None` for the equilibrium start).
+type BlockInputs = (Vec<f64>, Vec<f64>, Option<(Vec<f64>, Vec<f64>)>);
 
 /// Unilateral contact, step `n` of a block whose full-contact candidate is in `un`:
 /// every lane that was in flight, or whose candidate calls for a separation, is solved
