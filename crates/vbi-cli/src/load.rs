@@ -167,7 +167,7 @@ pub const MAX_SAMPLED_PROFILE_POINTS: f64 = (1u64 << 24) as f64;
 /// `grid_step = 1e-4` with `free_vibration = 100` (2.2e8 points), once failed at run
 /// time with a non-finite state instead.
 fn check_profile_points(spec: &ScenarioSpec, model: &Model, grid_step: f64, patch: f64) -> Result<(), CliError> {
-    let (lo, hi) = vbi_scenario::wheel_path_extent(model)?;
+    let (lo, hi) = model.wheel_path_extent()?;
     let length = hi - lo + 4.0 * grid_step + patch;
     let points = length / grid_step + 1.0;
     if points.is_finite() && points <= MAX_SAMPLED_PROFILE_POINTS {

@@ -267,6 +267,12 @@ pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
     out
 }
 
+/// Length of one line of samples.csv, bytes (about 24 characters per number: the
+/// sample index and the lift-off flag, then three numbers per probe).
+pub fn samples_csv_line_bytes(probes: usize) -> f64 {
+    24.0 + 72.0 * probes as f64
+}
+
 /// samples.csv: sample, then max_dynamic_deflection_k, impact_factor_k,
 /// moment_impact_factor_k per probe, then lifted_off.
 pub fn samples_csv(mc: &MonteCarloResult) -> String {

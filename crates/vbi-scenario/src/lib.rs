@@ -37,7 +37,7 @@ use vbi::vehicle::VehicleSpec;
 pub use error::{ErrorKind, ScenarioError, ScenarioWarning, render_plain};
 pub use road::RoadSettings;
 pub use schema::SWEEP_PATHS;
-pub use simulation::{BuildError, wheel_path_extent};
+pub use simulation::BuildError;
 pub use text::effective_text;
 
 use document::Ctx;

@@ -102,7 +102,7 @@ impl ScenarioSpec {
                     .map_err(|e| bad(format!("cannot read `{}`: {e}", full.display())))?;
                 let profile =
                     MeasuredProfile::parse_csv(&text).map_err(|e| bad(format!("`{}`: {e}", full.display())))?;
-                let (lo, hi) = wheel_path_extent(model).map_err(|e| self.numerics_error("motion", e))?;
+                let (lo, hi) = model.wheel_path_extent().map_err(|e| self.numerics_error("motion", e))?;
                 if !profile.covers(lo, hi) {
                     let (from, to) = profile.extent();
                     return Err(bad(format!(
@@ -114,14 +114,4 @@ impl ScenarioSpec {
             }
         }
     }
-}
-
-/// The x range the wheels cover over the run, m: from the last wheel at the start to
-/// the front wheel at the end.
-pub fn wheel_path_extent(model: &Model) -> Result<(f64, f64), VbiError> {
-    let duration =
-        vbi::motion::run_duration(&model.motion, model.bridge.length(), model.vehicle.wheelbase(), &model.run_length)?;
-    let start = model.motion.at(0.0).position;
-    let end = model.motion.at(duration).position;
-    Ok((start - model.vehicle.wheelbase(), end))
 }

@@ -17,16 +17,6 @@ use crate::console::say;
 use crate::error::CliError;
 use crate::load::{load_source, read_source};
 
-/// Floating-point operations of one sample-step of the block engine, counted from the
-/// loops of `vbi::analysis::monte_carlo` (an FMA counts as 2).
-pub fn flops_per_sample_step(dofs: usize, modes: usize, wheels: usize, probes: usize, damped_tyres: bool) -> f64 {
-    let (nd, nm, nw, np) = (dofs as f64, modes as f64, wheels as f64, probes as f64);
-    let update = 2.0 * 3.0 * nd * nd + 2.0 * nw * nd * if damped_tyres { 2.0 } else { 1.0 };
-    let newmark = 8.0 * nd;
-    let observe = np * (4.0 * nm + 3.0 + 4.0) + nw * (6.0 * nm + 6.0);
-    update + newmark + observe
-}
-
 /// Double-precision flop per cycle and core of this CPU's widest vector unit, assuming
 /// two FMA pipes (an FMA counts as 2): 32 with AVX-512, 16 with AVX2 + FMA, 4 otherwise
 /// (SSE2, a 2-wide multiply and a 2-wide add per cycle). Returns the figure and its name.
@@ -109,7 +99,7 @@ pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: boo
     let sample_steps = samples as f64 * plan.steps() as f64;
     let rate = sample_steps / best;
     let damped = plan.tyre_damping.iter().any(|&c| c != 0.0);
-    let flops = flops_per_sample_step(plan.dofs(), plan.modes, plan.wheels(), simulation.model().probes.len(), damped);
+    let flops = vbi::analysis::monte_carlo::flops_per_sample_step(plan.dofs(), plan.modes, plan.wheels(), simulation.model().probes.len(), damped);
     let (peak, how) = peak_flops();
     say!(
         "vbi bench: {} ({}), {} DOFs, {} steps of {} s",

@@ -13,21 +13,10 @@ use crate::error::CliError;
 /// variable `VBI_MAX_PLAN_BYTES` replaces it.
 pub const DEFAULT_MAX_PLAN_BYTES: f64 = 4.0e9;
 
-/// Estimated memory of the step plan of `model`, bytes, and its number of steps.
-///
-/// Per step: the three `dofs × dofs` maps, the load and the two `dofs × wheels` maps
-/// of a `StepOperator`, six vector headers, and per wheel its contact (mode values and
-/// slopes). Measured on Example 1 (8 DOFs, 2 wheels): 2.6 kB per step against 2.2 kB
-/// estimated; the estimate is scaled by 1.25 to cover that.
+/// Estimated memory of the step plan of `model`, bytes, and its number of steps
+/// ([`vbi::solve::StepPlan::estimate_for`]).
 pub fn plan_estimate(model: &Model) -> Result<(f64, f64), CliError> {
-    let duration =
-        vbi::motion::run_duration(&model.motion, model.bridge.length(), model.vehicle.wheelbase(), &model.run_length)?;
-    let steps = (duration / model.solver.time_step).ceil();
-    let nd = (model.vehicle.dof_count() + model.bridge.mode_count()) as f64;
-    let nw = model.vehicle.wheels.len() as f64;
-    let nm = model.bridge.mode_count() as f64;
-    let per_step = 8.0 * (3.0 * nd * nd + nd + 2.0 * nd * nw + 2.0 * nw * nm) + 6.0 * 24.0 + nw * 72.0;
-    Ok((1.25 * per_step * steps, steps))
+    Ok(vbi::solve::StepPlan::estimate_for(model)?)
 }
 
 /// Refuse (bad input, exit code 2) a scenario whose step plan would need more memory
@@ -128,15 +117,12 @@ pub fn available_memory() -> Option<f64> {
     Some(kb * 1024.0)
 }
 
-/// Memory a Monte Carlo run holds per sample, bytes: the per-sample record (three
-/// vectors of one value per probe), the copies the statistics sort, and, when results
-/// are written, the sample's samples.csv line (about 24 characters per number).
-/// Measured on Example 1 (1 probe): 231 B per sample without output.
+/// Memory a Monte Carlo run holds per sample, bytes: the engine's per-sample record
+/// ([`vbi::analysis::monte_carlo::sample_record_bytes`]) and, when results are written,
+/// the sample's samples.csv line ([`vbi_output::summary::samples_csv_line_bytes`]).
 pub fn sample_bytes(probes: usize, with_output: bool) -> f64 {
-    let np = probes as f64;
-    let record = 96.0 + 3.0 * (8.0 * np + 32.0) + 16.0 * np;
-    let csv = if with_output { 24.0 + 72.0 * np } else { 0.0 };
-    record + csv
+    let csv = if with_output { vbi_output::summary::samples_csv_line_bytes(probes) } else { 0.0 };
+    vbi::analysis::monte_carlo::sample_record_bytes(probes) + csv
 }
 
 /// Refuse (exit code 2) work whose estimated memory, the sum of `parts` (what, bytes),

@@ -9,7 +9,9 @@
 
 use rayon::prelude::*;
 
+mod cost;
 mod results;
+pub use cost::{flops_per_sample_step, sample_record_bytes};
 pub use results::{MonteCarloResult, ProbeStatistics, SampleResult, SummaryStats};
 
 use super::entry::Entry;
