@@ -68,17 +68,17 @@ pub struct WheelContact {
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepOperator {
     /// ∂u₊/∂u.
-    pub from_displacement: Vec<f64>,
+    pub(crate) from_displacement: Vec<f64>,
     /// ∂u₊/∂u̇.
-    pub from_velocity: Vec<f64>,
+    pub(crate) from_velocity: Vec<f64>,
     /// ∂u₊/∂ü.
-    pub from_acceleration: Vec<f64>,
+    pub(crate) from_acceleration: Vec<f64>,
     /// Response to the static axle loads G_j, m.
-    pub from_loads: Vec<f64>,
+    pub(crate) from_loads: Vec<f64>,
     /// ∂u₊/∂r₊ (per wheel), 1.
-    pub from_elevation: Vec<f64>,
+    pub(crate) from_elevation: Vec<f64>,
     /// ∂u₊/∂ṙ₊ (per wheel), s.
-    pub from_elevation_rate: Vec<f64>,
+    pub(crate) from_elevation_rate: Vec<f64>,
 }
 
 /// Everything shared by all road samples of one scenario: kinematics, contact
@@ -118,9 +118,9 @@ pub struct StepPlan {
     pub initial_acceleration_from_rate: Vec<f64>,
     /// Initial acceleration per unit departure of the vehicle's displacement from the
     /// equilibrium start: `dofs × vehicle_dofs` (−M⁻¹·K at t = 0; a stationary entry).
-    pub initial_acceleration_from_vehicle_displacement: Vec<f64>,
+    pub(crate) initial_acceleration_from_vehicle_displacement: Vec<f64>,
     /// Initial acceleration per unit vehicle velocity: `dofs × vehicle_dofs` (−M⁻¹·C).
-    pub initial_acceleration_from_vehicle_velocity: Vec<f64>,
+    pub(crate) initial_acceleration_from_vehicle_velocity: Vec<f64>,
     /// Load transfer: generalized force on every DOF per unit s̈, N/(m/s²) (kg·m on the
     /// pitch DOF); empty when load transfer is off.
     pub load_transfer: Vec<f64>,
@@ -130,15 +130,15 @@ pub struct StepPlan {
     /// The paper's slope terms: (DOF, mass kg) of every mass, and per time point the
     /// mode slopes under each mass, `[point][mass·modes + k]` (zeros off the deck);
     /// both empty when off.
-    pub slope_masses: Vec<(usize, f64)>,
+    pub(crate) slope_masses: Vec<(usize, f64)>,
     /// See `slope_masses`.
-    pub mass_slopes: Vec<Vec<f64>>,
+    pub(crate) mass_slopes: Vec<Vec<f64>>,
     /// Unilateral tyres (docs/contact.md): a wheel whose force would go negative
     /// separates, and the step uses the map of its contact pattern.
     pub unilateral: bool,
     /// The position-independent blocks (M, C, K), for the maps of other contact
     /// patterns.
-    pub base_blocks: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+    pub(crate) base_blocks: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
     /// [`Model::fingerprint`] of the model the plan was built from.
     pub(crate) fingerprint: u64,
 }
