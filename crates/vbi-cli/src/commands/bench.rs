@@ -99,7 +99,13 @@ pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: boo
     let sample_steps = samples as f64 * plan.steps() as f64;
     let rate = sample_steps / best;
     let damped = plan.tyre_damping.iter().any(|&c| c != 0.0);
-    let flops = vbi::analysis::monte_carlo::flops_per_sample_step(plan.dofs(), plan.modes, plan.wheels(), simulation.model().probes.len(), damped);
+    let flops = vbi::analysis::monte_carlo::flops_per_sample_step(
+        plan.dofs(),
+        plan.modes,
+        plan.wheels(),
+        simulation.model().probes.len(),
+        damped,
+    );
     let (peak, how) = peak_flops();
     say!(
         "vbi bench: {} ({}), {} DOFs, {} steps of {} s",

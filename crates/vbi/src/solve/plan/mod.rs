@@ -2,9 +2,15 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::{Subsystem, VbiError};
+use crate::error::VbiError;
 use crate::model::Model;
 use crate::road::WheelSchedule;
+
+mod budget;
+mod longitudinal;
+mod rigid;
+
+pub use longitudinal::longitudinal_shares;
 
 /// The Newmark-β integration constants, derived once (Bathe's notation).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -193,67 +199,6 @@ struct Coupled {
 }
 
 impl StepPlan {
-    /// Refuse a `model` this plan was not built from.
-    ///
-    /// # Errors
-    /// [`VbiError::PlanMismatch`] naming the first thing that differs: the DOF count,
-    /// the wheel count, the time step, the step count, or (for anything else the plan
-    /// depends on) the model's [`Model::fingerprint`].
-    pub fn check_model(&self, model: &Model) -> Result<(), VbiError> {
-        let mismatch = |what, plan: String, model: String| Err(VbiError::PlanMismatch { what, plan, model });
-        let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
-        if self.dofs() != dofs {
-            return mismatch("DOFs", self.dofs().to_string(), dofs.to_string());
-        }
-        if self.wheels() != model.vehicle.wheels.len() {
-            return mismatch("wheels", self.wheels().to_string(), model.vehicle.wheels.len().to_string());
-        }
-        if self.schedule.time_step.to_bits() != model.solver.time_step.to_bits() {
-            return mismatch(
-                "time step",
-                format!("{} s", self.schedule.time_step),
-                format!("{} s", model.solver.time_step),
-            );
-        }
-        let fingerprint = model.fingerprint();
-        if self.fingerprint != fingerprint {
-            // The step count is only worked out when something differs.
-            if let Ok(steps) = model.step_count()
-                && steps != self.steps()
-            {
-                return mismatch("steps", self.steps().to_string(), steps.to_string());
-            }
-            return mismatch("fingerprint", format!("{:016x}", self.fingerprint), format!("{fingerprint:016x}"));
-        }
-        Ok(())
-    }
-
-    /// Estimated memory of a step plan, bytes, for `dofs` coupled DOFs (vehicle DOFs +
-    /// modes), `wheels` wheels, `modes` bridge modes and `steps` time steps (a count
-    /// that may not have been checked yet: see [`crate::motion::raw_step_count`]).
-    ///
-    /// Per step, the layout of a [`StepOperator`]: the three `dofs × dofs` maps, the
-    /// load response and the two `dofs × wheels` maps (8 bytes a value, six vector
-    /// headers of 24 bytes), and per wheel its [`WheelContact`] (mode values and slopes,
-    /// 72 bytes of headers and flag). Measured on Example 1 (8 DOFs, 2 wheels): 2.6 kB per
-    /// step against 2.2 kB counted; the estimate is scaled by 1.25 to cover that.
-    pub fn estimated_bytes(dofs: usize, wheels: usize, modes: usize, steps: f64) -> f64 {
-        let nd = dofs as f64;
-        let nw = wheels as f64;
-        let nm = modes as f64;
-        let per_step = 8.0 * (3.0 * nd * nd + nd + 2.0 * nd * nw + 2.0 * nw * nm) + 6.0 * 24.0 + nw * 72.0;
-        1.25 * per_step * steps
-    }
-
-    /// [`Self::estimated_bytes`] of the plan `model` would build, and its (unchecked)
-    /// number of steps, without building it.
-    pub fn estimate_for(model: &Model) -> Result<(f64, f64), VbiError> {
-        let steps = crate::motion::raw_step_count(model.run_duration()?, model.solver.time_step);
-        let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
-        let bytes = Self::estimated_bytes(dofs, model.vehicle.wheels.len(), model.bridge.mode_count(), steps);
-        Ok((bytes, steps))
-    }
-
     /// Build the schedule and all step maps of `model`.
     pub fn new(model: &Model) -> Result<StepPlan, VbiError> {
         let bridge = &model.bridge;
@@ -460,85 +405,6 @@ impl StepPlan {
         Coupled { mass: base.0.clone(), damping, stiffness, load, elevation, rate }
     }
 
-    /// The longitudinal terms of `model.longitudinal` (load transfer, deck couples,
-    /// slope terms), worked out once.
-    fn longitudinal_terms(&mut self, model: &Model) -> Result<(), VbiError> {
-        let settings = model.longitudinal;
-        let vehicle = &model.vehicle;
-        let nv = self.vehicle_dofs;
-        let nm = self.modes;
-        if settings.load_transfer {
-            let mut force = vec![0.0; self.dofs()];
-            force[..nv].copy_from_slice(&vehicle.load_transfer_force());
-            self.load_transfer = force;
-        }
-        let offset = settings.surface_offset;
-        if !(offset.is_finite() && offset >= 0.0) {
-            return Err(VbiError::invalid(Subsystem::Bridge, "surface_offset", "finite and ≥ 0 m", offset));
-        }
-        if offset > 0.0 {
-            let shares = longitudinal_shares(&self.static_loads, settings.brake_front_share)?;
-            let mass = vehicle.total_mass(model.gravity);
-            self.deck_couple = shares.iter().map(|share| offset * share * mass).collect();
-        }
-        if settings.slope_inertia && !vehicle.masses.is_empty() {
-            self.slope_masses = vehicle.masses.iter().map(|m| (m.dof, m.mass)).collect();
-            let length = model.bridge.length();
-            let mut slope = vec![0.0; nm];
-            self.mass_slopes = (0..self.schedule.point_count())
-                .map(|n| {
-                    let mut row = vec![0.0; vehicle.masses.len() * nm];
-                    for (q, m) in vehicle.masses.iter().enumerate() {
-                        let x = self.schedule.front_position[n] - m.offset;
-                        if (0.0..=length).contains(&x) {
-                            model.bridge.mode_slopes(x, &mut slope);
-                            row[q * nm..(q + 1) * nm].copy_from_slice(&slope);
-                        }
-                    }
-                    row
-                })
-                .collect();
-        }
-        Ok(())
-    }
-
-    /// The Newmark step of the vehicle alone on a rigid road, with this plan's
-    /// coefficients (for a run-up before the bridge and for the stationary entry law).
-    pub fn rigid_road_step(&self, model: &Model) -> Result<RigidRoadStep, VbiError> {
-        let vehicle = &model.vehicle;
-        let nv = vehicle.dof_count();
-        let nw = vehicle.wheels.len();
-        let c = &self.coefficients;
-        let mass = vehicle.mass.clone();
-        let damping = &vehicle.damping + vehicle.tyre_damping_matrix();
-        let stiffness = &vehicle.stiffness + vehicle.tyre_stiffness_matrix();
-        let mut elevation = DMatrix::zeros(nv, nw);
-        let mut rate = DMatrix::zeros(nv, nw);
-        for (j, wheel) in vehicle.wheels.iter().enumerate() {
-            if let Some(d) = wheel.dof.filter(|&d| d < nv) {
-                elevation[(d, j)] += wheel.tyre_stiffness;
-                rate[(d, j)] += wheel.tyre_damping;
-            }
-        }
-        let effective = &stiffness + &mass * c.a0 + &damping * c.a1;
-        let singular = || VbiError::NotPositiveDefinite { what: "vehicle effective matrix on a rigid road".into() };
-        let inverse = effective.try_inverse().ok_or_else(singular)?;
-        let mass_inverse = mass.clone().try_inverse().ok_or_else(singular)?;
-        Ok(RigidRoadStep {
-            dofs: nv,
-            wheels: nw,
-            from_displacement: row_major(&(&inverse * (&mass * c.a0 + &damping * c.a1))),
-            from_velocity: row_major(&(&inverse * (&mass * c.a2 + &damping * c.a4))),
-            from_acceleration: row_major(&(&inverse * (&mass * c.a3 + &damping * c.a5))),
-            from_elevation: row_major(&(&inverse * &elevation)),
-            from_elevation_rate: row_major(&(&inverse * &rate)),
-            acceleration_from_displacement: row_major(&(-(&mass_inverse * &stiffness))),
-            acceleration_from_velocity: row_major(&(-(&mass_inverse * &damping))),
-            acceleration_from_elevation: row_major(&(&mass_inverse * &elevation)),
-            acceleration_from_rate: row_major(&(&mass_inverse * &rate)),
-        })
-    }
-
     /// Initial state: bridge at rest, vehicle in static equilibrium on the road under
     /// its wheels; initial acceleration from the equations of motion at t = 0.
     fn initial_conditions(&mut self, base: &(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)) -> Result<(), VbiError> {
@@ -648,32 +514,6 @@ impl StepPlan {
         let rd = DVector::from_column_slice(rate);
         c.load + c.elevation * r + c.rate * rd
     }
-}
-
-/// Each wheel's share of the vehicle's longitudinal force: in proportion to the static
-/// loads, or `front` (0–1) on the first wheel and the rest in proportion to the other
-/// static loads.
-pub fn longitudinal_shares(static_loads: &[f64], front: Option<f64>) -> Result<Vec<f64>, VbiError> {
-    let total: f64 = static_loads.iter().sum();
-    if !(total.is_finite() && total > 0.0) {
-        return Err(VbiError::Vehicle(format!("longitudinal forces need a positive total static load, got {total} N")));
-    }
-    let Some(front) = front else {
-        return Ok(static_loads.iter().map(|g| g / total).collect());
-    };
-    if !(front.is_finite() && (0.0..=1.0).contains(&front)) {
-        return Err(VbiError::invalid(Subsystem::Vehicle, "brake_front_share", "in [0, 1]", front));
-    }
-    if static_loads.len() < 2 {
-        return Err(VbiError::Vehicle("brake_front_share needs a vehicle with two or more axles".into()));
-    }
-    let rest: f64 = static_loads[1..].iter().sum();
-    if !(rest > 0.0) {
-        return Err(VbiError::Vehicle("brake_front_share: the trailing axles carry no static load".into()));
-    }
-    let mut shares = vec![front];
-    shares.extend(static_loads[1..].iter().map(|g| (1.0 - front) * g / rest));
-    Ok(shares)
 }
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
