@@ -119,14 +119,9 @@ pub fn load_cell(source: Source, overrides: &[(String, toml::Value)]) -> Result<
 
 fn load_spec(source: Source, mut spec: ScenarioSpec) -> Result<Loaded, CliError> {
     spec.base_dir = source.base_dir.clone();
-    let b = &spec.bridge;
-    // Nodes: every element end, plus one per section boundary inside a span; 2 DOFs
-    // (w, θ) each. The build holds about eight dense n × n matrices (K, M, the Cholesky
-    // factor, the reduced matrix, eigenvectors, the static flexibility, workspace):
-    // 576 MB estimated for 3002 DOFs, 568 MB peak measured (`vbi check`, 1499 elements).
-    let dofs = 2.0 * ((b.spans.len() * b.elements_per_span) as f64 + 1.0 + b.segments.len() as f64);
+    let dofs = spec.bridge.estimated_fe_dofs();
     crate::commands::limits::check_memory(
-        &[(&format!("bridge model of about {dofs:.0} FE DOFs"), 8.0 * 8.0 * dofs * dofs)],
+        &[(&format!("bridge model of about {dofs:.0} FE DOFs"), spec.bridge.estimated_build_bytes())],
         "lower `bridge.elements_per_span`",
     )?;
     let model = crate::progress::spinner_while(false, "building the bridge model (eigen-solve)", || spec.build_model())

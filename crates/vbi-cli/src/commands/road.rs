@@ -120,9 +120,7 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
     let mut rng = sample_rng(seed, 0);
     let profile = generate_profile(&spectrum, 0.0, args.length, args.dx, InitialState::Stationary, &mut rng)
         .map_err(|e| CliError::input(e.to_string()))?;
-    let n = profile.elevation.len() as f64;
-    let mean = profile.elevation.iter().sum::<f64>() / n;
-    let rms = (profile.elevation.iter().map(|z| (z - mean) * (z - mean)).sum::<f64>() / n).sqrt();
+    let rms = profile.rms_about_mean();
     let text = vbi_output::road::profile_csv(&profile);
     write_atomic(&args.out, text.as_bytes())?;
     say!("{}", spectrum.summary());

@@ -13,6 +13,7 @@ use nalgebra::DMatrix;
 
 use crate::error::VbiError;
 
+mod budget;
 mod element;
 mod fe;
 mod mesh;

@@ -43,6 +43,17 @@ pub struct GriddedProfile {
 }
 
 impl GriddedProfile {
+    /// The sample RMS of the elevations about their mean, m (the population form,
+    /// divided by the number of points; 0 for an empty profile).
+    pub fn rms_about_mean(&self) -> f64 {
+        if self.elevation.is_empty() {
+            return 0.0;
+        }
+        let n = self.elevation.len() as f64;
+        let mean = self.elevation.iter().sum::<f64>() / n;
+        (self.elevation.iter().map(|z| (z - mean) * (z - mean)).sum::<f64>() / n).sqrt()
+    }
+
     /// Position of the last point, m.
     pub fn end(&self) -> f64 {
         self.start + self.step * (self.elevation.len().saturating_sub(1)) as f64
