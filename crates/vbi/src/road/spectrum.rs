@@ -81,32 +81,6 @@ impl RoadClass {
     }
 }
 
-/// Names accepted by [`class_coefficient`] (case-insensitive): the ISO 8608 classes
-/// A–H and the paper's Table 1 names (good = A, average = B, poor = C, very-poor = D).
-pub const CLASS_NAMES: &[&str] = &["A", "B", "C", "D", "E", "F", "G", "H", "good", "average", "poor", "very-poor"];
-
-/// Gd(n0) of a roughness class by name, m³ ([`RoadClass::coefficient`]); the paper's
-/// names map to A–D. Case-insensitive; `"very poor"` and `"very_poor"` are accepted for
-/// `"very-poor"`. `None` for an unknown name.
-///
-/// For the CLI's `vbi road --class` flag; scenarios parse their class names in
-/// `vbi-scenario` and pass a [`RoadClass`] or a coefficient.
-pub fn class_coefficient(name: &str) -> Option<f64> {
-    let lower = name.trim().to_ascii_lowercase();
-    let class = match lower.as_str() {
-        "a" | "good" => RoadClass::A,
-        "b" | "average" => RoadClass::B,
-        "c" | "poor" => RoadClass::C,
-        "d" | "very-poor" | "very poor" | "very_poor" => RoadClass::D,
-        "e" => RoadClass::E,
-        "f" => RoadClass::F,
-        "g" => RoadClass::G,
-        "h" => RoadClass::H,
-        _ => return None,
-    };
-    Some(class.coefficient())
-}
-
 /// The ISO 8608 class letter whose geometric mean equals `coefficient` (to 1e-9
 /// relative), if any.
 pub fn class_letter(coefficient: f64) -> Option<char> {
@@ -127,19 +101,6 @@ pub enum Convention {
 }
 
 impl Convention {
-    /// Names accepted by [`Convention::from_name`] (for the CLI's `--convention` flag;
-    /// scenarios parse `road.convention` in `vbi-scenario`).
-    pub const NAMES: &[&str] = &["iso", "paper"];
-
-    /// Parse `"iso"` or `"paper"` (case-insensitive).
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name.trim().to_ascii_lowercase().as_str() {
-            "iso" => Some(Self::Iso),
-            "paper" => Some(Self::Paper),
-            _ => None,
-        }
-    }
-
     /// The canonical name.
     pub fn name(self) -> &'static str {
         match self {
@@ -192,7 +153,7 @@ impl SpectrumShape {
 /// A road roughness PSD: coefficient, convention and shape.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RoadSpectrum {
-    /// Roughness coefficient Gd(n0), m³ (> 0), e.g. from [`class_coefficient`].
+    /// Roughness coefficient Gd(n0), m³ (> 0), e.g. [`RoadClass::coefficient`].
     pub coefficient: f64,
     /// Convention (default [`Convention::Iso`]).
     pub convention: Convention,
@@ -222,14 +183,6 @@ impl RoadSpectrum {
     /// The default shaped ISO spectrum of an ISO 8608 class.
     pub fn iso_class(class: RoadClass) -> Self {
         Self::iso(class.coefficient())
-    }
-
-    /// The default shaped ISO spectrum of a named class (see [`CLASS_NAMES`]), for the
-    /// CLI; the typed form is [`RoadSpectrum::iso_class`].
-    pub fn from_class(name: &str) -> Result<Self, VbiError> {
-        class_coefficient(name).map(Self::iso).ok_or_else(|| {
-            VbiError::Road(format!("unknown roughness class `{name}` (expected one of {})", CLASS_NAMES.join(", ")))
-        })
     }
 
     /// Check that every number is finite and positive, and n_min < n_max.

@@ -30,7 +30,7 @@ fn example1(vehicle: VehicleModel, motion: Motion) -> Model {
 }
 
 fn road(model: InputModel, class: &str, seed: u64) -> RandomRoad {
-    RandomRoad::new(RoadSpectrum::from_class(class).expect("known class"), model, seed)
+    RandomRoad::new(crate::common::spectrum_of(class), model, seed)
 }
 
 const MODELS: [InputModel; 3] = [InputModel::Spatial, InputModel::Nonstationary, InputModel::Stationary];

@@ -36,7 +36,7 @@ fn ensemble_moment(samples: &[Vec<f64>], a: usize, b: usize) -> (f64, f64) {
 }
 
 fn road(class: &str, convention: Convention, model: InputModel, initial: InitialState, seed: u64) -> RandomRoad {
-    let spectrum = RoadSpectrum::from_class(class).unwrap().with_convention(convention);
+    let spectrum = crate::common::spectrum_of(class).with_convention(convention);
     RandomRoad { initial, ..RandomRoad::new(spectrum, model, seed) }
 }
 

@@ -77,7 +77,7 @@ fn check_bands(label: &str, bands: &[(f64, f64, f64, f64)]) {
 fn ou_profile_psd_matches_target_for_classes_a_and_d() {
     // Different seeds per class, so the two classes are independent evidence.
     for (seed, class) in [(11, "A"), (111, "D")] {
-        let s = RoadSpectrum::from_class(class).unwrap();
+        let s = crate::common::spectrum_of(class);
         let bands = band_ratios(
             |r| {
                 let mut rng = sample_rng(seed, r);
@@ -96,7 +96,7 @@ fn ou_profile_psd_matches_target_for_classes_a_and_d() {
 fn harmonic_profile_psd_matches_target_for_classes_a_and_d() {
     for (seed, class) in [(12, "A"), (112, "D")] {
         for shape in [SpectrumShape::default_power_law(), SpectrumShape::default()] {
-            let s = RoadSpectrum { shape, ..RoadSpectrum::from_class(class).unwrap() };
+            let s = RoadSpectrum { shape, ..crate::common::spectrum_of(class) };
             let bands = band_ratios(
                 |r| {
                     let mut rng = sample_rng(seed, r);
@@ -132,7 +132,7 @@ fn ou_profile_variance_matches_closed_form_within_three_se() {
     for (seed, class, convention) in
         [(21, "A", Convention::Iso), (121, "D", Convention::Iso), (221, "C", Convention::Paper)]
     {
-        let s = RoadSpectrum::from_class(class).unwrap().with_convention(convention);
+        let s = crate::common::spectrum_of(class).with_convention(convention);
         let (mean, se) = replicate_variance(200, |r| {
             let mut rng = sample_rng(seed, r);
             ou_profile(&s, 0.0, 2000.0, STEP, InitialState::Stationary, &mut rng).unwrap().elevation

@@ -2,9 +2,7 @@
 
 use std::f64::consts::PI;
 
-use vbi::road::spectrum::{
-    CLASS_NAMES, Convention, DEFAULT_CUTOFF, RoadClass, RoadSpectrum, SpectrumShape, class_coefficient,
-};
+use vbi::road::spectrum::{Convention, DEFAULT_CUTOFF, RoadClass, RoadSpectrum, SpectrumShape};
 
 /// Composite Simpson on a log grid of `n` (even) intervals over [lo, hi].
 fn integrate_log(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: usize) -> f64 {
@@ -25,23 +23,17 @@ fn integrate_log(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: usize) -> f64 {
 fn iso_classes_are_geometric_means_and_paper_names_map_to_a_to_d() {
     // ISO 8608 (model notes §6): Gd(n0) = 16e-6·4^k m³ for classes A..H; the paper's
     // Table 1 gives 16, 64, 256 and 1024e-6 for good … very poor.
-    for (k, letter) in ["A", "B", "C", "D", "E", "F", "G", "H"].iter().enumerate() {
+    // (The file's class names are parsed in vbi-scenario and tested there.)
+    for (k, class) in RoadClass::ALL.iter().enumerate() {
         let expected = 16e-6 * 4f64.powi(k as i32);
-        let got = class_coefficient(letter).unwrap();
-        assert!((got - expected).abs() <= 1e-15 * expected, "{letter}");
-        assert_eq!(class_coefficient(&letter.to_lowercase()), Some(got));
+        let got = class.coefficient();
+        assert!((got - expected).abs() <= 1e-15 * expected, "{class:?}");
     }
-    let table1 = [("good", 16e-6), ("average", 64e-6), ("poor", 256e-6), ("very-poor", 1024e-6)];
-    for (name, value) in table1 {
-        let got = class_coefficient(name).unwrap();
-        assert!((got - value).abs() <= 1e-15 * value, "{name}");
-        assert_eq!(class_coefficient(&name.to_uppercase()), Some(got));
+    let table1 = [(RoadClass::A, 16e-6), (RoadClass::B, 64e-6), (RoadClass::C, 256e-6), (RoadClass::D, 1024e-6)];
+    for (class, value) in table1 {
+        let got = RoadSpectrum::iso_class(class).coefficient;
+        assert!((got - value).abs() <= 1e-15 * value, "{class:?}");
     }
-    for name in CLASS_NAMES {
-        assert!(class_coefficient(name).is_some(), "{name}");
-    }
-    assert_eq!(class_coefficient("I"), None);
-    assert_eq!(class_coefficient("excellent"), None);
 }
 
 #[test]
@@ -50,7 +42,7 @@ fn shaped_variance_matches_numeric_integral_of_the_psd() {
     // [1e-7, 1e5] cycles/m plus the analytic tails (K·1e-7/n_c² below, K/1e5 above).
     // Simpson with 20000 log intervals is accurate to < 1e-9 here; tolerance 1e-7.
     for class in ["A", "D"] {
-        let s = RoadSpectrum::from_class(class).unwrap();
+        let s = crate::common::spectrum_of(class);
         let closed = PI * 0.01 * s.coefficient / (2.0 * DEFAULT_CUTOFF);
         assert!((s.variance() - closed).abs() <= 1e-12 * closed);
         let k = s.coefficient * 0.01;
@@ -89,7 +81,7 @@ fn paper_convention_scales_variance_by_0_128() {
     // ISO (0.36× the RMS). Exact value 12.5/π⁴ = 0.128330; tolerance 1e-12 on the
     // identity, and 0.5 % against the rounded figure 0.128 of the notes.
     for class in ["A", "B", "C", "D"] {
-        let iso = RoadSpectrum::from_class(class).unwrap();
+        let iso = crate::common::spectrum_of(class);
         let paper = iso.with_convention(Convention::Paper);
         let n0 = 1.0 / (2.0 * PI);
         let omega_c = 2.0 * PI * DEFAULT_CUTOFF;
@@ -137,7 +129,6 @@ fn invalid_spectra_are_rejected_with_a_message() {
     assert!(s.validate().is_err());
     s.shape = SpectrumShape::PowerLaw { n_min: 1.0, n_max: 0.5, waviness: 2.0 };
     assert!(s.validate().unwrap_err().to_string().contains("n_max"));
-    assert!(RoadSpectrum::from_class("Z").is_err());
 }
 
 #[test]

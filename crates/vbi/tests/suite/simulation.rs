@@ -67,7 +67,7 @@ fn a_plan_from_another_model_is_refused() {
     let bridge = common::example1_bridge(Some(1e9), 3, 20);
     let base = common::model(bridge, common::vehicle("quarter-car", &[]), common::constant(20.0), 0.005, vec![15.0]);
     let plan = StepPlan::new(&base).unwrap();
-    let road = RandomRoad::new(RoadSpectrum::from_class("C").unwrap(), InputModel::Nonstationary, 1);
+    let road = RandomRoad::new(crate::common::spectrum_of("C"), InputModel::Nonstationary, 1);
     let references = probe_references(&base);
     run_once(&base, &plan, &references, &road, 0, false).expect("the plan's own model runs");
 

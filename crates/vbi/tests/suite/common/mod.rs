@@ -81,3 +81,21 @@ impl vbi::solve::Recorder for Keep {
         std::ops::ControlFlow::Continue(())
     }
 }
+
+/// The default shaped ISO spectrum of a class named as the tests write it: "A"–"H", or
+/// the paper's "good", "average", "poor", "very-poor" (= A–D). The scenario files' own
+/// parser is vbi-scenario's; the core takes a `RoadClass`.
+pub fn spectrum_of(name: &str) -> vbi::road::spectrum::RoadSpectrum {
+    use vbi::road::spectrum::{RoadClass, RoadSpectrum};
+    let class = match name {
+        "good" => RoadClass::A,
+        "average" => RoadClass::B,
+        "poor" => RoadClass::C,
+        "very-poor" => RoadClass::D,
+        letter => *RoadClass::ALL
+            .iter()
+            .find(|c| c.letter().to_string() == letter)
+            .unwrap_or_else(|| panic!("no road class `{letter}` in the tests")),
+    };
+    RoadSpectrum::iso_class(class)
+}
