@@ -23,6 +23,23 @@ struct Cli {
     command: Command,
 }
 
+/// The options `vbi run` and `vbi sweep` share.
+#[derive(Debug, clap::Args)]
+struct StudyArgs {
+    /// Output directory (`vbi sweep`: default ./sweep-<scenario name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override [road] samples (in every cell of a sweep).
+    #[arg(long)]
+    samples: Option<u64>,
+    /// Override [road] seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Run a scenario: one deterministic run, one random-road sample, or a Monte
@@ -31,18 +48,8 @@ enum Command {
     Run {
         /// Scenario file (TOML), or the name of a built-in example (example1, ...).
         scenario: String,
-        /// Output directory.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Override [road] samples.
-        #[arg(long)]
-        samples: Option<u64>,
-        /// Override [road] seed.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        study: StudyArgs,
         /// Propagate the exact mean and covariance instead of sampling (as
         /// `analysis = "covariance"` in [road]).
         #[arg(long)]
@@ -68,18 +75,8 @@ enum Command {
     Sweep {
         /// Scenario file or built-in example name.
         scenario: String,
-        /// Output directory (default: ./sweep-<scenario name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Override [road] samples in every cell.
-        #[arg(long)]
-        samples: Option<u64>,
-        /// Override [road] seed.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        study: StudyArgs,
     },
     /// Throughput of the Monte Carlo engine on Example 1 (truck, 3 modes).
     Bench {
@@ -132,20 +129,20 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    if let Command::Run { quiet: true, .. }
-    | Command::Sweep { quiet: true, .. }
+    if let Command::Run { study: StudyArgs { quiet: true, .. }, .. }
+    | Command::Sweep { study: StudyArgs { quiet: true, .. }, .. }
     | Command::Reproduce { quiet: true, .. } = &cli.command
     {
         progress::set_quiet(true);
     }
     let result = match cli.command {
-        Command::Run { scenario, out, samples, seed, quiet, covariance } => {
+        Command::Run { scenario, study: StudyArgs { out, samples, seed, quiet }, covariance } => {
             commands::run::run(&scenario, out.as_deref(), samples, seed, quiet, covariance)
         }
         Command::Modes { scenario, json } => commands::info::modes(&scenario, json),
         Command::Check { scenario } => commands::info::check(&scenario),
         Command::Road(args) => commands::road::road(&args),
-        Command::Sweep { scenario, out, samples, seed, quiet } => {
+        Command::Sweep { scenario, study: StudyArgs { out, samples, seed, quiet } } => {
             commands::sweep::sweep(&scenario, out.as_deref(), samples, seed, quiet)
         }
         Command::Bench { samples, repeat, time_step, scaling } => {
