@@ -3,6 +3,7 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn, SymmetricEigen};
 
+use super::banded::{BandedCholesky, SymBanded};
 use super::element::element_matrices;
 use super::mesh::Mesh;
 use super::{SectionProperties, Support};
@@ -16,7 +17,7 @@ pub(crate) const MAX_EIGEN_RESIDUAL: f64 = 1e-6;
 /// evaluating it loses ≈ ε·λ_max/λ₁ (1e-6 for 300 elements per span) however exact φ
 /// is. A wrong or mixed mode (style.md's warning about eigen solvers on beam spectra)
 /// gives residuals of order (λ_j − λ_i)/λ_i times the mixing, far above either bound.
-const RESIDUAL_ROUNDING_FACTOR: f64 = 100.0;
+pub(crate) const RESIDUAL_ROUNDING_FACTOR: f64 = 100.0;
 
 /// Smallest Cholesky pivot of K relative to its diagonal entry (L_ii²/K_ii) that is not
 /// taken as a mechanism. A rigid-body motion leaves a pivot of order machine epsilon; a
@@ -28,10 +29,10 @@ const MECHANISM_PIVOT_RATIO: f64 = 1e-12;
 pub(crate) struct Assembly {
     /// Global DOF (2·node + {0: w, 1: θ}) → free index, `None` where a rigid support removes w.
     pub dof_map: Vec<Option<usize>>,
-    /// Free stiffness, N/m, N, N·m.
-    pub stiffness: DMatrix<f64>,
+    /// Free stiffness, N/m, N, N·m (banded: half-bandwidth 3 on a Hermite mesh).
+    pub stiffness: SymBanded,
     /// Free consistent mass, kg, kg·m, kg·m².
-    pub mass: DMatrix<f64>,
+    pub mass: SymBanded,
 }
 
 fn section_ok(p: SectionProperties) -> bool {
@@ -39,6 +40,39 @@ fn section_ok(p: SectionProperties) -> bool {
         && p.flexural_rigidity > 0.0
         && p.mass_per_length.is_finite()
         && p.mass_per_length > 0.0
+}
+
+/// Both triangles of a band during assembly: row i holds (i, j) for |i − j| ≤ b at
+/// offset j + b − i.
+struct BandAccumulator {
+    bandwidth: usize,
+    data: Vec<f64>,
+}
+
+impl BandAccumulator {
+    fn new(n: usize, bandwidth: usize) -> Self {
+        Self { bandwidth, data: vec![0.0; n * (2 * bandwidth + 1)] }
+    }
+
+    #[inline]
+    fn at(&mut self, i: usize, j: usize) -> &mut f64 {
+        let b = self.bandwidth;
+        &mut self.data[i * (2 * b + 1) + j + b - i]
+    }
+
+    /// The symmetric part (A + Aᵀ)/2, entry by entry as `(a_ij + a_ji)·0.5`: the same
+    /// rounding as the dense `(&a + a.transpose()) * 0.5` the assembly used before.
+    fn symmetrized(mut self, n: usize) -> SymBanded {
+        let b = self.bandwidth;
+        let mut out = SymBanded::zeros(n, b);
+        for i in 0..n {
+            for j in i.saturating_sub(b)..=i {
+                let v = (*self.at(i, j) + *self.at(j, i)) * 0.5;
+                *out.entry_mut(i, j) = v;
+            }
+        }
+        out
+    }
 }
 
 /// Assembles K and M over the free DOFs. Sections are checked at every Gauss point and
@@ -58,8 +92,18 @@ pub(crate) fn assemble(mesh: &Mesh, supports: &[Support]) -> Result<Assembly, Vb
             free += 1;
         }
     }
-    let mut stiffness = DMatrix::zeros(free, free);
-    let mut mass = DMatrix::zeros(free, free);
+    // Half-bandwidth: the widest spread of free indices within one element (springs
+    // only add to the diagonal).
+    let bandwidth = (0..node_count.saturating_sub(1))
+        .map(|e| {
+            let dofs = (2 * e..2 * e + 4).filter_map(|g| dof_map[g]);
+            let (lo, hi) = dofs.fold((usize::MAX, 0), |(lo, hi), d| (lo.min(d), hi.max(d)));
+            hi.saturating_sub(lo)
+        })
+        .max()
+        .unwrap_or(0);
+    let mut stiffness = BandAccumulator::new(free, bandwidth);
+    let mut mass = BandAccumulator::new(free, bandwidth);
 
     for (e, pair) in mesh.nodes.windows(2).enumerate() {
         let (x0, h) = (pair[0], pair[1] - pair[0]);
@@ -92,23 +136,21 @@ pub(crate) fn assemble(mesh: &Mesh, supports: &[Support]) -> Result<Assembly, Vb
             let Some(di) = *di else { continue };
             for (j, dj) in dofs.iter().enumerate() {
                 let Some(dj) = *dj else { continue };
-                stiffness[(di, dj)] += ke[i][j];
-                mass[(di, dj)] += me[i][j];
+                *stiffness.at(di, dj) += ke[i][j];
+                *mass.at(di, dj) += me[i][j];
             }
         }
     }
     for (support, &node) in supports.iter().zip(&mesh.support_nodes) {
         if let (Some(k), Some(d)) = (support.vertical_stiffness, dof_map[2 * node]) {
-            stiffness[(d, d)] += k;
+            *stiffness.at(d, d) += k;
         }
         if let (Some(k), Some(d)) = (support.rotational_stiffness, dof_map[2 * node + 1]) {
-            stiffness[(d, d)] += k;
+            *stiffness.at(d, d) += k;
         }
     }
     // Exact symmetry (the element loops add identical terms, but keep it explicit).
-    stiffness = (&stiffness + stiffness.transpose()) * 0.5;
-    mass = (&mass + mass.transpose()) * 0.5;
-    Ok(Assembly { dof_map, stiffness, mass })
+    Ok(Assembly { dof_map, stiffness: stiffness.symmetrized(free), mass: mass.symmetrized(free) })
 }
 
 fn bad_section(x: f64, p: SectionProperties) -> VbiError {
@@ -119,19 +161,19 @@ fn bad_section(x: f64, p: SectionProperties) -> VbiError {
     ))
 }
 
-/// Factors K, rejecting mechanisms (singular or numerically singular K).
-pub(crate) fn factor_stiffness(stiffness: &DMatrix<f64>) -> Result<Cholesky<f64, Dyn>, VbiError> {
-    let mechanism = |detail: String| {
-        VbiError::Bridge(format!(
-            "the stiffness matrix is singular: the supports allow a rigid-body motion \
-             (mechanism; e.g. fewer than two vertical restraints); {detail}"
-        ))
-    };
-    let chol = Cholesky::new(stiffness.clone()).ok_or_else(|| mechanism("Cholesky factorization failed".into()))?;
-    let l = chol.l_dirty();
+fn mechanism(detail: String) -> VbiError {
+    VbiError::Bridge(format!(
+        "the stiffness matrix is singular: the supports allow a rigid-body motion \
+         (mechanism; e.g. fewer than two vertical restraints); {detail}"
+    ))
+}
+
+/// The smallest pivot ratio L_ii²/K_ii rejects a mechanism.
+fn check_pivots(n: usize, pivot: impl Fn(usize) -> f64, diagonal: impl Fn(usize) -> f64) -> Result<(), VbiError> {
     let mut worst = (f64::INFINITY, 0);
-    for i in 0..stiffness.nrows() {
-        let ratio = l[(i, i)] * l[(i, i)] / stiffness[(i, i)];
+    for i in 0..n {
+        let l = pivot(i);
+        let ratio = l * l / diagonal(i);
         if ratio.is_nan() || ratio < worst.0 {
             worst = (ratio, i);
         }
@@ -139,7 +181,32 @@ pub(crate) fn factor_stiffness(stiffness: &DMatrix<f64>) -> Result<Cholesky<f64,
     if worst.0.is_nan() || worst.0 < MECHANISM_PIVOT_RATIO {
         return Err(mechanism(format!("pivot ratio {:.3e} at free DOF {}", worst.0, worst.1)));
     }
+    Ok(())
+}
+
+/// Factors K, rejecting mechanisms (singular or numerically singular K).
+pub(crate) fn factor_stiffness(stiffness: &DMatrix<f64>) -> Result<Cholesky<f64, Dyn>, VbiError> {
+    let chol = Cholesky::new(stiffness.clone()).ok_or_else(|| mechanism("Cholesky factorization failed".into()))?;
+    let l = chol.l_dirty();
+    check_pivots(stiffness.nrows(), |i| l[(i, i)], |i| stiffness[(i, i)])?;
     Ok(chol)
+}
+
+/// The banded counterpart of [`factor_stiffness`], with the same mechanism check.
+pub(crate) fn factor_banded_stiffness(stiffness: &SymBanded) -> Result<BandedCholesky, VbiError> {
+    let chol = stiffness.cholesky().ok_or_else(|| mechanism("Cholesky factorization failed".into()))?;
+    check_pivots(stiffness.dim(), |i| chol.l_entry(i, i), |i| stiffness.diagonal(i))?;
+    Ok(chol)
+}
+
+/// Dense free-DOF matrices with their DOF numbering, for [`solve_modes`].
+pub(crate) struct DenseMatrices<'a> {
+    /// Global DOF → free index.
+    pub dof_map: &'a [Option<usize>],
+    /// Free stiffness.
+    pub stiffness: &'a DMatrix<f64>,
+    /// Free consistent mass.
+    pub mass: &'a DMatrix<f64>,
 }
 
 /// Kept modes of K φ = ω² M φ.
@@ -155,7 +222,7 @@ pub(crate) struct Modes {
 
 /// Dense generalized symmetric eigen-solve K v = λ M v: M = LLᵀ, A = L⁻¹KL⁻ᵀ,
 /// symmetric QR (nalgebra), v = L⁻ᵀu. Returns the `count` lowest (λ, v), ascending.
-fn dense_generalized_eigen(
+pub(crate) fn dense_generalized_eigen(
     stiffness: &DMatrix<f64>,
     mass: &DMatrix<f64>,
     count: usize,
@@ -189,26 +256,26 @@ fn dense_generalized_eigen(
 ///
 /// Then φᵀMφ = 1, ω² is the Rayleigh quotient, and the largest nodal w (leftmost of
 /// near-equal peaks) is made positive.
-pub(crate) fn solve_modes(asm: &Assembly, node_count: usize, count: usize) -> Result<Modes, VbiError> {
+pub(crate) fn solve_modes(asm: &DenseMatrices<'_>, node_count: usize, count: usize) -> Result<Modes, VbiError> {
     let n = asm.mass.nrows();
     let subspace = n.min((2 * count).max(count + 8));
-    let (rough_values, rough) = dense_generalized_eigen(&asm.stiffness, &asm.mass, subspace, "bridge mass matrix")?;
+    let (rough_values, rough) = dense_generalized_eigen(asm.stiffness, asm.mass, subspace, "bridge mass matrix")?;
     // Shifted operator (K + σM)⁻¹M with σ = the largest kept ω²: it damps mode j
     // relative to mode i ≤ count by (λᵢ + σ)/(λⱼ + σ), and K + σM stays well conditioned
     // even when soft bearings make K nearly singular.
     let sigma = rough_values[count - 1].abs();
-    let shifted = Cholesky::new(&asm.stiffness + &asm.mass * sigma)
+    let shifted = Cholesky::new(asm.stiffness + asm.mass * sigma)
         .ok_or_else(|| VbiError::NotPositiveDefinite { what: "shifted bridge stiffness K + σM".into() })?;
-    let mut x = shifted.solve(&(&asm.mass * &rough));
+    let mut x = shifted.solve(&(asm.mass * &rough));
     // Unit M-norm columns keep the projected matrices well scaled.
     for mut col in x.column_iter_mut() {
-        let norm = col.dot(&(&asm.mass * &col)).sqrt();
+        let norm = col.dot(&(asm.mass * &col)).sqrt();
         if norm > 0.0 && norm.is_finite() {
             col /= norm;
         }
     }
-    let m_x = &asm.mass * &x;
-    let k_x = &asm.stiffness * &x;
+    let m_x = asm.mass * &x;
+    let k_x = asm.stiffness * &x;
     let reduced_m = x.transpose() * &m_x;
     let reduced_k = x.transpose() * &k_x;
     let reduced_m = (&reduced_m + reduced_m.transpose()) * 0.5;
@@ -225,7 +292,7 @@ pub(crate) fn solve_modes(asm: &Assembly, node_count: usize, count: usize) -> Re
     let mut residuals = Vec::with_capacity(count);
     for c in 0..count {
         let mut phi: DVector<f64> = shapes.column(c).into_owned();
-        let m_phi = &asm.mass * &phi;
+        let m_phi = asm.mass * &phi;
         let norm2 = phi.dot(&m_phi);
         if !(norm2.is_finite() && norm2 > 0.0) {
             return Err(VbiError::Bridge(format!("mode {} has a non-positive modal mass", c + 1)));
@@ -233,7 +300,7 @@ pub(crate) fn solve_modes(asm: &Assembly, node_count: usize, count: usize) -> Re
         let scale = 1.0 / norm2.sqrt();
         phi *= scale;
         let m_phi = m_phi * scale;
-        let k_phi = &asm.stiffness * &phi;
+        let k_phi = asm.stiffness * &phi;
         let lambda = phi.dot(&k_phi);
         if !(lambda.is_finite() && lambda > 0.0) {
             return Err(VbiError::Bridge(format!("mode {} has ω² = {lambda:e}: the structure is a mechanism", c + 1)));

@@ -7,16 +7,20 @@
 //! A bending moment `M = EI·y''` is positive when it sags the beam.
 
 use std::fmt;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use nalgebra::DMatrix;
 
 use crate::error::VbiError;
 
+pub mod banded;
+mod eigen;
 mod element;
 mod fe;
 mod mesh;
 pub mod paper;
+
+use banded::{BandedCholesky, SymBanded};
 
 use element::{shape_curvatures, shape_slopes, shape_values};
 
@@ -142,8 +146,11 @@ pub struct BridgeSpec {
 /// Modes: dense M = LLᵀ reduction and symmetric QR (nalgebra), polished by one step of
 /// shifted subspace iteration; sorted ascending; φᵀMφ = 1; the largest nodal w (the
 /// leftmost of peaks equal within 1e-6) is positive; every kept mode's residual is
-/// checked ([`Bridge::eigen_residuals`]). The static flexibility K⁻¹ is formed once at
-/// build, so each static query costs O(1).
+/// checked ([`Bridge::eigen_residuals`]). Above [`DENSE_EIGEN_MAX_DOFS`] free DOFs the
+/// matrices stay banded and the kept modes come from inverse subspace iteration on the
+/// banded factor of K ([`EigenSolver`]). The static flexibility K⁻¹ is formed once at
+/// build for a dense bridge, so each static query costs O(1); a banded bridge solves
+/// for the column of K⁻¹ at each probe DOF once (O(n)), then answers in O(1).
 ///
 /// Evaluation: φ, φ', φ'' at any `x` by Hermite interpolation on the element holding `x`
 /// (`x = L` belongs to the last element), zero off the deck `[0, L]`. At an interior
@@ -161,11 +168,8 @@ pub struct Bridge {
     support_positions: Vec<f64>,
     /// Global DOF (2·node + {0: w, 1: θ}) → free DOF.
     dof_map: Vec<Option<usize>>,
-    /// Free-DOF stiffness and consistent mass.
-    stiffness: DMatrix<f64>,
-    mass: DMatrix<f64>,
-    /// K⁻¹ over the free DOFs (static flexibility, m/N and rad/(N·m)).
-    flexibility: DMatrix<f64>,
+    /// Free-DOF stiffness, consistent mass and static flexibility.
+    matrices: FeMatrices,
     /// Kept mass-normalized shapes, one column per mode, free DOFs.
     shapes: DMatrix<f64>,
     /// Nodal mode values laid out `[(node·modes + mode)·2 + {0: w, 1: θ}]`.
@@ -177,6 +181,80 @@ pub struct Bridge {
     residuals: Vec<f64>,
 }
 
+/// Which eigensolver [`Bridge::build_with_solver`] uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EigenSolver {
+    /// Dense up to [`DENSE_EIGEN_MAX_DOFS`] free DOFs (every paper example), banded
+    /// above (default).
+    #[default]
+    Auto,
+    /// Dense M = LLᵀ reduction and symmetric QR of the whole n×n problem, polished by
+    /// one subspace step: O(n³) time, O(n²) memory. The cross-check of the banded path.
+    Dense,
+    /// Banded factor of K and inverse subspace iteration for the kept modes only:
+    /// O(n·(b + p)·p) per step and O(n·(b + p)) memory (b = 3, p ≈ 2·modes).
+    Banded,
+}
+
+/// Largest free-DOF count that [`EigenSolver::Auto`] solves densely. At 400 DOFs the
+/// dense solve takes ≈0.1 s on one core, about 10 times the banded one; below, both
+/// are a few ms, and the dense path keeps the outputs of every bridge up to this size
+/// exactly what they were before the banded solver existed (the paper's examples have
+/// 42, 118 and 158 free DOFs).
+pub const DENSE_EIGEN_MAX_DOFS: usize = 400;
+
+/// The FE matrices kept by a [`Bridge`], dense or banded.
+#[derive(Clone)]
+enum FeMatrices {
+    /// Small models: dense K, M and K⁻¹ (each static query costs O(1)).
+    Dense { stiffness: DMatrix<f64>, mass: DMatrix<f64>, flexibility: DMatrix<f64> },
+    /// Large models: banded K, M and the factor of K; dense copies only on request, and
+    /// the columns of K⁻¹ at the DOFs a static query asks for, computed once each.
+    Banded {
+        stiffness: SymBanded,
+        mass: SymBanded,
+        factor: BandedCholesky,
+        dense: OnceLock<(DMatrix<f64>, DMatrix<f64>)>,
+        flexibility_columns: Vec<OnceLock<Box<[f64]>>>,
+    },
+}
+
+impl FeMatrices {
+    fn dense(&self) -> (&DMatrix<f64>, &DMatrix<f64>) {
+        match self {
+            Self::Dense { stiffness, mass, .. } => (stiffness, mass),
+            Self::Banded { stiffness, mass, dense, .. } => {
+                let (k, m) = dense.get_or_init(|| (stiffness.to_dense(), mass.to_dense()));
+                (k, m)
+            }
+        }
+    }
+
+    fn dof_count(&self) -> usize {
+        match self {
+            Self::Dense { stiffness, .. } => stiffness.nrows(),
+            Self::Banded { stiffness, .. } => stiffness.dim(),
+        }
+    }
+
+    /// Entry (i, j) of K⁻¹, m/N (or rad/(N·m), m/(N·m), rad/N).
+    #[inline]
+    fn flexibility(&self, i: usize, j: usize) -> f64 {
+        match self {
+            Self::Dense { flexibility, .. } => flexibility[(i, j)],
+            Self::Banded { factor, flexibility_columns, .. } => {
+                let column = flexibility_columns[i].get_or_init(|| {
+                    let mut e = vec![0.0; factor.dim()];
+                    e[i] = 1.0;
+                    factor.solve_in_place(&mut e);
+                    e.into_boxed_slice()
+                });
+                column[j]
+            }
+        }
+    }
+}
+
 impl fmt::Debug for Bridge {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         // The FE matrices are summarized: a model's debug print stays readable.
@@ -184,7 +262,7 @@ impl fmt::Debug for Bridge {
             .field("spans", &self.spec_spans)
             .field("segments", &self.segments)
             .field("nodes", &self.nodes.len())
-            .field("free_dofs", &self.stiffness.nrows())
+            .field("free_dofs", &self.fe_dof_count())
             .field("angular_frequencies", &self.omegas)
             .field("damping_ratios", &self.damping_ratios)
             .field("eigen_residuals", &self.residuals)
@@ -213,17 +291,48 @@ impl Bridge {
     /// (supports that leave a rigid-body motion) and for an eigen-solution that fails
     /// its residual check; [`VbiError::NotPositiveDefinite`] if the mass matrix is not.
     pub fn build(spec: &BridgeSpec) -> Result<Bridge, VbiError> {
+        Self::build_with_solver(spec, EigenSolver::Auto)
+    }
+
+    /// [`Bridge::build`] with a chosen eigensolver (the dense one is the cross-check
+    /// of the banded one in the tests).
+    ///
+    /// # Errors
+    /// As [`Bridge::build`]; the banded solver also fails if its iteration does not
+    /// converge.
+    pub fn build_with_solver(spec: &BridgeSpec, solver: EigenSolver) -> Result<Bridge, VbiError> {
         let mesh = mesh::validate_and_mesh(spec)?;
         let asm = fe::assemble(&mesh, &spec.supports)?;
-        let free = asm.stiffness.nrows();
+        let free = asm.stiffness.dim();
         if spec.modes > free {
             return Err(VbiError::Bridge(format!(
                 "{} modes requested but the FE model has only {free} free DOFs",
                 spec.modes
             )));
         }
-        let flexibility = fe::factor_stiffness(&asm.stiffness)?.inverse();
-        let modes = fe::solve_modes(&asm, mesh.nodes.len(), spec.modes)?;
+        let dense = match solver {
+            EigenSolver::Auto => free <= DENSE_EIGEN_MAX_DOFS,
+            EigenSolver::Dense => true,
+            EigenSolver::Banded => false,
+        };
+        let (matrices, modes) = if dense {
+            let (stiffness, mass) = (asm.stiffness.to_dense(), asm.mass.to_dense());
+            let flexibility = fe::factor_stiffness(&stiffness)?.inverse();
+            let view = fe::DenseMatrices { dof_map: &asm.dof_map, stiffness: &stiffness, mass: &mass };
+            let modes = fe::solve_modes(&view, mesh.nodes.len(), spec.modes)?;
+            (FeMatrices::Dense { stiffness, mass, flexibility }, modes)
+        } else {
+            let factor = fe::factor_banded_stiffness(&asm.stiffness)?;
+            let modes = eigen::solve_modes_banded(&asm, &factor, mesh.nodes.len(), spec.modes)?;
+            let matrices = FeMatrices::Banded {
+                stiffness: asm.stiffness.clone(),
+                mass: asm.mass.clone(),
+                factor,
+                dense: OnceLock::new(),
+                flexibility_columns: (0..free).map(|_| OnceLock::new()).collect(),
+            };
+            (matrices, modes)
+        };
         let omegas: Vec<f64> = modes.omega_squared.iter().map(|w2| w2.sqrt()).collect();
         let (damping_ratios, rayleigh) = damping_ratios(&spec.damping, &omegas);
 
@@ -245,9 +354,7 @@ impl Bridge {
             segments: mesh.segments,
             support_positions: mesh.support_positions,
             dof_map: asm.dof_map,
-            flexibility,
-            stiffness: asm.stiffness,
-            mass: asm.mass,
+            matrices,
             shapes: modes.shapes,
             nodal,
             omegas,
@@ -285,7 +392,7 @@ impl Bridge {
 
     /// Number of free FE degrees of freedom (after rigid supports are removed).
     pub fn fe_dof_count(&self) -> usize {
-        self.stiffness.nrows()
+        self.matrices.dof_count()
     }
 
     /// Rayleigh coefficients (α in 1/s, β in s) of C = αM + βK when the damping is
@@ -296,14 +403,36 @@ impl Bridge {
 
     /// Free-DOF FE stiffness matrix K (N/m, N, N·m blocks), DOFs ordered node by node
     /// (w then θ) with the w of rigid supports removed.
+    ///
+    /// A bridge solved with the banded solver forms this dense copy (n² values) on the
+    /// first call; [`Bridge::banded_stiffness`] is the O(n) form.
     pub fn stiffness_matrix(&self) -> &DMatrix<f64> {
-        &self.stiffness
+        self.matrices.dense().0
+    }
+
+    /// K in banded storage (half-bandwidth 3), same ordering as
+    /// [`Bridge::stiffness_matrix`].
+    pub fn banded_stiffness(&self) -> SymBanded {
+        match &self.matrices {
+            FeMatrices::Dense { stiffness, .. } => SymBanded::from_dense_lower(stiffness, 3),
+            FeMatrices::Banded { stiffness, .. } => stiffness.clone(),
+        }
+    }
+
+    /// M in banded storage, same ordering as [`Bridge::mass_matrix`].
+    pub fn banded_mass(&self) -> SymBanded {
+        match &self.matrices {
+            FeMatrices::Dense { mass, .. } => SymBanded::from_dense_lower(mass, 3),
+            FeMatrices::Banded { mass, .. } => mass.clone(),
+        }
     }
 
     /// Free-DOF consistent mass matrix M (kg, kg·m, kg·m²), same ordering as
     /// [`Bridge::stiffness_matrix`].
+    ///
+    /// Formed on the first call for a banded bridge, as [`Bridge::stiffness_matrix`].
     pub fn mass_matrix(&self) -> &DMatrix<f64> {
-        &self.mass
+        self.matrices.dense().1
     }
 
     /// Kept mass-normalized mode shapes over the free DOFs, one column per mode
@@ -496,7 +625,7 @@ impl Bridge {
             let Some(dp) = dp else { continue };
             for (wa, da) in na.iter().zip(da) {
                 let Some(da) = da else { continue };
-                sum += wp * self.flexibility[(dp, da)] * wa;
+                sum += wp * self.matrices.flexibility(dp, da) * wa;
             }
         }
         sum

@@ -6,6 +6,7 @@ mod common;
 mod road_common;
 
 mod braking_physics;
+mod bridge_banded;
 mod bridge_closed_forms;
 mod bridge_evaluation;
 mod bridge_invariants;

@@ -1,0 +1,160 @@
+//! The first eigenpairs of the banded FE problem K φ = ω² M φ by inverse subspace
+//! iteration with Rayleigh–Ritz (Bathe, *Finite Element Procedures*, 2nd ed. 2014,
+//! §11.6), for decks too long for the dense solve of [`super::fe`].
+//!
+//! Each step is X̄ = K⁻¹MX (one banded factor of K, made once at build), then the
+//! projected problem (X̄ᵀKX̄) q = λ (X̄ᵀMX̄) q on the p-vector subspace, solved densely,
+//! and X = X̄Q. Mode i converges as (λᵢ/λ_{p+1})ʲ after j steps; p = max(2k, k + 8)
+//! for k kept modes. Cost per step O(n·b·p + n·p² + p³): the 100-span viaduct's 50
+//! modes (n = 3901, p = 100) take a fraction of a second where the dense solve takes
+//! minutes. Clustered frequencies (the first mode group of a many-span deck) are no
+//! difficulty for the Rayleigh–Ritz step: it separates them exactly within the
+//! subspace, and the vectors come out M-orthonormal.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::banded::{BandedCholesky, SymBanded};
+use super::fe::{Assembly, MAX_EIGEN_RESIDUAL, Modes, RESIDUAL_ROUNDING_FACTOR, dense_generalized_eigen};
+use crate::error::VbiError;
+
+/// Convergence: the largest change of a kept (unit-norm, sign-aligned) Ritz vector
+/// between two steps, in the 2-norm. Mode i's error after the step is about its change
+/// times λᵢ/λ_{p+1}/(1 − λᵢ/λ_{p+1}); 1e-12 leaves the shapes within ≈1e-11 of the
+/// exact discrete modes unless λ_k/λ_{p+1} > 0.99.
+const VECTOR_TOLERANCE: f64 = 1e-12;
+
+/// Steps after which the iteration stops and accepts its vectors if they have stopped
+/// improving (rounding floor) and changed by less than [`STAGNATION_TOLERANCE`].
+const MAX_STEPS: usize = 2000;
+
+/// Accepted change of a stagnating iteration (rounding floor above [`VECTOR_TOLERANCE`]).
+const STAGNATION_TOLERANCE: f64 = 1e-9;
+
+/// A reproducible start block: xorshift64* values in [−1, 1) (no global RNG; a fixed
+/// seed keeps every build of the same bridge bit-identical).
+fn start_block(n: usize, p: usize) -> DMatrix<f64> {
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    DMatrix::from_fn(n, p, |_, _| {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        let bits = state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
+        bits as f64 / (1u64 << 52) as f64 - 1.0
+    })
+}
+
+/// Scales every column of `x` to unit M-norm.
+fn m_normalize(mass: &SymBanded, x: &mut DMatrix<f64>) {
+    let mx = mass.mul_mat(x);
+    for c in 0..x.ncols() {
+        let norm = x.column(c).dot(&mx.column(c)).sqrt();
+        if norm > 0.0 && norm.is_finite() {
+            x.column_mut(c).unscale_mut(norm);
+        }
+    }
+}
+
+/// Kept modes from the banded matrices, with the factor of K (σ = 0: K is positive
+/// definite once the mechanism check has passed). The kept vectors are finished as in
+/// the dense solve: φᵀMφ = 1, ω² the Rayleigh quotient, the residual check, and the
+/// largest nodal w (leftmost of near-equal peaks) positive.
+pub(crate) fn solve_modes_banded(
+    asm: &Assembly,
+    factor: &BandedCholesky,
+    node_count: usize,
+    count: usize,
+) -> Result<Modes, VbiError> {
+    let (k, m) = (&asm.stiffness, &asm.mass);
+    let n = k.dim();
+    let p = n.min((2 * count).max(count + 8));
+    let mut x = start_block(n, p);
+    m_normalize(m, &mut x);
+    let mut previous: Option<DMatrix<f64>> = None;
+    let mut last_change = f64::INFINITY;
+    for step in 0.. {
+        let mut xb = factor.solve_mat(&m.mul_mat(&x));
+        // Unit M-norm columns keep the projected matrices well scaled (the raw columns
+        // of K⁻¹MX shrink as 1/λᵢ).
+        m_normalize(m, &mut xb);
+        let reduced_k = xb.tr_mul(&k.mul_mat(&xb));
+        let reduced_m = xb.tr_mul(&m.mul_mat(&xb));
+        let reduced_k = (&reduced_k + reduced_k.transpose()) * 0.5;
+        let reduced_m = (&reduced_m + reduced_m.transpose()) * 0.5;
+        let (_, q) =
+            dense_generalized_eigen(&reduced_k, &reduced_m, p, "projected bridge mass matrix (subspace iteration)")?;
+        x = xb * q;
+        let change = previous.as_ref().map_or(f64::INFINITY, |old| {
+            (0..count)
+                .map(|c| {
+                    let (a, b) = (x.column(c), old.column(c));
+                    let scale = a.norm().max(f64::MIN_POSITIVE);
+                    (a - b).norm().min((a + b).norm()) / scale
+                })
+                .fold(0.0, f64::max)
+        });
+        if change <= VECTOR_TOLERANCE || (change <= STAGNATION_TOLERANCE && change >= last_change) {
+            break;
+        }
+        if step >= MAX_STEPS {
+            return Err(VbiError::Bridge(format!(
+                "the banded subspace iteration for {count} modes did not converge in {MAX_STEPS} steps \
+                 (last change of a mode shape {change:.3e})"
+            )));
+        }
+        last_change = change;
+        previous = Some(x.clone());
+    }
+    finish(asm, node_count, x.columns(0, count).into_owned())
+}
+
+/// Normalization, Rayleigh quotients, residual check and sign convention of the kept
+/// vectors (the banded counterpart of the dense finish in [`super::fe::solve_modes`]).
+fn finish(asm: &Assembly, node_count: usize, mut shapes: DMatrix<f64>) -> Result<Modes, VbiError> {
+    let (k, m) = (&asm.stiffness, &asm.mass);
+    let n = k.dim();
+    let count = shapes.ncols();
+    let w_dofs: Vec<usize> = (0..node_count).filter_map(|j| asm.dof_map[2 * j]).collect();
+    let mut omega_squared = Vec::with_capacity(count);
+    let mut residuals = Vec::with_capacity(count);
+    let (mut m_phi, mut k_phi) = (DVector::zeros(n), DVector::zeros(n));
+    let (mut abs_k_phi, mut abs_m_phi) = (DVector::zeros(n), DVector::zeros(n));
+    for c in 0..count {
+        let mut phi: DVector<f64> = shapes.column(c).into_owned();
+        m.mul_vec(phi.as_slice(), m_phi.as_mut_slice());
+        let norm2 = phi.dot(&m_phi);
+        if !(norm2.is_finite() && norm2 > 0.0) {
+            return Err(VbiError::Bridge(format!("mode {} has a non-positive modal mass", c + 1)));
+        }
+        let scale = 1.0 / norm2.sqrt();
+        phi *= scale;
+        m_phi *= scale;
+        k.mul_vec(phi.as_slice(), k_phi.as_mut_slice());
+        let lambda = phi.dot(&k_phi);
+        if !(lambda.is_finite() && lambda > 0.0) {
+            return Err(VbiError::Bridge(format!("mode {} has ω² = {lambda:e}: the structure is a mechanism", c + 1)));
+        }
+        let scale = lambda * m_phi.norm();
+        let residual = (&k_phi - &m_phi * lambda).norm() / scale;
+        let abs_phi = phi.abs();
+        k.abs_mul_vec(abs_phi.as_slice(), abs_k_phi.as_mut_slice());
+        m.abs_mul_vec(abs_phi.as_slice(), abs_m_phi.as_mut_slice());
+        let rounding = f64::EPSILON * (&abs_k_phi + &abs_m_phi * lambda).norm() / scale;
+        let tolerance = MAX_EIGEN_RESIDUAL + RESIDUAL_ROUNDING_FACTOR * rounding;
+        if residual.is_nan() || residual > tolerance {
+            return Err(VbiError::Bridge(format!(
+                "eigen-solution of mode {} is inaccurate: relative residual \
+                 ‖Kφ − ω²Mφ‖/(ω²‖Mφ‖) = {residual:.3e} exceeds {tolerance:.3e}",
+                c + 1
+            )));
+        }
+        let peak = w_dofs.iter().map(|&d| phi[d].abs()).fold(0.0, f64::max);
+        let leading = w_dofs.iter().find(|&&d| phi[d].abs() >= (1.0 - 1e-6) * peak);
+        if leading.is_some_and(|&d| phi[d] < 0.0) {
+            phi.neg_mut();
+        }
+        shapes.set_column(c, &phi);
+        omega_squared.push(lambda);
+        residuals.push(residual);
+    }
+    Ok(Modes { omega_squared, shapes, residuals })
+}
