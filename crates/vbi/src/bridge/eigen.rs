@@ -5,8 +5,10 @@
 //! Each step is X̄ = K⁻¹MX (one banded factor of K, made once at build), then the
 //! projected problem (X̄ᵀKX̄) q = λ (X̄ᵀMX̄) q on the p-vector subspace, solved densely,
 //! and X = X̄Q. Mode i converges as (λᵢ/λ_{p+1})ʲ after j steps; p = max(2k, k + 8)
-//! for k kept modes. Cost per step O(n·b·p + n·p² + p³): the 100-span viaduct's 50
-//! modes (n = 3901, p = 100) take a fraction of a second where the dense solve takes
+//! for k kept modes. Cost per step O(n·b·p + n·p² + p³). The start block comes from
+//! shift-invert Lanczos on the same factor (`lanczos_start`), so that a few steps
+//! suffice even when λ_k/λ_{p+1} is close to 1: the 100-span viaduct's 50 modes
+//! (n = 3901, p = 100) take a fraction of a second where the dense solve takes
 //! minutes. Clustered frequencies (the first mode group of a many-span deck) are no
 //! difficulty for the Rayleigh–Ritz step: it separates them exactly within the
 //! subspace, and the vectors come out M-orthonormal.
@@ -23,11 +25,12 @@ use crate::error::VbiError;
 /// exact discrete modes unless λ_k/λ_{p+1} > 0.99.
 const VECTOR_TOLERANCE: f64 = 1e-12;
 
-/// Steps after which the iteration stops and accepts its vectors if they have stopped
-/// improving (rounding floor) and changed by less than [`STAGNATION_TOLERANCE`].
+/// Steps after which the iteration gives up.
 const MAX_STEPS: usize = 2000;
 
-/// Accepted change of a stagnating iteration (rounding floor above [`VECTOR_TOLERANCE`]).
+/// Accepted change of a stagnating iteration: one whose change no longer halves from
+/// step to step has reached its rounding floor (≈5e-11 on the 100-span viaduct, whose
+/// 50 kept modes lie within 16 % of each other) and stops there.
 const STAGNATION_TOLERANCE: f64 = 1e-9;
 
 /// A reproducible start block: xorshift64* values in [−1, 1) (no global RNG; a fixed
@@ -40,6 +43,99 @@ fn start_block(n: usize, p: usize) -> DMatrix<f64> {
         state ^= state >> 27;
         let bits = state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
         bits as f64 / (1u64 << 52) as f64 - 1.0
+    })
+}
+
+/// Ritz vector count check interval and accepted relative residual estimate of the
+/// Lanczos start (the subspace iteration that follows does the final convergence).
+const LANCZOS_CHECK_EVERY: usize = 10;
+const LANCZOS_TOLERANCE: f64 = 1e-10;
+
+/// A start block for the subspace iteration: the `p` leading Ritz vectors of
+/// shift-invert Lanczos on K⁻¹M (M-inner product, full reorthogonalization by two
+/// classical Gram–Schmidt passes; Ericsson & Ruhe 1980). The Krylov basis grows until
+/// the `count` wanted Ritz values have residual estimates |β_j s_ji| below
+/// [`LANCZOS_TOLERANCE`] of their value, or to max(4·count, count + 100) vectors. This
+/// brings the subspace iteration's start within a few steps of convergence, which
+/// matters for clustered spectra where λ_k/λ_{p+1} is close to 1.
+fn lanczos_start(
+    k: &SymBanded,
+    m: &SymBanded,
+    factor: &BandedCholesky,
+    count: usize,
+    p: usize,
+) -> Result<DMatrix<f64>, VbiError> {
+    let n = k.dim();
+    let limit = n.min((4 * count).max(count + 100)).max(p);
+    let mut q = DMatrix::<f64>::zeros(n, limit);
+    let mut mq = DMatrix::<f64>::zeros(n, limit);
+    let mut h = DMatrix::<f64>::zeros(limit, limit);
+    let v = start_block(n, 1).column(0).into_owned();
+    let mut mv = DVector::zeros(n);
+    let m_norm = |v: &DVector<f64>, mv: &mut DVector<f64>| {
+        m.mul_vec(v.as_slice(), mv.as_mut_slice());
+        v.dot(mv).sqrt()
+    };
+    let norm = m_norm(&v, &mut mv);
+    q.set_column(0, &(&v / norm));
+    mq.set_column(0, &(&mv / norm));
+    let mut size = limit;
+    for j in 0..limit {
+        // w = K⁻¹ M q_j, then two passes of w −= Q (MQ)ᵀ w.
+        let mut w = mq.column(j).into_owned();
+        factor.solve_in_place(w.as_mut_slice());
+        for _ in 0..2 {
+            let c = mq.columns(0, j + 1).tr_mul(&w);
+            w -= q.columns(0, j + 1) * &c;
+            for (i, ci) in c.iter().enumerate() {
+                h[(i, j)] += ci;
+            }
+        }
+        let beta = m_norm(&w, &mut mv);
+        let done = j + 1 == limit || beta.is_nan() || beta <= f64::EPSILON * h[(0, 0)].abs().max(h[(j, j)].abs()) || {
+            (j + 1 >= p && (j + 1) % LANCZOS_CHECK_EVERY == 0) && ritz_converged(&h, j + 1, beta, count)
+        };
+        if done {
+            size = j + 1;
+            break;
+        }
+        h[(j + 1, j)] = beta;
+        q.set_column(j + 1, &(&w / beta));
+        mq.set_column(j + 1, &(&mv / beta));
+    }
+    let t = h.view((0, 0), (size, size));
+    let t = (t + t.transpose()) * 0.5;
+    let eigen = nalgebra::SymmetricEigen::try_new(t, f64::EPSILON, 1000 + 100 * size)
+        .ok_or_else(|| VbiError::Bridge(format!("the {size}×{size} Lanczos eigenproblem did not converge")))?;
+    // The largest θ = 1/λ first.
+    let mut order: Vec<usize> = (0..size).collect();
+    order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+    let keep = p.min(size);
+    let s = DMatrix::from_fn(size, keep, |r, c| eigen.eigenvectors[(r, order[c])]);
+    let mut x = q.columns(0, size) * s;
+    if keep < p {
+        // An invariant subspace smaller than p (tiny models): fill with random vectors.
+        x = x.resize_horizontally(p, 0.0);
+        let extra = start_block(n, p - keep);
+        x.columns_mut(keep, p - keep).copy_from(&extra);
+    }
+    m_normalize(m, &mut x);
+    Ok(x)
+}
+
+/// Whether the `count` largest Ritz values θ of the leading `size`×`size` block of `h`
+/// have residual estimates |β·s_last| ≤ [`LANCZOS_TOLERANCE`]·θ.
+fn ritz_converged(h: &DMatrix<f64>, size: usize, beta: f64, count: usize) -> bool {
+    let t = h.view((0, 0), (size, size));
+    let t = (t + t.transpose()) * 0.5;
+    let Some(eigen) = nalgebra::SymmetricEigen::try_new(t, f64::EPSILON, 1000 + 100 * size) else {
+        return false;
+    };
+    let mut order: Vec<usize> = (0..size).collect();
+    order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+    order.iter().take(count).all(|&i| {
+        let theta = eigen.eigenvalues[i];
+        (beta * eigen.eigenvectors[(size - 1, i)]).abs() <= LANCZOS_TOLERANCE * theta.abs()
     })
 }
 
@@ -67,9 +163,8 @@ pub(crate) fn solve_modes_banded(
     let (k, m) = (&asm.stiffness, &asm.mass);
     let n = k.dim();
     let p = n.min((2 * count).max(count + 8));
-    let mut x = start_block(n, p);
-    m_normalize(m, &mut x);
-    let mut previous: Option<DMatrix<f64>> = None;
+    let mut x = lanczos_start(k, m, factor, count, p)?;
+    let mut previous: Option<DMatrix<f64>> = Some(x.clone());
     let mut last_change = f64::INFINITY;
     for step in 0.. {
         let mut xb = factor.solve_mat(&m.mul_mat(&x));
@@ -92,7 +187,7 @@ pub(crate) fn solve_modes_banded(
                 })
                 .fold(0.0, f64::max)
         });
-        if change <= VECTOR_TOLERANCE || (change <= STAGNATION_TOLERANCE && change >= last_change) {
+        if change <= VECTOR_TOLERANCE || (change <= STAGNATION_TOLERANCE && change >= 0.5 * last_change) {
             break;
         }
         if step >= MAX_STEPS {
