@@ -196,12 +196,13 @@ pub enum EigenSolver {
     Banded,
 }
 
-/// Largest free-DOF count that [`EigenSolver::Auto`] solves densely. At 400 DOFs the
-/// dense solve takes ≈0.1 s on one core, about 10 times the banded one; below, both
-/// are a few ms, and the dense path keeps the outputs of every bridge up to this size
-/// exactly what they were before the banded solver existed (the paper's examples have
-/// 42, 118 and 158 free DOFs).
-pub const DENSE_EIGEN_MAX_DOFS: usize = 400;
+/// Largest free-DOF count that [`EigenSolver::Auto`] solves densely. Measured for 8
+/// modes of uniform viaducts (release build, one loaded core): dense 1.8 ms / banded
+/// 0.4 ms at 79 DOFs, 39 ms / 0.8 ms at 196, 165 ms / 3 ms at 391, 1.06 s / 4 ms at 781.
+/// Up to here the dense solve stays below ≈40 ms, and it keeps the outputs of every
+/// bridge of this size exactly what they were before the banded solver existed (the
+/// paper's examples have 42, 118 and 158 free DOFs).
+pub const DENSE_EIGEN_MAX_DOFS: usize = 200;
 
 /// The FE matrices kept by a [`Bridge`], dense or banded.
 #[derive(Clone)]

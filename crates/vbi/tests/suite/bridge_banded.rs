@@ -50,19 +50,25 @@ fn worst_residual(bridge: &Bridge) -> f64 {
 /// Both solvers reach the discrete modes to ≈1e-12: the remaining differences are the
 /// rounding of two different orders of summation.
 fn check_against_dense(name: &str, spec: &BridgeSpec) {
+    check_against_dense_within(name, spec, 1e-10, 1e-8);
+}
+
+/// [`check_against_dense`] with explicit tolerances on frequencies (relative) and shapes
+/// (of their peak).
+fn check_against_dense_within(name: &str, spec: &BridgeSpec, frequency_tolerance: f64, shape_tolerance: f64) {
     let banded = Bridge::build_with_solver(spec, EigenSolver::Banded).expect("banded build");
     let dense = Bridge::build_with_solver(spec, EigenSolver::Dense).expect("dense build");
     let (wb, wd) = (banded.angular_frequencies(), dense.angular_frequencies());
     assert_eq!(wb.len(), wd.len());
     for (i, (b, d)) in wb.iter().zip(wd).enumerate() {
         let rel = (b - d).abs() / d;
-        assert!(rel < 1e-10, "{name}: mode {}: banded ω = {b}, dense {d} (rel {rel:e})", i + 1);
+        assert!(rel < frequency_tolerance, "{name}: mode {}: banded ω = {b}, dense {d} (rel {rel:e})", i + 1);
     }
     let (pb, pd) = (banded.fe_mode_shapes(), dense.fe_mode_shapes());
     for c in 0..pb.ncols() {
         let scale = pd.column(c).amax();
         let diff = (pb.column(c) - pd.column(c)).amax() / scale;
-        assert!(diff < 1e-8, "{name}: mode {} shape differs by {diff:e} of its peak", c + 1);
+        assert!(diff < shape_tolerance, "{name}: mode {} shape differs by {diff:e} of its peak", c + 1);
     }
     for bridge in [&banded, &dense] {
         let e = m_orthonormality_error(bridge);
@@ -224,4 +230,26 @@ fn banded_static_flexibility_matches_dense() {
     banded.banded_stiffness().mul_vec(x.as_slice(), &mut y);
     let y_dense = dense.stiffness_matrix() * &x;
     assert!((DVector::from_vec(y) - &y_dense).amax() < 1e-12 * y_dense.amax());
+}
+
+/// Soft bearings (K nearly singular: 1e7 N/m springs under a 5-span deck, whose first
+/// modes are then dominated by the bearings; tolerances of `check_against_dense`) and
+/// fine single-span meshes (100 and 300 elements, 20 modes: λ_max/λ₁ ≈ 7·N⁴ up to 6e10,
+/// the graded case where unscaled subspace vectors would lose the high modes). On the
+/// fine meshes each solver's Rayleigh quotient carries its own rounding of Kφ,
+/// ≈ ε·λ_max/λ₁ (the note on the residual in bridge/fe.rs), so frequencies are compared
+/// to 1e-10 + ε·7N⁴ (measured: 5.7e-9 at N = 300, where the bound is 1.3e-5); the
+/// shapes still to 1e-8 (measured 4e-10).
+#[test]
+fn banded_matches_dense_on_soft_bearings_and_fine_mesh() {
+    let mut soft = viaduct(5, 12);
+    soft.supports = vec![Support { vertical_stiffness: Some(1e7), rotational_stiffness: None }; 6];
+    check_against_dense("5 spans on 1e7 N/m bearings", &soft);
+    for elements in [100, 300] {
+        let mut fine = paper::example1_spec(None);
+        fine.elements_per_span = elements;
+        fine.modes = 20;
+        let rounding = f64::EPSILON * 7.0 * (elements as f64).powi(4);
+        check_against_dense_within(&format!("example 1 rigid, {elements} elements"), &fine, 1e-10 + rounding, 1e-8);
+    }
 }
