@@ -30,7 +30,7 @@ const MAX_STEPS: usize = 2000;
 
 /// Accepted change of a stagnating iteration: one whose change no longer halves from
 /// step to step has reached its rounding floor (≈5e-11 on the 100-span viaduct, whose
-/// 50 kept modes lie within 16 % of each other) and stops there.
+/// 50 kept frequencies have neighbours as close as 0.03 %) and stops there.
 const STAGNATION_TOLERANCE: f64 = 1e-9;
 
 /// A reproducible start block: xorshift64* values in [−1, 1) (no global RNG; a fixed

@@ -1,4 +1,4 @@
-//! Assembly of the free-DOF stiffness and consistent mass, and the dense generalized
+//! Assembly of the free-DOF stiffness and consistent mass (banded), and the dense generalized
 //! eigenproblem K φ = ω² M φ.
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn, SymmetricEigen};

@@ -146,8 +146,8 @@ fn banded_matches_dense_on_ten_span_viaduct() {
     check_against_dense("10-span viaduct", &viaduct(10, 30));
 }
 
-/// 20-span viaduct, 30 modes (n = 781): the 20 frequencies of the first group lie within
-/// 60 % of each other, the nearest pair 3e-3 apart; banded vs dense
+/// 20-span viaduct, 30 modes (n = 781): the 20 frequencies of the first group span
+/// 8.77–19.8 rad/s, the nearest pair 0.7 % apart (closed form below); banded vs dense
 /// (tolerances in `check_against_dense`).
 #[test]
 fn banded_matches_dense_on_twenty_span_viaduct() {
@@ -177,8 +177,8 @@ fn first_group_lambda(i: usize, spans: usize) -> f64 {
 /// (`first_group_lambda`), tolerance 2e-6 relative: the FE error of Hermite elements
 /// with consistent mass, 20 per span, on a half-wave per span is ≈ 4e-7 (h⁴), and the
 /// 50 kept modes are all in the first group; (2) the residuals ‖Kφ − ω²Mφ‖/‖Kφ‖ < 1e-9
-/// and ‖ΦᵀMΦ − I‖ < 1e-9 (brief): 50 frequencies within 16 % of each other, so any
-/// mixing of modes would show in either.
+/// and ‖ΦᵀMΦ − I‖ < 1e-9 (brief): the 50 frequencies span 8.77–13.55 rad/s with
+/// neighbours as close as 0.03 %, so any mixing of modes would show in either.
 #[test]
 fn hundred_span_viaduct_matches_closed_form() {
     let spans = 100;
