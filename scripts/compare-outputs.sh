@@ -49,7 +49,8 @@ run_all() {
     mkdir -p "$out"
     local examples
     # The built-in examples, and the example files of the repository (two carry a [sweep]).
-    examples="$("$bin" examples | awk 'NF {print $1}' | grep -E '^example') $(ls "$root"/examples/*.toml)"
+    # viaduct*.toml are left out: a base with the dense eigen-solver takes minutes on them.
+    examples="$("$bin" examples | awk 'NF {print $1}' | grep -E '^example') $(ls "$root"/examples/*.toml | grep -v '/viaduct')"
     for example in $examples; do
         local name
         name=$(basename "$example" .toml)

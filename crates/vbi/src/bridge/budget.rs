@@ -1,7 +1,7 @@
 //! What building a bridge costs, estimated from its spec before the build (for the
 //! memory check that runs before any heavy work).
 
-use super::BridgeSpec;
+use super::{BridgeSpec, DENSE_EIGEN_MAX_DOFS};
 
 impl BridgeSpec {
     /// About how many FE DOFs the mesh will have: every element end, plus one node per
@@ -10,12 +10,22 @@ impl BridgeSpec {
         2.0 * ((self.spans.len() * self.elements_per_span) as f64 + 1.0 + self.segments.len() as f64)
     }
 
-    /// Peak memory of [`super::Bridge::build`], bytes: about eight dense n × n matrices
-    /// (K, M, the Cholesky factor, the reduced matrix, eigenvectors, the static
-    /// flexibility, workspace) for n = [`Self::estimated_fe_dofs`]. 576 MB estimated for
-    /// 3002 DOFs against 568 MB peak measured (`vbi check`, 1499 elements).
+    /// Peak memory of [`super::Bridge::build`], bytes, for n =
+    /// [`Self::estimated_fe_dofs`]:
+    /// - up to [`DENSE_EIGEN_MAX_DOFS`], the dense solve: about eight n × n matrices
+    ///   (K, M, the Cholesky factor, the reduced matrix, eigenvectors, the static
+    ///   flexibility, workspace); 576 MB estimated for 3002 DOFs against 568 MB peak
+    ///   measured when every size was solved densely;
+    /// - above, the banded solve: K, M and the factor of K (half-bandwidth 3, four
+    ///   values a row each), and about eight n × p blocks of the subspace iteration and
+    ///   its Lanczos start, p = max(2·modes, modes + 8). 100-span viaduct, 3901 DOFs, 50
+    ///   modes: 25 MB estimated, 23 MB peak measured (`vbi modes`).
     pub fn estimated_build_bytes(&self) -> f64 {
         let dofs = self.estimated_fe_dofs();
-        8.0 * 8.0 * dofs * dofs
+        if dofs <= DENSE_EIGEN_MAX_DOFS as f64 {
+            return 8.0 * 8.0 * dofs * dofs;
+        }
+        let p = (2 * self.modes).max(self.modes + 8) as f64;
+        8.0 * dofs * (3.0 * 4.0 + 8.0 * p)
     }
 }
