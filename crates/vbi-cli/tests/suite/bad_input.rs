@@ -496,13 +496,13 @@ fn memory_is_estimated_before_allocating() {
     ]));
     assert!(flat(&stderr(&o)).contains("sample-steps"), "{}", stderr(&o));
     // A fine mesh: 1499 elements in each of 2 spans (about 6000 FE DOFs, the most allowed;
-    // its dense matrices need about 2.3 GB) on a 1 GB machine.
+    // the banded eigen-solve needs about 5 MB) on a machine with 1 MB.
     let text = example1_text()
         .replace("spans = [30.0]", "spans = [15.0, 15.0]")
         .replace("elements_per_span = 20", "elements_per_span = 1499");
     let scenario = dir.join("fine.toml");
     std::fs::write(&scenario, text).unwrap();
-    let o = run(vbi().env("VBI_MEMORY_AVAILABLE", "1e9").arg("run").arg(&scenario).arg("--out").arg(&out));
+    let o = run(vbi().env("VBI_MEMORY_AVAILABLE", "1e6").arg("run").arg(&scenario).arg("--out").arg(&out));
     assert_refused(&o, &out, "mesh");
     let err = flat(&stderr(&o));
     assert!(err.contains("FE DOFs") && err.contains("bridge.elements_per_span"), "{err}");

@@ -33,6 +33,14 @@ const MAX_STEPS: usize = 2000;
 /// 50 kept frequencies have neighbours as close as 0.03 %) and stops there.
 const STAGNATION_TOLERANCE: f64 = 1e-9;
 
+/// Steps without progress after which the iteration stops at its rounding floor
+/// whatever the change: the smallest change seen has not fallen by 10 % in this many
+/// steps. A fine mesh's floor is far above [`STAGNATION_TOLERANCE`] (2 spans × 1499
+/// elements, 6000 DOFs: ≈2.5e-6, from ε·λ_max/λ₁ of K⁻¹M), while a slow geometric
+/// convergence (λ_k/λ_{p+1} = 0.99) still gains 18 % in 20 steps. The residual check
+/// of the result decides whether the floor is good enough.
+const STALL_STEPS: usize = 20;
+
 /// A reproducible start block: xorshift64* values in [−1, 1) (no global RNG; a fixed
 /// seed keeps every build of the same bridge bit-identical).
 fn start_block(n: usize, p: usize) -> DMatrix<f64> {
@@ -166,6 +174,7 @@ pub(crate) fn solve_modes_banded(
     let mut x = lanczos_start(k, m, factor, count, p)?;
     let mut previous: Option<DMatrix<f64>> = Some(x.clone());
     let mut last_change = f64::INFINITY;
+    let (mut best_change, mut best_step) = (f64::INFINITY, 0);
     for step in 0.. {
         let mut xb = factor.solve_mat(&m.mul_mat(&x));
         // Unit M-norm columns keep the projected matrices well scaled (the raw columns
@@ -188,6 +197,11 @@ pub(crate) fn solve_modes_banded(
                 .fold(0.0, f64::max)
         });
         if change <= VECTOR_TOLERANCE || (change <= STAGNATION_TOLERANCE && change >= 0.5 * last_change) {
+            break;
+        }
+        if change < 0.9 * best_change {
+            (best_change, best_step) = (change, step);
+        } else if step - best_step >= STALL_STEPS {
             break;
         }
         if step >= MAX_STEPS {

@@ -253,3 +253,29 @@ fn banded_matches_dense_on_soft_bearings_and_fine_mesh() {
         check_against_dense_within(&format!("example 1 rigid, {elements} elements"), &fine, 1e-10 + rounding, 1e-8);
     }
 }
+
+/// The finest mesh the scenario allows (2 × 15 m spans, 1499 elements each, 5996 free
+/// DOFs, rigid supports): K⁻¹M is so ill-conditioned (λ_max/λ₁ ≈ 7·N⁴) that the
+/// subspace iteration's change stalls near 2.5e-6 instead of reaching 1e-9; it must stop
+/// there rather than fail (a `vbi run` of such a mesh once ended "did not converge in
+/// 2000 steps"). Reference: the two-span continuous beam's first mode is the simply
+/// supported span's, ω₁ = (π/L)²√(EI/m), and its second the propped cantilever's,
+/// ω₂ = (3.926602/L)²√(EI/m) (Blevins, Formulas for Natural Frequency and Mode Shape,
+/// table 8-1). Hermite elements of h = 1 cm are exact to far below it; what limits the
+/// agreement is the rounding of Kφ at this conditioning (ε·λ_max/λ₁ ≈ 1e-16 · 6e14):
+/// measured 2.2e-6 relative on ω₁, tolerance 1e-5.
+#[test]
+fn the_finest_allowed_mesh_converges_to_the_closed_form() {
+    let mut spec = viaduct(2, 3);
+    spec.spans = vec![15.0, 15.0];
+    spec.segments[0].to = 30.0;
+    spec.elements_per_span = 1499;
+    let bridge = Bridge::build_with_solver(&spec, EigenSolver::Banded).expect("the fine mesh builds");
+    let scale = (9.6e9f64 / 1.5e4).sqrt();
+    let expected = [(std::f64::consts::PI / 15.0).powi(2) * scale, (3.926602 / 15.0f64).powi(2) * scale];
+    for (k, want) in expected.iter().enumerate() {
+        let got = bridge.angular_frequencies()[k];
+        assert!((got - want).abs() <= 1e-5 * want, "mode {}: {got} vs {want}", k + 1);
+    }
+    assert!(m_orthonormality_error(&bridge) < 1e-9);
+}
