@@ -16,7 +16,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::banded::{BandedCholesky, SymBanded};
-use super::fe::{Assembly, MAX_EIGEN_RESIDUAL, Modes, RESIDUAL_ROUNDING_FACTOR, dense_generalized_eigen};
+use super::fe::{Assembly, Modes, accept_mode, dense_generalized_eigen};
 use crate::error::VbiError;
 
 /// Convergence: the largest change of a kept (unit-norm, sign-aligned) Ritz vector
@@ -239,28 +239,12 @@ fn finish(asm: &Assembly, node_count: usize, mut shapes: DMatrix<f64>) -> Result
         m_phi *= scale;
         k.mul_vec(phi.as_slice(), k_phi.as_mut_slice());
         let lambda = phi.dot(&k_phi);
-        if !(lambda.is_finite() && lambda > 0.0) {
-            return Err(VbiError::Bridge(format!("mode {} has ω² = {lambda:e}: the structure is a mechanism", c + 1)));
-        }
-        let scale = lambda * m_phi.norm();
-        let residual = (&k_phi - &m_phi * lambda).norm() / scale;
-        let abs_phi = phi.abs();
-        k.abs_mul_vec(abs_phi.as_slice(), abs_k_phi.as_mut_slice());
-        m.abs_mul_vec(abs_phi.as_slice(), abs_m_phi.as_mut_slice());
-        let rounding = f64::EPSILON * (&abs_k_phi + &abs_m_phi * lambda).norm() / scale;
-        let tolerance = MAX_EIGEN_RESIDUAL + RESIDUAL_ROUNDING_FACTOR * rounding;
-        if residual.is_nan() || residual > tolerance {
-            return Err(VbiError::Bridge(format!(
-                "eigen-solution of mode {} is inaccurate: relative residual \
-                 ‖Kφ − ω²Mφ‖/(ω²‖Mφ‖) = {residual:.3e} exceeds {tolerance:.3e}",
-                c + 1
-            )));
-        }
-        let peak = w_dofs.iter().map(|&d| phi[d].abs()).fold(0.0, f64::max);
-        let leading = w_dofs.iter().find(|&&d| phi[d].abs() >= (1.0 - 1e-6) * peak);
-        if leading.is_some_and(|&d| phi[d] < 0.0) {
-            phi.neg_mut();
-        }
+        let residual = accept_mode(c, &mut phi, &k_phi, &m_phi, lambda, &w_dofs, |phi, lambda| {
+            let abs_phi = phi.abs();
+            k.abs_mul_vec(abs_phi.as_slice(), abs_k_phi.as_mut_slice());
+            m.abs_mul_vec(abs_phi.as_slice(), abs_m_phi.as_mut_slice());
+            (&abs_k_phi + &abs_m_phi * lambda).norm()
+        })?;
         shapes.set_column(c, &phi);
         omega_squared.push(lambda);
         residuals.push(residual);

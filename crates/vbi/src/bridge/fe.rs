@@ -19,6 +19,43 @@ pub(crate) const MAX_EIGEN_RESIDUAL: f64 = 1e-6;
 /// gives residuals of order (λ_j − λ_i)/λ_i times the mixing, far above either bound.
 pub(crate) const RESIDUAL_ROUNDING_FACTOR: f64 = 100.0;
 
+/// Accept mode `c` (0-based) of the dense or the banded solver: `phi` M-normalized,
+/// with `k_phi` = Kφ, `m_phi` = Mφ and `lambda` = φᵀKφ. Refuses ω² ≤ 0 (a mechanism)
+/// and a relative residual ‖Kφ − ω²Mφ‖/(ω²‖Mφ‖) above [`MAX_EIGEN_RESIDUAL`] plus
+/// [`RESIDUAL_ROUNDING_FACTOR`] times the rounding bound ε·‖|K||φ| + ω²|M||φ|‖/(ω²‖Mφ‖),
+/// whose norm `abs_norm(phi, lambda)` gives; then turns φ so that its largest nodal w
+/// (the leftmost of near-equal peaks among `w_dofs`) is positive. Returns the residual.
+pub(crate) fn accept_mode(
+    c: usize,
+    phi: &mut DVector<f64>,
+    k_phi: &DVector<f64>,
+    m_phi: &DVector<f64>,
+    lambda: f64,
+    w_dofs: &[usize],
+    abs_norm: impl FnOnce(&DVector<f64>, f64) -> f64,
+) -> Result<f64, VbiError> {
+    if !(lambda.is_finite() && lambda > 0.0) {
+        return Err(VbiError::Bridge(format!("mode {} has ω² = {lambda:e}: the structure is a mechanism", c + 1)));
+    }
+    let scale = lambda * m_phi.norm();
+    let residual = (k_phi - m_phi * lambda).norm() / scale;
+    let rounding = f64::EPSILON * abs_norm(phi, lambda) / scale;
+    let tolerance = MAX_EIGEN_RESIDUAL + RESIDUAL_ROUNDING_FACTOR * rounding;
+    if residual.is_nan() || residual > tolerance {
+        return Err(VbiError::Bridge(format!(
+            "eigen-solution of mode {} is inaccurate: relative residual \
+             ‖Kφ − ω²Mφ‖/(ω²‖Mφ‖) = {residual:.3e} exceeds {tolerance:.3e}",
+            c + 1
+        )));
+    }
+    let peak = w_dofs.iter().map(|&d| phi[d].abs()).fold(0.0, f64::max);
+    let leading = w_dofs.iter().find(|&&d| phi[d].abs() >= (1.0 - 1e-6) * peak);
+    if leading.is_some_and(|&d| phi[d] < 0.0) {
+        phi.neg_mut();
+    }
+    Ok(residual)
+}
+
 /// Smallest Cholesky pivot of K relative to its diagonal entry (L_ii²/K_ii) that is not
 /// taken as a mechanism. A rigid-body motion leaves a pivot of order machine epsilon; a
 /// genuine soft bearing on a beam mesh leaves pivots many orders of magnitude above this.
@@ -302,26 +339,10 @@ pub(crate) fn solve_modes(asm: &DenseMatrices<'_>, node_count: usize, count: usi
         let m_phi = m_phi * scale;
         let k_phi = asm.stiffness * &phi;
         let lambda = phi.dot(&k_phi);
-        if !(lambda.is_finite() && lambda > 0.0) {
-            return Err(VbiError::Bridge(format!("mode {} has ω² = {lambda:e}: the structure is a mechanism", c + 1)));
-        }
-        let scale = lambda * m_phi.norm();
-        let residual = (&k_phi - &m_phi * lambda).norm() / scale;
-        let abs_phi = phi.abs();
-        let rounding = f64::EPSILON * (&abs_k * &abs_phi + &abs_m * &abs_phi * lambda).norm() / scale;
-        let tolerance = MAX_EIGEN_RESIDUAL + RESIDUAL_ROUNDING_FACTOR * rounding;
-        if residual.is_nan() || residual > tolerance {
-            return Err(VbiError::Bridge(format!(
-                "eigen-solution of mode {} is inaccurate: relative residual \
-                 ‖Kφ − ω²Mφ‖/(ω²‖Mφ‖) = {residual:.3e} exceeds {tolerance:.3e}",
-                c + 1
-            )));
-        }
-        let peak = w_dofs.iter().map(|&d| phi[d].abs()).fold(0.0, f64::max);
-        let leading = w_dofs.iter().find(|&&d| phi[d].abs() >= (1.0 - 1e-6) * peak);
-        if leading.is_some_and(|&d| phi[d] < 0.0) {
-            phi.neg_mut();
-        }
+        let residual = accept_mode(c, &mut phi, &k_phi, &m_phi, lambda, &w_dofs, |phi, lambda| {
+            let abs_phi = phi.abs();
+            (&abs_k * &abs_phi + &abs_m * &abs_phi * lambda).norm()
+        })?;
         shapes.set_column(c, &phi);
         omega_squared.push(lambda);
         residuals.push(residual);
