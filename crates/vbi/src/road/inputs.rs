@@ -27,7 +27,7 @@
 
 use super::profile::{GriddedProfile, OuLayout, harmonic_profile, moving_average};
 use super::spectrum::{RoadSpectrum, SpectrumShape};
-use super::{EntryRoad, PreparedInputs, RoadProfile, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
+use super::{EntryRoad, PreparedInputs, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
 use crate::error::{Subsystem, VbiError};
 
 pub use super::config::{DEFAULT_GRID_STEP, InitialState, InputModel, TrailingWheels};
@@ -96,43 +96,6 @@ impl RandomRoad {
             }
         }
         Ok(())
-    }
-
-    /// [`WheelInputGenerator::generate`] of this road: an error for an invalid road or
-    /// schedule, buffers of the wrong length, or a profile too long to build.
-    fn generate_checked(
-        &self,
-        schedule: &WheelSchedule,
-        sample: u64,
-        elevation: &mut [f64],
-        rate: &mut [f64],
-    ) -> Result<(), VbiError> {
-        self.validate()?;
-        check_schedule(schedule)?;
-        let size = check_buffers(schedule, elevation, rate)?;
-        if size == 0 {
-            return Ok(());
-        }
-        match self.model {
-            InputModel::Smooth => {
-                elevation.fill(0.0);
-                rate.fill(0.0);
-                Ok(())
-            }
-            InputModel::Spatial => {
-                let profile = self.spatial_profile(schedule, sample)?;
-                let wheels = schedule.wheel_count();
-                for n in 0..schedule.point_count() {
-                    for j in 0..wheels {
-                        let x = schedule.wheel_position(n, j);
-                        elevation[n * wheels + j] = profile.elevation(x);
-                        rate[n * wheels + j] = profile.slope(x) * schedule.speed[n];
-                    }
-                }
-                Ok(())
-            }
-            InputModel::Nonstationary | InputModel::Stationary => self.time_domain(schedule, sample, elevation, rate),
-        }
     }
 
     /// The profile that sample `sample` of the spatial model uses on `schedule`: it
@@ -361,7 +324,25 @@ impl WheelInputGenerator for RandomRoad {
         elevation: &mut [f64],
         rate: &mut [f64],
     ) -> Result<(), VbiError> {
-        self.generate_checked(schedule, sample, elevation, rate)
+        self.validate()?;
+        check_schedule(schedule)?;
+        let size = check_buffers(schedule, elevation, rate)?;
+        if size == 0 {
+            return Ok(());
+        }
+        match self.model {
+            InputModel::Smooth => {
+                elevation.fill(0.0);
+                rate.fill(0.0);
+                Ok(())
+            }
+            InputModel::Spatial => {
+                let profile = self.spatial_profile(schedule, sample)?;
+                super::sample_profile(&profile, schedule, elevation, rate);
+                Ok(())
+            }
+            InputModel::Nonstationary | InputModel::Stationary => self.time_domain(schedule, sample, elevation, rate),
+        }
     }
 
     fn is_random(&self) -> bool {

@@ -251,6 +251,25 @@ pub struct ProfileInputs<P: RoadProfile> {
     pub label: String,
 }
 
+/// The inputs a deterministic profile gives every wheel of `schedule`:
+/// r_j = r(x_j), ṙ_j = r'(x_j)·v, in the layout of [`WheelInputGenerator::generate`]
+/// (buffers already checked).
+pub(crate) fn sample_profile(
+    profile: &(impl RoadProfile + ?Sized),
+    schedule: &WheelSchedule,
+    elevation: &mut [f64],
+    rate: &mut [f64],
+) {
+    let wheels = schedule.wheel_count();
+    for n in 0..schedule.point_count() {
+        for j in 0..wheels {
+            let x = schedule.wheel_position(n, j);
+            elevation[n * wheels + j] = profile.elevation(x);
+            rate[n * wheels + j] = profile.slope(x) * schedule.speed[n];
+        }
+    }
+}
+
 impl<P: RoadProfile> WheelInputGenerator for ProfileInputs<P> {
     fn generate(
         &self,
@@ -260,14 +279,7 @@ impl<P: RoadProfile> WheelInputGenerator for ProfileInputs<P> {
         rate: &mut [f64],
     ) -> Result<(), crate::VbiError> {
         inputs::check_buffers(schedule, elevation, rate)?;
-        let wheels = schedule.wheel_count();
-        for n in 0..schedule.point_count() {
-            for j in 0..wheels {
-                let x = schedule.wheel_position(n, j);
-                elevation[n * wheels + j] = self.profile.elevation(x);
-                rate[n * wheels + j] = self.profile.slope(x) * schedule.speed[n];
-            }
-        }
+        sample_profile(&self.profile, schedule, elevation, rate);
         Ok(())
     }
     fn is_random(&self) -> bool {
