@@ -7,8 +7,15 @@ use vbi::simulation::Simulation;
 pub use crate::road_facts::RoadFacts;
 
 fn stats_json(s: &SummaryStats) -> Value {
+    let interval = |i: &vbi::analysis::monte_carlo::QuantileInterval| json!([i.lower, i.upper]);
     json!({"mean": s.mean, "std": s.std, "sem": s.sem, "p05": s.p05, "p50": s.p50,
-           "p95": s.p95, "min": s.min, "max": s.max})
+           "p95": s.p95, "min": s.min, "max": s.max,
+           "p99": s.p99,
+           "p05_interval": interval(&s.intervals.p05),
+           "p50_interval": interval(&s.intervals.p50),
+           "p95_interval": interval(&s.intervals.p95),
+           "p99_interval": interval(&s.intervals.p99),
+           "interval_confidence": vbi::analysis::monte_carlo::FRACTILE_CONFIDENCE})
 }
 
 fn probe_json(p: &ProbeResult) -> Value {
@@ -360,6 +367,55 @@ pub fn covariance_csv(cov: &CovarianceResult) -> String {
 /// The label every report of the characteristic impact factor carries.
 pub const CHARACTERISTIC_NOTE: &str = "characteristic impact factor = max_t(mean(t) + k·std(t))/R_sm − 1: a pointwise envelope of the exact time-varying statistics, not the distribution of the maximum over the run";
 
+/// The label every report of the covariance-derived distribution of the maximum carries.
+pub const MAXIMUM_NOTE: &str = "distribution of the maximum over the run from Rice's up-crossing rate of the exact moments of the response and its rate (rice-markov: two-state Markov hazard; rice-poisson: independent crossings); on Example 1 its p95 and p99 were within 1.6 % of 20 000 Monte Carlo samples, its median within 9.2 %, and p05 is poor (docs/covariance.md §4a)";
+
+/// `impact_factor_distribution` of summary.json: fractiles and mean of I from the law of
+/// the maximum, and the method that gave it.
+fn distribution_json(d: &vbi::analysis::ImpactFactorDistribution) -> Value {
+    json!({
+        "method": d.maximum.method.name(),
+        "p05": d.p05,
+        "p50": d.p50,
+        "p95": d.p95,
+        "p99": d.p99,
+        "mean": d.mean,
+        "maximum": {
+            "p05": d.maximum.p05,
+            "p50": d.maximum.p50,
+            "p95": d.maximum.p95,
+            "p99": d.maximum.p99,
+            "mean": d.maximum.mean,
+        },
+        "reference": d.reference,
+    })
+}
+
+/// maximum.csv of a covariance run: for every probe and quantity (deflection in m,
+/// moment in N·m in the sense of the static extreme), the level, P(max ≤ level) and I
+/// at that level, on the law's 101-level grid.
+pub fn maximum_csv(simulation: &Simulation, cov: &CovarianceResult) -> String {
+    let mut s = String::from("probe,position,quantity,method,level,probability,impact_factor\n");
+    for (p, r) in simulation.references().iter().enumerate() {
+        for (quantity, d) in
+            [("deflection", &cov.impact_factor_distribution[p]), ("moment", &cov.moment_impact_factor_distribution[p])]
+        {
+            for (level, probability) in d.maximum.levels.iter().zip(&d.maximum.probability) {
+                s.push_str(&format!(
+                    "{},{},{quantity},{},{},{},{}\n",
+                    p + 1,
+                    csv_number(r.probe),
+                    d.maximum.method.name(),
+                    csv_number(*level),
+                    csv_number(*probability),
+                    csv_number(d.impact_factor(*level))
+                ));
+            }
+        }
+    }
+    s
+}
+
 /// summary.json of a covariance run.
 pub fn covariance_summary(
     name: &str,
@@ -392,6 +448,8 @@ pub fn covariance_summary(
                 "characteristic_impact_factor": cov.characteristic_impact_factor[p],
                 "characteristic_moment_impact_factor": cov.characteristic_moment_impact_factor[p],
                 "mean_impact_factor": vbi::analysis::impact_factor(max_mean, r.max_deflection),
+                "impact_factor_distribution": distribution_json(&cov.impact_factor_distribution[p]),
+                "moment_impact_factor_distribution": distribution_json(&cov.moment_impact_factor_distribution[p]),
             })
         })
         .collect();

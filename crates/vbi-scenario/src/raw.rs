@@ -212,4 +212,5 @@ pub(crate) struct RawRoad {
     pub analysis: Option<S<String>>,
     pub characteristic_k: Option<S<f64>>,
     pub pade_order: Option<S<i64>>,
+    pub maximum_method: Option<S<String>>,
 }

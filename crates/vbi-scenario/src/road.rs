@@ -9,6 +9,7 @@
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
+pub use vbi::analysis::MaximumMethod;
 pub use vbi::road::inputs::{DEFAULT_GRID_STEP, InitialState, InputModel, RandomRoad, TrailingWheels};
 pub use vbi::road::spectrum::{
     Convention, DEFAULT_CUTOFF, DEFAULT_N_MAX, DEFAULT_N_MIN, DEFAULT_WAVINESS, RoadClass, RoadSpectrum, SpectrumShape,
@@ -91,6 +92,9 @@ pub struct RandomRoadSettings {
     /// Order (1–3) of the Padé delay that stands for the trailing wheels' exact delay
     /// when `analysis = "covariance"` is used with `input = "spatial"` (default 1).
     pub pade_order: usize,
+    /// How a covariance run turns Rice's up-crossing rate into the distribution of the
+    /// maximum (`road.maximum_method`: "rice-markov", the default, or "rice-poisson").
+    pub maximum_method: MaximumMethod,
 }
 
 /// The road of a scenario.
@@ -149,6 +153,7 @@ impl PartialEq for RandomRoadSettings {
             && self.analysis == other.analysis
             && self.characteristic_k == other.characteristic_k
             && self.pade_order == other.pade_order
+            && self.maximum_method == other.maximum_method
     }
 }
 

@@ -85,6 +85,7 @@ pub(crate) const ROAD: &[&str] = &[
     "analysis",
     "characteristic_k",
     "pade_order",
+    "maximum_method",
     "trailing",
 ];
 

@@ -210,6 +210,18 @@ fn print_lift_off_of(report: &RunReport, prefix: &str) -> Result<(), CliError> {
     Ok(())
 }
 
+/// "p05 0.0927 [0.0813, 0.1061], p50 …": the four fractiles with their intervals ("–∞"
+/// or "∞" for a side the sample count cannot bound).
+fn fractiles(s: &vbi::analysis::SummaryStats) -> String {
+    let side = |b: Option<f64>, open: &str| b.map_or(open.to_string(), |v| format!("{v:.4}"));
+    let i = &s.intervals;
+    [("p05", s.p05, &i.p05), ("p50", s.p50, &i.p50), ("p95", s.p95, &i.p95), ("p99", s.p99, &i.p99)]
+        .iter()
+        .map(|(name, v, q)| format!("{name} {v:.4} [{}, {}]", side(q.lower, "−∞"), side(q.upper, "∞")))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn print_monte_carlo(mc: &MonteCarloResult) -> Result<(), CliError> {
     say!("Monte Carlo: {} samples", mc.samples);
     for p in &mc.probes {
@@ -226,6 +238,7 @@ fn print_monte_carlo(mc: &MonteCarloResult) -> Result<(), CliError> {
             p.moment_impact_factor.mean,
             p.moment_impact_factor.sem
         );
+        say!("probe x = {:.3} m: fractiles of I with 95 % order-statistic intervals: {}", p.position, fractiles(s));
     }
     if mc.per_sample.first().is_some_and(|s| s.contact.is_some()) {
         let summary = summary::separation_summary(mc);
@@ -401,8 +414,11 @@ fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError
         say!("{line}");
     }
     let references = simulation.references();
-    let cov_settings =
-        CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: settings.pade_order };
+    let cov_settings = CovarianceSettings {
+        characteristic_k: settings.characteristic_k,
+        pade_order: settings.pade_order,
+        maximum_method: settings.maximum_method,
+    };
     let started = std::time::Instant::now();
     let cov = progress::spinner_while(false, "propagating the covariance", || simulation.covariance(&cov_settings))
         .map_err(|e| CliError::input(format!("road.analysis = \"covariance\": {e}")))?;
@@ -427,6 +443,23 @@ fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError
         );
     }
     say!("note: {}", summary::CHARACTERISTIC_NOTE);
+    for (p, r) in references.iter().enumerate() {
+        for (what, d) in
+            [("I", &cov.impact_factor_distribution[p]), ("moment I", &cov.moment_impact_factor_distribution[p])]
+        {
+            say!(
+                "probe x = {:.3} m: distribution of the maximum ({}), {what}: p05 {:.4}, p50 {:.4}, p95 {:.4}, p99 {:.4}, mean {:.4}",
+                r.probe,
+                d.maximum.method.name(),
+                d.p05,
+                d.p50,
+                d.p95,
+                d.p99,
+                d.mean
+            );
+        }
+    }
+    say!("note: {}", summary::MAXIMUM_NOTE);
     let first = progress::spinner_while(false, "running sample 0", || simulation.run(0))?;
     if let Some(mut output) = out {
         output.write("history.csv", summary::history_csv(simulation, &first).as_bytes())?;
@@ -435,6 +468,7 @@ fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError
             summary::envelope_csv(&cov.time, &cov.front_position, &cov.mean_deflection, &cov.std_deflection).as_bytes(),
         )?;
         output.write("covariance.csv", summary::covariance_csv(&cov).as_bytes())?;
+        output.write("maximum.csv", summary::maximum_csv(simulation, &cov).as_bytes())?;
         let summary = summary::covariance_summary(&loaded.spec.name, simulation, &loaded.facts, &cov, &first);
         let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         output.write("summary.json", text.as_bytes())?;

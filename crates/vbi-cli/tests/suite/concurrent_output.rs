@@ -32,7 +32,7 @@ fn runs() -> Vec<(Vec<&'static str>, BTreeSet<&'static str>)> {
         (vec!["run", "example1_smooth"], set(&["history.csv", "summary.json"])),
         (
             vec!["run", "example1", "--covariance"],
-            set(&["history.csv", "envelope.csv", "covariance.csv", "summary.json"]),
+            set(&["history.csv", "envelope.csv", "covariance.csv", "maximum.csv", "summary.json"]),
         ),
         (
             vec!["run", "example2", "--samples", "50"],

@@ -9,6 +9,7 @@ mod cli_run;
 mod concurrent_output;
 mod determinism;
 mod kill;
+mod maximum_outputs;
 mod output_transaction;
 mod progress;
 mod reproduce_report;

@@ -8,7 +8,7 @@ use crate::error::{ErrorKind, fmt_number, quoted_list, suggest};
 use crate::raw::{RawRoad, S};
 use crate::road::{
     AnalysisMethod, Convention, DEFAULT_CHARACTERISTIC_K, DEFAULT_CUTOFF, DEFAULT_GRID_STEP, DEFAULT_N_MAX,
-    DEFAULT_N_MIN, DEFAULT_SEED, DEFAULT_WAVINESS, InitialState, InputModel, ROAD_CLASSES, RandomRoad,
+    DEFAULT_N_MIN, DEFAULT_SEED, DEFAULT_WAVINESS, InitialState, InputModel, MaximumMethod, ROAD_CLASSES, RandomRoad,
     RandomRoadSettings, RoadSettings, RoadSpectrum, SpectrumLabel, SpectrumShape, TrailingWheels,
 };
 
@@ -47,6 +47,10 @@ const INPUTS: [(&str, InputModel); 4] = [
 /// `road.convention` words.
 const CONVENTIONS: [(&str, Convention); 2] = [("iso", Convention::Iso), ("paper", Convention::Paper)];
 /// `road.initial` words.
+/// The words of `road.maximum_method`.
+const MAXIMUM_METHODS: [(&str, MaximumMethod); 2] =
+    [("rice-markov", MaximumMethod::Markov), ("rice-poisson", MaximumMethod::Poisson)];
+
 const INITIAL_STATES: [(&str, InitialState); 2] =
     [("stationary", InitialState::Stationary), ("zero", InitialState::Zero)];
 /// `road.trailing` words.
@@ -106,6 +110,8 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawRoad>>, warnings: &mut Warnin
         None => 1,
     };
     let trailing = trailing(ctx, &r, model, analysis)?;
+    let maximum_method =
+        ctx.choice_or("road.maximum_method", r.maximum_method.as_ref(), &MAXIMUM_METHODS, MaximumMethod::default())?;
 
     Ok(RoadOut {
         road: RoadSettings::Random(RandomRoadSettings {
@@ -122,6 +128,7 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawRoad>>, warnings: &mut Warnin
             analysis,
             characteristic_k,
             pade_order,
+            maximum_method,
         }),
         samples,
         seed,

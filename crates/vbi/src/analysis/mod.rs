@@ -20,5 +20,8 @@ pub mod monte_carlo;
 pub use monte_carlo::{MonteCarloResult, ProbeStatistics, SampleResult, SummaryStats, run_monte_carlo};
 pub mod covariance;
 pub mod entry;
-pub use covariance::{CovarianceResult, CovarianceSettings, propagate_covariance};
+pub use covariance::{
+    CovarianceResult, CovarianceSettings, ImpactFactorDistribution, MaximumDistribution, MaximumLaw, MaximumMethod,
+    ProcessMoments, maximum_distribution, propagate_covariance, up_crossing_rate,
+};
 pub use entry::{Entry, EntryDeparture};

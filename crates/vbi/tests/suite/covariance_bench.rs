@@ -7,7 +7,9 @@ use crate::common;
 use std::time::Instant;
 
 use common::*;
-use vbi::analysis::covariance::{CovarianceSettings, propagate_covariance};
+use vbi::analysis::covariance::{
+    CovarianceSettings, MaximumLaw, MaximumMethod, ProcessMoments, maximum_distribution, propagate_covariance,
+};
 use vbi::analysis::{probe_references, run_monte_carlo};
 use vbi::bridge::{Bridge, paper};
 use vbi::motion::{Motion, SpeedLaw};
@@ -48,6 +50,36 @@ fn covariance_versus_monte_carlo_timing() {
         let t_cov = best_of(20, || {
             propagate_covariance(&m, &plan, &references, &road, &settings).unwrap();
         });
+        // The distribution of the maximum alone (it is part of every covariance run):
+        // deflection and moment of the probe, one after the other on one thread.
+        let cov = propagate_covariance(&m, &plan, &references, &road, &settings).unwrap();
+        let t_max = best_of(20, || {
+            for (mean, std, mean_rate, std_rate, covariance_rate) in [
+                (
+                    &cov.mean_deflection[0],
+                    &cov.std_deflection[0],
+                    &cov.mean_deflection_rate[0],
+                    &cov.std_deflection_rate[0],
+                    &cov.deflection_rate_covariance[0],
+                ),
+                (
+                    &cov.mean_moment[0],
+                    &cov.std_moment[0],
+                    &cov.mean_moment_rate[0],
+                    &cov.std_moment_rate[0],
+                    &cov.moment_rate_covariance[0],
+                ),
+            ] {
+                let moments = ProcessMoments { time: &cov.time, mean, std, mean_rate, std_rate, covariance_rate };
+                let law = MaximumLaw::new(&moments, MaximumMethod::Markov).unwrap();
+                std::hint::black_box(maximum_distribution(&law));
+            }
+        });
+        println!(
+            "{name}: distribution of the maximum (deflection and moment, 1 thread) {:.2} ms of the covariance run's {:.2} ms",
+            1e3 * t_max,
+            1e3 * t_cov
+        );
         let samples = 20_000;
         let t_mc = best_of(3, || {
             run_monte_carlo(&m, &plan, &references, &road, samples, &|_| {}).unwrap();

@@ -21,6 +21,7 @@ mod covariance_monte_carlo;
 mod entry_state;
 mod error_messages;
 mod input_moments;
+mod maximum_distribution;
 mod monte_carlo_engine;
 mod monte_carlo_statistics;
 mod motion_laws;

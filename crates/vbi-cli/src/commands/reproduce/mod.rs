@@ -25,6 +25,7 @@ mod entry;
 mod example1;
 mod example2;
 mod example3;
+mod maximum;
 mod overview;
 mod rear_wheel;
 mod tables;
@@ -238,7 +239,11 @@ fn covariance_of(cell: &Cell) -> Result<vbi::analysis::CovarianceResult, CliErro
     let vbi_scenario::RoadSettings::Random(settings) = &cell.loaded.spec.road else {
         return Err(CliError::runtime("covariance needs a random road"));
     };
-    let cs = vbi::analysis::CovarianceSettings { characteristic_k: settings.characteristic_k, pade_order: 1 };
+    let cs = vbi::analysis::CovarianceSettings {
+        characteristic_k: settings.characteristic_k,
+        pade_order: 1,
+        ..Default::default()
+    };
     Ok(cell.loaded.simulation.covariance(&cs)?)
 }
 
@@ -284,7 +289,7 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
         return Err(CliError::input(format!("--samples must be at least 2 (got {samples})")));
     }
     let mut out = OutputDir::create(out_dir)?;
-    let bar = progress::bar(311, quiet, "reproduce");
+    let bar = progress::bar(317, quiet, "reproduce");
     let mut study =
         Study { samples, bar, cells_run: 0, sample_steps: 0.0, findings: Vec::new(), lift_cells: Vec::new() };
     let mut sections = Vec::new();
@@ -299,6 +304,7 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
     sections.push(example2::example2_section(&mut out, &mut study)?);
     sections.push(example3::section(&mut out, &mut study)?);
     sections.push(entry::section(&mut out, &mut study)?);
+    sections.push(maximum::section(&mut out, &mut study)?);
     sections.push(contact::section(&mut out, &mut study)?);
     study.bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();

@@ -42,6 +42,7 @@
 //! (except one small matrix exponential per distinct step length for Padé orders 2–3).
 
 mod filter;
+mod maximum;
 mod outputs;
 mod start;
 mod step;
@@ -56,6 +57,10 @@ use crate::solve::StepPlan;
 use crate::solve::gemv_add;
 
 pub use filter::{PadeDelay, RoadFilter};
+pub use maximum::{
+    ImpactFactorDistribution, MAXIMUM_LEVELS, MaximumDistribution, MaximumLaw, MaximumMethod, ProcessMoments,
+    maximum_distribution, normal_cdf, up_crossing_rate,
+};
 use outputs::Outputs;
 use start::stationary_entry_covariance;
 use step::{Layout, add_noise, apply_step, wheel_terms};
@@ -77,11 +82,14 @@ pub struct CovarianceSettings {
     /// model, 1..=3 (default 1, the paper's Eq. 24). The `nonstationary` and `stationary`
     /// models *are* the order-1 filter, so they accept only 1.
     pub pade_order: usize,
+    /// How the distribution of the maximum is formed from the up-crossing rate (default
+    /// [`MaximumMethod::Markov`]; see [`maximum`](MaximumLaw)).
+    pub maximum_method: MaximumMethod,
 }
 
 impl Default for CovarianceSettings {
     fn default() -> Self {
-        Self { characteristic_k: DEFAULT_CHARACTERISTIC_K, pade_order: 1 }
+        Self { characteristic_k: DEFAULT_CHARACTERISTIC_K, pade_order: 1, maximum_method: MaximumMethod::default() }
     }
 }
 
@@ -90,7 +98,9 @@ impl Default for CovarianceSettings {
 /// The "characteristic" values are **pointwise envelopes**: max over t of
 /// mean(t) + k·std(t). They are not the distribution of the maximum over the run (the
 /// maximum of a random process exceeds its pointwise k·σ envelope with a probability far
-/// above the pointwise 5 %); use Monte Carlo for the distribution of R_dm.
+/// above the pointwise 5 %). The distribution of the maximum itself, from Rice's
+/// up-crossing rate of the exact moments of the response and its rate, is in
+/// [`CovarianceResult::impact_factor_distribution`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct CovarianceResult {
     /// Times, s.
@@ -126,6 +136,24 @@ pub struct CovarianceResult {
     pub state_dimension: usize,
     /// Padé order used for the trailing wheels (1 for the time-domain models).
     pub pade_order: usize,
+    /// Mean deflection rate, m/s (down), `[probe][time point]`.
+    pub mean_deflection_rate: Vec<Vec<f64>>,
+    /// Standard deviation of the deflection rate, m/s, `[probe][time point]`.
+    pub std_deflection_rate: Vec<Vec<f64>>,
+    /// Covariance of the deflection and its rate, m²/s, `[probe][time point]`.
+    pub deflection_rate_covariance: Vec<Vec<f64>>,
+    /// Mean moment rate, N·m/s, `[probe][time point]`.
+    pub mean_moment_rate: Vec<Vec<f64>>,
+    /// Standard deviation of the moment rate, N·m/s, `[probe][time point]`.
+    pub std_moment_rate: Vec<Vec<f64>>,
+    /// Covariance of the moment and its rate, (N·m)²/s, `[probe][time point]`.
+    pub moment_rate_covariance: Vec<Vec<f64>>,
+    /// Per probe: the distribution of the maximum deflection over the run (Rice's
+    /// up-crossings, [`CovarianceSettings::maximum_method`]) and so of I = R_dm/R_sm − 1.
+    pub impact_factor_distribution: Vec<ImpactFactorDistribution>,
+    /// Per probe: the same for the moment, in the sense of the static extreme moment M_s
+    /// (the maximum of the moment if M_s ≥ 0, of its negative otherwise).
+    pub moment_impact_factor_distribution: Vec<ImpactFactorDistribution>,
 }
 
 /// Propagate the exact mean and covariance of the response of `plan` under `road`.
@@ -237,6 +265,8 @@ pub fn propagate_covariance(
 
     let (characteristic_impact_factor, characteristic_moment_impact_factor) =
         characteristic_impact_factors(references, &out, k_char);
+    let (impact_factor_distribution, moment_impact_factor_distribution) =
+        maximum_distributions(references, &plan.schedule.times, &out, settings.maximum_method)?;
     let min_contact_reliability_index = (0..nw)
         .map(|j| {
             out.mean_contact_force[j]
@@ -262,7 +292,68 @@ pub fn propagate_covariance(
         filter_dimension: d,
         state_dimension: n,
         pade_order: filter.pade_order,
+        mean_deflection_rate: out.mean_deflection_rate,
+        std_deflection_rate: out.std_deflection_rate,
+        deflection_rate_covariance: out.deflection_rate_covariance,
+        mean_moment_rate: out.mean_moment_rate,
+        std_moment_rate: out.std_moment_rate,
+        moment_rate_covariance: out.moment_rate_covariance,
+        impact_factor_distribution,
+        moment_impact_factor_distribution,
     })
+}
+
+/// The distributions of the maximum deflection and moment of every probe, as impact
+/// factors. The moment is negated where the static extreme moment is negative, so that
+/// its maximum is the extreme in the sense of M_s. The laws are independent and run in
+/// parallel (each is a pure function of its moments, so the result is thread-count
+/// independent).
+fn maximum_distributions(
+    references: &[StaticReference],
+    time: &[f64],
+    out: &Outputs,
+    method: MaximumMethod,
+) -> Result<(Vec<ImpactFactorDistribution>, Vec<ImpactFactorDistribution>), VbiError> {
+    use rayon::prelude::*;
+    let one = |p: usize, moment: bool| -> Result<ImpactFactorDistribution, VbiError> {
+        let reference = &references[p];
+        if !moment {
+            let law = MaximumLaw::new(
+                &ProcessMoments {
+                    time,
+                    mean: &out.mean_deflection[p],
+                    std: &out.std_deflection[p],
+                    mean_rate: &out.mean_deflection_rate[p],
+                    std_rate: &out.std_deflection_rate[p],
+                    covariance_rate: &out.deflection_rate_covariance[p],
+                },
+                method,
+            )?;
+            return Ok(ImpactFactorDistribution::new(maximum_distribution(&law), reference.max_deflection));
+        }
+        let sign = if reference.extreme_moment >= 0.0 { 1.0 } else { -1.0 };
+        let flip = |v: &[f64]| v.iter().map(|x| sign * x).collect::<Vec<f64>>();
+        // Cov(−M, −Ṁ) = Cov(M, Ṁ): only the means change sign.
+        let (mean, mean_rate) = (flip(&out.mean_moment[p]), flip(&out.mean_moment_rate[p]));
+        let law = MaximumLaw::new(
+            &ProcessMoments {
+                time,
+                mean: &mean,
+                std: &out.std_moment[p],
+                mean_rate: &mean_rate,
+                std_rate: &out.std_moment_rate[p],
+                covariance_rate: &out.moment_rate_covariance[p],
+            },
+            method,
+        )?;
+        Ok(ImpactFactorDistribution::new(maximum_distribution(&law), reference.extreme_moment.abs()))
+    };
+    let np = references.len();
+    let all: Vec<ImpactFactorDistribution> =
+        (0..2 * np).into_par_iter().map(|k| one(k % np, k >= np)).collect::<Result<_, _>>()?;
+    let mut all = all.into_iter();
+    let deflection = all.by_ref().take(np).collect();
+    Ok((deflection, all.collect()))
 }
 
 /// Refuse what covariance propagation cannot do (bad settings, references that do not

@@ -13,6 +13,18 @@ pub(super) struct Outputs {
     pub(super) std_moment: Vec<Vec<f64>>,
     pub(super) mean_contact_force: Vec<Vec<f64>>,
     pub(super) std_contact_force: Vec<Vec<f64>>,
+    /// E[d/dt deflection], m/s, `[probe][time point]`.
+    pub(super) mean_deflection_rate: Vec<Vec<f64>>,
+    /// std of the deflection rate, m/s.
+    pub(super) std_deflection_rate: Vec<Vec<f64>>,
+    /// Cov(deflection, its rate), m²/s.
+    pub(super) deflection_rate_covariance: Vec<Vec<f64>>,
+    /// E[d/dt moment], N·m/s.
+    pub(super) mean_moment_rate: Vec<Vec<f64>>,
+    /// std of the moment rate, N·m/s.
+    pub(super) std_moment_rate: Vec<Vec<f64>>,
+    /// Cov(moment, its rate), (N·m)²/s.
+    pub(super) moment_rate_covariance: Vec<Vec<f64>>,
 }
 
 impl Outputs {
@@ -25,6 +37,12 @@ impl Outputs {
             std_moment: table(np),
             mean_contact_force: table(nw),
             std_contact_force: table(nw),
+            mean_deflection_rate: table(np),
+            std_deflection_rate: table(np),
+            deflection_rate_covariance: table(np),
+            mean_moment_rate: table(np),
+            std_moment_rate: table(np),
+            moment_rate_covariance: table(np),
         }
     }
 
@@ -58,27 +76,38 @@ impl Outputs {
                 return Err(VbiError::NonFinite { time: plan.schedule.times[point], step: point, dof });
             }
         }
-        let modal_quadratic = |row: &[f64]| {
+        // rᵀ·P_(block a, block b)·r over the modal coordinates, for the displacement
+        // (offset 0) and velocity (offset nd) blocks.
+        let modal_form = |row: &[f64], left: usize, right: usize| {
             let mut s = 0.0;
             for a in 0..nm {
                 let ra = row[a];
                 if ra == 0.0 {
                     continue;
                 }
-                let base = (nv + a) * n + nv;
+                let base = (left + nv + a) * n + right + nv;
                 let r: f64 = (0..nm).map(|b| cov[base + b] * row[b]).sum();
                 s += ra * r;
             }
-            s.max(0.0).sqrt()
+            s
         };
+        let velocity = layout.velocity();
         let xi = &mu[nv..];
+        let xi_rate = &mv[nv..];
+        let dot = |row: &[f64], x: &[f64]| row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
         for p in 0..geometry.positions.len() {
             let dr = &geometry.deflection_rows[p];
             let mr = &geometry.moment_rows[p];
-            self.mean_deflection[p].push(dr.iter().zip(xi).map(|(a, b)| a * b).sum());
-            self.std_deflection[p].push(modal_quadratic(dr));
-            self.mean_moment[p].push(mr.iter().zip(xi).map(|(a, b)| a * b).sum());
-            self.std_moment[p].push(modal_quadratic(mr));
+            self.mean_deflection[p].push(dot(dr, xi));
+            self.std_deflection[p].push(modal_form(dr, 0, 0).max(0.0).sqrt());
+            self.mean_moment[p].push(dot(mr, xi));
+            self.std_moment[p].push(modal_form(mr, 0, 0).max(0.0).sqrt());
+            self.mean_deflection_rate[p].push(dot(dr, xi_rate));
+            self.std_deflection_rate[p].push(modal_form(dr, velocity, velocity).max(0.0).sqrt());
+            self.deflection_rate_covariance[p].push(modal_form(dr, 0, velocity));
+            self.mean_moment_rate[p].push(dot(mr, xi_rate));
+            self.std_moment_rate[p].push(modal_form(mr, velocity, velocity).max(0.0).sqrt());
+            self.moment_rate_covariance[p].push(modal_form(mr, 0, velocity));
         }
         // Contact force P = G + kt·(h − z) + ct·(ḣ − ż), h = H·x + φᵀξ,
         // ḣ = H·(x − x_prev)/dt + φᵀξ̇ + v·ψᵀξ.

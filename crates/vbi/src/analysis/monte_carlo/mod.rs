@@ -12,7 +12,10 @@ use rayon::prelude::*;
 mod cost;
 mod results;
 pub use cost::{flops_per_sample_step, sample_record_bytes};
-pub use results::{MonteCarloResult, ProbeStatistics, SampleResult, SummaryStats};
+pub use results::{
+    FRACTILE_CONFIDENCE, FractileIntervals, MonteCarloResult, ProbeStatistics, QuantileInterval, SampleResult,
+    SummaryStats,
+};
 
 use super::entry::Entry;
 use super::history::ProbeGeometry;
