@@ -80,116 +80,345 @@ pub fn run_monte_carlo_cancellable(
         return Err(VbiError::TooLarge("a Monte Carlo run needs at least one sample".into()));
     }
     plan.check_model(model)?;
-    let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
-    let blocks = samples.div_ceil(BLOCK);
     let entry = Entry::new(model, plan, generator)?;
     let prepared = generator.prepare(entry.input_schedule(plan))?;
-    let prepared: &dyn PreparedInputs = prepared.as_ref();
-    let operators = BlockOperators::new(plan);
-    let maps = plan.unilateral.then(|| ContactMaps::new(plan));
-    let np = geometry.positions.len();
-    let points = plan.schedule.point_count();
-    let mut per_sample = Vec::with_capacity(samples);
-    // Chan et al. pairwise combination of block means and M2, in block order.
-    let mut mean = vec![0.0; points * np];
-    let mut m2 = vec![0.0; points * np];
-    let mut total = 0usize;
-    // Blocks run in parallel a group at a time and are reduced in index order, so the
-    // memory held does not grow with the number of samples beyond the per-sample
-    // results, and the result does not depend on the thread count.
-    for group in (0..blocks).collect::<Vec<_>>().chunks(GROUP_BLOCKS) {
-        if cancel.load(std::sync::atomic::Ordering::Relaxed) {
-            return Err(VbiError::Interrupted);
+    let mut engine = Engine::new(model, plan, &entry, prepared.as_ref());
+    let mut reducer = Reducer::new(plan, references, samples);
+    engine.run_blocks(0..samples.div_ceil(BLOCK), samples, progress, cancel, |outputs| {
+        for out in outputs {
+            reducer.add(references, out.samples(references), &out.partial());
         }
-        let outputs: Vec<Result<BlockOutput, VbiError>> = group
-            .par_iter()
-            .map(|&b| {
-                let first = b * BLOCK;
-                let count = BLOCK.min(samples - first);
-                // The road of a block is checked once, before its steps.
-                let inputs = block_inputs(plan, prepared, &entry, first, count)?;
-                let out = run_block(plan, &operators, &geometry, maps.as_ref(), inputs, first, count);
-                progress(count);
-                Ok(out)
-            })
-            .collect();
-        // The first failure in sample order, whatever the thread count.
-        let outputs = outputs.into_iter().collect::<Result<Vec<BlockOutput>, VbiError>>()?;
+    })?;
+    Ok(reducer.finish(references, engine.contact_maps()))
+}
 
-        // A non-finite state: locate it exactly with the single-sample integrator.
-        for out in &outputs {
-            if out.non_finite {
-                for s in 0..out.count {
-                    let (e, r, departure) = entry.sample(plan, prepared, (out.first + s) as u64)?;
-                    simulate_sample(plan, &e, &r, departure.as_ref(), maps.as_ref(), &mut ())?;
-                }
-                return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
+/// What a block of samples contributes to the ensemble envelope: its mean and sum of
+/// squared deviations per (time point, probe), `[point·probes + probe]`. A part of a
+/// study holds these per block, so that merged parts reduce exactly as one run does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockPartial {
+    /// Index of the block's first sample (a multiple of [`BLOCK`]).
+    pub first: usize,
+    /// Samples in the block (≤ [`BLOCK`]).
+    pub count: usize,
+    /// Block mean of the deflection, m.
+    pub env_mean: Vec<f64>,
+    /// Block sum of squared deviations, m².
+    pub env_m2: Vec<f64>,
+}
+
+/// Samples `range` of an N-sample Monte Carlo study: what a part of a split study holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonteCarloPart {
+    /// N, the samples of the whole study.
+    pub samples: usize,
+    /// The samples computed, half-open.
+    pub range: std::ops::Range<usize>,
+    /// Per-sample results, in index order.
+    pub per_sample: Vec<SampleResult>,
+    /// The envelope's per-block partials, in block order.
+    pub blocks: Vec<BlockPartial>,
+}
+
+/// Check that `range` is a valid part of an N-sample study: 0 ≤ A < B ≤ N, and A and B
+/// on the engine's reduction blocks of [`BLOCK`] samples (B may also be N), so that the
+/// parts reduce exactly as one run does.
+pub fn check_sample_range(samples: usize, range: &std::ops::Range<usize>) -> Result<(), VbiError> {
+    let (a, b) = (range.start, range.end);
+    if !(a < b && b <= samples) {
+        return Err(VbiError::TooLarge(format!(
+            "sample range {a}..{b} is not a non-empty part of 0..{samples} (half-open, A < B ≤ N)"
+        )));
+    }
+    if a % BLOCK != 0 || (b % BLOCK != 0 && b != samples) {
+        return Err(VbiError::TooLarge(format!(
+            "sample range {a}..{b}: both ends must be multiples of {BLOCK} (the engine reduces samples in blocks of \
+             {BLOCK}, in order), or the end may be N = {samples}; for example {}..{}",
+            a - a % BLOCK,
+            if b == samples { samples } else { (b.div_ceil(BLOCK) * BLOCK).min(samples) }
+        )));
+    }
+    Ok(())
+}
+
+/// Run samples `range` of an N-sample study (see [`check_sample_range`]): the same
+/// samples and per-block partials as the N-sample run computes for them. Unilateral
+/// contact is refused: the count of contact maps it reports depends on the whole run.
+#[allow(clippy::too_many_arguments)]
+pub fn run_monte_carlo_part(
+    model: &Model,
+    plan: &StepPlan,
+    references: &[StaticReference],
+    generator: &dyn WheelInputGenerator,
+    samples: usize,
+    range: std::ops::Range<usize>,
+    progress: &(dyn Fn(usize) + Sync),
+    cancel: &std::sync::atomic::AtomicBool,
+) -> Result<MonteCarloPart, VbiError> {
+    check_sample_range(samples, &range)?;
+    if plan.unilateral {
+        return Err(VbiError::TooLarge(
+            "a sample range cannot be run with contact = \"unilateral\" (its count of contact maps belongs to the \
+             whole run); run the study whole"
+                .into(),
+        ));
+    }
+    plan.check_model(model)?;
+    let entry = Entry::new(model, plan, generator)?;
+    let prepared = generator.prepare(entry.input_schedule(plan))?;
+    let mut engine = Engine::new(model, plan, &entry, prepared.as_ref());
+    let mut per_sample = Vec::with_capacity(range.len());
+    let mut blocks = Vec::new();
+    engine.run_blocks(range.start / BLOCK..range.end.div_ceil(BLOCK), samples, progress, cancel, |outputs| {
+        for out in outputs {
+            per_sample.extend(out.samples(references));
+            blocks.push(out.partial());
+        }
+    })?;
+    Ok(MonteCarloPart { samples, range, per_sample, blocks })
+}
+
+/// Merge the parts of an N-sample study into the result one run of N samples gives, bit
+/// for bit: the parts must cover 0..N once, in any order (checked).
+pub fn merge_monte_carlo_parts(
+    plan: &StepPlan,
+    references: &[StaticReference],
+    mut parts: Vec<MonteCarloPart>,
+) -> Result<MonteCarloResult, VbiError> {
+    let Some(samples) = parts.first().map(|p| p.samples) else {
+        return Err(VbiError::TooLarge("no parts to merge".into()));
+    };
+    parts.sort_by_key(|p| p.range.start);
+    let mut next = 0;
+    for p in &parts {
+        if p.samples != samples {
+            return Err(VbiError::TooLarge(format!("parts of studies of {samples} and {} samples", p.samples)));
+        }
+        check_sample_range(samples, &p.range)?;
+        if p.range.start != next {
+            return Err(VbiError::TooLarge(if p.range.start > next {
+                format!("samples {next}..{} are missing", p.range.start)
+            } else {
+                format!("samples {}..{} are in more than one part", p.range.start, next.min(p.range.end))
+            }));
+        }
+        let points_np = plan.schedule.point_count() * references.len();
+        let expected_blocks = p.range.len().div_ceil(BLOCK);
+        if p.per_sample.len() != p.range.len()
+            || p.blocks.len() != expected_blocks
+            || p.blocks.iter().any(|b| b.env_mean.len() != points_np || b.env_m2.len() != points_np)
+        {
+            return Err(VbiError::TooLarge(format!(
+                "part {}..{} is incomplete or of another model (its samples or blocks do not match)",
+                p.range.start, p.range.end
+            )));
+        }
+        next = p.range.end;
+    }
+    if next != samples {
+        return Err(VbiError::TooLarge(format!("samples {next}..{samples} are missing")));
+    }
+    let mut reducer = Reducer::new(plan, references, samples);
+    for p in parts {
+        let mut rest = p.per_sample.into_iter();
+        for b in &p.blocks {
+            reducer.add(references, rest.by_ref().take(b.count).collect(), b);
+        }
+    }
+    Ok(reducer.finish(references, 0))
+}
+
+/// The shared per-run state of the block engine: entry law, prepared inputs, operators.
+struct Engine<'a> {
+    plan: &'a StepPlan,
+    geometry: ProbeGeometry,
+    entry: &'a Entry,
+    prepared: &'a dyn PreparedInputs,
+    operators: BlockOperators,
+    maps: Option<ContactMaps<'a>>,
+}
+
+impl<'a> Engine<'a> {
+    /// The engine over an entry law and the inputs prepared from its schedule
+    /// (`generator.prepare(entry.input_schedule(plan))`).
+    fn new(model: &Model, plan: &'a StepPlan, entry: &'a Entry, prepared: &'a dyn PreparedInputs) -> Self {
+        Engine {
+            plan,
+            geometry: ProbeGeometry::new(&model.bridge, &model.probes),
+            entry,
+            prepared,
+            operators: BlockOperators::new(plan),
+            maps: plan.unilateral.then(|| ContactMaps::new(plan)),
+        }
+    }
+
+    fn contact_maps(&self) -> usize {
+        self.maps.as_ref().map(|m| m.cached()).unwrap_or(0)
+    }
+
+    /// Run `blocks` of an N-sample study in parallel, a group at a time, and hand each
+    /// group's outputs to `sink` in block order (so the result does not depend on the
+    /// thread count, and the memory held does not grow with the number of samples).
+    fn run_blocks(
+        &mut self,
+        blocks: std::ops::Range<usize>,
+        samples: usize,
+        progress: &(dyn Fn(usize) + Sync),
+        cancel: &std::sync::atomic::AtomicBool,
+        mut sink: impl FnMut(&[BlockOutput]),
+    ) -> Result<(), VbiError> {
+        let (plan, prepared, entry) = (self.plan, self.prepared, self.entry);
+        for group in blocks.collect::<Vec<_>>().chunks(GROUP_BLOCKS) {
+            if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                return Err(VbiError::Interrupted);
             }
+            let (operators, geometry, maps) = (&self.operators, &self.geometry, self.maps.as_ref());
+            let outputs: Vec<Result<BlockOutput, VbiError>> = group
+                .par_iter()
+                .map(|&b| {
+                    let first = b * BLOCK;
+                    let count = BLOCK.min(samples - first);
+                    // The road of a block is checked once, before its steps.
+                    let inputs = block_inputs(plan, prepared, entry, first, count)?;
+                    let out = run_block(plan, operators, geometry, maps, inputs, first, count);
+                    progress(count);
+                    Ok(out)
+                })
+                .collect();
+            // The first failure in sample order, whatever the thread count.
+            let outputs = outputs.into_iter().collect::<Result<Vec<BlockOutput>, VbiError>>()?;
+            // A non-finite state: locate it exactly with the single-sample integrator.
+            for out in &outputs {
+                if out.non_finite {
+                    for s in 0..out.count {
+                        let (e, r, departure) = entry.sample(plan, prepared, (out.first + s) as u64)?;
+                        simulate_sample(plan, &e, &r, departure.as_ref(), maps, &mut ())?;
+                    }
+                    return Err(VbiError::NonFinite { time: f64::NAN, step: 0, dof: "unknown".into() });
+                }
+            }
+            sink(&outputs);
         }
+        Ok(())
+    }
+}
 
-        for out in &outputs {
-            for s in 0..out.count {
+impl BlockOutput {
+    /// The block's per-sample results.
+    fn samples(&self, references: &[StaticReference]) -> Vec<SampleResult> {
+        (0..self.count)
+            .map(|s| {
+                let np = references.len();
                 let mut r_dm = Vec::with_capacity(np);
                 let mut ifs = Vec::with_capacity(np);
                 let mut mifs = Vec::with_capacity(np);
                 for (p, reference) in references.iter().enumerate() {
                     let k = p * BLOCK + s;
-                    let impact = probe_impact(reference, out.max_deflection[k], out.max_moment[k], out.min_moment[k]);
+                    let impact =
+                        probe_impact(reference, self.max_deflection[k], self.max_moment[k], self.min_moment[k]);
                     r_dm.push(impact.max_dynamic_deflection);
                     ifs.push(impact.impact_factor);
                     mifs.push(impact.moment_impact_factor);
                 }
-                per_sample.push(SampleResult {
-                    index: (out.first + s) as u64,
+                SampleResult {
+                    index: (self.first + s) as u64,
                     max_dynamic_deflection: r_dm,
                     impact_factor: ifs,
                     moment_impact_factor: mifs,
-                    lifted_off: out.lifted[s],
-                    contact: out.contact.get(s).cloned(),
-                });
-            }
-            let nb = out.count as f64;
-            let na = total as f64;
-            let n = na + nb;
-            for k in 0..points * np {
-                let delta = out.env_mean[k] - mean[k];
-                mean[k] += delta * nb / n;
-                m2[k] += out.env_m2[k] + delta * delta * na * nb / n;
-            }
-            total += out.count;
+                    lifted_off: self.lifted[s],
+                    contact: self.contact.get(s).cloned(),
+                }
+            })
+            .collect()
+    }
+
+    fn partial(&self) -> BlockPartial {
+        BlockPartial {
+            first: self.first,
+            count: self.count,
+            env_mean: self.env_mean.clone(),
+            env_m2: self.env_m2.clone(),
         }
     }
-    let denom = if samples > 1 { (samples - 1) as f64 } else { 1.0 };
-    let envelope_mean = (0..np).map(|p| (0..points).map(|n| mean[n * np + p]).collect()).collect();
-    let envelope_std =
-        (0..np).map(|p| (0..points).map(|n| (m2[n * np + p] / denom).max(0.0).sqrt()).collect()).collect();
+}
 
-    let probes = references
-        .iter()
-        .enumerate()
-        .map(|(p, reference)| {
-            let col = |f: &dyn Fn(&SampleResult) -> f64| per_sample.iter().map(f).collect::<Vec<_>>();
-            ProbeStatistics {
-                position: reference.probe,
-                reference: *reference,
-                max_dynamic_deflection: SummaryStats::of(&col(&|s| s.max_dynamic_deflection[p])),
-                impact_factor: SummaryStats::of(&col(&|s| s.impact_factor[p])),
-                moment_impact_factor: SummaryStats::of(&col(&|s| s.moment_impact_factor[p])),
-            }
-        })
-        .collect();
-    let lift_off_samples = per_sample.iter().filter(|s| s.lifted_off).count();
-    Ok(MonteCarloResult {
-        samples,
-        per_sample,
-        probes,
-        time: plan.schedule.times.clone(),
-        front_position: plan.schedule.front_position.clone(),
-        envelope_mean,
-        envelope_std,
-        lift_off_samples,
-        contact_maps: maps.as_ref().map(|m| m.cached()).unwrap_or(0),
-    })
+/// The reduction of blocks into a run's result, in block order: the one arithmetic that
+/// a whole run and merged parts share.
+struct Reducer {
+    samples: usize,
+    per_sample: Vec<SampleResult>,
+    // Chan et al. pairwise combination of block means and M2, in block order.
+    mean: Vec<f64>,
+    m2: Vec<f64>,
+    total: usize,
+    points: usize,
+    time: Vec<f64>,
+    front_position: Vec<f64>,
+}
+
+impl Reducer {
+    fn new(plan: &StepPlan, references: &[StaticReference], samples: usize) -> Self {
+        let points = plan.schedule.point_count();
+        let np = references.len();
+        Reducer {
+            samples,
+            per_sample: Vec::with_capacity(samples),
+            mean: vec![0.0; points * np],
+            m2: vec![0.0; points * np],
+            total: 0,
+            points,
+            time: plan.schedule.times.clone(),
+            front_position: plan.schedule.front_position.clone(),
+        }
+    }
+
+    fn add(&mut self, _references: &[StaticReference], samples: Vec<SampleResult>, block: &BlockPartial) {
+        self.per_sample.extend(samples);
+        let nb = block.count as f64;
+        let na = self.total as f64;
+        let n = na + nb;
+        for k in 0..self.mean.len() {
+            let delta = block.env_mean[k] - self.mean[k];
+            self.mean[k] += delta * nb / n;
+            self.m2[k] += block.env_m2[k] + delta * delta * na * nb / n;
+        }
+        self.total += block.count;
+    }
+
+    fn finish(self, references: &[StaticReference], contact_maps: usize) -> MonteCarloResult {
+        let Reducer { samples, per_sample, mean, m2, points, time, front_position, .. } = self;
+        let np = references.len();
+        let denom = if samples > 1 { (samples - 1) as f64 } else { 1.0 };
+        let envelope_mean = (0..np).map(|p| (0..points).map(|n| mean[n * np + p]).collect()).collect();
+        let envelope_std =
+            (0..np).map(|p| (0..points).map(|n| (m2[n * np + p] / denom).max(0.0).sqrt()).collect()).collect();
+        let probes = references
+            .iter()
+            .enumerate()
+            .map(|(p, reference)| {
+                let col = |f: &dyn Fn(&SampleResult) -> f64| per_sample.iter().map(f).collect::<Vec<_>>();
+                ProbeStatistics {
+                    position: reference.probe,
+                    reference: *reference,
+                    max_dynamic_deflection: SummaryStats::of(&col(&|s| s.max_dynamic_deflection[p])),
+                    impact_factor: SummaryStats::of(&col(&|s| s.impact_factor[p])),
+                    moment_impact_factor: SummaryStats::of(&col(&|s| s.moment_impact_factor[p])),
+                }
+            })
+            .collect();
+        let lift_off_samples = per_sample.iter().filter(|s| s.lifted_off).count();
+        MonteCarloResult {
+            samples,
+            per_sample,
+            probes,
+            time,
+            front_position,
+            envelope_mean,
+            envelope_std,
+            lift_off_samples,
+            contact_maps,
+        }
+    }
 }
 
 /// `a·b + c`: fused (one rounding) where the build targets a CPU with FMA, which
