@@ -19,6 +19,13 @@ pub struct RoadFacts {
     /// Trailing-wheel model of the time-domain inputs ("pade" or "exact"; None for the
     /// other roads).
     pub trailing: Option<String>,
+    /// RMS roughness of the spectrum the wheel inputs realize, m: with the ISO power law
+    /// and a time-domain input (`nonstationary`, `stationary`), the shaped spectrum with
+    /// n_c = n_min; otherwise equal to `rms` (None for deterministic roads).
+    pub rms_realized: Option<f64>,
+    /// What `rms_realized` is the RMS of, e.g. "the shaped spectrum with n_c = n_min =
+    /// 0.011 cycles/m (what the time-domain inputs realize)".
+    pub realized_spectrum: Option<String>,
 }
 
 impl RoadFacts {
@@ -33,7 +40,16 @@ impl RoadFacts {
     }
 
     fn deterministic(description: String, input: &str) -> Self {
-        Self { description, input: input.into(), rms: None, rms_other_convention: None, seed: None, trailing: None }
+        Self {
+            description,
+            input: input.into(),
+            rms: None,
+            rms_other_convention: None,
+            seed: None,
+            trailing: None,
+            rms_realized: None,
+            realized_spectrum: None,
+        }
     }
 
     /// A random road; `class` is the class as the scenario names it ("C", "poor"),
@@ -65,6 +81,13 @@ impl RoadFacts {
             rms_other_convention: Some((other.name().to_string(), sp.with_convention(other).rms())),
             seed: Some(road.seed),
             trailing: time_domain.then(|| road.trailing.name().to_string()),
+            rms_realized: Some(road.realized_spectrum().rms()),
+            realized_spectrum: Some(match (sp.shape, time_domain) {
+                (SpectrumShape::PowerLaw { n_min, .. }, true) => format!(
+                    "the shaped spectrum with n_c = n_min = {n_min} cycles/m (what the time-domain inputs realize)"
+                ),
+                _ => "the spectrum named (the inputs realize it)".to_string(),
+            }),
         }
     }
 }

@@ -415,3 +415,77 @@ pub fn covariance_summary(
     );
     Value::Object(m)
 }
+
+/// What a study adds to every summary.json (issue 15: "What a bridge engineer sees"):
+/// the lift-off over the samples, whether the result is within the model's validity,
+/// the plausibility warnings, the RMS roughness realized and the design codes' dynamic
+/// allowances.
+pub struct StudyNotes<'a> {
+    /// Lift-off over the samples (`None` for covariance propagation).
+    pub lift_off: Option<&'a vbi::analysis::LiftOffSummary>,
+    /// Whether the impact factors are within the model's validity.
+    pub validity: &'a vbi::analysis::Validity,
+    /// Warnings of the scenario and its plausibility, one line each.
+    pub warnings: &'a [String],
+}
+
+fn sample_lift_off_json(s: &vbi::analysis::SampleLiftOff) -> Value {
+    json!({
+        "sample": s.sample,
+        "min_contact_force": s.min_contact_force,
+        "time_points": s.points,
+        "time_with_negative_force": s.time,
+        "first_time": s.first_time,
+    })
+}
+
+/// The design codes' allowances for `simulation`'s first frequency and axles.
+pub fn code_impact_factors(simulation: &Simulation) -> vbi::design_codes::CodeImpactFactors {
+    let model = simulation.model();
+    let f1 = model.bridge.angular_frequencies().first().map(|w| w / (2.0 * std::f64::consts::PI)).unwrap_or(f64::NAN);
+    vbi::design_codes::CodeImpactFactors::new(f1, model.vehicle.wheels.len())
+}
+
+/// Add the fields of [`StudyNotes`] to a summary made by [`single_summary`],
+/// [`monte_carlo_summary`] or [`covariance_summary`]: `valid`, `validity_reason`,
+/// `warnings`, `code_impact_factors`, `road.rms_roughness_realized` (with
+/// `road.rms_roughness_realized_of` and `road.rms_roughness_of`), `valid` in every
+/// probe, and in `lift_off`: `share_of_samples`, `first_time`, `most_negative_sample`,
+/// `longest_sample`, `validity_share`.
+pub fn add_study_notes(summary: &mut Value, simulation: &Simulation, road: &RoadFacts, notes: &StudyNotes<'_>) {
+    let Value::Object(m) = summary else { return };
+    m.insert("valid".into(), json!(notes.validity.valid));
+    m.insert("validity_reason".into(), json!(notes.validity.reason));
+    m.insert("warnings".into(), json!(notes.warnings));
+    let codes = code_impact_factors(simulation);
+    let model = simulation.model();
+    m.insert(
+        "code_impact_factors".into(),
+        json!({
+            "aashto_lrfd": codes.aashto_lrfd,
+            "aashto_lrfd_fatigue": codes.aashto_lrfd_fatigue,
+            "jtg_d60_2015": codes.jtg_d60_2015,
+            "chbdc": codes.chbdc,
+            "first_frequency_hz": model.bridge.angular_frequencies().first().map(|w| w / (2.0 * std::f64::consts::PI)),
+            "axles": model.vehicle.wheels.len(),
+            "note": vbi::design_codes::CODE_NOTE,
+        }),
+    );
+    if let Some(Value::Object(r)) = m.get_mut("road") {
+        r.insert("rms_roughness_of".into(), json!(road.rms.map(|_| "the spectrum the scenario names")));
+        r.insert("rms_roughness_realized".into(), json!(road.rms_realized));
+        r.insert("rms_roughness_realized_of".into(), json!(road.realized_spectrum));
+    }
+    if let Some(Value::Array(probes)) = m.get_mut("probes") {
+        for p in probes.iter_mut().filter_map(Value::as_object_mut) {
+            p.insert("valid".into(), json!(notes.validity.valid));
+        }
+    }
+    if let (Some(lift), Some(Value::Object(l))) = (notes.lift_off, m.get_mut("lift_off")) {
+        l.insert("share_of_samples".into(), json!(lift.share));
+        l.insert("first_time".into(), json!(lift.first_time));
+        l.insert("most_negative_sample".into(), json!(lift.most_negative.as_ref().map(sample_lift_off_json)));
+        l.insert("longest_sample".into(), json!(lift.longest.as_ref().map(sample_lift_off_json)));
+        l.insert("validity_share".into(), json!(vbi::analysis::VALIDITY_SHARE));
+    }
+}

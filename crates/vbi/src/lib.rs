@@ -21,6 +21,7 @@
 pub mod analysis;
 pub mod bridge;
 pub mod builder;
+pub mod design_codes;
 pub mod error;
 pub mod model;
 pub mod motion;

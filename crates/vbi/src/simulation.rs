@@ -163,6 +163,26 @@ impl Simulation {
         )
     }
 
+    /// The signs of a unit mistake in the model and its road
+    /// ([`crate::analysis::plausibility`]): the first frequency, the static deflection,
+    /// a deterministic road's elevations under the wheels, the acceleration, the tyres'
+    /// static deflection.
+    pub fn plausibility(&self) -> Vec<crate::analysis::plausibility::Finding> {
+        let schedule = &self.plan.schedule;
+        let peak_elevation = match &self.road {
+            Road::Profile(profile) => Some(
+                schedule
+                    .front_position
+                    .iter()
+                    .flat_map(|x| schedule.wheel_offsets.iter().map(move |o| x - o))
+                    .map(|x| profile.elevation(x).abs())
+                    .fold(0.0, f64::max),
+            ),
+            _ => None,
+        };
+        crate::analysis::plausibility::plausibility(&self.model, schedule, &self.references, peak_elevation)
+    }
+
     /// The exact mean and covariance of the response (a random road only).
     pub fn covariance(&self, settings: &CovarianceSettings) -> Result<CovarianceResult, VbiError> {
         let Road::Random(road) = &self.road else {

@@ -32,8 +32,12 @@ pub fn check(arg: &str) -> Result<(), CliError> {
     let loaded = loaded.simulation(true)?;
     let simulation = &loaded.simulation;
     crate::commands::run::time_step_warnings(simulation.model(), simulation.plan().coefficients.dt);
+    crate::commands::notes::warnings(&loaded.spec, simulation);
     say!("ok: the scenario is valid");
     for line in crate::commands::run::describe(&loaded) {
+        say!("{line}");
+    }
+    for line in crate::commands::notes::bridge_lines(&loaded.spec, simulation) {
         say!("{line}");
     }
     say!(
@@ -49,8 +53,11 @@ pub fn examples(name: Option<&str>) -> Result<(), CliError> {
     match name {
         None => {
             for (n, text) in embedded::EXAMPLES {
-                let first = text.lines().find(|l| l.starts_with('#')).unwrap_or("").trim_start_matches('#').trim();
-                say!("{n:<18} {first}");
+                let mut lines = wrap(&first_sentence(text), EXAMPLES_WIDTH - 19).into_iter();
+                say!("{n:<18} {}", lines.next().unwrap_or_default());
+                for line in lines {
+                    say!("{:<18} {line}", "");
+                }
             }
             Ok(())
         }
@@ -62,4 +69,51 @@ pub fn examples(name: Option<&str>) -> Result<(), CliError> {
             None => Err(CliError::input(format!("no built-in example `{n}`"))),
         },
     }
+}
+
+/// Width of `vbi examples`' list, columns.
+const EXAMPLES_WIDTH: usize = 100;
+
+/// The first sentence of a scenario's leading comment (its first paragraph when no
+/// sentence ends in it): the lines that start with `#`, joined, up to the first ". "
+/// followed by a capital letter, or a final ".".
+pub fn first_sentence(text: &str) -> String {
+    let paragraph: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with('#'))
+        .take_while(|l| l.starts_with('#') && !l.trim_start_matches('#').trim().is_empty())
+        .map(|l| l.trim_start_matches('#').trim())
+        .collect();
+    let joined = paragraph.join(" ");
+    let chars: Vec<(usize, char)> = joined.char_indices().collect();
+    for (k, &(i, c)) in chars.iter().enumerate() {
+        if c == '.' {
+            match (chars.get(k + 1), chars.get(k + 2)) {
+                (None, _) => return joined,
+                (Some(&(_, ' ')), Some(&(_, next))) if next.is_uppercase() => return joined[..=i].to_string(),
+                _ => {}
+            }
+        }
+    }
+    joined
+}
+
+/// `text` wrapped at word boundaries into lines of at most `width` characters (a word
+/// longer than `width` stands alone).
+pub fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
 }

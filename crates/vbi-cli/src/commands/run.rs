@@ -9,6 +9,9 @@ use vbi::simulation::{MonteCarloOptions, Road};
 use vbi::solve::StepPlan;
 use vbi_output::{OutputDir, summary};
 
+use vbi::analysis::{LiftOffSummary, Validity};
+
+use crate::commands::notes;
 use crate::console::say;
 use crate::error::CliError;
 use crate::load::{Ready, load, overrides};
@@ -107,11 +110,12 @@ pub fn describe(loaded: &Ready) -> Vec<String> {
     let mut lines = vec![
         format!("scenario: {} ({})", loaded.spec.name, loaded.source.origin),
         format!(
-            "bridge:   {} span(s), total length {:.3} m, {} modes: ω = [{}] rad/s",
+            "bridge:   {} span(s), total length {:.3} m, {} modes: ω = [{}] rad/s (f = [{}] Hz)",
             model.bridge.support_positions().len().saturating_sub(1),
             model.bridge.length(),
             omega.len(),
-            omega.iter().map(|w| format!("{w:.3}")).collect::<Vec<_>>().join(", ")
+            omega.iter().map(|w| format!("{w:.3}")).collect::<Vec<_>>().join(", "),
+            omega.iter().map(|w| format!("{:.3}", crate::commands::notes::hz(*w))).collect::<Vec<_>>().join(", ")
         ),
         format!(
             "vehicle:  {}, static axle loads [{}] kN (total {:.2} kN)",
@@ -130,14 +134,26 @@ pub fn describe(loaded: &Ready) -> Vec<String> {
         format!("road:     {}", loaded.facts.description),
     ];
     if let Some(rms) = loaded.facts.rms {
-        let mut line = format!("          RMS roughness {:.3} mm", rms * 1e3);
+        let mut line = format!("          RMS roughness {:.3} mm of the spectrum named", rms * 1e3);
         if let Some((c, other)) = &loaded.facts.rms_other_convention {
             line.push_str(&format!(" ({c} convention: {:.3} mm)", other * 1e3));
+        }
+        let realized = loaded.facts.rms_realized.unwrap_or(rms);
+        let differs = (realized - rms).abs() > 1e-9 * rms;
+        if !differs {
+            line.push_str(", as realized by the inputs");
         }
         if let Some(seed) = loaded.facts.seed {
             line.push_str(&format!(", seed {seed}"));
         }
         lines.push(line);
+        if differs {
+            lines.push(format!(
+                "          RMS roughness realized by the wheel inputs {:.3} mm: {}",
+                realized * 1e3,
+                loaded.facts.realized_spectrum.as_deref().unwrap_or("")
+            ));
+        }
     }
     lines.extend(longitudinal_lines(model, plan));
     lines
@@ -162,30 +178,67 @@ pub fn time_step_warnings(model: &vbi::model::Model, dt: f64) {
     }
 }
 
-fn print_single(report: &RunReport) -> Result<(), CliError> {
+fn print_single(report: &RunReport, validity: &Validity) -> Result<(), CliError> {
     for p in &report.probes {
         say!(
-            "probe x = {:.3} m: R_sm = {:.4} mm (FE {:.4} mm), R_dm = {:.4} mm, I = {:.4}; moment I = {:.4}",
+            "probe x = {:.3} m: R_sm = {:.4} mm (FE {:.4} mm), R_dm = {:.4} mm, I = {:.4}; moment I = {:.4}{}",
             p.position,
             p.reference.max_deflection * 1e3,
             p.reference.max_deflection_fe * 1e3,
             p.max_dynamic_deflection * 1e3,
             p.impact_factor,
-            p.moment_impact_factor
+            p.moment_impact_factor,
+            notes::mark(validity)
         );
     }
-    print_lift_off(report)
+    print_lift_off(report)?;
+    notes::print_validity(validity)
 }
 
 fn print_lift_off(report: &RunReport) -> Result<(), CliError> {
     print_lift_off_of(report, "")
 }
 
-/// Sample 0's lift-off after a Monte Carlo summary, labelled as sample 0's so that it
-/// does not read as the whole study's.
+/// Sample 0's lift-off events after a Monte Carlo summary (when it has any), labelled
+/// as sample 0's (its history is history.csv) so that they do not read as the whole
+/// study's.
 fn print_sample_lift_off(report: &RunReport) -> Result<(), CliError> {
-    if report.contact.is_none() {
-        print_lift_off_of(report, "sample 0: ")?;
+    if report.contact.is_none() && !report.lift_off.is_empty() {
+        print_lift_off_of(report, "sample 0 (history.csv): ")?;
+    }
+    Ok(())
+}
+
+/// Lift-off over the samples of a Monte Carlo study (linear contact).
+fn print_study_lift_off(lift: &LiftOffSummary) -> Result<(), CliError> {
+    if lift.samples_with_lift_off == 0 {
+        say!("lift-off: none in {} samples (every contact force stayed positive)", lift.samples);
+        return Ok(());
+    }
+    say!(
+        "samples with lift-off: {} of {} ({:.2} %); first at t = {:.4} s",
+        lift.samples_with_lift_off,
+        lift.samples,
+        100.0 * lift.share,
+        lift.first_time.unwrap_or(f64::NAN)
+    );
+    if let Some(w) = &lift.most_negative {
+        say!(
+            "  most negative contact force: {:.2} kN in sample {} (first lift-off at t = {:.4} s, {:.4} s with negative force)",
+            w.min_contact_force / 1e3,
+            w.sample,
+            w.first_time,
+            w.time
+        );
+    }
+    if let Some(w) = &lift.longest {
+        say!(
+            "  longest lift-off: {:.4} s ({} time points) in sample {} (min force {:.2} kN)",
+            w.time,
+            w.points,
+            w.sample,
+            w.min_contact_force / 1e3
+        );
     }
     Ok(())
 }
@@ -210,16 +263,20 @@ fn print_lift_off_of(report: &RunReport, prefix: &str) -> Result<(), CliError> {
     Ok(())
 }
 
-fn print_monte_carlo(mc: &MonteCarloResult) -> Result<(), CliError> {
-    say!("Monte Carlo: {} samples", mc.samples);
+fn print_monte_carlo(mc: &MonteCarloResult, lift: &LiftOffSummary, validity: &Validity) -> Result<(), CliError> {
+    say!("Monte Carlo: {} samples (mean ± SE: the standard error of the mean, std/√n)", mc.samples);
     for p in &mc.probes {
         let s = &p.impact_factor;
+        let r = &p.max_dynamic_deflection;
         say!(
-            "probe x = {:.3} m: R_sm = {:.4} mm; I = {:.4} ± {:.4} (sem), std {:.4}, p05–p95 [{:.4}, {:.4}]; moment I = {:.4} ± {:.4}",
+            "probe x = {:.3} m: R_sm = {:.4} mm, R_dm = {:.4} ± {:.4} mm; I = {:.4} ± {:.4}{}, std {:.4}, p05–p95 of the samples [{:.4}, {:.4}]; moment I = {:.4} ± {:.4}",
             p.position,
             p.reference.max_deflection * 1e3,
+            r.mean * 1e3,
+            r.sem * 1e3,
             s.mean,
             s.sem,
+            notes::mark(validity),
             s.std,
             s.p05,
             s.p95,
@@ -249,8 +306,7 @@ fn print_monte_carlo(mc: &MonteCarloResult) -> Result<(), CliError> {
         );
         return Ok(());
     }
-    say!("samples with lift-off: {}", mc.lift_off_samples);
-    Ok(())
+    print_study_lift_off(lift)
 }
 
 fn print_separations(contact: &vbi::solve::contact::ContactRecord) -> Result<(), CliError> {
@@ -284,7 +340,17 @@ pub fn run(
     covariance: bool,
 ) -> Result<(), CliError> {
     let ov = overrides(samples, seed);
+    if let Some(dir) = out {
+        notes::check_out_dir(dir)?;
+    }
     let loaded = load(arg, &ov)?;
+    if !loaded.spec.sweep.is_empty() {
+        eprintln!(
+            "notice: `{arg}` has a [sweep] table ({}): `vbi run` ignores it and runs the base case only; \
+             `vbi sweep {arg}` runs the grid",
+            loaded.spec.sweep.iter().map(|a| a.path.as_str()).collect::<Vec<_>>().join(", ")
+        );
+    }
     let model = &loaded.model;
     crate::commands::limits::check_plan_size(&loaded)?;
     let (plan_bytes, steps) = crate::commands::limits::plan_estimate(model)?;
@@ -340,6 +406,7 @@ pub fn run(
     }
     let samples = samples_n;
     time_step_warnings(simulation.model(), simulation.plan().coefficients.dt);
+    let warnings = notes::warnings(&loaded.spec, simulation);
     for line in describe(&loaded) {
         say!("{line}");
     }
@@ -357,18 +424,32 @@ pub fn run(
         None
     };
     crate::commands::limits::check_results(&first, mc.as_ref())?;
+    let dt = simulation.plan().coefficients.dt;
+    let lift = match &mc {
+        None => LiftOffSummary::of_run(&first, 0, dt),
+        Some(mc) => LiftOffSummary::of_monte_carlo(mc, dt),
+    };
+    let validity = lift.validity();
     match &mc {
-        None => print_single(&first)?,
+        None => print_single(&first, &validity)?,
         Some(mc) => {
-            print_monte_carlo(mc)?;
+            print_monte_carlo(mc, &lift, &validity)?;
             print_sample_lift_off(&first)?;
+            notes::print_validity(&validity)?;
         }
     }
+    notes::print_codes(simulation)?;
     if let Some(mut output) = output.take() {
-        let summary = match &mc {
+        let mut summary = match &mc {
             None => summary::single_summary(&loaded.spec.name, simulation, &loaded.facts, &first),
             Some(mc) => summary::monte_carlo_summary(&loaded.spec.name, simulation, &loaded.facts, mc, &first),
         };
+        summary::add_study_notes(
+            &mut summary,
+            simulation,
+            &loaded.facts,
+            &summary::StudyNotes { lift_off: Some(&lift), validity: &validity, warnings: &warnings },
+        );
         output.write("history.csv", summary::history_csv(simulation, &first).as_bytes())?;
         if let Some(mc) = &mc {
             output.write("samples.csv", summary::samples_csv(mc).as_bytes())?;
@@ -397,6 +478,7 @@ fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError
     };
     let plan = simulation.plan();
     time_step_warnings(simulation.model(), plan.coefficients.dt);
+    let warnings = notes::warnings(&loaded.spec, simulation);
     for line in describe(loaded) {
         say!("{line}");
     }
@@ -414,19 +496,23 @@ fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError
         plan.steps(),
         elapsed * 1e3
     );
+    let validity = vbi::analysis::covariance_validity(&cov.min_contact_reliability_index);
     for (p, r) in references.iter().enumerate() {
         let max_std = cov.std_deflection[p].iter().copied().fold(0.0, f64::max);
         say!(
-            "probe x = {:.3} m: R_sm = {:.4} mm, max std of deflection {:.4} mm; characteristic I (k = {}) = {:.4}; moment {:.4}",
+            "probe x = {:.3} m: R_sm = {:.4} mm, max std of deflection {:.4} mm; characteristic I (k = {}) = {:.4}{}; moment {:.4}",
             r.probe,
             r.max_deflection * 1e3,
             max_std * 1e3,
             cov.characteristic_k,
             cov.characteristic_impact_factor[p],
+            notes::mark(&validity),
             cov.characteristic_moment_impact_factor[p]
         );
     }
     say!("note: {}", summary::CHARACTERISTIC_NOTE);
+    notes::print_validity(&validity)?;
+    notes::print_codes(simulation)?;
     let first = progress::spinner_while(false, "running sample 0", || simulation.run(0))?;
     if let Some(mut output) = out {
         output.write("history.csv", summary::history_csv(simulation, &first).as_bytes())?;
@@ -435,7 +521,13 @@ fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError
             summary::envelope_csv(&cov.time, &cov.front_position, &cov.mean_deflection, &cov.std_deflection).as_bytes(),
         )?;
         output.write("covariance.csv", summary::covariance_csv(&cov).as_bytes())?;
-        let summary = summary::covariance_summary(&loaded.spec.name, simulation, &loaded.facts, &cov, &first);
+        let mut summary = summary::covariance_summary(&loaded.spec.name, simulation, &loaded.facts, &cov, &first);
+        summary::add_study_notes(
+            &mut summary,
+            simulation,
+            &loaded.facts,
+            &summary::StudyNotes { lift_off: None, validity: &validity, warnings: &warnings },
+        );
         let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         output.write("summary.json", text.as_bytes())?;
         let dir = output.target().to_path_buf();

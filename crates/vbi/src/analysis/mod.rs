@@ -22,3 +22,6 @@ pub mod covariance;
 pub mod entry;
 pub use covariance::{CovarianceResult, CovarianceSettings, propagate_covariance};
 pub use entry::{Entry, EntryDeparture};
+pub mod lift_off;
+pub use lift_off::{LiftOffSummary, SampleLiftOff, VALIDITY_SHARE, Validity, covariance_validity};
+pub mod plausibility;

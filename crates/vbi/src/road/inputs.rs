@@ -73,6 +73,16 @@ impl RandomRoad {
         }
     }
 
+    /// The spectrum the wheel inputs realize: the time-domain models (`nonstationary`,
+    /// `stationary`) realize [`RoadSpectrum::filter_spectrum`] (for the ISO power law, the
+    /// shaped spectrum with n_c = n_min), the spatial model the spectrum itself.
+    pub fn realized_spectrum(&self) -> RoadSpectrum {
+        match self.model {
+            InputModel::Nonstationary | InputModel::Stationary => self.spectrum.filter_spectrum(),
+            InputModel::Spatial | InputModel::Smooth => self.spectrum,
+        }
+    }
+
     /// Check the spectrum, the grid step (0 < dx ≤ 0.05 m) and the tyre patch (finite,
     /// > 0, spatial model only).
     pub fn validate(&self) -> Result<(), VbiError> {

@@ -14,7 +14,8 @@ use crate::validate::{Ends, Lower, Quantity, Res, q};
 
 const EI: Quantity = q("flexural rigidity", "N·m²", Lower::Positive, 1e16);
 const YOUNG: Quantity = q("Young's modulus", "N/m²", Lower::AtLeast(1e5), 1e13).because_low(
-    "no structural material is softer than 1e5 N/m² (rubber is about 1e6); a far smaller value makes the \
+    "E is in Pa (N/m²): a value this small looks like GPa or MPa (steel's 200 GPa is E = 2.0e11); no \
+     structural material is softer than 1e5 N/m² (rubber is about 1e6); a far smaller value makes the \
      bridge's eigenproblem ill-conditioned (E = 1e-308 was reported as an inaccurate eigen-solution)",
 );
 const INERTIA: Quantity = q("second moment of area", "m⁴", Lower::Positive, 1e4);

@@ -39,6 +39,13 @@ struct BlockOutput {
     max_moment: Vec<f64>,
     min_moment: Vec<f64>,
     lifted: Vec<bool>,
+    /// Per lane: the most negative contact force of any wheel over the run, N (the
+    /// linear contact force G + kt(h − z) + ct(ḣ − ż)).
+    min_force: Vec<f64>,
+    /// Per lane: time points at which some wheel's contact force was negative.
+    lifted_points: Vec<u32>,
+    /// Per lane: the first such time point (`u32::MAX`: none).
+    first_lifted_point: Vec<u32>,
     /// Per time point and probe: block mean and sum of squared deviations.
     env_mean: Vec<f64>,
     env_m2: Vec<f64>,
@@ -142,6 +149,10 @@ pub fn run_monte_carlo_cancellable(
                     impact_factor: ifs,
                     moment_impact_factor: mifs,
                     lifted_off: out.lifted[s],
+                    min_contact_force: out.min_force[s],
+                    lift_off_points: out.lifted_points[s] as usize,
+                    first_lift_off_time: (out.first_lifted_point[s] != u32::MAX)
+                        .then(|| plan.schedule.times[out.first_lifted_point[s] as usize]),
                     contact: out.contact.get(s).cloned(),
                 });
             }
@@ -331,6 +342,9 @@ fn run_block(
         max_moment: vec![f64::NEG_INFINITY; np * B],
         min_moment: vec![f64::INFINITY; np * B],
         lifted: vec![false; B],
+        min_force: vec![f64::INFINITY; B],
+        lifted_points: vec![0; B],
+        first_lifted_point: vec![u32::MAX; B],
         env_mean: vec![0.0; points * np],
         env_m2: vec![0.0; points * np],
         non_finite: false,
@@ -390,6 +404,7 @@ fn run_block(
             out.env_m2[n * np + p] = lane_sum(&squares[..count]);
         }
         // Contact forces: P = G + kt (h − z) + ct (ḣ − ż).
+        let mut negative = [false; B];
         for j in 0..nw {
             let Some(dof) = plan.wheel_dof[j] else { continue };
             let contact = &plan.contacts[n][j];
@@ -413,8 +428,20 @@ fn run_block(
                     }
                 }
             }
-            for (lifted, f) in out.lifted[..count].iter_mut().zip(&force[..count]) {
+            for ((lifted, f), (low, neg)) in
+                out.lifted[..count].iter_mut().zip(&force[..count]).zip(out.min_force.iter_mut().zip(&mut negative))
+            {
                 *lifted |= *f < 0.0;
+                *neg |= *f < 0.0;
+                *low = low.min(*f);
+            }
+        }
+        for (s, &neg) in negative[..count].iter().enumerate() {
+            if neg {
+                out.lifted_points[s] += 1;
+                if out.first_lifted_point[s] == u32::MAX {
+                    out.first_lifted_point[s] = n as u32;
+                }
             }
         }
     };

@@ -80,6 +80,15 @@ pub struct SampleResult {
     /// True if any wheel's contact force went negative (linear contact), or any wheel
     /// separated (unilateral contact).
     pub lifted_off: bool,
+    /// The most negative contact force of any wheel over the run, N (the linear
+    /// contact force G + kt(h − z) + ct(ḣ − ż), negative where a tyre would pull the
+    /// deck; +∞ when no wheel has a contact DOF).
+    pub min_contact_force: f64,
+    /// Time points at which some wheel's linear contact force was negative (× the time
+    /// step: the time in flight).
+    pub lift_off_points: usize,
+    /// The first time a wheel's linear contact force was negative, s (`None`: never).
+    pub first_lift_off_time: Option<f64>,
     /// What the unilateral contact did (`None` with linear contact).
     pub contact: Option<ContactRecord>,
 }
