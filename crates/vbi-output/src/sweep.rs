@@ -16,6 +16,19 @@ pub const PROBE_COLUMNS: [&str; 9] = [
     "max_static_deflection",
 ];
 
+/// The columns of each probe in a covariance sweep's sweep.csv (`<field>_<k>`):
+/// the characteristic impact factor, the impact factor of the mean response
+/// (max_t mean/R_sm − 1), the characteristic moment impact factor, the largest mean and
+/// the largest standard deviation of the deflection (m), and R_sm (m).
+pub const COVARIANCE_PROBE_COLUMNS: [&str; 6] = [
+    "characteristic_impact_factor",
+    "mean_response_impact_factor",
+    "characteristic_moment_impact_factor",
+    "max_mean_deflection",
+    "max_std_deflection",
+    "max_static_deflection",
+];
+
 /// sweep.csv and sweep.md being written, a row per cell.
 #[derive(Debug, Clone)]
 pub struct SweepTable {
@@ -35,9 +48,10 @@ impl SweepTable {
             }
         }
         header.push("lift_off_samples".into());
+        header.push("valid".into());
         let csv = header.join(",") + "\n";
         let markdown = format!(
-            "# Sweep of {}\n\nImpact factor I = R_dm/R_sm − 1 at each probe: Monte Carlo mean ± standard error (std).\n\n| {} | samples | {} | lift-off samples |\n|{}\n",
+            "# Sweep of {}\n\nImpact factor I = R_dm/R_sm − 1 at each probe: Monte Carlo mean ± SE (standard error of the mean) (std). A cell in which more than 5 % of the samples lift off is outside the model's validity (marked).\n\n| {} | samples | {} | lift-off samples |\n|{}\n",
             name,
             axes.join(" | "),
             probes.iter().map(|x| format!("I at x = {x:.2} m")).collect::<Vec<_>>().join(" | "),
@@ -69,8 +83,75 @@ impl SweepTable {
             }
             md_row.push(format!("{:.4} ± {:.4} ({:.4})", s.mean, s.sem, s.std));
         }
+        let valid = vbi::analysis::LiftOffSummary::of_monte_carlo(mc, 0.0).validity().valid;
         row.push(mc.lift_off_samples.to_string());
-        md_row.push(mc.lift_off_samples.to_string());
+        row.push(valid.to_string());
+        md_row.push(if valid {
+            mc.lift_off_samples.to_string()
+        } else {
+            format!("{} (outside the model's validity)", mc.lift_off_samples)
+        });
+        self.csv.push_str(&(row.join(",") + "\n"));
+        self.markdown.push_str(&format!("| {} |\n", md_row.join(" | ")));
+    }
+
+    /// The headers of a sweep whose cells propagate the covariance (`road.analysis =
+    /// "covariance"`): per probe k the columns of [`COVARIANCE_PROBE_COLUMNS`], then
+    /// `min_contact_reliability_index` (smallest mean/std of a contact force) and `valid`.
+    pub fn covariance(name: &str, axes: &[&str], probes: &[f64], characteristic_k: f64) -> Self {
+        let mut header: Vec<String> = axes.iter().map(|a| a.to_string()).collect();
+        for k in 1..=probes.len() {
+            for field in COVARIANCE_PROBE_COLUMNS {
+                header.push(format!("{field}_{k}"));
+            }
+        }
+        header.push("min_contact_reliability_index".into());
+        header.push("valid".into());
+        let csv = header.join(",") + "\n";
+        let markdown = format!(
+            "# Sweep of {}\n\nCovariance propagation (exact mean and covariance, no samples). Characteristic impact \
+             factor (k = {}) at each probe = max_t(mean + k·std)/R_sm − 1, a pointwise envelope, not the \
+             distribution of the maximum.\n\n| {} | {} | min reliability index | valid |\n|{}\n",
+            name,
+            characteristic_k,
+            axes.join(" | "),
+            probes.iter().map(|x| format!("characteristic I at x = {x:.2} m")).collect::<Vec<_>>().join(" | "),
+            "---|".repeat(axes.len() + probes.len() + 2)
+        );
+        Self { csv, markdown }
+    }
+
+    /// Add the row of one covariance cell: its axis values, its result, the probes'
+    /// static references and whether it is within the model's validity.
+    pub fn push_covariance(
+        &mut self,
+        values: &[String],
+        cov: &vbi::analysis::CovarianceResult,
+        references: &[vbi::analysis::StaticReference],
+        valid: bool,
+    ) {
+        let mut row = values.to_vec();
+        let mut md_row = values.to_vec();
+        for (p, r) in references.iter().enumerate() {
+            let max_mean = cov.mean_deflection[p].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let max_std = cov.std_deflection[p].iter().copied().fold(0.0, f64::max);
+            for x in [
+                cov.characteristic_impact_factor[p],
+                vbi::analysis::impact_factor(max_mean, r.max_deflection),
+                cov.characteristic_moment_impact_factor[p],
+                max_mean,
+                max_std,
+                r.max_deflection,
+            ] {
+                row.push(format!("{x:.6e}"));
+            }
+            md_row.push(format!("{:.4}", cov.characteristic_impact_factor[p]));
+        }
+        let beta = cov.min_contact_reliability_index.iter().copied().fold(f64::INFINITY, f64::min);
+        row.push(format!("{beta:.6e}"));
+        row.push(valid.to_string());
+        md_row.push(format!("{beta:.3}"));
+        md_row.push(if valid { "yes".into() } else { "no (lift-off)".into() });
         self.csv.push_str(&(row.join(",") + "\n"));
         self.markdown.push_str(&format!("| {} |\n", md_row.join(" | ")));
     }

@@ -9,6 +9,8 @@ use vbi::simulation::MonteCarloOptions;
 use vbi_output::OutputDir;
 use vbi_output::sweep::SweepTable;
 
+use vbi_scenario::road::{AnalysisMethod, RoadSettings};
+
 use crate::console::{say, say_raw};
 use crate::error::CliError;
 use crate::load::{load_cell, load_source, overrides, read_source};
@@ -29,6 +31,9 @@ pub fn sweep(
     seed: Option<u64>,
     quiet: bool,
 ) -> Result<(), CliError> {
+    if let Some(dir) = out {
+        crate::commands::notes::check_out_dir(dir)?;
+    }
     let source = read_source(arg)?;
     let base = overrides(samples, seed);
     let first = load_source(source.clone(), &base)?;
@@ -54,6 +59,9 @@ pub fn sweep(
     // cells are built or run.
     let dir: PathBuf =
         out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(format!("sweep-{}", sanitize(&first.spec.name))));
+    // Covariance propagation (`road.analysis = "covariance"`) in every cell, or Monte
+    // Carlo in every cell: a grid that mixes them has no one table.
+    let covariance = first.analysis() == Some(AnalysisMethod::Covariance);
     // Validate every cell, and bound the memory of all of them, before building any plan.
     let mut loaded_cells = Vec::with_capacity(cells.len());
     let mut plan_bytes = 0.0;
@@ -62,16 +70,27 @@ pub fn sweep(
         let mut ov = base.clone();
         ov.extend(cell.iter().cloned());
         let loaded = load_cell(source.clone(), &ov)?;
+        if (loaded.analysis() == Some(AnalysisMethod::Covariance)) != covariance {
+            return Err(CliError::input(format!(
+                "the sweep cell {} uses {} but the scenario uses {}: `road.analysis` must be the same in every \
+                 cell (sweep it in two scenarios)",
+                cell.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect::<Vec<_>>().join(", "),
+                if covariance { "Monte Carlo" } else { "covariance propagation" },
+                if covariance { "covariance propagation" } else { "Monte Carlo" },
+            )));
+        }
         crate::commands::limits::check_references(&loaded.model, &probe_references(&loaded.model))?;
         crate::commands::limits::check_plan_size(&loaded)?;
         // Every cell's plan is held until the runs: bound their sum too.
         let (bytes, steps) = crate::commands::limits::plan_estimate(&loaded.model)?;
         plan_bytes += bytes;
         crate::commands::limits::check_sweep_plan_bytes(plan_bytes, cells.len())?;
-        let dofs = loaded.model.vehicle.dof_count() + loaded.model.bridge.mode_count();
-        crate::commands::run::check_size(loaded.spec.samples, steps as usize, dofs)?;
-        let per = crate::commands::limits::sample_bytes(loaded.model.probes.len().max(1), false);
-        sample_bytes = f64::max(sample_bytes, per * loaded.spec.samples as f64);
+        if !covariance {
+            let dofs = loaded.model.vehicle.dof_count() + loaded.model.bridge.mode_count();
+            crate::commands::run::check_size(loaded.spec.samples, steps as usize, dofs)?;
+            let per = crate::commands::limits::sample_bytes(loaded.model.probes.len().max(1), false);
+            sample_bytes = f64::max(sample_bytes, per * loaded.spec.samples as f64);
+        }
         loaded_cells.push(loaded);
     }
     crate::commands::limits::check_memory(
@@ -95,6 +114,9 @@ pub fn sweep(
     }
     plan_bar.finish_and_clear();
     let ready_cells = built;
+    if covariance {
+        return sweep_covariance(&first, &axes, &cells, &ready_cells, output, &source.text);
+    }
     let total: u64 = ready_cells.iter().map(|l| l.spec.samples as u64).sum();
     let bar = progress::bar(total, quiet, "sweep");
     let axis_paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
@@ -134,4 +156,48 @@ pub fn sweep(
 
 fn sanitize(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect()
+}
+
+/// The cells of a covariance sweep: each one's exact mean and covariance (no samples),
+/// the characteristic and mean-response impact factors and the reliability index
+/// against lift-off in sweep.csv and sweep.md.
+fn sweep_covariance(
+    first: &crate::load::Loaded,
+    axes: &[vbi_scenario::SweepAxis],
+    cells: &[Vec<(String, toml::Value)>],
+    ready_cells: &[crate::load::Ready],
+    mut output: OutputDir,
+    source_text: &str,
+) -> Result<(), CliError> {
+    let axis_paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
+    let k = match &first.spec.road {
+        RoadSettings::Random(settings) => settings.characteristic_k,
+        _ => f64::NAN,
+    };
+    let mut table = SweepTable::covariance(&first.spec.name, &axis_paths, &first.model.probes, k);
+    for (cell, ready) in cells.iter().zip(ready_cells) {
+        let RoadSettings::Random(settings) = &ready.spec.road else {
+            return Err(CliError::input("covariance analysis needs a random road: add a [road] table with a class"));
+        };
+        let cov_settings = vbi::analysis::CovarianceSettings {
+            characteristic_k: settings.characteristic_k,
+            pade_order: settings.pade_order,
+        };
+        let cov = ready.simulation.covariance(&cov_settings).map_err(|e| {
+            CliError::input(format!(
+                "the sweep cell {}: road.analysis = \"covariance\": {e}",
+                cell.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect::<Vec<_>>().join(", ")
+            ))
+        })?;
+        let valid = vbi::analysis::covariance_validity(&cov.min_contact_reliability_index).valid;
+        let values: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
+        table.push_covariance(&values, &cov, ready.simulation.references(), valid);
+    }
+    say_raw!("{}", table.markdown());
+    let dir = output.target().to_path_buf();
+    output.write("sweep.csv", table.csv().as_bytes())?;
+    output.write("sweep.md", table.markdown().as_bytes())?;
+    output.publish(Some(source_text), first.facts.seed)?;
+    say!("wrote {}", dir.display());
+    Ok(())
 }
