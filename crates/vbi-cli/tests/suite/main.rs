@@ -8,6 +8,7 @@ mod cli_info;
 mod cli_run;
 mod concurrent_output;
 mod determinism;
+mod engineer_view;
 mod kill;
 mod output_transaction;
 mod progress;
