@@ -57,18 +57,20 @@ pub fn print_codes(simulation: &Simulation) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `--out` must be a directory, or a path that can become one: an existing file (or a
-/// file among its parents) is bad input (exit 2), named, before any work.
+/// `--out` must be a directory, or a path that can become one: an existing regular
+/// file (or one among its parents) is bad input (exit 2), named, before any work. Other
+/// kinds (a device, a dangling link, a link loop) are left to `OutputDir`'s own check
+/// (exit 1, naming what the path is).
 pub fn check_out_dir(dir: &Path) -> Result<(), CliError> {
     for p in dir.ancestors().filter(|p| !p.as_os_str().is_empty()) {
-        if let Ok(m) = std::fs::metadata(p) {
-            if m.is_dir() {
+        if let Ok(m) = std::fs::symlink_metadata(p) {
+            if !m.is_file() {
                 return Ok(());
             }
             let what = if p == dir {
-                "it is an existing file, not a directory".to_string()
+                "it is an existing file (a regular file), not a directory".to_string()
             } else {
-                format!("`{}` is an existing file, not a directory", p.display())
+                format!("`{}` is an existing file (a regular file), not a directory", p.display())
             };
             return Err(CliError::input(format!(
                 "--out `{}`: {what}; --out takes a directory (created if missing), e.g. --out results/",

@@ -269,7 +269,7 @@ fn print_monte_carlo(mc: &MonteCarloResult, lift: &LiftOffSummary, validity: &Va
         let s = &p.impact_factor;
         let r = &p.max_dynamic_deflection;
         say!(
-            "probe x = {:.3} m: R_sm = {:.4} mm, R_dm = {:.4} ± {:.4} mm; I = {:.4} ± {:.4}{}, std {:.4}, p05–p95 of the samples [{:.4}, {:.4}]; moment I = {:.4} ± {:.4}",
+            "probe x = {:.3} m: R_sm = {:.4} mm, R_dm = {:.4} ± {:.4} mm; I = {:.4} ± {:.4}{}, std {:.4}, p05–p95 [{:.4}, {:.4}] of the samples; moment I = {:.4} ± {:.4}",
             p.position,
             p.reference.max_deflection * 1e3,
             r.mean * 1e3,

@@ -319,16 +319,21 @@ fn size_limits_refuse_up_front() {
     assert!(flat(&stderr(&r)).contains("10201 cells"), "{}", stderr(&r));
 }
 
-/// Run-time failures exit with code 1: the output cannot be written (the --out path is
-/// a regular file, or its directory does not exist).
+/// Run-time failures exit with code 1: the output cannot be written (its directory does
+/// not exist). A --out path that is a regular file is bad input (exit 2, issue 15: it
+/// was "I/O error: File exists (os error 17)" and exit 1), naming the path.
 #[test]
 fn unwritable_output_exits_1() {
     let dir = TempDir::new("unwritable");
     let file = dir.join("a-file");
     std::fs::write(&file, "x").unwrap();
     let r = run(vbi().args(["run", "example1_smooth", "--out"]).arg(&file));
-    assert_code(&r, 1);
-    assert!(stderr(&r).starts_with("error: I/O error"), "{}", stderr(&r));
+    assert_code(&r, 2);
+    assert!(
+        flat(&stderr(&r)).contains(&format!("--out `{}`: it is an existing file", file.display())),
+        "{}",
+        stderr(&r)
+    );
     assert!(!stderr(&r).contains("panicked"));
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
     let r = run(vbi().args(["road", "--class", "B", "--length", "10", "--out"]).arg(dir.join("no/such/dir/p.csv")));
@@ -451,7 +456,6 @@ fn output_path_is_checked_before_the_computation() {
     let looping = dir.join("loop");
     std::os::unix::fs::symlink(&looping, &looping).unwrap();
     for (out, what) in [
-        (file.clone(), "it is a regular file"),
         (dangling.clone(), "it is a dangling symbolic link"),
         (looping.clone(), "it is a symbolic link loop"),
         (PathBuf::from("/dev/null"), "it is a character device"),
@@ -467,6 +471,15 @@ fn output_path_is_checked_before_the_computation() {
         assert!(err.contains(what), "{what}: {err}");
         assert!(stdout(&o).is_empty(), "{what}: the run started: {}", stdout(&o));
     }
+    // A regular file is bad input (exit 2, issue 15), refused as early.
+    let o = run_with_watchdog(
+        vbi().args(["run", "example1", "--samples", "2000000", "--quiet", "--out"]).arg(&file),
+        60,
+        "a regular file",
+    );
+    assert_code(&o, 2);
+    assert!(flat(&stderr(&o)).contains("it is an existing file (a regular file)"), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty());
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
     assert!(std::fs::symlink_metadata(&dangling).unwrap().file_type().is_symlink());
     assert!(!dir.join("nowhere").exists());

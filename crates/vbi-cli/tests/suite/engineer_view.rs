@@ -8,7 +8,10 @@ use crate::common::*;
 /// mu = 150 kg, as in the core's lift-off tests) on road `class`.
 fn quarter_car_on(class: &str) -> String {
     example1_text()
-        .replace("model = \"truck-5dof\"           # the paper's truck (model notes §3)", "model = \"quarter-car\"\nparameters = { ms = 1000.0, mu = 150.0 }")
+        .replace(
+            "model = \"truck-5dof\"           # the paper's truck (model notes §3)",
+            "model = \"quarter-car\"\nparameters = { ms = 1000.0, mu = 150.0 }",
+        )
         .replace("class = \"average\"", &format!("class = \"{class}\""))
 }
 
@@ -103,7 +106,9 @@ fn iso_spectrum_with_time_domain_input_reports_the_realized_rms() {
     assert!(road["rms_roughness_realized_of"].as_str().unwrap().contains("n_c = n_min"));
     // A shaped spectrum realizes itself: one line, labelled.
     let o = run(vbi().args(["check", "example1"]));
-    assert!(stdout(&o).contains("RMS roughness 9.560 mm of the spectrum named (paper convention: 3.425 mm), as realized by the inputs"));
+    assert!(stdout(&o).contains(
+        "RMS roughness 9.560 mm of the spectrum named (paper convention: 3.425 mm), as realized by the inputs"
+    ));
 }
 
 /// Sweeps honour `analysis = "covariance"`. Regression: they warned that samples are
@@ -195,11 +200,17 @@ fn out_on_an_existing_file_is_bad_input_naming_it() {
         let o = run(vbi().current_dir(root()).args(&args).arg("--out").arg(&file));
         assert_code(&o, 2);
         let err = flat(&stderr(&o));
-        assert!(err.contains(&format!("--out `{}`: it is an existing file, not a directory", file.display())), "{err}");
+        assert!(
+            err.contains(&format!(
+                "--out `{}`: it is an existing file (a regular file), not a directory",
+                file.display()
+            )),
+            "{err}"
+        );
     }
     let o = run(vbi().args(["run", "example1", "--samples", "2", "--out"]).arg(file.join("sub")));
     assert_code(&o, 2);
-    assert!(flat(&stderr(&o)).contains("is an existing file, not a directory"));
+    assert!(flat(&stderr(&o)).contains("is an existing file (a regular file), not a directory"));
 }
 
 /// `vbi run` on a scenario with a [sweep] table. Regression: it quietly ran the base
@@ -268,10 +279,16 @@ fn design_codes_beside_the_impact_factor() {
     let o = run(vbi().args(["run", "example1", "--samples", "2", "--quiet", "--out"]).arg(&out));
     assert_code(&o, 0);
     let text = stdout(&o);
-    assert!(text.contains("AASHTO LRFD IM = 0.33 (0.15 fatigue); JTG D60-2015 μ = 0.0500; CSA S6 (CHBDC) DLA = 0.30"), "{text}");
+    assert!(
+        text.contains("AASHTO LRFD IM = 0.33 (0.15 fatigue); JTG D60-2015 μ = 0.0500; CSA S6 (CHBDC) DLA = 0.30"),
+        "{text}"
+    );
     assert!(text.contains("design codes define their allowances differently"), "{text}");
     let c = &json(&out.join("summary.json"))["code_impact_factors"];
-    assert_eq!((c["aashto_lrfd"].as_f64(), c["jtg_d60_2015"].as_f64(), c["chbdc"].as_f64()), (Some(0.33), Some(0.05), Some(0.30)));
+    assert_eq!(
+        (c["aashto_lrfd"].as_f64(), c["jtg_d60_2015"].as_f64(), c["chbdc"].as_f64()),
+        (Some(0.33), Some(0.05), Some(0.30))
+    );
     assert_eq!(c["axles"], 2);
 }
 

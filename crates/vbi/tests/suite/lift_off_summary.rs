@@ -34,7 +34,11 @@ fn per_sample_lift_off_matches_the_single_sample_recorder() {
         assert_eq!(s.first_lift_off_time.is_some(), !once.lift_off.is_empty(), "sample {}", s.index);
         if let Some(e) = once.lift_off.first() {
             lifted += 1;
-            assert!((s.min_contact_force - e.min_force).abs() < 1e-6 * e.min_force.abs().max(1.0), "sample {}", s.index);
+            assert!(
+                (s.min_contact_force - e.min_force).abs() < 1e-6 * e.min_force.abs().max(1.0),
+                "sample {}",
+                s.index
+            );
             assert_eq!(s.first_lift_off_time, Some(e.first_time), "sample {}", s.index);
             assert_eq!(s.lift_off_points, e.steps, "sample {}", s.index);
         } else {
