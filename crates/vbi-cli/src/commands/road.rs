@@ -159,7 +159,14 @@ fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
     write_atomic(&args.out, text.as_bytes())?;
     say!("road: {}", loaded.facts.description);
     if let Some(rms) = loaded.facts.rms {
-        say!("theoretical RMS {:.4} mm, seed {}", rms * 1e3, loaded.facts.seed.unwrap_or(0));
+        let realized = loaded.facts.rms_realized.unwrap_or(rms);
+        say!(
+            "theoretical RMS {:.4} mm of the inputs realized ({}); {:.4} mm of the spectrum named; seed {}",
+            realized * 1e3,
+            loaded.facts.realized_spectrum.as_deref().unwrap_or(""),
+            rms * 1e3,
+            loaded.facts.seed.unwrap_or(0)
+        );
     }
     say!("wheel inputs of sample 0: {points} time points × {nw} wheels (wheel 1 = front axle), m, positive up");
     say!("wrote {}", args.out.display());

@@ -104,6 +104,10 @@ fn iso_spectrum_with_time_domain_input_reports_the_realized_rms() {
     assert!((road["rms_roughness"].as_f64().unwrap() - 3.806e-3).abs() < 5e-7, "{road}");
     assert!((road["rms_roughness_realized"].as_f64().unwrap() - 4.780e-3).abs() < 5e-7, "{road}");
     assert!(road["rms_roughness_realized_of"].as_str().unwrap().contains("n_c = n_min"));
+    // `vbi road --wheel-inputs` gives the realized RMS first.
+    let o = run(vbi().args(["road", "--wheel-inputs"]).arg(&scenario).arg("--out").arg(dir.join("wi.csv")));
+    assert_code(&o, 0);
+    assert!(stdout(&o).contains("theoretical RMS 4.7800 mm of the inputs realized"), "{}", stdout(&o));
     // A shaped spectrum realizes itself: one line, labelled.
     let o = run(vbi().args(["check", "example1"]));
     assert!(stdout(&o).contains(
