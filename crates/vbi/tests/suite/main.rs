@@ -26,6 +26,7 @@ mod monte_carlo_engine;
 mod monte_carlo_statistics;
 mod motion_laws;
 mod motion_run_duration;
+mod plausibility;
 mod realized_roughness;
 mod road_inputs;
 mod road_profile;
