@@ -42,6 +42,13 @@ struct BlockOutput {
     max_moment: Vec<f64>,
     min_moment: Vec<f64>,
     lifted: Vec<bool>,
+    /// Per lane: the most negative contact force of any wheel over the run, N (the
+    /// linear contact force G + kt(h − z) + ct(ḣ − ż)).
+    min_force: Vec<f64>,
+    /// Per lane: time points at which some wheel's contact force was negative.
+    lifted_points: Vec<u32>,
+    /// Per lane: the first such time point (`u32::MAX`: none).
+    first_lifted_point: Vec<u32>,
     /// Per time point and probe: block mean and sum of squared deviations.
     env_mean: Vec<f64>,
     env_m2: Vec<f64>,
@@ -86,7 +93,7 @@ pub fn run_monte_carlo_cancellable(
     let mut reducer = Reducer::new(plan, references, samples);
     engine.run_blocks(0..samples.div_ceil(BLOCK), samples, progress, cancel, |outputs| {
         for out in outputs {
-            reducer.add(references, out.samples(references), &out.partial());
+            reducer.add(references, out.samples(references, &plan.schedule.times), &out.partial());
         }
     })?;
     Ok(reducer.finish(references, engine.contact_maps()))
@@ -171,7 +178,7 @@ pub fn run_monte_carlo_part(
     let mut blocks = Vec::new();
     engine.run_blocks(range.start / BLOCK..range.end.div_ceil(BLOCK), samples, progress, cancel, |outputs| {
         for out in outputs {
-            per_sample.extend(out.samples(references));
+            per_sample.extend(out.samples(references, &plan.schedule.times));
             blocks.push(out.partial());
         }
     })?;
@@ -305,7 +312,8 @@ impl<'a> Engine<'a> {
 
 impl BlockOutput {
     /// The block's per-sample results.
-    fn samples(&self, references: &[StaticReference]) -> Vec<SampleResult> {
+    /// The block's per-sample results; `times` are the plan's time points, s.
+    fn samples(&self, references: &[StaticReference], times: &[f64]) -> Vec<SampleResult> {
         (0..self.count)
             .map(|s| {
                 let np = references.len();
@@ -326,6 +334,10 @@ impl BlockOutput {
                     impact_factor: ifs,
                     moment_impact_factor: mifs,
                     lifted_off: self.lifted[s],
+                    min_contact_force: self.min_force[s],
+                    lift_off_points: self.lifted_points[s] as usize,
+                    first_lift_off_time: (self.first_lifted_point[s] != u32::MAX)
+                        .then(|| times[self.first_lifted_point[s] as usize]),
                     contact: self.contact.get(s).cloned(),
                 }
             })
@@ -563,6 +575,9 @@ fn run_block(
         max_moment: vec![f64::NEG_INFINITY; np * B],
         min_moment: vec![f64::INFINITY; np * B],
         lifted: vec![false; B],
+        min_force: vec![f64::INFINITY; B],
+        lifted_points: vec![0; B],
+        first_lifted_point: vec![u32::MAX; B],
         env_mean: vec![0.0; points * np],
         env_m2: vec![0.0; points * np],
         non_finite: false,
@@ -622,6 +637,7 @@ fn run_block(
             out.env_m2[n * np + p] = lane_sum(&squares[..count]);
         }
         // Contact forces: P = G + kt (h − z) + ct (ḣ − ż).
+        let mut negative = [false; B];
         for j in 0..nw {
             let Some(dof) = plan.wheel_dof[j] else { continue };
             let contact = &plan.contacts[n][j];
@@ -645,8 +661,20 @@ fn run_block(
                     }
                 }
             }
-            for (lifted, f) in out.lifted[..count].iter_mut().zip(&force[..count]) {
+            for ((lifted, f), (low, neg)) in
+                out.lifted[..count].iter_mut().zip(&force[..count]).zip(out.min_force.iter_mut().zip(&mut negative))
+            {
                 *lifted |= *f < 0.0;
+                *neg |= *f < 0.0;
+                *low = low.min(*f);
+            }
+        }
+        for (s, &neg) in negative[..count].iter().enumerate() {
+            if neg {
+                out.lifted_points[s] += 1;
+                if out.first_lifted_point[s] == u32::MAX {
+                    out.first_lifted_point[s] = n as u32;
+                }
             }
         }
     };
