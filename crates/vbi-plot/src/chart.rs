@@ -14,6 +14,40 @@ pub enum LineStyle {
     Markers,
     /// A line through the points with a marker at each (for a few computed points, e.g. a sweep).
     LineMarkers,
+    /// A dashed line with a marker at each point.
+    DashedMarkers,
+    /// A dotted line with a marker at each point.
+    DottedMarkers,
+}
+
+impl LineStyle {
+    /// True for the styles that draw a marker at each point.
+    pub fn has_markers(self) -> bool {
+        matches!(
+            self,
+            LineStyle::Markers | LineStyle::LineMarkers | LineStyle::DashedMarkers | LineStyle::DottedMarkers
+        )
+    }
+
+    /// The same kind of marks with a dash pattern: `dash` 0 keeps the style, 1 dashes it, 2 dots it
+    /// (for more curves than [`PALETTE`] has colours).
+    pub fn with_dash(self, dash: usize) -> LineStyle {
+        let markers = self.has_markers();
+        match (dash % 3, markers) {
+            (0, _) => self,
+            (1, false) => LineStyle::Dashed,
+            (1, true) => LineStyle::DashedMarkers,
+            (_, false) => LineStyle::Dotted,
+            (_, true) => LineStyle::DottedMarkers,
+        }
+    }
+}
+
+/// The colour and style of curve `n` of a family of curves of one base style: the [`PALETTE`]'s
+/// eight colours first, then the same colours dashed, then dotted, so that no two curves of a
+/// chart look alike up to 24 curves.
+pub fn curve_look(n: usize, base: LineStyle) -> (usize, LineStyle) {
+    (n % PALETTE.len(), base.with_dash(n / PALETTE.len()))
 }
 
 /// One curve: `y` against `x`. Points where either value is not finite are skipped and break the line.

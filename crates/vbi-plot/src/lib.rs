@@ -22,7 +22,7 @@ mod report;
 mod table;
 mod ticks;
 
-pub use chart::{Band, Chart, LineStyle, PALETTE, Series, palette_color};
+pub use chart::{Band, Chart, LineStyle, PALETTE, Series, curve_look, palette_color};
 pub use error::PlotError;
 pub use fsio::{write_atomic, write_chart_files};
 pub use render::{render_grid_png, render_grid_svg, render_png, render_svg};

@@ -1,19 +1,75 @@
 //! Tick positions on the 1-2-5 rule and number formatting without floating-point noise.
 
 /// Tick values for the range `[lo, hi]` with about `target` intervals, on the 1-2-5 rule, and the
-/// step between them. Ticks are exact multiples of the step (k·step, so 0 is a tick when in range).
-/// A degenerate or non-finite range gives no ticks and step 0.
+/// step between them. Of the 1-2-5 steps near span/target, the one whose number of ticks inside
+/// the range is closest to `target + 1` wins (on a tie, the larger step): the smallest step that is
+/// at least span/target could leave as few as two ticks (−17…35 with a target of 5 gave 0 and 20).
+/// Ticks are exact multiples of the step (k·step, so 0 is a tick when in range). A degenerate or
+/// non-finite range gives no ticks and step 0.
 pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
     let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, lo) };
     let span = hi - lo;
     if !(span.is_finite() && span > 0.0) {
         return (Vec::new(), 0.0);
     }
-    let step = nice_step(span / target.max(1) as f64);
-    let first = (lo / step - 1e-9).ceil() as i64;
-    let last = (hi / step + 1e-9).floor() as i64;
-    let ticks = (first..=last).map(|k| k as f64 * step).collect();
+    let target = target.max(1);
+    let wanted = target as i64 + 1;
+    let base = nice_step(span / target as f64);
+    // The candidates: the step at least span/target, and the 1-2-5 steps just below and above it.
+    let mut best: Option<(i64, f64)> = None;
+    for step in [smaller_step(smaller_step(base)), smaller_step(base), base, larger_step(base)] {
+        let n = tick_range(lo, hi, step).map(|(a, b)| b - a + 1).unwrap_or(0);
+        let better = match best {
+            None => true,
+            Some((m, s)) => {
+                let (d, e) = ((n - wanted).abs(), (m - wanted).abs());
+                d < e || (d == e && step > s)
+            }
+        };
+        if better {
+            best = Some((n, step));
+        }
+    }
+    let step = best.map(|b| b.1).unwrap_or(base);
+    let ticks = match tick_range(lo, hi, step) {
+        Some((first, last)) => (first..=last).map(|k| k as f64 * step).collect(),
+        None => Vec::new(),
+    };
     (ticks, step)
+}
+
+/// The first and last multiple k of `step` with k·step in [lo, hi] (a tolerance of 1e-9 step).
+fn tick_range(lo: f64, hi: f64, step: f64) -> Option<(i64, i64)> {
+    let first = (lo / step - 1e-9).ceil();
+    let last = (hi / step + 1e-9).floor();
+    (first.is_finite() && last.is_finite() && first <= last && last - first < 1e6)
+        .then_some((first as i64, last as i64))
+}
+
+/// The 1-2-5 step below `step` (itself a 1-2-5 step).
+fn smaller_step(step: f64) -> f64 {
+    let magnitude = 10f64.powf((step.log10() + 1e-9).floor());
+    let factor = (step / magnitude).round();
+    if factor >= 5.0 {
+        2.0 * magnitude
+    } else if factor >= 2.0 {
+        magnitude
+    } else {
+        0.5 * magnitude
+    }
+}
+
+/// The 1-2-5 step above `step` (itself a 1-2-5 step).
+fn larger_step(step: f64) -> f64 {
+    let magnitude = 10f64.powf((step.log10() + 1e-9).floor());
+    let factor = (step / magnitude).round();
+    if factor >= 5.0 {
+        10.0 * magnitude
+    } else if factor >= 2.0 {
+        5.0 * magnitude
+    } else {
+        2.0 * magnitude
+    }
 }
 
 /// The smallest of 1, 2, 5 × 10ᵏ that is at least `raw`.
@@ -115,6 +171,41 @@ mod tests {
         // Same significant digits on one axis: 5e6 next to 1.0e7 reads as 5.0e6.
         assert_eq!(format_tick(5e6, 5e6, 1e7), "5.0e6");
         assert_eq!(format_tick(1e7, 5e6, 1e7), "1.0e7");
+    }
+
+    /// Issue 15: Fig. 2(a, b) labelled only 0 and 20 on a y axis of −17…35 mm.
+    #[test]
+    fn issue_15_a_y_axis_of_minus_17_to_35_gets_five_to_eight_labels() {
+        let (ticks, step) = nice_ticks(-17.0, 35.0, 6);
+        assert_eq!(step, 10.0);
+        assert_eq!(ticks, [-10.0, 0.0, 10.0, 20.0, 30.0]);
+    }
+
+    /// Over ranges of every size and offset, a target of 6 intervals gives 3 to 10 ticks, and
+    /// 5 to 8 in nearly every case (consecutive 1-2-5 steps are up to 2.5× apart, so a range can
+    /// fall between 3 and 10 ticks with nothing in between).
+    #[test]
+    fn tick_counts_stay_near_the_target() {
+        let mut within = 0;
+        let mut total = 0;
+        for e in -4..=6 {
+            for m in 1..=99 {
+                for offset in [0.0, 0.13, 0.5, 0.77] {
+                    let span = m as f64 / 10.0 * 10f64.powi(e);
+                    let lo = -offset * span;
+                    let (ticks, step) = nice_ticks(lo, lo + span, 6);
+                    assert!(
+                        (3..=10).contains(&ticks.len()),
+                        "{} ticks (step {step}) on [{lo}, {}]",
+                        ticks.len(),
+                        lo + span
+                    );
+                    within += usize::from((5..=8).contains(&ticks.len()));
+                    total += 1;
+                }
+            }
+        }
+        assert!(within as f64 >= 0.85 * total as f64, "{within} of {total} axes have 5–8 ticks");
     }
 
     #[test]

@@ -6,11 +6,26 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::geometry::{Prepared, TickedAxis};
-use super::legend::draw_legend;
+use super::legend::{PxRect, draw_legend};
 use super::{AXIS, AXIS_LABEL_SIZE, FAMILY, GRID, NOTE, NOTE_SIZE, TEXT, TICK_SIZE, TITLE_SIZE, render_err};
 use crate::chart::{Chart, LineStyle};
 use crate::error::PlotError;
 use crate::ticks::format_tick;
+
+/// Margins of a chart in its cell, px at scale 1.
+pub(super) const MARGIN_TOP: u32 = 12;
+pub(super) const MARGIN_BOTTOM: u32 = 8;
+pub(super) const MARGIN_LEFT: u32 = 12;
+pub(super) const MARGIN_RIGHT: u32 = 28;
+/// Opacity of a band's fill.
+pub(super) const BAND_OPACITY: f64 = 0.22;
+
+/// Where the plot and its legend were drawn in the cell, px at scale 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Drawn {
+    pub(crate) plot: PxRect,
+    pub(crate) legend: Option<PxRect>,
+}
 
 /// The chart's coordinate system, as plotters builds it.
 pub(super) type Axes<'a, DB> = ChartContext<'a, DB, Cartesian2d<TickedAxis, TickedAxis>>;
@@ -27,7 +42,7 @@ pub(super) fn draw_chart<DB: DrawingBackend>(
     chart: &Chart,
     prep: &Prepared,
     scale: u32,
-) -> Result<(), PlotError> {
+) -> Result<Drawn, PlotError> {
     // Every length below is in output pixels times `scale` (2 when a PNG is supersampled).
     let k = scale.max(1);
     let kf = k as f64;
@@ -47,24 +62,16 @@ pub(super) fn draw_chart<DB: DrawingBackend>(
     };
     let y_text = |v: &f64| format_tick(*v, prep.y_step, y_magnitude);
 
-    // Room for the y tick labels: the widest label as the embedded font measures it.
-    let tick_font = font(TICK_SIZE * kf);
-    let widest = prep
-        .y_ticks
-        .iter()
-        .map(|v| area.estimate_text_size(&y_text(v), &tick_font).map(|(w, _)| w).unwrap_or(0))
-        .max()
-        .unwrap_or(0);
-    let y_area = widest + 16 * k + if chart.y_label.is_empty() { 0 } else { (AXIS_LABEL_SIZE as u32 + 8) * k };
-    let x_area =
-        (TICK_SIZE as u32 + 12) * k + if chart.x_label.is_empty() { 0 } else { (AXIS_LABEL_SIZE as u32 + 4) * k };
-
     let mut builder = ChartBuilder::on(area);
-    builder.margin_top(12 * k).margin_bottom(8 * k).margin_left(12 * k).margin_right(28 * k);
+    builder
+        .margin_top(MARGIN_TOP * k)
+        .margin_bottom((MARGIN_BOTTOM + prep.frame.reserve) * k)
+        .margin_left(MARGIN_LEFT * k)
+        .margin_right(MARGIN_RIGHT * k);
     if !chart.title.is_empty() {
         builder.caption(&chart.title, font(TITLE_SIZE * kf));
     }
-    builder.x_label_area_size(x_area).y_label_area_size(y_area);
+    builder.x_label_area_size(prep.frame.x_area * k).y_label_area_size(prep.frame.y_area * k);
     let x_spec = TickedAxis { from: prep.x.0, to: prep.x.1, ticks: prep.x_ticks.clone() };
     let (from, to) = if chart.invert_y { (prep.y.1, prep.y.0) } else { (prep.y.0, prep.y.1) };
     let y_spec = TickedAxis { from, to, ticks: prep.y_ticks.clone() };
@@ -88,14 +95,27 @@ pub(super) fn draw_chart<DB: DrawingBackend>(
 
     draw_data(&mut ctx, prep, k)?;
 
-    if prep.legend_entries > 0 && !prep.empty {
-        draw_legend(&mut ctx, prep, k)?;
+    // The frame as drawn, relative to the cell, at scale 1.
+    let (xs, ys) = ctx.plotting_area().get_pixel_range();
+    let (bx, by) = area.get_base_pixel();
+    let plot = PxRect {
+        x0: (xs.start - bx) as f64 / kf,
+        y0: (ys.start - by) as f64 / kf,
+        x1: (xs.end - bx) as f64 / kf,
+        y1: (ys.end - by) as f64 / kf,
+    };
+    let (w, h) = area.dim_in_pixel();
+    let mut legend_rect = None;
+    if let Some(legend) = &prep.legend {
+        let rect = legend.rect(plot, (w as f64 / kf, h as f64 / kf));
+        draw_legend(area, legend, rect, k)?;
+        legend_rect = Some(rect);
     }
 
     if prep.empty {
         draw_note(&ctx, prep, k)?;
     }
-    Ok(())
+    Ok(Drawn { plot, legend: legend_rect })
 }
 
 /// Draws the bands, then the series' lines and markers. Lengths are in output pixels
@@ -103,8 +123,21 @@ pub(super) fn draw_chart<DB: DrawingBackend>(
 fn draw_data<'a, DB: DrawingBackend + 'a>(ctx: &mut Axes<'a, DB>, prep: &Prepared, k: u32) -> Result<(), PlotError> {
     let ki = k as i32;
     for band in &prep.bands {
-        let fill = band.color.mix(0.22).filled();
+        let fill = band.color.mix(BAND_OPACITY).filled();
         ctx.draw_series(band.polygons.iter().map(|p| Polygon::new(p.clone(), fill))).map_err(render_err)?;
+    }
+    // Each band's outline, over all fills: where bands overlap, each edge stays visible in
+    // its own colour.
+    for band in &prep.bands {
+        let edge = band.color.mix(0.75).stroke_width(k);
+        ctx.draw_series(band.polygons.iter().map(|p| {
+            let mut closed = p.clone();
+            if let Some(&first) = p.first() {
+                closed.push(first);
+            }
+            PathElement::new(closed, edge)
+        }))
+        .map_err(render_err)?;
     }
     for s in &prep.series {
         let line = s.color.stroke_width(2 * k);
@@ -113,13 +146,13 @@ fn draw_data<'a, DB: DrawingBackend + 'a>(ctx: &mut Axes<'a, DB>, prep: &Prepare
                 ctx.draw_series(s.segments.iter().map(|seg| PathElement::new(seg.clone(), line)))
                     .map_err(render_err)?;
             }
-            LineStyle::Dashed => {
+            LineStyle::Dashed | LineStyle::DashedMarkers => {
                 for seg in &s.segments {
                     ctx.draw_series(DashedLineSeries::new(seg.iter().copied(), 10 * ki, 6 * ki, line))
                         .map_err(render_err)?;
                 }
             }
-            LineStyle::Dotted => {
+            LineStyle::Dotted | LineStyle::DottedMarkers => {
                 for seg in &s.segments {
                     ctx.draw_series(DashedLineSeries::new(seg.iter().copied(), 2 * ki, 4 * ki, line))
                         .map_err(render_err)?;
@@ -127,7 +160,7 @@ fn draw_data<'a, DB: DrawingBackend + 'a>(ctx: &mut Axes<'a, DB>, prep: &Prepare
             }
             LineStyle::Markers => {}
         }
-        if matches!(s.style, LineStyle::Markers | LineStyle::LineMarkers) {
+        if s.style.has_markers() {
             let fill = s.color.filled();
             ctx.draw_series(s.markers.iter().map(|&p| Circle::new(p, 4 * ki, fill))).map_err(render_err)?;
         }

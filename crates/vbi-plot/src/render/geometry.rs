@@ -4,10 +4,12 @@
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::prelude::*;
 
-use super::legend::{LegendRoom, place_legend};
+use super::draw::{MARGIN_BOTTOM, MARGIN_LEFT, MARGIN_RIGHT, MARGIN_TOP, font};
+use super::legend::{self, CLEARANCE, INSET, Ink, LegendLayout, Placement, PxRect};
+use super::{AXIS_LABEL_SIZE, TICK_SIZE, TITLE_SIZE};
 use crate::chart::{Chart, LineStyle, palette_color};
 use crate::error::PlotError;
-use crate::ticks::nice_ticks;
+use crate::ticks::{format_tick, nice_ticks};
 
 /// A polyline or polygon in data coordinates.
 pub(super) type Points = Vec<(f64, f64)>;
@@ -41,8 +43,78 @@ pub(super) struct Prepared {
     pub(super) series: Vec<PreparedSeries>,
     pub(super) bands: Vec<PreparedBand>,
     pub(super) empty: bool,
-    pub(super) legend: SeriesLabelPosition,
-    pub(super) legend_entries: usize,
+    /// The legend, when the chart has labelled data.
+    pub(super) legend: Option<LegendLayout>,
+    /// The plot's frame and the room around it, at scale 1.
+    pub(super) frame: Frame,
+    /// Pixels the cell grows by, at its bottom, to hold a legend below the plot (0 for a legend
+    /// inside the plot): the plot keeps the size it has without a legend.
+    pub(super) grow: u32,
+}
+
+/// Where the plot sits in its cell, at scale 1 (px): the frame that plotters will draw, the
+/// label areas and the room kept below the x axis for a legend.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Frame {
+    pub(crate) plot: PxRect,
+    pub(crate) x_area: u32,
+    pub(crate) y_area: u32,
+    pub(crate) reserve: u32,
+}
+
+/// The frame of `chart` in a cell of `cell` px with these y ticks and `reserve` px kept below
+/// the x axis label: the same arithmetic as plotters' `ChartBuilder` (margins, a caption of
+/// text height + 2·min(height/2, 5), the label areas).
+fn frame(chart: &Chart, cell: (u32, u32), y: (f64, f64), y_ticks: &[f64], y_step: f64, reserve: u32) -> Frame {
+    let tick_font = font(TICK_SIZE);
+    let magnitude = y.0.abs().max(y.1.abs());
+    let widest = y_ticks
+        .iter()
+        .map(|v| tick_font.font.box_size(&format_tick(*v, y_step, magnitude)).map(|(w, _)| w).unwrap_or(0))
+        .max()
+        .unwrap_or(0);
+    let y_area = widest + 16 + if chart.y_label.is_empty() { 0 } else { AXIS_LABEL_SIZE as u32 + 8 };
+    let x_area = (TICK_SIZE as u32 + 12) + if chart.x_label.is_empty() { 0 } else { AXIS_LABEL_SIZE as u32 + 4 };
+    let title = if chart.title.is_empty() {
+        0
+    } else {
+        let h = font(TITLE_SIZE).font.box_size(&chart.title).map(|(_, h)| h).unwrap_or(TITLE_SIZE as u32);
+        h + 2 * (h / 2).min(5)
+    };
+    let plot = PxRect {
+        x0: (MARGIN_LEFT + y_area) as f64,
+        y0: (MARGIN_TOP + title) as f64,
+        x1: cell.0.saturating_sub(MARGIN_RIGHT) as f64,
+        y1: cell.1.saturating_sub(MARGIN_BOTTOM + reserve + x_area) as f64,
+    };
+    Frame { plot, x_area, y_area, reserve }
+}
+
+/// A data point in pixels of the cell, for a plot frame and the axes' ranges.
+pub(crate) fn to_px(p: (f64, f64), x: (f64, f64), y: (f64, f64), plot: PxRect, invert_y: bool) -> (f64, f64) {
+    let u = (p.0 - x.0) / (x.1 - x.0);
+    let mut v = (p.1 - y.0) / (y.1 - y.0);
+    if invert_y {
+        v = 1.0 - v;
+    }
+    (plot.x0 + u * plot.width(), plot.y1 - v * plot.height())
+}
+
+/// The ink of the series and bands in pixels.
+pub(crate) fn ink(
+    series: &[PreparedSeries],
+    bands: &[PreparedBand],
+    x: (f64, f64),
+    y: (f64, f64),
+    plot: PxRect,
+    invert_y: bool,
+) -> Ink {
+    let map = |pts: &Points| pts.iter().map(|&p| to_px(p, x, y, plot, invert_y)).collect::<Points>();
+    Ink {
+        segments: series.iter().flat_map(|s| s.segments.iter().map(map)).collect(),
+        markers: series.iter().flat_map(|s| map(&s.markers)).collect(),
+        polygons: bands.iter().flat_map(|b| b.polygons.iter().map(map)).collect(),
+    }
 }
 
 pub(super) fn rgb((r, g, b): (u8, u8, u8)) -> RGBColor {
@@ -92,7 +164,7 @@ pub(super) fn prepare(chart: &Chart, cell: (u32, u32)) -> Result<Prepared, PlotE
     let mut ys = Extent::default();
     let mut markers_present = false;
     for s in &chart.series {
-        markers_present |= matches!(s.style, LineStyle::Markers | LineStyle::LineMarkers);
+        markers_present |= s.style.has_markers();
         for (&x, &y) in s.x.iter().zip(&s.y) {
             if x.is_finite() && y.is_finite() {
                 xs.add(x);
@@ -129,7 +201,7 @@ pub(super) fn prepare(chart: &Chart, cell: (u32, u32)) -> Result<Prepared, PlotE
             let run = decimate(run, x, plot_w as usize);
             segments.extend(clip_polyline(&run, x, y));
         }
-        let markers = if matches!(s.style, LineStyle::Markers | LineStyle::LineMarkers) {
+        let markers = if s.style.has_markers() {
             s.x.iter()
                 .zip(&s.y)
                 .map(|(&a, &b)| (a, b))
@@ -152,17 +224,8 @@ pub(super) fn prepare(chart: &Chart, cell: (u32, u32)) -> Result<Prepared, PlotE
         bands.push(PreparedBand { label: b.label.clone(), color, polygons });
     }
 
-    // Legend: the corner that hides the least ink (and headroom for it above the data).
-    let (legend, legend_entries) = place_legend(
-        &series,
-        &bands,
-        x,
-        &mut y,
-        LegendRoom { plot: (plot_w, plot_h), empty, auto_y: user_y.is_none(), invert_y: chart.invert_y },
-    );
-
     let x_target = ((plot_w / 95.0) as usize).clamp(3, 10);
-    let y_target = ((plot_h / 65.0) as usize).clamp(3, 8);
+    let y_target = ((plot_h / 55.0) as usize).clamp(3, 7);
     let (x_ticks, x_step) = if empty && user_x.is_none() {
         (Vec::new(), 0.0)
     } else if categorical {
@@ -170,8 +233,53 @@ pub(super) fn prepare(chart: &Chart, cell: (u32, u32)) -> Result<Prepared, PlotE
     } else {
         nice_ticks(x.0, x.1, x_target)
     };
-    let (y_ticks, y_step) = if empty && user_y.is_none() { (Vec::new(), 0.0) } else { nice_ticks(y.0, y.1, y_target) };
-    Ok(Prepared { x, y, x_ticks, x_step, y_ticks, y_step, series, bands, empty, legend, legend_entries })
+    let y_ticks_of =
+        |y: (f64, f64)| if empty && user_y.is_none() { (Vec::new(), 0.0) } else { nice_ticks(y.0, y.1, y_target) };
+    let (mut y_ticks, mut y_step) = y_ticks_of(y);
+    let mut fr = frame(chart, cell, y, &y_ticks, y_step, 0);
+
+    // Legend: a free place inside the plot, found from the data's pixels; else headroom
+    // above the data (automatic y only, for a legend of at most 35 % of the plot's height);
+    // else a block of columns below the plot.
+    let entries = if empty { Vec::new() } else { legend::entries(&series, &bands) };
+    let mut legend = None;
+    let mut grow = 0;
+    if !entries.is_empty() {
+        let cell_f = (cell.0 as f64, cell.1 as f64);
+        let column_width = legend::column_width(&entries);
+        let mut layout = LegendLayout { entries, columns: 1, column_width, placement: Placement::UpperRight };
+        let found = legend::free_place(&layout, &ink(&series, &bands, x, y, fr.plot, chart.invert_y), fr.plot, cell_f);
+        if let Some(p) = found {
+            layout.placement = p;
+        } else {
+            let (_, h) = layout.size();
+            let mut placed = false;
+            if user_y.is_none() && h + 2.0 * INSET <= 0.35 * fr.plot.height() {
+                let keep = (fr.plot.height() - h - INSET - 2.0 * CLEARANCE - 6.0) / fr.plot.height();
+                let stretched = (y.1 - y.0) / keep;
+                let y2 = if chart.invert_y { (y.1 - stretched, y.1) } else { (y.0, y.0 + stretched) };
+                let (t2, s2) = y_ticks_of(y2);
+                let fr2 = frame(chart, cell, y2, &t2, s2, 0);
+                let ink2 = ink(&series, &bands, x, y2, fr2.plot, chart.invert_y);
+                if let Some(p) = legend::free_place(&layout, &ink2, fr2.plot, cell_f) {
+                    layout.placement = p;
+                    (y, y_ticks, y_step, fr) = (y2, t2, s2, fr2);
+                    placed = true;
+                }
+            }
+            if !placed {
+                let n = layout.entries.len();
+                let room = (cell_f.0 - 2.0 * MARGIN_LEFT as f64 - 14.0).max(column_width);
+                layout.columns = ((room / column_width).floor() as usize).clamp(1, n.min(4));
+                layout.placement = Placement::Below;
+                let reserve = (layout.size().1 + 6.0).ceil() as u32;
+                fr = frame(chart, (cell.0, cell.1 + reserve), y, &y_ticks, y_step, reserve);
+                grow = reserve;
+            }
+        }
+        legend = Some(layout);
+    }
+    Ok(Prepared { x, y, x_ticks, x_step, y_ticks, y_step, series, bands, empty, legend, frame: fr, grow })
 }
 
 /// Running min/max of finite values.

@@ -1,202 +1,309 @@
-//! The legend: the corner where it hides the least data, and its entries.
+//! The legend: where it goes (a free place inside the plot, found from the data's pixels,
+//! else headroom above the data, else a block below the plot) and how it is drawn.
+//!
+//! Every length here is in output pixels at scale 1, relative to the chart's cell; the
+//! drawing multiplies by the supersampling factor.
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::draw::{Axes, font};
-use super::geometry::{Points, Prepared, PreparedBand, PreparedSeries};
+use super::draw::font;
+use super::geometry::{Points, PreparedBand, PreparedSeries};
 use super::{LEGEND_BORDER, LEGEND_SIZE, render_err};
 use crate::chart::LineStyle;
 use crate::error::PlotError;
 
-/// What the legend's placement needs to know of the chart.
-pub(super) struct LegendRoom {
-    /// Plotting-area size, px.
-    pub plot: (f64, f64),
-    /// The chart has no data (no legend then).
-    pub empty: bool,
-    /// The y range is automatic (so it may be stretched to make room).
-    pub auto_y: bool,
-    /// y is drawn downwards.
-    pub invert_y: bool,
+/// A rectangle in pixels: x grows to the right, y downwards.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PxRect {
+    pub(crate) x0: f64,
+    pub(crate) y0: f64,
+    pub(crate) x1: f64,
+    pub(crate) y1: f64,
 }
 
-/// The legend's corner and its number of entries: the corner that hides the least ink;
-/// with an automatic y range, `y` is stretched to make headroom above the data when every
-/// corner is taken.
-pub(super) fn place_legend(
-    series: &[PreparedSeries],
-    bands: &[PreparedBand],
-    x: (f64, f64),
-    y: &mut (f64, f64),
-    room: LegendRoom,
-) -> (SeriesLabelPosition, usize) {
-    let labels: Vec<&str> = series
-        .iter()
-        .map(|s| s.label.as_str())
-        .chain(bands.iter().map(|b| b.label.as_str()))
-        .filter(|l| !l.is_empty())
-        .collect();
-    let legend_entries = labels.len();
-    let mut legend = SeriesLabelPosition::UpperRight;
-    if legend_entries > 0 && !room.empty {
-        let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
-        let box_w = ((longest * 9.5 + 64.0) / room.plot.0).min(1.0);
-        let box_h = ((legend_entries as f64 * 24.0 + 22.0) / room.plot.1).min(1.0);
-        let samples = ink_samples(series, bands);
-        let (best, count) = best_corner(&samples, x, *y, room.invert_y, box_w, box_h);
-        legend = best.clone();
-        if count > 0 && room.auto_y && box_h < 0.4 {
-            // Stretch the far end of the y axis so the data fill only the part below the legend.
-            let span = y.1 - y.0;
-            let stretched = span / (1.0 - box_h - 0.02);
-            if room.invert_y {
-                y.0 = y.1 - stretched;
-            } else {
-                y.1 = y.0 + stretched;
-            }
-            legend = if matches!(best, SeriesLabelPosition::UpperLeft | SeriesLabelPosition::LowerLeft) {
-                SeriesLabelPosition::UpperLeft
-            } else {
-                SeriesLabelPosition::UpperRight
-            };
-        }
+impl PxRect {
+    pub(crate) fn width(&self) -> f64 {
+        self.x1 - self.x0
     }
 
-    (legend, legend_entries)
+    pub(crate) fn height(&self) -> f64 {
+        self.y1 - self.y0
+    }
+
+    pub(crate) fn expand(&self, d: f64) -> PxRect {
+        PxRect { x0: self.x0 - d, y0: self.y0 - d, x1: self.x1 + d, y1: self.y1 + d }
+    }
+
+    pub(crate) fn contains(&self, (x, y): (f64, f64)) -> bool {
+        x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
+    }
+
+    /// Whether the segment from `p` to `q` passes through the rectangle (Liang–Barsky).
+    pub(crate) fn hits_segment(&self, p: (f64, f64), q: (f64, f64)) -> bool {
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (den, num) in [(-dx, p.0 - self.x0), (dx, self.x1 - p.0), (-dy, p.1 - self.y0), (dy, self.y1 - p.1)] {
+            if den == 0.0 {
+                if num < 0.0 {
+                    return false;
+                }
+            } else {
+                let t = num / den;
+                if den < 0.0 {
+                    t0 = t0.max(t);
+                } else {
+                    t1 = t1.min(t);
+                }
+            }
+        }
+        t0 <= t1
+    }
 }
 
-/// Points standing for the ink of the chart: line vertices plus points between them, and a few
-/// points across each band.
-fn ink_samples(series: &[PreparedSeries], bands: &[PreparedBand]) -> Points {
+/// What a legend entry's key shows.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Glyph {
+    /// A line (with markers for the marker styles), over the shaded swatch of the band of
+    /// the same colour when that band has no entry of its own.
+    Line { color: RGBColor, style: LineStyle, swatch: bool },
+    /// A band's shaded swatch with its outline.
+    Swatch { color: RGBColor },
+}
+
+/// One entry: its key and its text.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct LegendEntry {
+    pub(crate) label: String,
+    pub(crate) glyph: Glyph,
+}
+
+/// Where the legend box sits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Placement {
+    UpperRight,
+    UpperLeft,
+    LowerRight,
+    LowerLeft,
+    UpperCentre,
+    LowerCentre,
+    /// Below the x axis label, outside the plot (the image grows to hold it).
+    Below,
+}
+
+/// The inside places, in order of preference.
+pub(crate) const INSIDE: [Placement; 6] = [
+    Placement::UpperRight,
+    Placement::UpperLeft,
+    Placement::LowerRight,
+    Placement::LowerLeft,
+    Placement::UpperCentre,
+    Placement::LowerCentre,
+];
+
+/// The legend's entries, their layout in columns and its place.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct LegendLayout {
+    pub(crate) entries: Vec<LegendEntry>,
+    pub(crate) columns: usize,
+    pub(crate) column_width: f64,
+    pub(crate) placement: Placement,
+}
+
+/// Height of one legend row, px.
+pub(crate) const ROW: f64 = 22.0;
+/// Padding inside the box, px.
+const PAD: f64 = 7.0;
+/// Length of a key, px.
+const KEY: f64 = 28.0;
+/// Gap between key and text, px.
+const GAP: f64 = 8.0;
+/// Distance from the plot's frame of a legend inside it, px.
+pub(crate) const INSET: f64 = 10.0;
+/// Room kept free around the legend box when it is checked against the data, px.
+pub(crate) const CLEARANCE: f64 = 4.0;
+
+impl LegendLayout {
+    pub(crate) fn rows(&self) -> usize {
+        self.entries.len().div_ceil(self.columns.max(1))
+    }
+
+    /// Width and height of the box, px.
+    pub(crate) fn size(&self) -> (f64, f64) {
+        (self.columns as f64 * self.column_width + 2.0 * PAD, self.rows() as f64 * ROW + 2.0 * PAD)
+    }
+
+    /// The box, for a plot frame `plot` in a cell of `cell` px.
+    pub(crate) fn rect(&self, plot: PxRect, cell: (f64, f64)) -> PxRect {
+        let (w, h) = self.size();
+        let (left, right, centre) = (plot.x0 + INSET, plot.x1 - INSET - w, plot.x0 + (plot.width() - w) / 2.0);
+        let (top, bottom) = (plot.y0 + INSET, plot.y1 - INSET - h);
+        let (x0, y0) = match self.placement {
+            Placement::UpperRight => (right, top),
+            Placement::UpperLeft => (left, top),
+            Placement::LowerRight => (right, bottom),
+            Placement::LowerLeft => (left, bottom),
+            Placement::UpperCentre => (centre, top),
+            Placement::LowerCentre => (centre, bottom),
+            Placement::Below => (centre.max(4.0), cell.1 - super::draw::MARGIN_BOTTOM as f64 - h),
+        };
+        PxRect { x0, y0, x1: x0 + w, y1: y0 + h }
+    }
+}
+
+/// The entries of a chart: each labelled series, then each labelled band. A band without a
+/// label shows as the swatch behind the key of the labelled series of its colour.
+pub(crate) fn entries(series: &[PreparedSeries], bands: &[PreparedBand]) -> Vec<LegendEntry> {
     let mut out = Vec::new();
-    for s in series {
-        for seg in &s.segments {
-            for w in seg.windows(2) {
-                for k in 0..4 {
-                    let t = k as f64 / 4.0;
-                    out.push((w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1)));
-                }
+    // Unlabelled bands, each given to the first labelled series of its colour that has none yet.
+    let mut unclaimed: Vec<RGBColor> =
+        bands.iter().filter(|b| b.label.is_empty() && !b.polygons.is_empty()).map(|b| b.color).collect();
+    for s in series.iter().filter(|s| !s.label.is_empty()) {
+        let swatch = match unclaimed.iter().position(|&c| c == s.color) {
+            Some(i) => {
+                unclaimed.remove(i);
+                true
             }
-            if let Some(p) = seg.last() {
-                out.push(*p);
-            }
-        }
-        out.extend(&s.markers);
+            None => false,
+        };
+        out.push(LegendEntry { label: s.label.clone(), glyph: Glyph::Line { color: s.color, style: s.style, swatch } });
     }
-    for b in bands {
-        for poly in &b.polygons {
-            let n = poly.len() / 2;
-            for i in 0..n {
-                let (px, u) = poly[i];
-                let l = poly[poly.len() - 1 - i].1;
-                for k in 0..=4 {
-                    out.push((px, l + (u - l) * k as f64 / 4.0));
-                }
-            }
-        }
+    for b in bands.iter().filter(|b| !b.label.is_empty()) {
+        out.push(LegendEntry { label: b.label.clone(), glyph: Glyph::Swatch { color: b.color } });
     }
     out
 }
 
-/// The corner (upper right, upper left, lower right, lower left, preferred in that order on ties)
-/// whose legend box of `box_w × box_h` (fractions of the plot) covers the fewest samples.
-fn best_corner(
-    samples: &[(f64, f64)],
-    x: (f64, f64),
-    y: (f64, f64),
-    invert_y: bool,
-    box_w: f64,
-    box_h: f64,
-) -> (SeriesLabelPosition, usize) {
-    let mut counts = [0usize; 4];
-    for &(px, py) in samples {
-        let u = (px - x.0) / (x.1 - x.0);
-        let mut v = (py - y.0) / (y.1 - y.0);
-        if invert_y {
-            v = 1.0 - v;
-        }
-        let (right, left) = (u >= 1.0 - box_w, u <= box_w);
-        let (top, bottom) = (v >= 1.0 - box_h, v <= box_h);
-        counts[0] += usize::from(right && top);
-        counts[1] += usize::from(left && top);
-        counts[2] += usize::from(right && bottom);
-        counts[3] += usize::from(left && bottom);
-    }
-    let positions = [
-        SeriesLabelPosition::UpperRight,
-        SeriesLabelPosition::UpperLeft,
-        SeriesLabelPosition::LowerRight,
-        SeriesLabelPosition::LowerLeft,
-    ];
-    let mut best = 0;
-    for i in 1..4 {
-        if counts[i] < counts[best] {
-            best = i;
-        }
-    }
-    (positions[best].clone(), counts[best])
+/// Width of one column: the widest entry, px.
+pub(crate) fn column_width(entries: &[LegendEntry]) -> f64 {
+    let text = font(LEGEND_SIZE);
+    entries
+        .iter()
+        .map(|e| {
+            let w = text.font.box_size(&e.label).map(|(w, _)| w as f64).unwrap_or(e.label.chars().count() as f64 * 9.0);
+            KEY + GAP + w + 14.0
+        })
+        .fold(0.0, f64::max)
 }
 
-/// Draws the legend: empty series that carry the label and the key glyph, then the box in
-/// the prepared corner. Lengths are in output pixels times `k`.
-pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a>(
-    ctx: &mut Axes<'a, DB>,
-    prep: &Prepared,
-    k: u32,
-) -> Result<(), PlotError> {
-    let (ki, kf) = (k as i32, k as f64);
-    let path = move |color: RGBColor, a: i32, b: i32| {
-        PathElement::new(vec![(a * ki, 0), (b * ki, 0)], color.stroke_width(2 * k))
-    };
-    for s in prep.series.iter().filter(|s| !s.label.is_empty()) {
-        let color = s.color;
-        let carrier = ctx.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>()).map_err(render_err)?;
-        carrier.label(s.label.as_str());
-        match s.style {
-            LineStyle::Solid => {
-                carrier.legend(move |(x, y)| EmptyElement::at((x, y)) + path(color, 0, 24));
-            }
-            LineStyle::Dashed => {
-                carrier.legend(move |(x, y)| EmptyElement::at((x, y)) + path(color, 0, 9) + path(color, 15, 24));
-            }
-            LineStyle::Dotted => {
-                carrier.legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + path(color, 0, 2)
-                        + path(color, 6, 8)
-                        + path(color, 12, 14)
-                        + path(color, 18, 20)
-                        + path(color, 24, 26)
-                });
-            }
-            LineStyle::Markers => {
-                carrier
-                    .legend(move |(x, y)| EmptyElement::at((x, y)) + Circle::new((12 * ki, 0), 4 * ki, color.filled()));
-            }
-            LineStyle::LineMarkers => {
-                carrier.legend(move |(x, y)| {
-                    EmptyElement::at((x, y)) + path(color, 0, 24) + Circle::new((12 * ki, 0), 4 * ki, color.filled())
-                });
-            }
+/// The data's ink in pixels, for the checks: line pieces, marker discs and band polygons.
+pub(crate) struct Ink {
+    pub(crate) segments: Vec<Points>,
+    pub(crate) markers: Points,
+    pub(crate) polygons: Vec<Points>,
+}
+
+/// Radius of a marker disc, px.
+pub(crate) const MARKER_RADIUS: f64 = 4.0;
+
+impl Ink {
+    /// Whether any ink falls inside `r`.
+    pub(crate) fn covers(&self, r: PxRect) -> bool {
+        if self
+            .segments
+            .iter()
+            .any(|s| s.windows(2).any(|w| r.hits_segment(w[0], w[1])) || (s.len() == 1 && r.contains(s[0])))
+        {
+            return true;
+        }
+        let disc = r.expand(MARKER_RADIUS);
+        if self.markers.iter().any(|&p| disc.contains(p)) {
+            return true;
+        }
+        self.polygons.iter().any(|poly| {
+            let n = poly.len();
+            (0..n).any(|i| r.hits_segment(poly[i], poly[(i + 1) % n]))
+                || inside_polygon(poly, ((r.x0 + r.x1) / 2.0, (r.y0 + r.y1) / 2.0))
+        })
+    }
+}
+
+/// Even-odd rule.
+fn inside_polygon(poly: &[(f64, f64)], (x, y): (f64, f64)) -> bool {
+    let mut inside = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + n - 1) % n]);
+        if (a.1 > y) != (b.1 > y) && x < (b.0 - a.0) * (y - a.1) / (b.1 - a.1) + a.0 {
+            inside = !inside;
         }
     }
-    for b in prep.bands.iter().filter(|b| !b.label.is_empty()) {
-        let color = b.color;
-        ctx.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(render_err)?
-            .label(b.label.as_str())
-            .legend(move |(x, y)| {
-                Rectangle::new([(x, y - 7 * ki), (x + 24 * ki, y + 7 * ki)], color.mix(0.3).filled())
-            });
-    }
-    ctx.configure_series_labels()
-        .position(prep.legend.clone())
-        .margin(12 * k)
-        .legend_area_size(32 * k)
-        .label_font(font(LEGEND_SIZE * kf))
-        .background_style(WHITE.mix(0.92))
-        .border_style(LEGEND_BORDER.stroke_width(k))
-        .draw()
+    inside
+}
+
+/// The first inside place (in [`INSIDE`] order) whose box, with [`CLEARANCE`], covers no ink.
+pub(crate) fn free_place(layout: &LegendLayout, ink: &Ink, plot: PxRect, cell: (f64, f64)) -> Option<Placement> {
+    INSIDE.into_iter().find(|&p| {
+        let candidate = LegendLayout { placement: p, ..layout.clone() };
+        let r = candidate.rect(plot, cell);
+        r.x0 >= plot.x0 && r.x1 <= plot.x1 && r.y0 >= plot.y0 && r.y1 <= plot.y1 && !ink.covers(r.expand(CLEARANCE))
+    })
+}
+
+/// Draws the legend box and its entries onto the cell `area`, in `rect` (scale-1 px);
+/// lengths times `k`.
+pub(super) fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    legend: &LegendLayout,
+    rect: PxRect,
+    k: u32,
+) -> Result<(), PlotError> {
+    let kf = k as f64;
+    let px = |x: f64, y: f64| ((x * kf).round() as i32, (y * kf).round() as i32);
+    area.draw(&Rectangle::new([px(rect.x0, rect.y0), px(rect.x1, rect.y1)], WHITE.mix(0.92).filled()))
         .map_err(render_err)?;
+    area.draw(&Rectangle::new([px(rect.x0, rect.y0), px(rect.x1, rect.y1)], LEGEND_BORDER.stroke_width(k)))
+        .map_err(render_err)?;
+    let rows = legend.rows();
+    let text = font(LEGEND_SIZE * kf).pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, entry) in legend.entries.iter().enumerate() {
+        let (row, column) = if legend.columns <= 1 { (i, 0) } else { (i / legend.columns, i % legend.columns) };
+        let _ = rows;
+        let x = rect.x0 + PAD + 4.0 + column as f64 * legend.column_width;
+        let y = rect.y0 + PAD + (row as f64 + 0.5) * ROW;
+        let line = |color: RGBColor, a: f64, b: f64| {
+            PathElement::new(vec![px(x + a, y), px(x + b, y)], color.stroke_width(2 * k))
+        };
+        match &entry.glyph {
+            Glyph::Swatch { color } => {
+                swatch(area, *color, px(x, y - 7.0), px(x + KEY, y + 7.0), k)?;
+            }
+            Glyph::Line { color, style, swatch: with_swatch } => {
+                let color = *color;
+                if *with_swatch {
+                    swatch(area, color, px(x, y - 7.0), px(x + KEY, y + 7.0), k)?;
+                }
+                let pieces: Vec<(f64, f64)> = match style {
+                    LineStyle::Solid | LineStyle::LineMarkers => vec![(0.0, KEY)],
+                    LineStyle::Dashed | LineStyle::DashedMarkers => vec![(0.0, 10.0), (16.0, 26.0)],
+                    LineStyle::Dotted | LineStyle::DottedMarkers => {
+                        (0..6).map(|j| (j as f64 * 5.5, j as f64 * 5.5 + 2.0)).collect()
+                    }
+                    LineStyle::Markers => Vec::new(),
+                };
+                for (a, b) in pieces {
+                    area.draw(&line(color, a, b)).map_err(render_err)?;
+                }
+                if style.has_markers() {
+                    area.draw(&Circle::new(px(x + KEY / 2.0, y), (MARKER_RADIUS * kf) as i32, color.filled()))
+                        .map_err(render_err)?;
+                }
+            }
+        }
+        area.draw(&Text::new(entry.label.as_str(), px(x + KEY + GAP, y), text.clone())).map_err(render_err)?;
+    }
+    Ok(())
+}
+
+fn swatch<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    color: RGBColor,
+    a: (i32, i32),
+    b: (i32, i32),
+    k: u32,
+) -> Result<(), PlotError> {
+    area.draw(&Rectangle::new([a, b], color.mix(super::draw::BAND_OPACITY).filled())).map_err(render_err)?;
+    area.draw(&Rectangle::new([a, b], color.stroke_width(k))).map_err(render_err)?;
     Ok(())
 }

@@ -66,12 +66,14 @@ fn render_err<E: std::fmt::Display>(e: E) -> PlotError {
     PlotError::Render(e.to_string())
 }
 
-/// Renders a chart as an SVG document (text in the viewer's sans-serif font).
+/// Renders a chart as an SVG document (text in the viewer's sans-serif font), `chart.width ×
+/// chart.height` px, taller by the legend's height when the legend goes below the plot.
 pub fn render_svg(chart: &Chart) -> Result<String, PlotError> {
     render_grid_svg(std::slice::from_ref(chart), 1)
 }
 
-/// Renders a chart as PNG-encoded bytes of `chart.width × chart.height` pixels, 8-bit RGB.
+/// Renders a chart as PNG-encoded bytes of `chart.width × chart.height` pixels, 8-bit RGB (taller
+/// by the legend's height when the legend goes below the plot).
 pub fn render_png(chart: &Chart) -> Result<Vec<u8>, PlotError> {
     render_grid_png(std::slice::from_ref(chart), 1)
 }
@@ -80,8 +82,7 @@ pub fn render_png(chart: &Chart) -> Result<Vec<u8>, PlotError> {
 /// large as the largest chart. No charts give one empty panel with a note.
 pub fn render_grid_svg(charts: &[Chart], columns: usize) -> Result<String, PlotError> {
     ensure_font()?;
-    let (panels, size, cell) = grid_layout(charts, columns)?;
-    let prepared = prepare_all(&panels, cell)?;
+    let (panels, size, prepared) = laid_out(charts, columns)?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
@@ -94,8 +95,7 @@ pub fn render_grid_svg(charts: &[Chart], columns: usize) -> Result<String, PlotE
 /// Renders charts as panels of one PNG image (see [`render_grid_svg`]).
 pub fn render_grid_png(charts: &[Chart], columns: usize) -> Result<Vec<u8>, PlotError> {
     ensure_font()?;
-    let (panels, size, cell) = grid_layout(charts, columns)?;
-    let prepared = prepare_all(&panels, cell)?;
+    let (panels, size, prepared) = laid_out(charts, columns)?;
     // plotters draws bitmap lines without anti-aliasing: draw at twice the size and average
     // each 2×2 block (only for images of at most 4000 px per side, to bound the memory).
     let scale = if size.0 <= 4000 && size.1 <= 4000 { SUPERSAMPLE } else { 1 };
@@ -141,6 +141,27 @@ fn prepare_all(panels: &[Chart], cell: (u32, u32)) -> Result<Vec<Prepared>, Plot
     panels.iter().map(|c| prepare(c, cell)).collect()
 }
 
+/// The panels, the image size and their geometry. A panel whose legend goes below its plot
+/// makes every cell taller by the largest such legend; the other panels keep the extra room
+/// below their x axis, so every plot keeps the height it has without a legend.
+fn laid_out(charts: &[Chart], columns: usize) -> Result<(Vec<Chart>, (u32, u32), Vec<Prepared>), PlotError> {
+    let (panels, size, cell) = grid_layout(charts, columns)?;
+    let mut prepared = prepare_all(&panels, cell)?;
+    let grow = prepared.iter().map(|p| p.grow).max().unwrap_or(0);
+    for p in &mut prepared {
+        p.frame.reserve += grow - p.grow;
+    }
+    let rows = size.1 / cell.1.max(1);
+    let size = (size.0, size.1 + rows * grow);
+    if size.1 > MAX_SIDE {
+        return Err(PlotError::InvalidChart {
+            chart: panels.first().map(|c| c.title.clone()).unwrap_or_default(),
+            reason: format!("{} px high with its legend, larger than {MAX_SIDE} px", size.1),
+        });
+    }
+    Ok((panels, size, prepared))
+}
+
 fn draw_grid<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     panels: &[Chart],
@@ -156,4 +177,136 @@ fn draw_grid<DB: DrawingBackend>(
         draw_chart(area, chart, prep, scale)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    //! The legend against the data, measured in the pixels that are drawn (issue 15: legends
+    //! hid the peak of Fig. 9(b), the six curves of Fig. 12 over braking positions 0–0.4 and
+    //! the falling branches of Figs. 6 and 7).
+
+    use super::draw::Drawn;
+    use super::geometry::ink;
+    use super::legend::Placement;
+    use super::*;
+    use crate::chart::{Band, LineStyle, Series};
+
+    /// The geometry of one chart and where it was drawn (SVG, scale 1).
+    fn drawn(chart: &Chart) -> (Prepared, Drawn, (u32, u32)) {
+        ensure_font().unwrap();
+        let (panels, size, prepared) = laid_out(std::slice::from_ref(chart), 1).unwrap();
+        let mut svg = String::new();
+        let drawn = {
+            let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            draw_chart(&root, &panels[0], &prepared[0], 1).unwrap()
+        };
+        (prepared.into_iter().next().unwrap(), drawn, size)
+    }
+
+    /// The legend lies inside the image and covers no plotted point, line, marker or band; the
+    /// frame predicted for the placement is the one plotters drew. Returns the placement.
+    fn assert_legend_clear(chart: &Chart) -> Placement {
+        let (prep, drawn, size) = drawn(chart);
+        assert_eq!(drawn.plot, prep.frame.plot, "{}: the frame drawn is not the one predicted", chart.title);
+        let legend = drawn.legend.expect("a legend");
+        let ink = ink(&prep.series, &prep.bands, prep.x, prep.y, drawn.plot, chart.invert_y);
+        assert!(!ink.covers(legend), "{}: the legend {legend:?} covers data", chart.title);
+        assert!(
+            legend.x0 >= 0.0 && legend.y0 >= 0.0 && legend.x1 <= size.0 as f64 && legend.y1 <= size.1 as f64,
+            "{}: legend {legend:?} outside the {size:?} image",
+            chart.title
+        );
+        prep.legend.unwrap().placement
+    }
+
+    fn xs(n: usize, to: f64) -> Vec<f64> {
+        (0..n).map(|i| to * i as f64 / (n - 1) as f64).collect()
+    }
+
+    /// Two deflection curves with a peak in the middle, bands around their means, and the
+    /// report's four-entry legend, as in Fig. 9(b).
+    fn peaked() -> Chart {
+        let x = xs(800, 64.0);
+        let mut chart = Chart::new("Fig. 9(b)-like", "front-axle position (m)", "deflection (mm)");
+        for k in 0..2 {
+            let mean: Vec<f64> = x.iter().map(|v| 8.0 * (-(v - 32.0f64).powi(2) / 120.0).exp() - 2.0).collect();
+            let sample: Vec<f64> = x.iter().zip(&mean).map(|(v, m)| m + 0.8 * (v * (1.3 + k as f64)).sin()).collect();
+            chart.bands.push(Band::around("", x.clone(), &mean, &vec![1.0; x.len()]).with_color(k));
+            chart.series.push(
+                Series::new(format!("model {k}: mean ± std, 400 samples"), x.clone(), mean)
+                    .with_style(LineStyle::Dashed)
+                    .with_color(k),
+            );
+            chart.series.push(Series::new(format!("model {k}: one sample"), x.clone(), sample).with_color(k));
+        }
+        chart
+    }
+
+    #[test]
+    fn issue_15_the_legend_does_not_hide_the_peak_of_fig_9b() {
+        assert_legend_clear(&peaked());
+    }
+
+    /// Six curves high on the left (braking positions 0–0.4) with their bands, as in Fig. 12.
+    #[test]
+    fn issue_15_the_legend_does_not_hide_the_curves_of_fig_12() {
+        let x = xs(11, 1.0);
+        let mut chart = Chart::new("Fig. 12-like", "braking position (/L)", "impact factor I");
+        for k in 0..6 {
+            let mean: Vec<f64> =
+                x.iter().map(|v| 0.6 + (0.3 + 0.1 * k as f64) * (-(v - 0.25f64).powi(2) / 0.03).exp()).collect();
+            chart.bands.push(Band::around("", x.clone(), &mean, &vec![0.06; x.len()]).with_color(k / 2));
+            let style = if k % 2 == 0 { LineStyle::Dashed } else { LineStyle::Solid };
+            chart.series.push(
+                Series::new(format!("curve {k}, rise 0.{k} s"), x.clone(), mean).with_style(style).with_color(k / 2),
+            );
+        }
+        assert_legend_clear(&chart);
+    }
+
+    /// Curves that fill the whole plot (rising and falling branches everywhere, as in Figs. 6
+    /// and 7 with a fixed y range): no place inside is free, so the legend goes below.
+    #[test]
+    fn issue_15_a_plot_full_of_data_puts_the_legend_below_it() {
+        let x = xs(2000, 34.0);
+        let mut chart = Chart::new("Fig. 6-like", "front-axle position (m)", "deflection (mm)").with_y_range(-1.2, 1.2);
+        for k in 0..3 {
+            let y: Vec<f64> = x.iter().map(|v| (v * (3.0 + k as f64)).sin() * 1.15).collect();
+            chart.series.push(Series::new(format!("curve {k}"), x.clone(), y).with_color(k));
+        }
+        assert_eq!(assert_legend_clear(&chart), Placement::Below);
+        // The plot keeps the height it has without a legend; the image grows instead.
+        let mut bare = chart.clone();
+        for s in &mut bare.series {
+            s.label.clear();
+        }
+        let (with, ..) = drawn(&chart);
+        let (without, ..) = drawn(&bare);
+        assert_eq!(with.frame.plot.height(), without.frame.plot.height());
+        assert!(with.grow > 0);
+    }
+
+    #[test]
+    fn the_legend_avoids_data_on_an_inverted_axis_and_with_markers() {
+        let x = xs(30, 10.0);
+        let y: Vec<f64> = x.iter().map(|v| (v * 0.7).sin() * 3.0).collect();
+        let chart = Chart::new("markers", "x (m)", "y (mm)")
+            .with_series(Series::new("points", x.clone(), y.clone()).with_style(LineStyle::Markers))
+            .with_series(Series::new("line", x, y.iter().map(|v| -v).collect()).with_style(LineStyle::LineMarkers))
+            .with_inverted_y(true);
+        assert_legend_clear(&chart);
+    }
+
+    #[test]
+    fn labelled_bands_get_entries_of_their_own() {
+        let x = xs(50, 1.0);
+        let chart = Chart::new("bands", "x", "y")
+            .with_band(Band::new("first band", x.clone(), vec![0.0; 50], vec![1.0; 50]).with_color(0))
+            .with_band(Band::new("second band", x.clone(), vec![0.5; 50], vec![1.5; 50]).with_color(1));
+        let (prep, ..) = drawn(&chart);
+        let labels: Vec<String> = prep.legend.unwrap().entries.iter().map(|e| e.label.clone()).collect();
+        assert_eq!(labels, ["first band", "second band"]);
+        assert_legend_clear(&chart);
+    }
 }

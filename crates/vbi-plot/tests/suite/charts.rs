@@ -62,7 +62,7 @@ fn axis_labels_are_at_least_14_px_at_900_by_500() {
 
 #[test]
 fn tick_labels_have_no_floating_point_noise() {
-    // y spans 0..0.3 in steps of 0.1: 3·0.1 = 0.30000000000000004 in f64 must print as "0.3".
+    // y spans 0..0.3: 6·0.05 = 0.30000000000000004 in f64 must print as "0.30".
     let x = vec![0.0, 1.0, 2.0, 3.0];
     let y = vec![0.0, 0.1, 0.2, 0.3];
     let chart =
@@ -70,7 +70,8 @@ fn tick_labels_have_no_floating_point_noise() {
     let svg = render_svg(&chart).expect("render");
     let doc = roxmltree::Document::parse(&svg).expect("xml");
     let all = texts(&doc);
-    for label in ["0.0", "0.1", "0.2", "0.3"] {
+    // Seven ticks, 0.05 apart (issue 15: about 5–8 labels per axis), all with two decimals.
+    for label in ["0.00", "0.05", "0.10", "0.15", "0.20", "0.25", "0.30"] {
         assert!(all.contains(&label.to_string()), "missing tick '{label}' in {all:?}");
     }
     for t in &all {

@@ -142,7 +142,7 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
             }
             for (sign, which) in [(1.0, "+"), (-1.0, "−")] {
                 chart.series.push(Series {
-                    label: if sign > 0.0 { format!("{label}: exact covariance mean ± std") } else { String::new() },
+                    label: if sign > 0.0 { format!("{label}: exact mean ± std") } else { String::new() },
                     x: cov.front_position.clone(),
                     y: m.iter().zip(&sd).map(|(a, b)| a + sign * b).collect(),
                     style: LineStyle::Dotted,

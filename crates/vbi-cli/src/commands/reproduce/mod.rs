@@ -193,15 +193,16 @@ fn deflection_chart(title: &str, cells: &[(&str, &Cell)], probe: usize) -> Chart
         let h = &cell.first.history;
         let env_mean = mm(&cell.mc.envelope_mean[probe]);
         let env_std = mm(&cell.mc.envelope_std[probe]);
+        // The band has no entry of its own: it shows as the swatch behind its mean's key.
         chart.bands.push(Band {
-            label: format!("{label}: Monte Carlo mean ± std ({} samples)", cell.mc.samples),
+            label: String::new(),
             x: cell.mc.front_position.clone(),
             lower: env_mean.iter().zip(&env_std).map(|(m, s)| m - s).collect(),
             upper: env_mean.iter().zip(&env_std).map(|(m, s)| m + s).collect(),
             color: Some(k),
         });
         chart.series.push(Series {
-            label: format!("{label}: mean"),
+            label: format!("{label}: mean ± std, {} samples", cell.mc.samples),
             x: cell.mc.front_position.clone(),
             y: env_mean,
             style: LineStyle::Dashed,
