@@ -27,5 +27,5 @@ pub use error::PlotError;
 pub use fsio::{write_atomic, write_chart_files};
 pub use render::{render_grid_png, render_grid_svg, render_png, render_svg};
 pub use report::{Figure, Report, Section, render_html, write_report};
-pub use table::Table;
+pub use table::{INVALID_MARK, INVALID_NOTE, Table};
 pub use ticks::{format_number, nice_ticks};

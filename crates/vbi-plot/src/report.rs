@@ -114,7 +114,7 @@ const CSS: &str = r#"
 * { box-sizing: border-box; }
 body { margin: 0; background: #f4f5f7; color: #1d1f23;
   font: 16px/1.55 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", "Helvetica Neue", Arial, sans-serif; }
-.wrap { max-width: 1100px; margin: 0 auto; padding: 0 24px; }
+.wrap { max-width: 1400px; margin: 0 auto; padding: 0 24px; }
 header.top { background: #fff; border-bottom: 1px solid #dde0e4; padding: 28px 0 22px; }
 h1 { font-size: 28px; line-height: 1.25; margin: 0 0 6px; }
 .subtitle { color: #50555c; margin: 0; }
@@ -132,18 +132,25 @@ figure { margin: 18px 0 22px; }
 .plot svg { display: block; width: 100%; max-width: 900px; height: auto; margin: 0 auto; }
 figcaption { font-size: 14.5px; color: #3d4248; max-width: 900px; margin: 6px auto 0; }
 figure.table figcaption { margin: 0 0 8px; max-width: none; }
-.table-wrap { overflow-x: auto; }
-table { border-collapse: collapse; font-size: 14.5px; font-variant-numeric: tabular-nums; margin: 0 auto 0 0; }
+.table-wrap { overflow-x: auto; max-width: 100%; }
+table { border-collapse: separate; border-spacing: 0; font-size: 14px; font-variant-numeric: tabular-nums; margin: 0 auto 0 0; }
 caption { caption-side: top; text-align: left; font-size: 14.5px; color: #3d4248; padding: 0 0 6px; }
-th, td { padding: 5px 12px; border-bottom: 1px solid #e4e7ea; }
+th, td { padding: 5px 6px; border-bottom: 1px solid #e4e7ea; vertical-align: top; }
+th { overflow-wrap: normal; hyphens: manual; min-width: 3.5em; }
+th:first-child, td:first-child { position: sticky; left: 0; z-index: 1; background: #fff; box-shadow: 1px 0 0 #e4e7ea; }
+th:first-child { background: #f0f2f4; }
+tbody tr:nth-child(even) td:first-child { background: #fafbfc; }
 th.num { text-align: right; }
 th { background: #f0f2f4; text-align: left; font-weight: 600; border-bottom: 1px solid #cfd4d9; }
-td.num { text-align: right; white-space: nowrap; }
+td.num { text-align: right; }
+td.invalid { color: #8a4b00; }
+p.note { font-size: 13.5px; color: #50555c; margin: 6px 0 0; }
 td.none { text-align: center; color: #8a9096; }
 tbody tr:nth-child(even) { background: #fafbfc; }
 a.file { font-size: 12.5px; color: #0b5cad; border: 1px solid #c6d3e3; border-radius: 4px; padding: 0 6px; margin-left: 6px; text-decoration: none; white-space: nowrap; }
 a.file:hover { background: #eef4fb; }
 footer { color: #7a8088; font-size: 13px; padding: 0 0 28px; }
+@media (max-width: 900px) { .wrap { padding: 0 10px; } section { padding: 6px 14px 14px; } th, td { padding: 4px 5px; font-size: 13px; } }
 @media print { body { background: #fff; } section, nav.toc { border: 0; padding: 0; } a.file { display: none; } }
 "#;
 
@@ -183,6 +190,14 @@ pub fn render_html(report: &Report) -> String {
         out.push_str("</ol></nav>\n");
     }
 
+    // A caption that starts with its own number ("Table 2: …", "Fig. 6(a): …", the paper's)
+    // keeps it; the others are numbered through the report, with an S (Figure S1, Table S1)
+    // when some captions carry numbers of their own, so that the two never read alike.
+    let named = report.sections.iter().any(|s| {
+        s.figures.iter().any(|f| own_number(&f.caption).is_some())
+            || s.tables.iter().any(|t| own_number(&t.caption).is_some())
+    });
+    let series = if named { "S" } else { "" };
     let (mut figure_number, mut table_number) = (0, 0);
     for (i, s) in report.sections.iter().enumerate() {
         out.push_str(&format!("<section id=\"section-{}\">\n<h2>{}</h2>\n", i + 1, escape(&s.heading)));
@@ -190,26 +205,66 @@ pub fn render_html(report: &Report) -> String {
             out.push_str(&format!("<p>{p}</p>\n"));
         }
         for f in &s.figures {
-            figure_number += 1;
+            let (label, caption) = match own_number(&f.caption) {
+                Some((label, rest)) => (format!("{label}."), capitalized(rest)),
+                None => {
+                    figure_number += 1;
+                    (format!("Figure {series}{figure_number}."), f.caption.clone())
+                }
+            };
             out.push_str(&format!("<figure id=\"{}\">\n<div class=\"plot\">\n", escape(&f.id)));
             out.push_str(&inline_svg(&f.svg, &f.caption));
-            out.push_str(&format!(
-                "\n</div>\n<figcaption><strong>Figure {figure_number}.</strong> {}",
-                escape(&f.caption)
-            ));
+            out.push_str(&format!("\n</div>\n<figcaption><strong>{}</strong> {}", escape(&label), escape(&caption)));
             if !f.png_file.is_empty() {
                 out.push_str(&format!(" <a class=\"file\" href=\"{}\">PNG</a>", escape(&href(&f.png_file))));
             }
             out.push_str("</figcaption>\n</figure>\n");
         }
         for t in &s.tables {
-            table_number += 1;
-            out.push_str(&t.report_html(&format!("Table {table_number}."), &href(&format!("{}.csv", t.id))));
+            let label = match own_number(&t.caption) {
+                Some((label, _)) => format!("{label}."),
+                None => {
+                    table_number += 1;
+                    format!("Table {series}{table_number}.")
+                }
+            };
+            out.push_str(&t.report_html(&label, &href(&format!("{}.csv", t.id))));
         }
         out.push_str("</section>\n");
     }
     out.push_str("</main>\n<footer class=\"wrap\">Made by vbi. Figures are inline SVG; the PNG and CSV links point to copies beside this page.</footer>\n</body>\n</html>\n");
     out
+}
+
+/// The number a caption gives itself, and the rest: "Table 2: impact factor" → ("Table 2",
+/// "impact factor"); "Fig. 6(a): …" → ("Fig. 6(a)", "…"). Only "Table N" and "Fig. N", with an
+/// optional parenthesised part such as "(a, b)", directly followed by ": ".
+pub(crate) fn own_number(caption: &str) -> Option<(&str, &str)> {
+    let rest = caption.strip_prefix("Table ").or_else(|| caption.strip_prefix("Fig. "))?;
+    let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+    if digits == 0 {
+        return None;
+    }
+    let mut after = &rest[digits..];
+    if let Some(paren) = after.strip_prefix('(') {
+        let close = paren.find(')')?;
+        if paren[..close].contains(':') {
+            return None;
+        }
+        after = &paren[close + 1..];
+    }
+    let body = after.strip_prefix(": ")?;
+    let label = &caption[..caption.len() - after.len()];
+    Some((label, body))
+}
+
+/// The text with its first letter in upper case ("impact factor" → "Impact factor").
+pub(crate) fn capitalized(text: &str) -> String {
+    let mut chars = text.chars();
+    match chars.next() {
+        Some(c) => c.to_uppercase().chain(chars).collect(),
+        None => String::new(),
+    }
 }
 
 fn plural(n: usize, word: &str) -> String {

@@ -43,11 +43,19 @@ impl Table {
     /// a `<figure id="<id>">`; the table scrolls sideways when too wide.
     pub(crate) fn report_html(&self, prefix: &str, csv_href: &str) -> String {
         let mut out = format!("<figure class=\"table\" id=\"{}\">\n<figcaption>", escape(&self.id));
-        out.push_str(&format!("<strong>{}</strong> {}", escape(prefix), escape(&self.caption)));
+        let caption = match crate::report::own_number(&self.caption) {
+            Some((_, rest)) => crate::report::capitalized(rest),
+            None => self.caption.clone(),
+        };
+        out.push_str(&format!("<strong>{}</strong> {}", escape(prefix), escape(&caption)));
         out.push_str(&format!(" <a class=\"file\" href=\"{}\">CSV</a></figcaption>\n", escape(csv_href)));
         out.push_str("<div class=\"table-wrap\">\n<table>\n");
         self.push_body(&mut out);
-        out.push_str("</table>\n</div>\n</figure>\n");
+        out.push_str("</table>\n</div>\n");
+        if self.rows.iter().flatten().any(|c| c.trim_end().ends_with(INVALID_MARK)) {
+            out.push_str(&format!("<p class=\"note\">{INVALID_MARK} {}</p>\n", escape(INVALID_NOTE)));
+        }
+        out.push_str("</figure>\n");
         out
     }
 
@@ -96,6 +104,28 @@ impl Table {
     }
 }
 
+/// The mark of a cell outside the model's validity (the caller appends it to the cell's text).
+pub const INVALID_MARK: char = '\u{2020}';
+/// The note under a table with marked cells.
+pub const INVALID_NOTE: &str = "More than 5 % of this cell's samples lift a wheel off the deck: the always-in-contact model does not hold there, and the value is outside its validity.";
+
+/// Cell text for HTML: escaped, with no line break inside "a ± b" or around the en dash of a
+/// range "a–b" (so a cell breaks only between its parts, e.g. before "(0.110–0.279)").
+fn cell_text(cell: &str) -> String {
+    let text = escape(cell)
+        .replace(" ± ", "\u{a0}±\u{a0}")
+        .replace(&format!(" {INVALID_MARK}"), &format!("\u{a0}{INVALID_MARK}"));
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        if c == '–' {
+            out.push_str("\u{2060}–\u{2060}");
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 fn csv_cell(cell: &str) -> String {
     if cell.contains([',', '"', '\n', '\r']) { format!("\"{}\"", cell.replace('"', "\"\"")) } else { cell.to_string() }
 }
@@ -117,10 +147,21 @@ fn html_cell(cell: &str, numeric_column: bool) -> String {
         "<td class=\"none\">\u{2014}</td>".to_string()
     } else if is_non_finite_text(cell) {
         "<td class=\"none\" title=\"not a finite number\">\u{2014}</td>".to_string()
-    } else if numeric_column {
-        format!("<td class=\"num\">{}</td>", escape(cell))
     } else {
-        format!("<td>{}</td>", escape(cell))
+        let mut classes = Vec::new();
+        if numeric_column {
+            classes.push("num");
+        }
+        if cell.trim_end().ends_with(INVALID_MARK) {
+            classes.push("invalid");
+        }
+        let class = if classes.is_empty() { String::new() } else { format!(" class=\"{}\"", classes.join(" ")) };
+        let title = if cell.trim_end().ends_with(INVALID_MARK) {
+            " title=\"outside the model's validity: more than 5 % of samples lift off\""
+        } else {
+            ""
+        };
+        format!("<td{class}{title}>{}</td>", cell_text(cell))
     }
 }
 

@@ -137,3 +137,62 @@ fn write_report_writes_page_and_csv_copies() {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left behind");
 }
+
+/// Issue 15: the report read "Table 3. Table 2: …". A caption that carries its own (the
+/// paper's) number keeps it as its label; the other figures and tables are numbered S1, S2, …
+/// so that no two labels read alike.
+#[test]
+fn issue_15_paper_numbers_are_labels_and_the_rest_are_numbered_apart() {
+    let report = Report {
+        title: "t".into(),
+        subtitle: String::new(),
+        sections: vec![
+            Section::new("s")
+                .with_figure(Figure::from_chart("f1", "Fig. 6(a): the paper's figure", &chart("a")).unwrap())
+                .with_figure(Figure::from_chart("f2", "A figure of our own", &chart("b")).unwrap())
+                .with_table(Table::new("t1", "Overview of the findings", vec!["a".into()]).with_row(vec!["1".into()]))
+                .with_table(Table::new("t2", "Table 2: impact factor", vec!["a".into()]).with_row(vec!["1".into()]))
+                .with_table(Table::new("t3", "Table 3 (Average road) under two scalings", vec!["a".into()])),
+        ],
+    };
+    let html = render_html(&report);
+    for wanted in [
+        "<strong>Fig. 6(a).</strong> The paper&#39;s figure",
+        "<strong>Figure S1.</strong> A figure of our own",
+        "<strong>Table S1.</strong> Overview of the findings",
+        "<strong>Table 2.</strong> Impact factor",
+        // "Table 3 (…) under …" does not give itself a number: no ": " after it.
+        "<strong>Table S2.</strong> Table 3 (Average road)",
+    ] {
+        assert!(html.contains(wanted), "missing {wanted}");
+    }
+    assert!(!html.contains("Table 2: "), "the number is not repeated");
+}
+
+/// Issue 15: a cell with more than 5 % lift-off is marked, and the table says what the mark means.
+#[test]
+fn issue_15_marked_cells_are_flagged_with_a_note() {
+    let mark = vbi_plot::INVALID_MARK;
+    let t = Table::new("t", "c", vec!["v0".into(), "I".into()])
+        .with_row(vec!["5".into(), "0.305 ± 0.031".into()])
+        .with_row(vec!["15".into(), format!("0.988 ± 0.120 {mark}")]);
+    let html = render_html(&Report { sections: vec![Section::new("s").with_table(t)], ..Report::default() });
+    assert!(html.contains("<td class=\"num invalid\""), "{html}");
+    assert!(html.contains("samples lift a wheel off the deck"), "the note under the table");
+    // "a ± b" and the mark never break across lines.
+    assert!(html.contains("0.305\u{a0}±\u{a0}0.031"));
+    assert!(html.contains(&format!("0.120\u{a0}{mark}")));
+    // A table without marks has no note.
+    let plain = render_html(&sample_report());
+    assert!(!plain.contains("samples lift a wheel off the deck"));
+}
+
+/// Issue 15: tables were clipped on the right at every window width. They scroll inside
+/// their own box, with the first column sticky, and the page is wide enough for them.
+#[test]
+fn issue_15_tables_scroll_in_their_own_box_with_a_sticky_first_column() {
+    let html = render_html(&sample_report());
+    assert!(html.contains(".table-wrap { overflow-x: auto;"));
+    assert!(html.contains("th:first-child, td:first-child { position: sticky; left: 0;"));
+    assert!(!html.contains("max-width: 1100px"));
+}

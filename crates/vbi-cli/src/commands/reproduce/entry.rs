@@ -3,7 +3,7 @@
 use vbi_plot::{Section, Table};
 
 use super::verdict;
-use super::{LiftOffTally, SPEEDS, Study, ci, f, ov, s, table};
+use super::{LiftOffTally, SPEEDS, Study, f, ov, s, table};
 use crate::error::CliError;
 use vbi_output::OutputDir;
 
@@ -20,6 +20,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         for (k, (input, label)) in [("nonstationary", "non-stationary"), ("spatial", "spatial")].into_iter().enumerate()
         {
             let mut stats = Vec::new();
+            let mut shown = Vec::new();
             for entry in ["equilibrium", "stationary"] {
                 let c = study.cell(
                     "example1",
@@ -33,6 +34,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 )?;
                 lift.add(&c.mc, &format!("v0 = {v0} m/s, {label}, {entry} entry"));
                 stats.push(c.mc.probes[0].impact_factor);
+                shown.push(c.ci(0));
             }
             let (d, se) = verdict::difference(&stats[1], &stats[0]);
             growth[k].push((v0, d, se));
@@ -41,8 +43,8 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             rows.push(vec![
                 format!("{v0}"),
                 label.to_string(),
-                ci(&stats[0]),
-                ci(&stats[1]),
+                shown[0].clone(),
+                shown[1].clone(),
                 format!("{d:+.3} ± {:.3}", 1.96 * se),
                 format!("{:+.1}", d / se),
                 format!("{:.2}", stats[1].mean / stats[0].mean),

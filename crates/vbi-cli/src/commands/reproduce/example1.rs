@@ -102,15 +102,18 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
     // Largest |Monte Carlo − exact| of the mean and of the std (mm), and the largest exact std.
     let (mut dev_mean, mut dev_std, mut peak_std) = (0.0f64, 0.0f64, 0.0f64);
     let mut values = Vec::new();
-    for (id, caption, a, class, paper) in [
-        ("fig6a", "Fig. 6(a): Example 1, 10 m/s at 4 m/s², Average road", 4.0, "average", [0.127, 0.212]),
-        ("fig6b", "Fig. 6(b): Example 1, 10 m/s at 4 m/s², Poor road", 4.0, "poor", [0.213, 0.323]),
+    // The paper's maximum mid-span deflection with non-stationary inputs, mm (its text on
+    // Figs. 6(a) and 7; none is given for Fig. 6(b)).
+    for (id, caption, a, class, paper, paper_deflection) in [
+        ("fig6a", "Fig. 6(a): Example 1, 10 m/s at 4 m/s², Average road", 4.0, "average", [0.127, 0.212], Some(1.53)),
+        ("fig6b", "Fig. 6(b): Example 1, 10 m/s at 4 m/s², Poor road", 4.0, "poor", [0.213, 0.323], None),
         (
             "fig7",
             "Fig. 7: Example 1, 10 m/s at 6 m/s², Average road (paper values from Table 3)",
             6.0,
             "average",
             [0.195, 0.246],
+            Some(1.73),
         ),
     ] {
         let mut cells = Vec::new();
@@ -164,39 +167,44 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
                 ),
             );
         }
-        rows.push(vec![
-            id.to_string(),
-            format!("{a}"),
-            class.to_string(),
-            ci(st),
-            format!("{:.3}", paper[0]),
-            verdict::value_cell(st, paper[0]),
-            ci(non),
-            format!("{:.3}", paper[1]),
-            verdict::value_cell(non, paper[1]),
-            format!("{:.3}", cells[0].first.probes[0].impact_factor),
-            format!("{:.3}", cells[1].first.probes[0].impact_factor),
-        ]);
+        // One row per input model: the paper gives the non-stationary R_dm for Figs. 6(a) and 7.
+        for (m, (label, p)) in [("stationary", paper[0]), ("non-stationary", paper[1])].into_iter().enumerate() {
+            let cell = &cells[m];
+            let st = &cell.mc.probes[0].impact_factor;
+            let r = &cell.mc.probes[0].max_dynamic_deflection;
+            let paper_r = if m == 1 { paper_deflection } else { None };
+            rows.push(vec![
+                id.to_string(),
+                format!("{a}"),
+                class.to_string(),
+                label.to_string(),
+                cell.ci(0),
+                format!("{p:.3}"),
+                verdict::value_cell(st, p),
+                format!("{:.3}", cell.first.probes[0].impact_factor),
+                super::marked(format!("{:.2} ± {:.2}", r.mean * 1e3, 1.96 * r.sem * 1e3), cell.invalid()),
+                paper_r.map(|d| format!("{d:.2}")).unwrap_or_else(|| "not given".into()),
+            ]);
+        }
     }
     let std_error = 1.0 / (2.0 * study.samples as f64).sqrt();
     let t = table(
         out,
         Table {
             id: "fig67_table".into(),
-            caption: "Impact factors of Figs. 6–7: Monte Carlo mean ± 95 % half-width and the single sample drawn"
+            caption: "Figs. 6–7: impact factor at mid-span, Monte Carlo mean ± 95 % half-width, the paper's single-realization value and whether it lies inside the p05–p95 of our single samples (in brackets), and the sample drawn in the figure; the maximum mid-span deflection R_dm beside the paper's (which gives it for the non-stationary inputs of Figs. 6(a) and 7; its deflections are about 10× smaller than its stated bridge and truck imply, model notes §7)"
                 .into(),
             header: vec![
                 "figure".into(),
                 "a (m/s²)".into(),
                 "road".into(),
-                "stationary I".into(),
-                "paper".into(),
+                "input".into(),
+                "I".into(),
+                "paper I".into(),
                 "paper inside p05–p95?".into(),
-                "non-stationary I".into(),
-                "paper".into(),
-                "paper inside p05–p95?".into(),
-                "stationary, sample 0".into(),
-                "non-stationary, sample 0".into(),
+                "I, sample 0".into(),
+                "R_dm (mm)".into(),
+                "paper R_dm (mm)".into(),
             ],
             rows,
         },

@@ -47,9 +47,9 @@ pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result
             lo.push(st.mean - 1.96 * st.sem);
             hi.push(st.mean + 1.96 * st.sem);
             if k == 0 {
-                rows.push(vec![format!("{v}"), ci(&st)]);
+                rows.push(vec![format!("{v}"), c.ci(1)]);
             } else {
-                rows[i].push(ci(&st));
+                rows[i].push(c.ci(1));
             }
         }
         chart.bands.push(Band {

@@ -77,6 +77,8 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     let mut header = vec!["braking position (/L)".to_string()];
     // stats[input][rise][fraction]; input 0 stationary, 1 non-stationary.
     let mut stats: [Vec<Vec<SummaryStats>>; 2] = [Vec::new(), Vec::new()];
+    // invalid[input][rise][fraction]: more than 5 % of the cell's samples lift off.
+    let mut invalid: [Vec<Vec<bool>>; 2] = [Vec::new(), Vec::new()];
     let (mut with_transfer, mut cells_total) = (0usize, 0usize);
     let mut transfer_moment = f64::NAN;
     let mut front_gain = (f64::NAN, f64::NAN);
@@ -87,6 +89,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             let mut lo = Vec::new();
             let mut hi = Vec::new();
             let mut column = Vec::new();
+            let mut column_invalid = Vec::new();
             for (i, fr) in fractions.iter().enumerate() {
                 let c = study.cell("example3", braking(input, *fr, rise))?;
                 cells_total += 1;
@@ -111,10 +114,12 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 means.push(st.mean);
                 lo.push(st.mean - 1.96 * st.sem);
                 hi.push(st.mean + 1.96 * st.sem);
-                rows[i].push(ci(&st));
+                rows[i].push(c.ci(0));
+                column_invalid.push(c.invalid());
                 column.push(st);
             }
             stats[m].push(column);
+            invalid[m].push(column_invalid);
             let label = if *input == "stationary" { "stationary" } else { "non-stationary" };
             header.push(format!("{label}, rise {rise:.1} s"));
             chart.bands.push(Band {
@@ -234,6 +239,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             study.cell("example3", o)?
         };
         let off = off_cell.mc.probes[0].impact_factor;
+        let off_text = off_cell.ci(0);
         let smooth_on = smooth_impact(study, *rise, true)?;
         let smooth_off = smooth_impact(study, *rise, false)?;
         let (d, se) = verdict::difference(&on, &off);
@@ -268,8 +274,8 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             format!("{rise:.1}"),
             format!("{smooth_on:.3}"),
             format!("{smooth_off:.4}"),
-            ci(&on),
-            ci(&off),
+            super::marked(ci(&on), invalid[1][r][TWO_FIFTHS]),
+            off_text,
             format!("{d:+.3} ± {:.3}", 1.96 * se),
             format!("{:+.1}", d / se),
             paper_cell,
@@ -294,8 +300,8 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 "on − off (95 %)".into(),
                 "on − off (SE)".into(),
                 "paper".into(),
-                "paper inside p05–p95, on?".into(),
-                "paper inside p05–p95, off?".into(),
+                "paper in p05–p95, on?".into(),
+                "paper in p05–p95, off?".into(),
             ],
             rows: lt_rows,
         },
@@ -323,16 +329,12 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 }
                 lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, {}", c.loaded.facts.input));
             }
-            let (st, nn, sp) = (
-                &cells[0].mc.probes[0].impact_factor,
-                &cells[1].mc.probes[0].impact_factor,
-                &cells[2].mc.probes[0].impact_factor,
-            );
+            let (st, nn) = (&cells[0].mc.probes[0].impact_factor, &cells[1].mc.probes[0].impact_factor);
             grid5.push((ci_idx, v0, [*st, *nn], [paper_stat[ci_idx], paper_non[ci_idx]]));
             let mut row = vec![format!("{v0}"), class.to_string()];
-            row.extend(against_paper(st, paper_stat[ci_idx]));
-            row.extend(against_paper(nn, paper_non[ci_idx]));
-            row.push(ci(sp));
+            row.extend(against_paper(&cells[0], paper_stat[ci_idx]));
+            row.extend(against_paper(&cells[1], paper_non[ci_idx]));
+            row.push(cells[2].ci(0));
             rows5.push(row);
         }
     }

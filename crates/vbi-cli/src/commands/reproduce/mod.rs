@@ -162,10 +162,41 @@ fn ci(st: &SummaryStats) -> String {
     format!("{:.3} ± {:.3}", st.mean, 1.96 * st.sem)
 }
 
+/// Share of a cell's samples above which lift-off puts the cell outside the model's validity.
+const LIFT_OFF_LIMIT: f64 = 0.05;
+
+/// Whether more than [`LIFT_OFF_LIMIT`] of a Monte Carlo run's samples lift a wheel off
+/// the deck under the always-in-contact model (with unilateral contact a flight is
+/// modelled, not an error).
+fn outside_validity(mc: &MonteCarloResult, contact: vbi::model::ContactModel) -> bool {
+    contact == vbi::model::ContactModel::Linear
+        && mc.samples > 0
+        && mc.lift_off_samples as f64 > LIFT_OFF_LIMIT * mc.samples as f64
+}
+
+/// A table cell's text with the report's mark (†, [`vbi_plot::INVALID_MARK`]) when the cell
+/// is outside the model's validity (see [`outside_validity`]).
+fn marked(text: String, invalid: bool) -> String {
+    if invalid { format!("{text} {}", vbi_plot::INVALID_MARK) } else { text }
+}
+
+impl Cell {
+    /// Whether this cell is outside the model's validity (lift-off in more than 5 % of its samples).
+    fn invalid(&self) -> bool {
+        outside_validity(&self.mc, self.loaded.simulation.model().contact)
+    }
+
+    /// [`ci`] of the impact factor at `probe`, marked when the cell is outside the model's validity.
+    fn ci(&self, probe: usize) -> String {
+        marked(ci(&self.mc.probes[probe].impact_factor), self.invalid())
+    }
+}
+
 /// Our interval, the paper's value, and whether it falls inside the p05–p95 of our single
 /// samples (the paper's values are single realizations): three table cells.
-fn against_paper(st: &SummaryStats, paper: f64) -> [String; 3] {
-    [ci(st), format!("{paper:.3}"), verdict::value_cell(st, paper)]
+fn against_paper(cell: &Cell, paper: f64) -> [String; 3] {
+    let st = &cell.mc.probes[0].impact_factor;
+    [cell.ci(0), format!("{paper:.3}"), verdict::value_cell(st, paper)]
 }
 
 fn mm(v: &[f64]) -> Vec<f64> {

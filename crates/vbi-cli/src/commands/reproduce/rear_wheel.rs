@@ -34,11 +34,11 @@ pub(super) fn rear_wheel_section(out: &mut OutputDir, study: &mut Study) -> Resu
             rows.push(vec![
                 format!("{v0}"),
                 format!("{a}"),
-                ci(&exact_road),
-                ci(&pade),
-                ci(&exact),
-                ci(&stat(&time_domain[2])),
-                ci(&stat(&time_domain[3])),
+                spatial.ci(0),
+                time_domain[0].ci(0),
+                time_domain[1].ci(0),
+                time_domain[2].ci(0),
+                time_domain[3].ci(0),
                 format!("{bias:+.3} ({bias_z:+.1} SE)"),
                 format!("{gap:+.3} ({gap_z:+.1} SE)"),
             ]);

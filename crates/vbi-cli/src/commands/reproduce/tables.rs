@@ -120,11 +120,7 @@ pub(super) fn tables_2_4_section(
                 for c in [&stat, &non, &spat] {
                     lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, a = {a} m/s², {}", c.loaded.facts.input));
                 }
-                let (ss, sn, sp) = (
-                    &stat.mc.probes[0].impact_factor,
-                    &non.mc.probes[0].impact_factor,
-                    &spat.mc.probes[0].impact_factor,
-                );
+                let (ss, sn) = (&stat.mc.probes[0].impact_factor, &non.mc.probes[0].impact_factor);
                 for (m, (st, p)) in [(ss, paper_stat[k]), (sn, paper_non[k])].into_iter().enumerate() {
                     if verdict::value(st, p) != Verdict::Matches {
                         outside[m].push(format!("{v0}/{a}"));
@@ -138,9 +134,9 @@ pub(super) fn tables_2_4_section(
                     paper: [paper_stat[k], paper_non[k]],
                 });
                 let mut row = vec![format!("{v0}"), format!("{a}")];
-                row.extend(against_paper(ss, paper_stat[k]));
-                row.extend(against_paper(sn, paper_non[k]));
-                row.push(ci(sp));
+                row.extend(against_paper(&stat, paper_stat[k]));
+                row.extend(against_paper(&non, paper_non[k]));
+                row.push(spat.ci(0));
                 rows.push(row);
                 if class == "average" {
                     table3.push([stat, non]);
@@ -369,11 +365,11 @@ pub(super) fn scaling_section(out: &mut OutputDir, study: &mut Study, iso: &[[Ce
             rows.push(vec![
                 format!("{v0}"),
                 format!("{a}"),
-                ci(&iso[k][0].mc.probes[0].impact_factor),
-                ci(&paper[0].mc.probes[0].impact_factor),
+                iso[k][0].ci(0),
+                paper[0].ci(0),
                 format!("{pt_stat:.3}"),
-                ci(&iso[k][1].mc.probes[0].impact_factor),
-                ci(&paper[1].mc.probes[0].impact_factor),
+                iso[k][1].ci(0),
+                paper[1].ci(0),
                 format!("{pt_non:.3}"),
             ]);
             k += 1;
