@@ -146,7 +146,95 @@ fn reproduce_writes_a_complete_self_contained_report() {
     check_load_transfer(&dir);
     check_entry_state(&dir);
     check_claims(&html);
+    check_trend_levels(&dir);
+    check_numbering(&html);
+    check_lift_off_marks(&dir, &html);
+    check_layout_in_chromium(&dir);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 15: the report said the trend with acceleration matched the paper while its own
+/// Table 4 fell with a at v0 = 5 m/s. A trend judged "matches" has, at every level of the
+/// other parameters, no significant sign opposite to the paper's at that level.
+fn check_trend_levels(dir: &std::path::Path) {
+    for file in ["tables24_trends.csv", "table5_trends.csv"] {
+        let text = std::fs::read_to_string(dir.join(file)).unwrap();
+        for r in text.lines().skip(1).map(split_csv) {
+            // "at v0 = 5, 10, 15: +−+ (paper +++)"
+            let last = &r[6];
+            let (_, signs) = last.rsplit_once(": ").unwrap();
+            let (ours, paper) = signs.split_once(" (paper ").unwrap();
+            let paper = paper.trim_end_matches(')');
+            let against =
+                ours.chars().zip(paper.chars()).any(|(o, p)| (o == '+' && p == '−') || (o == '−' && p == '+'));
+            if r[5] == "matches" {
+                assert!(!against, "{file}: a trend judged to match with a level against the paper: {r:?}");
+            }
+        }
+    }
+}
+
+/// Issue 15: "Table 3. Table 2: …". The paper's tables and figures are labelled with their
+/// own numbers, the report's own ones S1, S2, …, and no label is followed by a second one.
+fn check_numbering(html: &str) {
+    for label in [
+        "<strong>Table 2.</strong>",
+        "<strong>Table 5.</strong>",
+        "<strong>Fig. 12.</strong>",
+        "<strong>Table S1.</strong>",
+    ] {
+        assert!(html.contains(label), "missing label {label}");
+    }
+    for prefix in ["</strong> Table ", "</strong> Fig. "] {
+        let mut rest = html;
+        while let Some(i) = rest.find(prefix) {
+            let after = &rest[i + prefix.len()..];
+            // "Table 2: …" or "Fig. 6(a): …" right after a label is a second number.
+            let digits = after.bytes().take_while(u8::is_ascii_digit).count();
+            let mut tail = &after[digits..];
+            if tail.starts_with('(') {
+                tail = tail.find(')').map(|j| &tail[j + 1..]).unwrap_or(tail);
+            }
+            let head: String = after.chars().take(16).collect();
+            assert!(!(digits > 0 && tail.starts_with(':')), "a label followed by a second number: …{prefix}{head}…");
+            rest = after;
+        }
+    }
+}
+
+/// Issue 15: a cell where more than 5 % of the samples lift off is marked as outside the
+/// model's validity. The unilateral-contact table lists the cells with the most lift-off;
+/// when one is above 5 %, the report's tables carry the mark and the note.
+fn check_lift_off_marks(dir: &std::path::Path, html: &str) {
+    let text = std::fs::read_to_string(dir.join("unilateral_contact.csv")).unwrap();
+    let worst = text
+        .lines()
+        .skip(1)
+        .map(split_csv)
+        .map(|r| r[1].trim_end_matches(" %").parse::<f64>().unwrap())
+        .fold(0.0f64, f64::max);
+    let marked = ["table2", "table3", "table4", "table5", "fig12_table", "entry_state"]
+        .iter()
+        .any(|t| std::fs::read_to_string(dir.join(format!("{t}.csv"))).unwrap().contains('\u{2020}'));
+    if worst > 5.0 {
+        assert!(marked, "a cell with {worst} % lift-off and no mark");
+        assert!(html.contains("samples lift a wheel off the deck"), "the marks' note is missing");
+    }
+}
+
+/// Issue 15: tables were clipped on the right. In headless Chromium, at 1400 and 1024 px,
+/// no table is wider than its box (scripts/check-report-layout.sh); skipped, with the reason
+/// printed, when Chromium is not installed.
+fn check_layout_in_chromium(dir: &std::path::Path) {
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check-report-layout.sh");
+    let out = Command::new("bash").arg(&script).arg(dir.join("index.html")).args(["1400", "1024"]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => assert!(stdout.contains("overflowing=0"), "{stdout}"),
+        Some(77) => eprintln!("report layout check skipped: {}", stderr.trim()),
+        _ => panic!("report layout check failed:\n{stdout}{stderr}"),
+    }
 }
 
 /// The overview's list of comparisons: every verdict is one of three words.

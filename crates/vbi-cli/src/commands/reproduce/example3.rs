@@ -387,8 +387,8 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         (xs, ours, paper)
     };
     let mut trend_rows = Vec::new();
-    let by_v0 = super::tables::levels_of(&grid5, &|g| g.1);
-    let by_class = super::tables::levels_of(&grid5, &|g| g.0 as f64);
+    let by_v0 = super::tables::levels_of(&grid5, &|g| g.1, &|k| format!("v0 = {k} m/s"));
+    let by_class = super::tables::levels_of(&grid5, &|g| g.0 as f64, &|k| format!("the {} road", classes[k as usize]));
     let (x, o, p) = pick(&|g| g.0 as f64);
     trend_rows.extend(super::tables::trend_row(
         study,
@@ -411,6 +411,12 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         p,
         ("on Good … Very Poor", &by_class),
     ));
+    let t5_findings: Vec<&super::verdict::Finding> =
+        study.findings.iter().filter(|f| f.text.starts_with("Table 5, I against")).collect();
+    let t5_counts = [Verdict::Matches, Verdict::Fails, Verdict::Unresolved]
+        .map(|v| t5_findings.iter().filter(|f| f.verdict == v).count());
+    let t5_failing: Vec<String> =
+        t5_findings.iter().filter(|f| f.verdict == Verdict::Fails).map(|f| f.text.clone()).collect();
     let t5_trends = table(
         out,
         Table {
@@ -460,9 +466,14 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 lt_text.join("; ")
             ),
             format!(
-                "<b>Table 5, computed:</b> {} of {n} stationary and {} of {n} non-stationary values of the paper lie inside our p05–p95; the trends with road class and speed are in the last table.",
+                "<b>Table 5, computed:</b> {} of {n} stationary and {} of {n} non-stationary values of the paper lie inside our p05–p95. Of its {} trends with road class and speed (last table), {} match the paper's, {} fail, {} are not resolved{}.",
                 inside5[0],
                 inside5[1],
+                t5_counts.iter().sum::<usize>(),
+                t5_counts[0],
+                t5_counts[1],
+                t5_counts[2],
+                if t5_failing.is_empty() { String::new() } else { format!(" (failing: {})", t5_failing.join("; ")) },
                 n = grid5.len()
             ),
             format!("Table 5: {}", lift.sentence()),

@@ -18,7 +18,10 @@ struct TableCell {
 ///
 /// `levels` names the levels of the other parameters and lists each level's cells; the
 /// last column gives the sign of the slope within each level (+ or − when its interval
-/// excludes 0, 0 when not): ours, then the paper's.
+/// excludes 0, 0 when not): ours, then the paper's. A pooled slope with the paper's sign
+/// still fails when some level shows a significant slope of the sign opposite to the
+/// paper's at that level (issue 15: Table 4's I fell with a at v0 = 5 m/s, where the
+/// paper's rises, while the pooled slope matched).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn trend_row(
     study: &mut Study,
@@ -34,18 +37,21 @@ pub(super) fn trend_row(
     for (m, model) in ["stationary", "non-stationary"].iter().enumerate() {
         let slope = verdict::slope_of(x, &ours[m]);
         let p = verdict::paper_slope(x, &paper[m]);
-        let v = verdict::trend(&slope, p);
-        study.find(v, format!("{what}, {road}, {model}: slope {} {unit} (paper {p:+.3})", slope.show()));
         let (mut signs, mut paper_signs) = (String::new(), String::new());
-        for (_, cells) in levels.1 {
+        let mut opposite = Vec::new();
+        for (name, cells) in levels.1 {
             let xs: Vec<f64> = cells.iter().map(|&i| x[i]).collect();
             let st: Vec<&SummaryStats> = cells.iter().map(|&i| ours[m][i]).collect();
-            signs.push(match verdict::slope_of(&xs, &st).significant_sign() {
+            let ours_sign = verdict::slope_of(&xs, &st).significant_sign();
+            signs.push(match ours_sign {
                 Some(s) if s > 0.0 => '+',
                 Some(_) => '−',
                 None => '0',
             });
             let ps = verdict::paper_slope(&xs, &cells.iter().map(|&i| paper[m][i]).collect::<Vec<_>>());
+            if ours_sign.is_some_and(|s| s * ps < 0.0) {
+                opposite.push(name.clone());
+            }
             paper_signs.push(if ps > 0.0 {
                 '+'
             } else if ps < 0.0 {
@@ -54,6 +60,16 @@ pub(super) fn trend_row(
                 '0'
             });
         }
+        let v = match verdict::trend(&slope, p) {
+            Verdict::Matches if !opposite.is_empty() => Verdict::Fails,
+            v => v,
+        };
+        let against = if opposite.is_empty() {
+            String::new()
+        } else {
+            format!("; the opposite sign to the paper's at {}", opposite.join(", "))
+        };
+        study.find(v, format!("{what}, {road}, {model}: slope {} {unit} (paper {p:+.3}){against}", slope.show()));
         rows.push(vec![
             format!("{what} ({unit})"),
             road.to_string(),
@@ -80,7 +96,11 @@ pub(super) fn trend_header(first: &str) -> Vec<String> {
 }
 
 /// The cells of `items` grouped by `key`, in order of first appearance.
-pub(super) fn levels_of<T>(items: &[T], key: &dyn Fn(&T) -> f64) -> Vec<(String, Vec<usize>)> {
+pub(super) fn levels_of<T>(
+    items: &[T],
+    key: &dyn Fn(&T) -> f64,
+    name: &dyn Fn(f64) -> String,
+) -> Vec<(String, Vec<usize>)> {
     let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
     for (i, item) in items.iter().enumerate() {
         let k = key(item);
@@ -89,7 +109,7 @@ pub(super) fn levels_of<T>(items: &[T], key: &dyn Fn(&T) -> f64) -> Vec<(String,
             None => out.push((k, vec![i])),
         }
     }
-    out.into_iter().map(|(k, list)| (format!("{k}"), list)).collect()
+    out.into_iter().map(|(k, list)| (name(k), list)).collect()
 }
 
 /// Tables 2–4: 27 cells × 3 models with the paper's values beside them.
@@ -203,15 +223,17 @@ pub(super) fn tables_2_4_section(
     for (ci_, (name, class, ..)) in PAPER_TABLES.iter().enumerate() {
         let cells: Vec<&TableCell> = all.iter().filter(|c| c.class == ci_).collect();
         let road = format!("{name} ({class})");
-        let by_v0 = levels_of(&cells, &|c| c.v0);
-        let by_a = levels_of(&cells, &|c| c.a);
+        let by_v0 = levels_of(&cells, &|c| c.v0, &|k| format!("v0 = {k} m/s"));
+        let by_a = levels_of(&cells, &|c| c.a, &|k| format!("a = {k} m/s²"));
         let (x, o, p) = pick(&cells, &|c| c.a);
         trend_rows.extend(trend_row(study, "I against a", &road, "per m/s²", &x, o, p, ("at v0 = 5, 10, 15", &by_v0)));
         let (x, o, p) = pick(&cells, &|c| c.v0);
         trend_rows.extend(trend_row(study, "I against v0", &road, "per m/s", &x, o, p, ("at a = 2, 4, 6", &by_a)));
     }
     let cells: Vec<&TableCell> = all.iter().collect();
-    let by_cell = levels_of(&cells, &|c| c.v0 * 100.0 + c.a);
+    let by_cell = levels_of(&cells, &|c| c.v0 * 100.0 + c.a, &|k| {
+        format!("v0 = {} m/s, a = {} m/s²", (k / 100.0).floor(), k % 100.0)
+    });
     let (x, o, p) = pick(&cells, &|c| c.class as f64);
     trend_rows.extend(trend_row(
         study,
@@ -314,13 +336,13 @@ pub(super) fn tables_2_4_section(
                     "<b>Single realizations scatter widely:</b> on the Poor road the median half-width of our p05–p95 is ±{median_half:.3} in the impact factor, so a single realization, like each of the paper's values, locates the mean only to about that."
                 ),
                 format!(
-                    "<b>Trends, computed</b> (last table of this section): of {} trends, {} match the paper's sign, {} have the opposite sign, {} are not resolved at {} samples.{} <b>Stationary against non-stationary:</b> {contrast}.",
+                    "<b>Trends, computed</b> (last table of this section): of {} trends, {} match the paper's sign (pooled, and at no level of the other parameters against it), {} fail (the opposite pooled sign, or a level where ours is significantly against the paper's), {} are not resolved at {} samples.{} <b>Stationary against non-stationary:</b> {contrast}.",
                     trend_counts.0 + trend_counts.1 + trend_counts.2,
                     trend_counts.0,
                     trend_counts.1,
                     trend_counts.2,
                     study.samples,
-                    if fails.is_empty() { String::new() } else { format!(" Opposite: {}.", fails.join("; ")) }
+                    if fails.is_empty() { String::new() } else { format!(" Failing: {}.", fails.join("; ")) }
                 ),
                 lift.sentence(),
             ],
