@@ -1,7 +1,7 @@
 //! Plain-data description of a chart: what to draw, not how.
 
 /// How a [`Series`] is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum LineStyle {
     /// A continuous line (default).
     #[default]

@@ -2,21 +2,84 @@
 //!
 //! Columns are found by their header names, so added or reordered columns do no harm:
 //! - `history.csv` (`time`, `front_axle_position`, `deflection_k` in m positive down,
-//!   `contact_force_j` in N, …) gives `deflection_history` (mm against the front-axle position)
-//!   and `contact_forces` (kN against time);
+//!   `contact_force_j` in N, …) gives `deflection_history` (mm against time, with R_sm from
+//!   summary.json as a dotted line), `vehicle_position` (the front axle's position against
+//!   time: [`figures`] draws it as the second panel of `deflection_history`) and
+//!   `contact_forces` (kN against time);
 //! - `envelope.csv` (`time`, `mean_k`, `std_k` in m) gives `deflection_envelope` (mean and a
 //!   ±1 std band, mm, against time);
 //! - `sweep.csv` (swept parameters, `samples`, `impact_factor_mean_k`, `impact_factor_sem_k`, …)
 //!   gives `sweep_impact_factor_k` per probe: the mean with a band of ±1.96 standard errors
-//!   against the first parameter, one curve per value of the other parameters.
+//!   against the first parameter, one curve per value of the other parameters;
+//! - `samples.csv` (`impact_factor_k` per Monte Carlo sample) gives `impact_factor_histogram_k`:
+//!   the histogram of I with its mean and p95 marked.
+//!
+//! `summary.json`, when present, names each probe by its position ("x = 15 m", else "probe k")
+//! and gives R_sm and the mean and p95 of I. Curves take the eight colours of the palette,
+//! then the same colours dashed, then dotted ([`crate::curve_look`]), so no two look alike.
 //!
 //! A missing file is skipped; a malformed one is an error that names the file and the line.
 
 use std::path::{Path, PathBuf};
 
-use crate::chart::{Band, Chart, LineStyle, Series};
+use crate::chart::{Band, Chart, LineStyle, Series, curve_look};
 use crate::error::PlotError;
-use crate::fsio::write_chart_files;
+use crate::fsio::{write_chart_files, write_grid_files};
+
+/// What summary.json says about one probe (each field `None` when absent).
+#[derive(Debug, Clone, Default, PartialEq)]
+struct ProbeInfo {
+    /// Position on the deck, m.
+    position: Option<f64>,
+    /// R_sm, the largest static deflection, m.
+    max_static_deflection: Option<f64>,
+    /// Mean and p95 of the impact factor over the samples.
+    impact_factor_mean: Option<f64>,
+    impact_factor_p95: Option<f64>,
+}
+
+/// The probes of summary.json, in order (empty without one).
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Summary {
+    probes: Vec<ProbeInfo>,
+}
+
+impl Summary {
+    /// Reads the probes of summary.json; a file that is not JSON is an error.
+    fn parse(path: &Path, bytes: &[u8]) -> Result<Summary, PlotError> {
+        let value: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| PlotError::Csv {
+            file: path.to_path_buf(),
+            line: e.line() as u64,
+            message: e.to_string(),
+        })?;
+        let probes = value["probes"]
+            .as_array()
+            .map(|list| {
+                list.iter()
+                    .map(|p| ProbeInfo {
+                        position: p["position"].as_f64(),
+                        max_static_deflection: p["max_static_deflection"].as_f64(),
+                        impact_factor_mean: p["impact_factor_stats"]["mean"].as_f64(),
+                        impact_factor_p95: p["impact_factor_stats"]["p95"].as_f64(),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        Ok(Summary { probes })
+    }
+
+    fn probe(&self, k: usize) -> ProbeInfo {
+        k.checked_sub(1).and_then(|i| self.probes.get(i)).cloned().unwrap_or_default()
+    }
+
+    /// "x = 12.5 m" for probe k (1-based) when its position is known, else "probe k".
+    fn probe_name(&self, k: usize) -> String {
+        match self.probe(k).position {
+            Some(x) if x.is_finite() => format!("x = {x} m"),
+            _ => format!("probe {k}"),
+        }
+    }
+}
 
 /// A CSV file read into text cells, with the line number of each record.
 struct CsvData {
@@ -80,6 +143,14 @@ pub const CSV_LIMIT: u64 = 1 << 30;
 /// regular file of at most [`CSV_LIMIT`] bytes is read (a FIFO or a device such as
 /// `/dev/zero` is an error, and is not opened for reading).
 fn read_csv(path: &Path) -> Result<Option<CsvData>, PlotError> {
+    match read_bounded(path)? {
+        Some(bytes) => parse_csv(path, &bytes).map(Some),
+        None => Ok(None),
+    }
+}
+
+/// The bytes of a regular file of at most [`CSV_LIMIT`] bytes; `Ok(None)` when it does not exist.
+fn read_bounded(path: &Path) -> Result<Option<Vec<u8>>, PlotError> {
     let io = |source| PlotError::Io { path: path.to_path_buf(), source };
     let meta = match std::fs::metadata(path) {
         Ok(m) => m,
@@ -104,7 +175,7 @@ fn read_csv(path: &Path) -> Result<Option<CsvData>, PlotError> {
     if bytes.len() as u64 > CSV_LIMIT {
         return Err(io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "the file grew while it was read")));
     }
-    parse_csv(path, &bytes).map(Some)
+    Ok(Some(bytes))
 }
 
 /// Parses the bytes of a CSV file with a header line (`path` names it in errors).
@@ -164,13 +235,14 @@ fn scaled(values: &[f64], factor: f64) -> Vec<f64> {
     values.iter().map(|v| v * factor).collect()
 }
 
-/// Charts of `history.csv`: `deflection_history` and `contact_forces` (each only when its columns exist).
+/// Charts of `history.csv`: `deflection_history`, `vehicle_position` and `contact_forces` (each
+/// only when its columns exist).
 pub fn history_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(data) = read_csv(path)? else { return Ok(Vec::new()) };
-    history_from(&data)
+    history_from(&data, &Summary::default())
 }
 
-fn history_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
+fn history_from(data: &CsvData, summary: &Summary) -> Result<Vec<(String, Chart)>, PlotError> {
     let time = data.column("time")?;
     let position = data.column("front_axle_position")?;
     if time.is_none() && position.is_none() {
@@ -178,22 +250,53 @@ fn history_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
     }
     let mut charts = Vec::new();
 
+    // Against time: a vehicle that stops on the deck keeps vibrating where it stands, which
+    // against its position would be one vertical sliver.
     let deflections = data.indexed("deflection_");
     if !deflections.is_empty() {
-        let (x, x_label) = match (&position, &time) {
-            (Some(p), _) => (p.clone(), "Front-axle position (m)"),
-            (None, Some(t)) => (t.clone(), "Time (s)"),
+        let (x, x_label) = match (&time, &position) {
+            (Some(t), _) => (t.clone(), "Time (s)"),
+            (None, Some(p)) => (p.clone(), "Front-axle position (m)"),
             (None, None) => return Err(data.error(1, "neither a 'time' nor a 'front_axle_position' column")),
         };
+        let span = finite_extent(&x);
         let mut chart =
             Chart::new("Bridge deflection under the moving vehicle", x_label, "Deflection (mm, positive down)");
         for (n, &(k, column)) in deflections.iter().enumerate() {
             let raw = data.numbers(column)?;
             require_finite(data, column, &raw)?;
             let y = scaled(&raw, 1e3);
-            chart.series.push(Series::new(format!("probe {k}"), x.clone(), y).with_color(n));
+            let (color, style) = curve_look(n, LineStyle::Solid);
+            chart.series.push(Series::new(summary.probe_name(k), x.clone(), y).with_color(color).with_style(style));
+        }
+        // R_sm of each probe, the largest static deflection, as a dotted line of its colour.
+        for (n, &(k, _)) in deflections.iter().enumerate() {
+            if let (Some(r), Some((a, b))) = (summary.probe(k).max_static_deflection, span) {
+                let (color, _) = curve_look(n, LineStyle::Solid);
+                chart.series.push(
+                    Series::new(
+                        format!("R_sm (static maximum), {}", summary.probe_name(k)),
+                        vec![a, b],
+                        vec![r * 1e3; 2],
+                    )
+                    .with_style(LineStyle::Dotted)
+                    .with_color(color),
+                );
+            }
+        }
+        if let Some((a, b)) = span {
+            chart = chart.with_x_range(a, b);
         }
         charts.push(("deflection_history".to_string(), chart));
+        if let (Some(t), Some(p)) = (&time, &position) {
+            let mut panel = Chart::new("Vehicle position", "Time (s)", "Front-axle position (m)")
+                .with_series(Series::new("front axle", t.clone(), p.clone()).with_color(0));
+            if let Some((a, b)) = span {
+                panel = panel.with_x_range(a, b);
+            }
+            panel.height = 300;
+            charts.push(("vehicle_position".to_string(), panel));
+        }
     }
 
     let forces = data.indexed("contact_force_");
@@ -204,7 +307,8 @@ fn history_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
         let mut chart = Chart::new("Wheel–road contact forces", "Time (s)", "Contact force (kN)");
         for (n, &(j, column)) in forces.iter().enumerate() {
             let y = scaled(&data.numbers(column)?, 1e-3);
-            chart.series.push(Series::new(format!("wheel {j}"), t.clone(), y).with_color(n));
+            let (color, style) = curve_look(n, LineStyle::Solid);
+            chart.series.push(Series::new(format!("wheel {j}"), t.clone(), y).with_color(color).with_style(style));
         }
         charts.push(("contact_forces".to_string(), chart));
     }
@@ -214,10 +318,10 @@ fn history_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
 /// Chart of `envelope.csv`: `deflection_envelope`, the Monte Carlo mean and a ±1 std band per probe.
 pub fn envelope_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(data) = read_csv(path)? else { return Ok(Vec::new()) };
-    envelope_from(&data)
+    envelope_from(&data, &Summary::default())
 }
 
-fn envelope_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
+fn envelope_from(data: &CsvData, summary: &Summary) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(time) = data.column("time")? else {
         return Err(data.error(1, "no 'time' column"));
     };
@@ -231,6 +335,9 @@ fn envelope_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
         let raw_mean = data.numbers(mean_column)?;
         require_finite(data, mean_column, &raw_mean)?;
         let mean = scaled(&raw_mean, 1e3);
+        let (color, style) = curve_look(n, LineStyle::Solid);
+        let name = summary.probe_name(k);
+        let mut label = format!("{name}: mean");
         if let Some(std_column) = data.index(&format!("std_{k}")) {
             let raw_std = data.numbers(std_column)?;
             if let Some(r) = raw_std.iter().position(|&v| v < 0.0) {
@@ -240,9 +347,11 @@ fn envelope_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
                 ));
             }
             let std = scaled(&raw_std, 1e3);
-            chart.bands.push(Band::around(format!("probe {k}: ± 1 std"), time.clone(), &mean, &std).with_color(n));
+            // Unlabelled: the band shows as the swatch behind its mean's key.
+            chart.bands.push(Band::around("", time.clone(), &mean, &std).with_color(color));
+            label = format!("{name}: mean ± 1 std");
         }
-        chart.series.push(Series::new(format!("probe {k}: mean"), time.clone(), mean).with_color(n));
+        chart.series.push(Series::new(label, time.clone(), mean).with_color(color).with_style(style));
     }
     Ok(vec![("deflection_envelope".to_string(), chart)])
 }
@@ -250,6 +359,24 @@ fn envelope_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
 /// A readable axis label for a swept parameter path, with a unit when its last part names a
 /// quantity whose SI unit is unambiguous; otherwise the path itself.
 fn parameter_label(path: &str) -> String {
+    // The parameters `[sweep]` accepts, by name (docs/scenario.md); others by their last part.
+    let known = match path {
+        "motion.initial_speed" => Some("m/s"),
+        "motion.acceleration" => Some("m/s²"),
+        "motion.braking.position" => Some("m, front axle"),
+        "motion.braking.rise_time" => Some("s"),
+        "bridge.bearing_stiffness" => Some("N/m"),
+        "road.class" => Some("ISO 8608 class"),
+        "road.input" => Some("wheel-input model"),
+        "road.convention" => Some("roughness scaling"),
+        "road.trailing" => Some("trailing-wheel delay"),
+        "vehicle.load_transfer" => Some("on/off"),
+        "vehicle.entry_state" => Some("state at entry"),
+        _ => None,
+    };
+    if let Some(unit) = known {
+        return format!("{path} ({unit})");
+    }
     let last = path.rsplit('.').next().unwrap_or(path).to_ascii_lowercase();
     let unit = if last.contains("speed") || last.contains("velocity") {
         Some("m/s")
@@ -259,8 +386,10 @@ fn parameter_label(path: &str) -> String {
         Some("kg")
     } else if last.contains("stiffness") {
         Some("N/m")
-    } else if last == "dt" || last.contains("time_step") {
+    } else if last == "dt" || last.contains("time_step") || last.ends_with("time") || last == "duration" {
         Some("s")
+    } else if last.contains("position") || last.contains("offset") {
+        Some("m")
     } else if last.contains("length") || last.contains("span") {
         Some("m")
     } else {
@@ -275,10 +404,10 @@ fn parameter_label(path: &str) -> String {
 /// Charts of `sweep.csv`: `sweep_impact_factor_k` for each probe k with an `impact_factor_mean_k` column.
 pub fn sweep_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(data) = read_csv(path)? else { return Ok(Vec::new()) };
-    sweep_from(&data)
+    sweep_from(&data, &Summary::default())
 }
 
-fn sweep_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
+fn sweep_from(data: &CsvData, summary: &Summary) -> Result<Vec<(String, Chart)>, PlotError> {
     let Some(samples) = data.index("samples") else {
         return Err(data.error(1, "no 'samples' column (the swept parameters come before it)"));
     };
@@ -309,12 +438,27 @@ fn sweep_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
         Some(p) => parameter_label(p),
         None => "Sweep cell (–)".to_string(),
     };
-    // Groups: one curve per combination of the other parameters, in order of appearance.
+    // Groups: one curve per combination of the other parameters, in order of appearance,
+    // labelled "road.class = A" for one other parameter, and by the values alone ("A,
+    // stationary") for more, whose names the title then gives.
+    let others = &data.header[1.min(samples)..samples];
     let group_of: Vec<String> = data
         .rows
         .iter()
-        .map(|r| (1..samples).map(|i| format!("{} = {}", data.header[i], r[i].trim())).collect::<Vec<_>>().join(", "))
+        .map(|r| {
+            (1..samples)
+                .map(|i| {
+                    if others.len() > 1 {
+                        r[i].trim().to_string()
+                    } else {
+                        format!("{} = {}", data.header[i], r[i].trim())
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
         .collect();
+    let curves = if others.len() > 1 { format!(", by {}", others.join(", ")) } else { String::new() };
     let mut groups: Vec<String> = Vec::new();
     for g in &group_of {
         if !groups.contains(g) {
@@ -338,10 +482,14 @@ fn sweep_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
             }
             None => None,
         };
+        let at = match summary.probe(k).position {
+            Some(_) => summary.probe_name(k),
+            None => format!("probe {k}"),
+        };
         let title = if sem.is_some() {
-            format!("Impact factor at probe {k}: mean, shaded 95 % confidence interval")
+            format!("Impact factor at {at}: mean and 95 % interval (shaded){curves}")
         } else {
-            format!("Impact factor at probe {k}: mean")
+            format!("Impact factor at {at}: mean{curves}")
         };
         let mut chart = Chart::new(title, x_label.clone(), "Impact factor (–)").with_x_categories(categories.clone());
         for (n, group) in groups.iter().enumerate() {
@@ -349,61 +497,182 @@ fn sweep_from(data: &CsvData) -> Result<Vec<(String, Chart)>, PlotError> {
             rows.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
             let gx: Vec<f64> = rows.iter().map(|&r| x[r]).collect();
             let gm: Vec<f64> = rows.iter().map(|&r| mean[r]).collect();
+            let (color, style) = curve_look(n, LineStyle::LineMarkers);
             if let Some(sem) = &sem {
+                // Unlabelled: drawn with an outline, and shown as the swatch behind its curve's key.
                 let half: Vec<f64> = rows.iter().map(|&r| 1.96 * sem[r]).collect();
-                chart.bands.push(Band::around("", gx.clone(), &gm, &half).with_color(n));
+                chart.bands.push(Band::around("", gx.clone(), &gm, &half).with_color(color));
             }
             let label = if group.is_empty() { "mean".to_string() } else { group.clone() };
-            chart.series.push(Series::new(label, gx, gm).with_style(LineStyle::LineMarkers).with_color(n));
+            chart.series.push(Series::new(label, gx, gm).with_style(style).with_color(color));
         }
         charts.push((format!("sweep_impact_factor_{k}"), chart));
     }
     Ok(charts)
 }
 
-/// The standard charts of whichever of `history.csv`, `envelope.csv` and `sweep.csv` exist in
-/// `dir`, as (file stem, chart) pairs in that order.
-pub fn plot_directory(dir: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
-    let mut charts = history_charts(&dir.join("history.csv"))?;
-    charts.extend(envelope_charts(&dir.join("envelope.csv"))?);
-    charts.extend(sweep_charts(&dir.join("sweep.csv"))?);
+/// Charts of `samples.csv`: `impact_factor_histogram_k` for each probe k with an
+/// `impact_factor_k` column and at least two samples.
+pub fn samples_charts(path: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
+    let Some(data) = read_csv(path)? else { return Ok(Vec::new()) };
+    samples_from(&data, &Summary::default())
+}
+
+/// The p-quantile of sorted values, linear between order statistics.
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let h = p * (sorted.len() - 1) as f64;
+    let (i, f) = (h.floor() as usize, h - h.floor());
+    if i + 1 < sorted.len() { sorted[i] + f * (sorted[i + 1] - sorted[i]) } else { sorted[i] }
+}
+
+fn samples_from(data: &CsvData, summary: &Summary) -> Result<Vec<(String, Chart)>, PlotError> {
+    let lifted = match data.column("lifted_off")? {
+        Some(v) => v.iter().filter(|&&x| x > 0.0).count(),
+        None => 0,
+    };
+    let mut charts = Vec::new();
+    for (k, column) in data.indexed("impact_factor_") {
+        let raw = data.numbers(column)?;
+        let mut values: Vec<f64> = raw.iter().copied().filter(|v| v.is_finite()).collect();
+        if values.len() < 2 {
+            continue;
+        }
+        values.sort_by(f64::total_cmp);
+        let n = values.len();
+        let info = summary.probe(k);
+        let mean = info.impact_factor_mean.unwrap_or(values.iter().sum::<f64>() / n as f64);
+        let p95 = info.impact_factor_p95.unwrap_or_else(|| quantile(&values, 0.95));
+        let (lo, hi) = (values[0], values[n - 1]);
+        // √n bins (8 to 40) over the range of the samples.
+        let bins = ((n as f64).sqrt().ceil() as usize).clamp(8, 40);
+        let width = if hi > lo { (hi - lo) / bins as f64 } else { (lo.abs() * 0.01).max(1e-3) };
+        let mut counts = vec![0usize; bins];
+        for v in &values {
+            let b = (((v - lo) / width).floor() as usize).min(bins - 1);
+            counts[b] += 1;
+        }
+        let (mut x, mut upper) = (Vec::with_capacity(2 * bins), Vec::with_capacity(2 * bins));
+        for (b, &c) in counts.iter().enumerate() {
+            let left = lo + b as f64 * width;
+            x.extend([left, left + width]);
+            upper.extend([c as f64, c as f64]);
+        }
+        let top = *counts.iter().max().unwrap_or(&1) as f64 * 1.08;
+        let name = summary.probe_name(k);
+        let mut title = format!("Impact factor at {name}: {n} Monte Carlo samples");
+        if lifted > 0 {
+            title.push_str(&format!(", lift-off in {lifted}"));
+        }
+        let chart = Chart::new(title, format!("Impact factor I at {name} (–)"), "Samples per bin")
+            .with_band(
+                Band::new(
+                    format!("samples per bin of {}", crate::format_number(width, 2)),
+                    x.clone(),
+                    vec![0.0; x.len()],
+                    upper,
+                )
+                .with_color(0),
+            )
+            .with_series(Series::new(format!("mean I = {mean:.3}"), vec![mean, mean], vec![0.0, top]).with_color(1))
+            .with_series(
+                Series::new(format!("p95 = {p95:.3}"), vec![p95, p95], vec![0.0, top])
+                    .with_style(LineStyle::Dashed)
+                    .with_color(6),
+            )
+            .with_y_range(0.0, top * 1.02);
+        charts.push((format!("impact_factor_histogram_{k}"), chart));
+    }
     Ok(charts)
 }
 
-/// The standard charts of CSV files already read: (path, bytes) pairs whose file names
-/// are `history.csv`, `envelope.csv` or `sweep.csv` (others are ignored), in that order
-/// of kinds. For a caller that has checked the files (e.g. against a manifest) and must
-/// draw exactly the bytes it checked.
+/// The finite (min, max) of `values`, when it is a proper interval.
+fn finite_extent(values: &[f64]) -> Option<(f64, f64)> {
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    (lo < hi).then_some((lo, hi))
+}
+
+/// The standard charts of whichever of `history.csv`, `envelope.csv`, `sweep.csv` and
+/// `samples.csv` exist in `dir` (with `summary.json` for the probes' names and R_sm), as
+/// (file stem, chart) pairs in that order.
+pub fn plot_directory(dir: &Path) -> Result<Vec<(String, Chart)>, PlotError> {
+    let mut sources = Vec::new();
+    for name in ["summary.json", "history.csv", "envelope.csv", "sweep.csv", "samples.csv"] {
+        let path = dir.join(name);
+        if let Some(bytes) = read_bounded(&path)? {
+            sources.push((path, bytes));
+        }
+    }
+    charts_from_sources(&sources)
+}
+
+/// The standard charts of files already read: (path, bytes) pairs whose file names are
+/// `history.csv`, `envelope.csv`, `sweep.csv` or `samples.csv` (in that order of kinds), and
+/// `summary.json` for the probes' positions and references (others are ignored). For a
+/// caller that has checked the files (e.g. against a manifest) and must draw exactly the
+/// bytes it checked.
 pub fn charts_from_sources(sources: &[(PathBuf, Vec<u8>)]) -> Result<Vec<(String, Chart)>, PlotError> {
+    let summary = match sources.iter().find(|(p, _)| p.file_name().is_some_and(|n| n == "summary.json")) {
+        Some((path, bytes)) => Summary::parse(path, bytes)?,
+        None => Summary::default(),
+    };
+    type Build = fn(&CsvData, &Summary) -> Result<Vec<(String, Chart)>, PlotError>;
     let mut charts = Vec::new();
     for (kind, build) in [
-        ("history.csv", history_from as fn(&CsvData) -> Result<Vec<(String, Chart)>, PlotError>),
+        ("history.csv", history_from as Build),
         ("envelope.csv", envelope_from),
         ("sweep.csv", sweep_from),
+        ("samples.csv", samples_from),
     ] {
         for (path, bytes) in sources.iter().filter(|(p, _)| p.file_name().is_some_and(|n| n == kind)) {
-            charts.extend(build(&parse_csv(path, bytes)?)?);
+            charts.extend(build(&parse_csv(path, bytes)?, &summary)?);
         }
     }
     Ok(charts)
 }
 
-/// Writes `<name>.svg` and `<name>.png` into `dir` for each chart of [`charts_from_sources`];
-/// returns the paths written.
-pub fn write_plots_from(dir: &Path, sources: &[(PathBuf, Vec<u8>)]) -> Result<Vec<PathBuf>, PlotError> {
+/// The figures to write, as (file stem, panels): each chart on its own, except that
+/// `vehicle_position` becomes the lower panel of `deflection_history` (one time axis).
+pub fn figures(charts: Vec<(String, Chart)>) -> Vec<(String, Vec<Chart>)> {
+    let position = charts.iter().position(|(n, _)| n == "vehicle_position");
+    let has_history = charts.iter().any(|(n, _)| n == "deflection_history");
+    let mut position_panel = None;
+    let mut out: Vec<(String, Vec<Chart>)> = Vec::new();
+    for (i, (name, chart)) in charts.into_iter().enumerate() {
+        if Some(i) == position && has_history {
+            position_panel = Some(chart);
+        } else {
+            out.push((name, vec![chart]));
+        }
+    }
+    if let Some(panel) = position_panel
+        && let Some((_, panels)) = out.iter_mut().find(|(n, _)| n == "deflection_history")
+    {
+        panels.push(panel);
+    }
+    out
+}
+
+fn write_figures(dir: &Path, charts: Vec<(String, Chart)>) -> Result<Vec<PathBuf>, PlotError> {
     let mut written = Vec::new();
-    for (name, chart) in charts_from_sources(sources)? {
-        written.extend(write_chart_files(dir, &name, &chart)?);
+    for (name, panels) in figures(charts) {
+        if panels.len() == 1 {
+            written.extend(write_chart_files(dir, &name, &panels[0])?);
+        } else {
+            written.extend(write_grid_files(dir, &name, &panels, 1)?);
+        }
     }
     Ok(written)
 }
 
-/// Writes `<name>.svg` and `<name>.png` into `dir` for each chart of [`plot_directory`],
-/// atomically; returns the paths written.
+/// Writes `<name>.svg` and `<name>.png` into `dir` for each figure of [`charts_from_sources`]
+/// (see [`figures`]); returns the paths written.
+pub fn write_plots_from(dir: &Path, sources: &[(PathBuf, Vec<u8>)]) -> Result<Vec<PathBuf>, PlotError> {
+    write_figures(dir, charts_from_sources(sources)?)
+}
+
+/// Writes `<name>.svg` and `<name>.png` into `dir` for each figure of [`plot_directory`]
+/// (see [`figures`]), atomically; returns the paths written.
 pub fn write_plots(dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    let mut written = Vec::new();
-    for (name, chart) in plot_directory(dir)? {
-        written.extend(write_chart_files(dir, &name, &chart)?);
-    }
-    Ok(written)
+    write_figures(dir, plot_directory(dir)?)
 }

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use crate::chart::Chart;
 use crate::error::PlotError;
-use crate::render::{render_png, render_svg};
+use crate::render::{render_grid_png, render_grid_svg, render_png, render_svg};
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so a
 /// reader never sees a half-written file.
@@ -31,5 +31,15 @@ pub fn write_chart_files(dir: &Path, name: &str, chart: &Chart) -> Result<Vec<Pa
     let png_path = dir.join(format!("{name}.png"));
     write_atomic(&svg_path, render_svg(chart)?.as_bytes())?;
     write_atomic(&png_path, &render_png(chart)?)?;
+    Ok(vec![svg_path, png_path])
+}
+
+/// Writes `<name>.svg` and `<name>.png` of charts drawn as panels, `columns` per row (see
+/// [`crate::render_grid_svg`]), atomically; returns the paths written.
+pub fn write_grid_files(dir: &Path, name: &str, charts: &[Chart], columns: usize) -> Result<Vec<PathBuf>, PlotError> {
+    let svg_path = dir.join(format!("{name}.svg"));
+    let png_path = dir.join(format!("{name}.png"));
+    write_atomic(&svg_path, render_grid_svg(charts, columns)?.as_bytes())?;
+    write_atomic(&png_path, &render_grid_png(charts, columns)?)?;
     Ok(vec![svg_path, png_path])
 }

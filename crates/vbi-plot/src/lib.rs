@@ -24,7 +24,7 @@ mod ticks;
 
 pub use chart::{Band, Chart, LineStyle, PALETTE, Series, curve_look, palette_color};
 pub use error::PlotError;
-pub use fsio::{write_atomic, write_chart_files};
+pub use fsio::{write_atomic, write_chart_files, write_grid_files};
 pub use render::{render_grid_png, render_grid_svg, render_png, render_svg};
 pub use report::{Figure, Report, Section, render_html, write_report};
 pub use table::{INVALID_MARK, INVALID_NOTE, Table};

@@ -16,7 +16,7 @@ use vbi_output::transaction::{DirLock, MANIFEST, MANIFEST_LIMIT, STAGING_PREFIX,
 use vbi_scenario::fsread::{read_bounded, read_text_bounded};
 
 /// The files `vbi plot` reads.
-const INPUTS: [&str; 4] = ["history.csv", "envelope.csv", "sweep.csv", "summary.json"];
+const INPUTS: [&str; 5] = ["history.csv", "envelope.csv", "sweep.csv", "samples.csv", "summary.json"];
 /// Largest file read from a directory without a manifest, bytes (1 GiB).
 const UNLISTED_LIMIT: u64 = vbi_plot::csvplot::CSV_LIMIT;
 
@@ -119,7 +119,7 @@ pub fn plot(dir: &Path) -> Result<(), CliError> {
     let written = vbi_plot::csvplot::write_plots_from(dir, &sources).map_err(|e| CliError::input(e.to_string()))?;
     if written.is_empty() {
         return Err(CliError::input(format!(
-            "`{}` holds none of history.csv, envelope.csv, sweep.csv: nothing to plot",
+            "`{}` holds none of history.csv, envelope.csv, sweep.csv, samples.csv: nothing to plot",
             dir.display()
         )));
     }

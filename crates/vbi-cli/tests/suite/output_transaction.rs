@@ -142,7 +142,8 @@ fn plot_verifies_the_manifest() {
                 std::fs::copy(other.join("samples.csv"), d.join("samples.csv")).unwrap();
                 std::fs::copy(other.join("envelope.csv"), d.join("envelope.csv")).unwrap();
             },
-            "envelope.csv",
+            // `vbi plot` reads samples.csv too (the histogram of I), and meets it first.
+            "samples.csv",
         ),
     ];
     for (what, corrupt, needle) in cases {

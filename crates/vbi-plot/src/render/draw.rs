@@ -7,7 +7,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::geometry::{Prepared, TickedAxis};
 use super::legend::{PxRect, draw_legend};
-use super::{AXIS, AXIS_LABEL_SIZE, FAMILY, GRID, NOTE, NOTE_SIZE, TEXT, TICK_SIZE, TITLE_SIZE, render_err};
+use super::{AXIS, AXIS_LABEL_SIZE, FAMILY, GRID, NOTE, NOTE_SIZE, TEXT, TICK_SIZE, render_err};
 use crate::chart::{Chart, LineStyle};
 use crate::error::PlotError;
 use crate::ticks::format_tick;
@@ -69,7 +69,7 @@ pub(super) fn draw_chart<DB: DrawingBackend>(
         .margin_left(MARGIN_LEFT * k)
         .margin_right(MARGIN_RIGHT * k);
     if !chart.title.is_empty() {
-        builder.caption(&chart.title, font(TITLE_SIZE * kf));
+        builder.caption(&chart.title, font(super::geometry::title_size(chart, area.dim_in_pixel().0 / k) * kf));
     }
     builder.x_label_area_size(prep.frame.x_area * k).y_label_area_size(prep.frame.y_area * k);
     let x_spec = TickedAxis { from: prep.x.0, to: prep.x.1, ticks: prep.x_ticks.clone() };

@@ -78,7 +78,8 @@ fn frame(chart: &Chart, cell: (u32, u32), y: (f64, f64), y_ticks: &[f64], y_step
     let title = if chart.title.is_empty() {
         0
     } else {
-        let h = font(TITLE_SIZE).font.box_size(&chart.title).map(|(_, h)| h).unwrap_or(TITLE_SIZE as u32);
+        let h =
+            font(title_size(chart, cell.0)).font.box_size(&chart.title).map(|(_, h)| h).unwrap_or(TITLE_SIZE as u32);
         h + 2 * (h / 2).min(5)
     };
     let plot = PxRect {
@@ -88,6 +89,13 @@ fn frame(chart: &Chart, cell: (u32, u32), y: (f64, f64), y_ticks: &[f64], y_step
         y1: cell.1.saturating_sub(MARGIN_BOTTOM + reserve + x_area) as f64,
     };
     Frame { plot, x_area, y_area, reserve }
+}
+
+/// The title's font size: [`TITLE_SIZE`], smaller (down to 60 %) for a title wider than its cell.
+pub(super) fn title_size(chart: &Chart, cell_width: u32) -> f64 {
+    let room = cell_width.saturating_sub(24) as f64;
+    let width = font(TITLE_SIZE).font.box_size(&chart.title).map(|(w, _)| w as f64).unwrap_or(0.0);
+    if width > room && width > 0.0 { (TITLE_SIZE * room / width).max(0.6 * TITLE_SIZE).floor() } else { TITLE_SIZE }
 }
 
 /// A data point in pixels of the cell, for a plot frame and the axes' ranges.

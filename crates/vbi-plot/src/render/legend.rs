@@ -276,10 +276,11 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
                 }
                 let pieces: Vec<(f64, f64)> = match style {
                     LineStyle::Solid | LineStyle::LineMarkers => vec![(0.0, KEY)],
-                    LineStyle::Dashed | LineStyle::DashedMarkers => vec![(0.0, 10.0), (16.0, 26.0)],
-                    LineStyle::Dotted | LineStyle::DottedMarkers => {
-                        (0..6).map(|j| (j as f64 * 5.5, j as f64 * 5.5 + 2.0)).collect()
-                    }
+                    LineStyle::Dashed => vec![(0.0, 10.0), (16.0, 26.0)],
+                    LineStyle::Dotted => (0..6).map(|j| (j as f64 * 5.5, j as f64 * 5.5 + 2.0)).collect(),
+                    // The marker sits in the middle: a dash on each side, apart from it.
+                    LineStyle::DashedMarkers => vec![(0.0, 6.0), (22.0, 28.0)],
+                    LineStyle::DottedMarkers => vec![(0.0, 2.0), (4.5, 6.5), (21.5, 23.5), (26.0, 28.0)],
                     LineStyle::Markers => Vec::new(),
                 };
                 for (a, b) in pieces {

@@ -51,27 +51,31 @@ fn builds_the_standard_charts_in_display_units() {
     let charts = plot_directory(dir.path()).expect("plots");
     assert_eq!(
         names(&charts),
-        ["deflection_history", "contact_forces", "deflection_envelope", "sweep_impact_factor_1"]
+        ["deflection_history", "vehicle_position", "contact_forces", "deflection_envelope", "sweep_impact_factor_1"]
     );
 
-    // Deflection: mm against the front-axle position, one series per probe.
+    // Deflection: mm against time, one series per probe; the position in a panel of its own.
     let deflection = &charts[0].1;
-    assert_eq!(deflection.x_label, "Front-axle position (m)");
+    assert_eq!(deflection.x_label, "Time (s)");
     assert!(deflection.y_label.contains("mm"));
     assert_eq!(deflection.series.len(), 2);
-    assert!(close(&deflection.series[0].x, &[0.0, 0.1, 0.2]));
+    assert_eq!(deflection.series[0].label, "probe 1", "no summary.json: probes by number");
+    assert!(close(&deflection.series[0].x, &[0.0, 0.005, 0.01]));
     assert!(close(&deflection.series[0].y, &[0.0, 0.1, 0.2]), "{:?}", deflection.series[0].y);
     assert!(close(&deflection.series[1].y, &[0.0, 0.05, 0.1]));
 
+    let position = &charts[1].1;
+    assert!(close(&position.series[0].y, &[0.0, 0.1, 0.2]));
+
     // Contact forces: kN against time.
-    let forces = &charts[1].1;
+    let forces = &charts[2].1;
     assert_eq!(forces.x_label, "Time (s)");
     assert!(forces.y_label.contains("kN"));
     assert!(close(&forces.series[0].x, &[0.0, 0.005, 0.01]));
     assert!(close(&forces.series[1].y, &[140.0, 139.0, 138.0]));
 
     // Envelope: mean (mm) with a ±1 std band per probe.
-    let envelope = &charts[2].1;
+    let envelope = &charts[3].1;
     assert_eq!(envelope.series.len(), 2);
     assert_eq!(envelope.bands.len(), 2);
     assert!(close(&envelope.series[0].y, &[0.0, 1.0, 2.0]));
@@ -79,7 +83,7 @@ fn builds_the_standard_charts_in_display_units() {
     assert!(close(&envelope.bands[0].upper, &[0.0, 1.2, 2.4]));
 
     // Sweep: one curve per road class, sorted by speed, band ±1.96 sem.
-    let sweep = &charts[3].1;
+    let sweep = &charts[4].1;
     assert_eq!(sweep.x_label, "motion.speed (m/s)");
     assert_eq!(sweep.series.len(), 2);
     assert_eq!(sweep.series[0].label, "road.class = A");
@@ -177,4 +181,135 @@ fn write_plots_writes_svg_and_png_per_chart() {
         .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
         .count();
     assert_eq!(leftovers, 0, "temporary files left behind");
+}
+
+const SUMMARY: &str = r#"{"probes": [
+  {"position": 12.5, "max_static_deflection": 0.0152, "impact_factor_stats": {"mean": 0.25, "p95": 0.5}},
+  {"position": 30.0, "max_static_deflection": 0.0101}
+]}"#;
+
+/// Issue 15: the probes were labelled "probe 1…4"; with summary.json they are named by
+/// their position, and R_sm is drawn beside the deflection.
+#[test]
+fn issue_15_probes_are_named_by_their_position() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    write(dir.path(), "history.csv", HISTORY);
+    write(dir.path(), "envelope.csv", ENVELOPE);
+    write(dir.path(), "summary.json", SUMMARY);
+    let charts = plot_directory(dir.path()).expect("plots");
+    let deflection = &charts[0].1;
+    let labels: Vec<&str> = deflection.series.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(
+        labels,
+        ["x = 12.5 m", "x = 30 m", "R_sm (static maximum), x = 12.5 m", "R_sm (static maximum), x = 30 m"]
+    );
+    assert!(close(&deflection.series[2].y, &[15.2, 15.2]), "R_sm in mm");
+    let envelope = &charts.iter().find(|(n, _)| n == "deflection_envelope").unwrap().1;
+    assert_eq!(envelope.series[0].label, "x = 12.5 m: mean ± 1 std");
+}
+
+/// Issue 15: a vehicle that stops on the deck collapsed 2 s of vibration into a vertical
+/// sliver, because deflection was plotted against position. It is plotted against time,
+/// with the position in a second panel of the same figure.
+#[test]
+fn issue_15_a_vehicle_that_stops_keeps_its_vibration_on_a_time_axis() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut text = String::from("time,front_axle_position,deflection_1\n");
+    for i in 0..=400 {
+        let t = i as f64 * 0.005;
+        let x = if t < 1.0 { 10.0 * t - 5.0 * t * t } else { 5.0 };
+        text.push_str(&format!("{t},{x},{}\n", 1e-3 * (20.0 * t).sin()));
+    }
+    write(dir.path(), "history.csv", &text);
+    let charts = plot_directory(dir.path()).expect("plots");
+    let deflection = &charts[0].1;
+    assert_eq!(deflection.x_label, "Time (s)");
+    // The second after the stop spans half the x axis, not a sliver.
+    let (lo, hi) = deflection.x_range.expect("the time range");
+    assert!((hi - lo - 2.0).abs() < 1e-9);
+    let figures = vbi_plot::csvplot::figures(charts);
+    let (name, panels) = &figures[0];
+    assert_eq!(name, "deflection_history");
+    assert_eq!(panels.len(), 2, "deflection and position in one figure");
+    assert_eq!(panels[1].y_label, "Front-axle position (m)");
+    assert_eq!(panels[0].x_range, panels[1].x_range, "one time axis");
+}
+
+/// Issue 15: "A, stationary" and "C, spatial" were both blue. Up to 24 curves of a sweep no
+/// two share colour and style: the 8 colours, then the same dashed, then dotted.
+#[test]
+fn issue_15_no_two_curves_of_a_sweep_look_alike() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut text =
+        String::from("motion.initial_speed,road.class,road.input,samples,impact_factor_mean_1,impact_factor_sem_1\n");
+    for v in [5, 10] {
+        for class in ["A", "B", "C"] {
+            for input in ["stationary", "nonstationary", "spatial"] {
+                text.push_str(&format!("{v},{class},{input},10,0.1,0.01\n"));
+            }
+        }
+    }
+    write(dir.path(), "sweep.csv", &text);
+    let charts = plot_directory(dir.path()).expect("plots");
+    let sweep = &charts[0].1;
+    assert_eq!(sweep.series.len(), 9);
+    let looks: std::collections::HashSet<(Option<usize>, LineStyle)> =
+        sweep.series.iter().map(|s| (s.color, s.style)).collect();
+    assert_eq!(looks.len(), 9, "{looks:?}");
+    assert_eq!(sweep.series[0].label, "A, stationary");
+    assert_eq!(sweep.series[8].label, "C, spatial");
+    assert_eq!(sweep.series[8].style, LineStyle::DashedMarkers);
+    // Each band has the colour of its curve (and is drawn with an outline and a legend key).
+    for (b, s) in sweep.bands.iter().zip(&sweep.series) {
+        assert_eq!(b.color, s.color);
+    }
+    assert!(sweep.title.contains("by road.class, road.input"), "{}", sweep.title);
+    assert_eq!(sweep.x_label, "motion.initial_speed (m/s)");
+}
+
+/// Issue 15: the sweep's x axis had no unit. Every parameter `[sweep]` accepts gets one.
+#[test]
+fn issue_15_every_sweepable_parameter_has_a_unit() {
+    for (path, unit) in [
+        ("motion.initial_speed", "(m/s)"),
+        ("motion.acceleration", "(m/s²)"),
+        ("motion.braking.position", "(m, front axle)"),
+        ("motion.braking.rise_time", "(s)"),
+        ("bridge.bearing_stiffness", "(N/m)"),
+        ("road.class", "(ISO 8608 class)"),
+        ("road.input", "(wheel-input model)"),
+        ("road.convention", "(roughness scaling)"),
+        ("road.trailing", "(trailing-wheel delay)"),
+        ("vehicle.load_transfer", "(on/off)"),
+        ("vehicle.entry_state", "(state at entry)"),
+    ] {
+        let dir = tempfile::tempdir().expect("tempdir");
+        write(dir.path(), "sweep.csv", &format!("{path},samples,impact_factor_mean_1\n1,10,0.1\n2,10,0.2\n"));
+        let charts = plot_directory(dir.path()).expect("plots");
+        assert_eq!(charts[0].1.x_label, format!("{path} {unit}"));
+    }
+}
+
+/// A histogram of I from samples.csv, its counts summing to the samples, with the mean and
+/// p95 of summary.json marked.
+#[test]
+fn samples_give_a_histogram_of_the_impact_factor_with_mean_and_p95() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut text = String::from("sample,max_dynamic_deflection_1,impact_factor_1,moment_impact_factor_1,lifted_off\n");
+    for i in 0..100 {
+        text.push_str(&format!("{i},0.02,{},0.1,{}\n", 0.1 + 0.004 * i as f64, u8::from(i == 7)));
+    }
+    write(dir.path(), "samples.csv", &text);
+    write(dir.path(), "summary.json", SUMMARY);
+    let charts = plot_directory(dir.path()).expect("plots");
+    assert_eq!(names(&charts), ["impact_factor_histogram_1"]);
+    let h = &charts[0].1;
+    assert!(h.title.contains("100 Monte Carlo samples") && h.title.contains("lift-off in 1"), "{}", h.title);
+    assert!(h.x_label.contains("x = 12.5 m"));
+    // Each bin is two points of the stepped band: their counts add up to the samples.
+    let total: f64 = h.bands[0].upper.iter().step_by(2).sum();
+    assert_eq!(total, 100.0);
+    assert_eq!(h.series[0].label, "mean I = 0.250");
+    assert_eq!(h.series[0].x, [0.25, 0.25]);
+    assert_eq!(h.series[1].label, "p95 = 0.500");
 }
