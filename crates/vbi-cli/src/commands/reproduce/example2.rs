@@ -52,15 +52,17 @@ pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result
                 rows[i].push(c.ci(1));
             }
         }
+        let name = if *input == "nonstationary" { "non-stationary" } else { input };
+        // Unlabelled: the band shows as the swatch behind its mean's key.
         chart.bands.push(Band {
-            label: format!("{input}: 95 % CI"),
+            label: String::new(),
             x: speeds.to_vec(),
             lower: lo,
             upper: hi,
             color: Some(k),
         });
         series.push(Series {
-            label: format!("{input}: Monte Carlo mean"),
+            label: format!("{name}: mean, 95 % interval shaded"),
             x: speeds.to_vec(),
             y: means,
             style: LineStyle::Solid,

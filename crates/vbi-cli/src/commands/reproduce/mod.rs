@@ -298,7 +298,7 @@ impl LiftOffTally {
             return "No wheel lifted off in any sample: the linear contact model holds throughout.".into();
         }
         format!(
-            "<b>Lift-off:</b> a wheel's contact force went negative in {} of {} samples ({:.1} %; worst cell: {:.0} % at {}). The linear, always-in-contact model is invalid in those samples (model notes §4); their impact factors are kept in the statistics, as the paper's model would give them, but should be read with that caveat.",
+            "<b>Lift-off:</b> a wheel's contact force went negative in {} of {} samples ({:.1} %; worst cell: {:.0} % at {}). The linear, always-in-contact model is invalid in those samples (model notes §4); their impact factors are kept in the statistics, as the paper's model would give them, but should be read with that caveat. A cell in which more than 5 % of the samples lift off is marked † in the tables: outside the model's validity.",
             self.lifted,
             self.samples,
             100.0 * self.lifted as f64 / self.samples as f64,
