@@ -388,9 +388,7 @@ fn parameter_label(path: &str) -> String {
         Some("N/m")
     } else if last == "dt" || last.contains("time_step") || last.ends_with("time") || last == "duration" {
         Some("s")
-    } else if last.contains("position") || last.contains("offset") {
-        Some("m")
-    } else if last.contains("length") || last.contains("span") {
+    } else if last.contains("length") || last.contains("span") || last.contains("position") || last.contains("offset") {
         Some("m")
     } else {
         None

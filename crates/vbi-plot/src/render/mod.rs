@@ -141,10 +141,13 @@ fn prepare_all(panels: &[Chart], cell: (u32, u32)) -> Result<Vec<Prepared>, Plot
     panels.iter().map(|c| prepare(c, cell)).collect()
 }
 
+/// The panels, the image size and the panels' geometry.
+type LaidOut = (Vec<Chart>, (u32, u32), Vec<Prepared>);
+
 /// The panels, the image size and their geometry. A panel whose legend goes below its plot
 /// makes every cell taller by the largest such legend; the other panels keep the extra room
 /// below their x axis, so every plot keeps the height it has without a legend.
-fn laid_out(charts: &[Chart], columns: usize) -> Result<(Vec<Chart>, (u32, u32), Vec<Prepared>), PlotError> {
+fn laid_out(charts: &[Chart], columns: usize) -> Result<LaidOut, PlotError> {
     let (panels, size, cell) = grid_layout(charts, columns)?;
     let mut prepared = prepare_all(&panels, cell)?;
     let grow = prepared.iter().map(|p| p.grow).max().unwrap_or(0);

@@ -54,13 +54,7 @@ pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result
         }
         let name = if *input == "nonstationary" { "non-stationary" } else { input };
         // Unlabelled: the band shows as the swatch behind its mean's key.
-        chart.bands.push(Band {
-            label: String::new(),
-            x: speeds.to_vec(),
-            lower: lo,
-            upper: hi,
-            color: Some(k),
-        });
+        chart.bands.push(Band { label: String::new(), x: speeds.to_vec(), lower: lo, upper: hi, color: Some(k) });
         series.push(Series {
             label: format!("{name}: mean, 95 % interval shaded"),
             x: speeds.to_vec(),
