@@ -5,9 +5,10 @@
 //! [`csvplot`] turns the CSV files that `vbi run` and `vbi sweep` write into the standard figures.
 //!
 //! One look everywhere: white background, the Okabe–Ito colour-blind-safe palette ([`PALETTE`]),
-//! a light grid, 1-2-5 ticks printed without floating-point noise, and a legend placed in the
-//! corner that hides the least data. Non-finite values break a line instead of crashing the plot;
-//! a chart without data is drawn empty with a note.
+//! a light grid, 1-2-5 ticks printed without floating-point noise, and a legend that covers no
+//! data (a free place inside the plot, found from the drawn pixels, else below the plot).
+//! Non-finite values break a line instead of crashing the plot; a chart without data is drawn
+//! empty with a note.
 //!
 //! PNG text is drawn with DejaVu Sans, embedded in the binary (no system fonts, no fontconfig).
 #![warn(missing_docs)]

@@ -1,7 +1,7 @@
 //! Drawing a [`Chart`] with plotters onto an SVG string or a PNG image.
 //!
 //! The chart is first turned into backend-independent geometry ([`Prepared`]: ranges, ticks,
-//! finite line segments clipped to the axes, band polygons, the legend corner), then drawn by one
+//! finite line segments clipped to the axes, band polygons, the legend's place), then drawn by one
 //! generic function, so SVG and PNG look the same.
 
 //!
