@@ -168,10 +168,8 @@ const LIFT_OFF_LIMIT: f64 = 0.05;
 /// Whether more than [`LIFT_OFF_LIMIT`] of a Monte Carlo run's samples lift a wheel off
 /// the deck under the always-in-contact model (with unilateral contact a flight is
 /// modelled, not an error).
-fn outside_validity(mc: &MonteCarloResult, contact: vbi::model::ContactModel) -> bool {
-    contact == vbi::model::ContactModel::Linear
-        && mc.samples > 0
-        && mc.lift_off_samples as f64 > LIFT_OFF_LIMIT * mc.samples as f64
+fn outside_validity(lifted: usize, samples: usize, contact: vbi::model::ContactModel) -> bool {
+    contact == vbi::model::ContactModel::Linear && samples > 0 && lifted as f64 > LIFT_OFF_LIMIT * samples as f64
 }
 
 /// A table cell's text with the report's mark (†, [`vbi_plot::INVALID_MARK`]) when the cell
@@ -183,7 +181,7 @@ fn marked(text: String, invalid: bool) -> String {
 impl Cell {
     /// Whether this cell is outside the model's validity (lift-off in more than 5 % of its samples).
     fn invalid(&self) -> bool {
-        outside_validity(&self.mc, self.loaded.simulation.model().contact)
+        outside_validity(self.mc.lift_off_samples, self.mc.samples, self.loaded.simulation.model().contact)
     }
 
     /// [`ci`] of the impact factor at `probe`, marked when the cell is outside the model's validity.
@@ -357,4 +355,24 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
         elapsed
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vbi::model::ContactModel;
+
+    /// Issue 15: a report cell had 100 % lift-off and was not flagged. More than 5 % of the
+    /// samples lifting off, under the always-in-contact model, marks a cell.
+    #[test]
+    fn issue_15_cells_with_more_than_5_percent_lift_off_are_marked() {
+        assert!(!outside_validity(0, 400, ContactModel::Linear));
+        assert!(!outside_validity(20, 400, ContactModel::Linear), "exactly 5 % is not more than 5 %");
+        assert!(outside_validity(21, 400, ContactModel::Linear));
+        assert!(outside_validity(400, 400, ContactModel::Linear));
+        // With unilateral tyres a flight is modelled, not a breach of the model.
+        assert!(!outside_validity(400, 400, ContactModel::Unilateral));
+        assert_eq!(marked("0.305 ± 0.031".into(), true), format!("0.305 ± 0.031 {}", vbi_plot::INVALID_MARK));
+        assert_eq!(marked("0.305 ± 0.031".into(), false), "0.305 ± 0.031");
+    }
 }

@@ -38,20 +38,17 @@ pub(super) fn trend_row(
         let slope = verdict::slope_of(x, &ours[m]);
         let p = verdict::paper_slope(x, &paper[m]);
         let (mut signs, mut paper_signs) = (String::new(), String::new());
-        let mut opposite = Vec::new();
+        let mut by_level = Vec::new();
         for (name, cells) in levels.1 {
             let xs: Vec<f64> = cells.iter().map(|&i| x[i]).collect();
             let st: Vec<&SummaryStats> = cells.iter().map(|&i| ours[m][i]).collect();
-            let ours_sign = verdict::slope_of(&xs, &st).significant_sign();
-            signs.push(match ours_sign {
+            let level_slope = verdict::slope_of(&xs, &st);
+            signs.push(match level_slope.significant_sign() {
                 Some(s) if s > 0.0 => '+',
                 Some(_) => '−',
                 None => '0',
             });
             let ps = verdict::paper_slope(&xs, &cells.iter().map(|&i| paper[m][i]).collect::<Vec<_>>());
-            if ours_sign.is_some_and(|s| s * ps < 0.0) {
-                opposite.push(name.clone());
-            }
             paper_signs.push(if ps > 0.0 {
                 '+'
             } else if ps < 0.0 {
@@ -59,11 +56,9 @@ pub(super) fn trend_row(
             } else {
                 '0'
             });
+            by_level.push((name.clone(), level_slope, ps));
         }
-        let v = match verdict::trend(&slope, p) {
-            Verdict::Matches if !opposite.is_empty() => Verdict::Fails,
-            v => v,
-        };
+        let (v, opposite) = verdict::trend_at_every_level(&slope, p, &by_level);
         let against = if opposite.is_empty() {
             String::new()
         } else {

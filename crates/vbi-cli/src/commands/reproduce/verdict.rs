@@ -104,6 +104,23 @@ pub fn trend(ours: &Slope, paper: f64) -> Verdict {
     }
 }
 
+/// Whether our slopes show the paper's trend, pooled and at every level of the other
+/// parameters: `levels` holds (name, our slope at that level, the paper's slope there). A
+/// pooled match fails when some level's slope is significant with the sign opposite to the
+/// paper's at that level; the names of those levels are returned.
+pub fn trend_at_every_level(pooled: &Slope, paper: f64, levels: &[(String, Slope, f64)]) -> (Verdict, Vec<String>) {
+    let opposite: Vec<String> = levels
+        .iter()
+        .filter(|(_, ours, p)| ours.significant_sign().is_some_and(|s| s * p < 0.0))
+        .map(|(name, ..)| name.clone())
+        .collect();
+    let v = match trend(pooled, paper) {
+        Verdict::Matches if !opposite.is_empty() => Verdict::Fails,
+        v => v,
+    };
+    (v, opposite)
+}
+
 /// Whether a paper's single-realization value lies inside the p05–p95 of our single samples.
 pub fn value(st: &SummaryStats, paper: f64) -> Verdict {
     if st.p05 <= paper && paper <= st.p95 { Verdict::Matches } else { Verdict::Fails }
@@ -139,5 +156,37 @@ mod tests {
         assert_eq!(trend(&s, -0.5), Verdict::Fails);
         let flat = slope(&[0.0, 1.0, 2.0], &[1.0, 1.01, 1.0], &[0.1, 0.1, 0.1]);
         assert_eq!(trend(&flat, 0.5), Verdict::Unresolved);
+    }
+
+    /// Issue 15: the report said the trend with acceleration matched the paper while its own
+    /// Table 4 fell with a at v0 = 5 m/s (0.236 / 0.200 / 0.171 against the paper's 0.079 /
+    /// 0.113 / 0.187): the pooled slope over the three speeds had the paper's sign. With the
+    /// other two speeds rising steeply, the pooled slope still matches, and the verdict fails.
+    #[test]
+    fn issue_15_a_trend_against_the_paper_at_one_level_fails() {
+        let a = [2.0, 4.0, 6.0];
+        let se = [0.004; 3];
+        let ours = [
+            ("v0 = 5 m/s", [0.236, 0.200, 0.171], [0.079, 0.113, 0.187]),
+            ("v0 = 10 m/s", [0.15, 0.30, 0.45], [0.145, 0.177, 0.215]),
+            ("v0 = 15 m/s", [0.20, 0.35, 0.50], [0.228, 0.245, 0.303]),
+        ];
+        let (mut x, mut y, mut e, mut p) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut levels = Vec::new();
+        for (name, mean, paper) in ours {
+            levels.push((name.to_string(), slope(&a, &mean, &se), paper_slope(&a, &paper)));
+            x.extend(a);
+            y.extend(mean);
+            e.extend(se);
+            p.extend(paper);
+        }
+        let pooled = slope(&x, &y, &e);
+        assert_eq!(trend(&pooled, paper_slope(&x, &p)), Verdict::Matches, "the pooled slope alone matches");
+        let (v, against) = trend_at_every_level(&pooled, paper_slope(&x, &p), &levels);
+        assert_eq!(v, Verdict::Fails);
+        assert_eq!(against, ["v0 = 5 m/s"]);
+        // Without the contrary level the trend matches.
+        let (v, against) = trend_at_every_level(&pooled, paper_slope(&x, &p), &levels[1..]);
+        assert_eq!((v, against.len()), (Verdict::Matches, 0));
     }
 }
