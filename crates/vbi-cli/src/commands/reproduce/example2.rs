@@ -47,20 +47,16 @@ pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result
             lo.push(st.mean - 1.96 * st.sem);
             hi.push(st.mean + 1.96 * st.sem);
             if k == 0 {
-                rows.push(vec![format!("{v}"), ci(&st)]);
+                rows.push(vec![format!("{v}"), c.ci(1)]);
             } else {
-                rows[i].push(ci(&st));
+                rows[i].push(c.ci(1));
             }
         }
-        chart.bands.push(Band {
-            label: format!("{input}: 95 % CI"),
-            x: speeds.to_vec(),
-            lower: lo,
-            upper: hi,
-            color: Some(k),
-        });
+        let name = if *input == "nonstationary" { "non-stationary" } else { input };
+        // Unlabelled: the band shows as the swatch behind its mean's key.
+        chart.bands.push(Band { label: String::new(), x: speeds.to_vec(), lower: lo, upper: hi, color: Some(k) });
         series.push(Series {
-            label: format!("{input}: Monte Carlo mean"),
+            label: format!("{name}: mean, 95 % interval shaded"),
             x: speeds.to_vec(),
             y: means,
             style: LineStyle::Solid,

@@ -163,10 +163,39 @@ fn ci(st: &SummaryStats) -> String {
     format!("{:.3} ± {:.3}", st.mean, 1.96 * st.sem)
 }
 
+/// Share of a cell's samples above which lift-off puts the cell outside the model's validity.
+const LIFT_OFF_LIMIT: f64 = 0.05;
+
+/// Whether more than [`LIFT_OFF_LIMIT`] of a Monte Carlo run's samples lift a wheel off
+/// the deck under the always-in-contact model (with unilateral contact a flight is
+/// modelled, not an error).
+fn outside_validity(lifted: usize, samples: usize, contact: vbi::model::ContactModel) -> bool {
+    contact == vbi::model::ContactModel::Linear && samples > 0 && lifted as f64 > LIFT_OFF_LIMIT * samples as f64
+}
+
+/// A table cell's text with the report's mark (†, [`vbi_plot::INVALID_MARK`]) when the cell
+/// is outside the model's validity (see [`outside_validity`]).
+fn marked(text: String, invalid: bool) -> String {
+    if invalid { format!("{text} {}", vbi_plot::INVALID_MARK) } else { text }
+}
+
+impl Cell {
+    /// Whether this cell is outside the model's validity (lift-off in more than 5 % of its samples).
+    fn invalid(&self) -> bool {
+        outside_validity(self.mc.lift_off_samples, self.mc.samples, self.loaded.simulation.model().contact)
+    }
+
+    /// [`ci`] of the impact factor at `probe`, marked when the cell is outside the model's validity.
+    fn ci(&self, probe: usize) -> String {
+        marked(ci(&self.mc.probes[probe].impact_factor), self.invalid())
+    }
+}
+
 /// Our interval, the paper's value, and whether it falls inside the p05–p95 of our single
 /// samples (the paper's values are single realizations): three table cells.
-fn against_paper(st: &SummaryStats, paper: f64) -> [String; 3] {
-    [ci(st), format!("{paper:.3}"), verdict::value_cell(st, paper)]
+fn against_paper(cell: &Cell, paper: f64) -> [String; 3] {
+    let st = &cell.mc.probes[0].impact_factor;
+    [cell.ci(0), format!("{paper:.3}"), verdict::value_cell(st, paper)]
 }
 
 fn mm(v: &[f64]) -> Vec<f64> {
@@ -194,15 +223,16 @@ fn deflection_chart(title: &str, cells: &[(&str, &Cell)], probe: usize) -> Chart
         let h = &cell.first.history;
         let env_mean = mm(&cell.mc.envelope_mean[probe]);
         let env_std = mm(&cell.mc.envelope_std[probe]);
+        // The band has no entry of its own: it shows as the swatch behind its mean's key.
         chart.bands.push(Band {
-            label: format!("{label}: Monte Carlo mean ± std ({} samples)", cell.mc.samples),
+            label: String::new(),
             x: cell.mc.front_position.clone(),
             lower: env_mean.iter().zip(&env_std).map(|(m, s)| m - s).collect(),
             upper: env_mean.iter().zip(&env_std).map(|(m, s)| m + s).collect(),
             color: Some(k),
         });
         chart.series.push(Series {
-            label: format!("{label}: mean"),
+            label: format!("{label}: mean ± std, {} samples", cell.mc.samples),
             x: cell.mc.front_position.clone(),
             y: env_mean,
             style: LineStyle::Dashed,
@@ -271,7 +301,7 @@ impl LiftOffTally {
             return "No wheel lifted off in any sample: the linear contact model holds throughout.".into();
         }
         format!(
-            "<b>Lift-off:</b> a wheel's contact force went negative in {} of {} samples ({:.1} %; worst cell: {:.0} % at {}). The linear, always-in-contact model is invalid in those samples (model notes §4); their impact factors are kept in the statistics, as the paper's model would give them, but should be read with that caveat.",
+            "<b>Lift-off:</b> a wheel's contact force went negative in {} of {} samples ({:.1} %; worst cell: {:.0} % at {}). The linear, always-in-contact model is invalid in those samples (model notes §4); their impact factors are kept in the statistics, as the paper's model would give them, but should be read with that caveat. A cell in which more than 5 % of the samples lift off is marked † in the tables: outside the model's validity.",
             self.lifted,
             self.samples,
             100.0 * self.lifted as f64 / self.samples as f64,
@@ -331,4 +361,24 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
         elapsed
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vbi::model::ContactModel;
+
+    /// Issue 15: a report cell had 100 % lift-off and was not flagged. More than 5 % of the
+    /// samples lifting off, under the always-in-contact model, marks a cell.
+    #[test]
+    fn issue_15_cells_with_more_than_5_percent_lift_off_are_marked() {
+        assert!(!outside_validity(0, 400, ContactModel::Linear));
+        assert!(!outside_validity(20, 400, ContactModel::Linear), "exactly 5 % is not more than 5 %");
+        assert!(outside_validity(21, 400, ContactModel::Linear));
+        assert!(outside_validity(400, 400, ContactModel::Linear));
+        // With unilateral tyres a flight is modelled, not a breach of the model.
+        assert!(!outside_validity(400, 400, ContactModel::Unilateral));
+        assert_eq!(marked("0.305 ± 0.031".into(), true), format!("0.305 ± 0.031 {}", vbi_plot::INVALID_MARK));
+        assert_eq!(marked("0.305 ± 0.031".into(), false), "0.305 ± 0.031");
+    }
 }

@@ -18,7 +18,10 @@ struct TableCell {
 ///
 /// `levels` names the levels of the other parameters and lists each level's cells; the
 /// last column gives the sign of the slope within each level (+ or − when its interval
-/// excludes 0, 0 when not): ours, then the paper's.
+/// excludes 0, 0 when not): ours, then the paper's. A pooled slope with the paper's sign
+/// still fails when some level shows a significant slope of the sign opposite to the
+/// paper's at that level (issue 15: Table 4's I fell with a at v0 = 5 m/s, where the
+/// paper's rises, while the pooled slope matched).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn trend_row(
     study: &mut Study,
@@ -34,13 +37,13 @@ pub(super) fn trend_row(
     for (m, model) in ["stationary", "non-stationary"].iter().enumerate() {
         let slope = verdict::slope_of(x, &ours[m]);
         let p = verdict::paper_slope(x, &paper[m]);
-        let v = verdict::trend(&slope, p);
-        study.find(v, format!("{what}, {road}, {model}: slope {} {unit} (paper {p:+.3})", slope.show()));
         let (mut signs, mut paper_signs) = (String::new(), String::new());
-        for (_, cells) in levels.1 {
+        let mut by_level = Vec::new();
+        for (name, cells) in levels.1 {
             let xs: Vec<f64> = cells.iter().map(|&i| x[i]).collect();
             let st: Vec<&SummaryStats> = cells.iter().map(|&i| ours[m][i]).collect();
-            signs.push(match verdict::slope_of(&xs, &st).significant_sign() {
+            let level_slope = verdict::slope_of(&xs, &st);
+            signs.push(match level_slope.significant_sign() {
                 Some(s) if s > 0.0 => '+',
                 Some(_) => '−',
                 None => '0',
@@ -53,7 +56,15 @@ pub(super) fn trend_row(
             } else {
                 '0'
             });
+            by_level.push((name.clone(), level_slope, ps));
         }
+        let (v, opposite) = verdict::trend_at_every_level(&slope, p, &by_level);
+        let against = if opposite.is_empty() {
+            String::new()
+        } else {
+            format!("; the opposite sign to the paper's at {}", opposite.join(", "))
+        };
+        study.find(v, format!("{what}, {road}, {model}: slope {} {unit} (paper {p:+.3}){against}", slope.show()));
         rows.push(vec![
             format!("{what} ({unit})"),
             road.to_string(),
@@ -80,7 +91,11 @@ pub(super) fn trend_header(first: &str) -> Vec<String> {
 }
 
 /// The cells of `items` grouped by `key`, in order of first appearance.
-pub(super) fn levels_of<T>(items: &[T], key: &dyn Fn(&T) -> f64) -> Vec<(String, Vec<usize>)> {
+pub(super) fn levels_of<T>(
+    items: &[T],
+    key: &dyn Fn(&T) -> f64,
+    name: &dyn Fn(f64) -> String,
+) -> Vec<(String, Vec<usize>)> {
     let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
     for (i, item) in items.iter().enumerate() {
         let k = key(item);
@@ -89,7 +104,7 @@ pub(super) fn levels_of<T>(items: &[T], key: &dyn Fn(&T) -> f64) -> Vec<(String,
             None => out.push((k, vec![i])),
         }
     }
-    out.into_iter().map(|(k, list)| (format!("{k}"), list)).collect()
+    out.into_iter().map(|(k, list)| (name(k), list)).collect()
 }
 
 /// Tables 2–4: 27 cells × 3 models with the paper's values beside them.
@@ -120,11 +135,7 @@ pub(super) fn tables_2_4_section(
                 for c in [&stat, &non, &spat] {
                     lift.add(&c.mc, &format!("{class}, v0 = {v0} m/s, a = {a} m/s², {}", c.loaded.facts.input));
                 }
-                let (ss, sn, sp) = (
-                    &stat.mc.probes[0].impact_factor,
-                    &non.mc.probes[0].impact_factor,
-                    &spat.mc.probes[0].impact_factor,
-                );
+                let (ss, sn) = (&stat.mc.probes[0].impact_factor, &non.mc.probes[0].impact_factor);
                 for (m, (st, p)) in [(ss, paper_stat[k]), (sn, paper_non[k])].into_iter().enumerate() {
                     if verdict::value(st, p) != Verdict::Matches {
                         outside[m].push(format!("{v0}/{a}"));
@@ -138,9 +149,9 @@ pub(super) fn tables_2_4_section(
                     paper: [paper_stat[k], paper_non[k]],
                 });
                 let mut row = vec![format!("{v0}"), format!("{a}")];
-                row.extend(against_paper(ss, paper_stat[k]));
-                row.extend(against_paper(sn, paper_non[k]));
-                row.push(ci(sp));
+                row.extend(against_paper(&stat, paper_stat[k]));
+                row.extend(against_paper(&non, paper_non[k]));
+                row.push(spat.ci(0));
                 rows.push(row);
                 if class == "average" {
                     table3.push([stat, non]);
@@ -207,15 +218,17 @@ pub(super) fn tables_2_4_section(
     for (ci_, (name, class, ..)) in PAPER_TABLES.iter().enumerate() {
         let cells: Vec<&TableCell> = all.iter().filter(|c| c.class == ci_).collect();
         let road = format!("{name} ({class})");
-        let by_v0 = levels_of(&cells, &|c| c.v0);
-        let by_a = levels_of(&cells, &|c| c.a);
+        let by_v0 = levels_of(&cells, &|c| c.v0, &|k| format!("v0 = {k} m/s"));
+        let by_a = levels_of(&cells, &|c| c.a, &|k| format!("a = {k} m/s²"));
         let (x, o, p) = pick(&cells, &|c| c.a);
         trend_rows.extend(trend_row(study, "I against a", &road, "per m/s²", &x, o, p, ("at v0 = 5, 10, 15", &by_v0)));
         let (x, o, p) = pick(&cells, &|c| c.v0);
         trend_rows.extend(trend_row(study, "I against v0", &road, "per m/s", &x, o, p, ("at a = 2, 4, 6", &by_a)));
     }
     let cells: Vec<&TableCell> = all.iter().collect();
-    let by_cell = levels_of(&cells, &|c| c.v0 * 100.0 + c.a);
+    let by_cell = levels_of(&cells, &|c| c.v0 * 100.0 + c.a, &|k| {
+        format!("v0 = {} m/s, a = {} m/s²", (k / 100.0).floor(), k % 100.0)
+    });
     let (x, o, p) = pick(&cells, &|c| c.class as f64);
     trend_rows.extend(trend_row(
         study,
@@ -318,13 +331,13 @@ pub(super) fn tables_2_4_section(
                     "<b>Single realizations scatter widely:</b> on the Poor road the median half-width of our p05–p95 is ±{median_half:.3} in the impact factor, so a single realization, like each of the paper's values, locates the mean only to about that."
                 ),
                 format!(
-                    "<b>Trends, computed</b> (last table of this section): of {} trends, {} match the paper's sign, {} have the opposite sign, {} are not resolved at {} samples.{} <b>Stationary against non-stationary:</b> {contrast}.",
+                    "<b>Trends, computed</b> (last table of this section): of {} trends, {} match the paper's sign (pooled, and at no level of the other parameters against it), {} fail (the opposite pooled sign, or a level where ours is significantly against the paper's), {} are not resolved at {} samples.{} <b>Stationary against non-stationary:</b> {contrast}.",
                     trend_counts.0 + trend_counts.1 + trend_counts.2,
                     trend_counts.0,
                     trend_counts.1,
                     trend_counts.2,
                     study.samples,
-                    if fails.is_empty() { String::new() } else { format!(" Opposite: {}.", fails.join("; ")) }
+                    if fails.is_empty() { String::new() } else { format!(" Failing: {}.", fails.join("; ")) }
                 ),
                 lift.sentence(),
             ],
@@ -369,11 +382,11 @@ pub(super) fn scaling_section(out: &mut OutputDir, study: &mut Study, iso: &[[Ce
             rows.push(vec![
                 format!("{v0}"),
                 format!("{a}"),
-                ci(&iso[k][0].mc.probes[0].impact_factor),
-                ci(&paper[0].mc.probes[0].impact_factor),
+                iso[k][0].ci(0),
+                paper[0].ci(0),
                 format!("{pt_stat:.3}"),
-                ci(&iso[k][1].mc.probes[0].impact_factor),
-                ci(&paper[1].mc.probes[0].impact_factor),
+                iso[k][1].ci(0),
+                paper[1].ci(0),
                 format!("{pt_non:.3}"),
             ]);
             k += 1;
