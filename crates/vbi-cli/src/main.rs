@@ -54,6 +54,24 @@ enum Command {
         /// `analysis = "covariance"` in [road]).
         #[arg(long)]
         covariance: bool,
+        /// Compute only samples A..B (half-open) of the N-sample study and write them
+        /// to --out as a part for `vbi merge`. A and B are multiples of 64 (B may be N).
+        #[arg(long, value_name = "A..B", value_parser = parse_sample_range)]
+        sample_range: Option<std::ops::Range<usize>>,
+    },
+    /// Merge the parts of a split Monte Carlo study (`vbi run --sample-range`) into
+    /// exactly what one run writes: summary.json, history.csv, samples.csv,
+    /// envelope.csv and manifest.json, byte-identical to `vbi run --samples N --out`.
+    Merge {
+        /// The part directories, in any order; together they must cover 0..N once.
+        #[arg(required = true, num_args = 1..)]
+        parts: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Natural frequencies of the scenario's bridge.
     Modes {
@@ -120,6 +138,17 @@ enum Command {
     },
 }
 
+/// "A..B" → A..B (half-open, A < B).
+fn parse_sample_range(text: &str) -> Result<std::ops::Range<usize>, String> {
+    let bad = || format!("`{text}` is not a sample range A..B (two integers, A < B, for example 0..5000)");
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let (a, b) = (a.trim().parse::<usize>().map_err(|_| bad())?, b.trim().parse::<usize>().map_err(|_| bad())?);
+    if a >= b {
+        return Err(bad());
+    }
+    Ok(a..b)
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -131,14 +160,16 @@ fn main() -> ExitCode {
     };
     if let Command::Run { study: StudyArgs { quiet: true, .. }, .. }
     | Command::Sweep { study: StudyArgs { quiet: true, .. }, .. }
-    | Command::Reproduce { quiet: true, .. } = &cli.command
+    | Command::Reproduce { quiet: true, .. }
+    | Command::Merge { quiet: true, .. } = &cli.command
     {
         progress::set_quiet(true);
     }
     let result = match cli.command {
-        Command::Run { scenario, study: StudyArgs { out, samples, seed, quiet }, covariance } => {
-            commands::run::run(&scenario, out.as_deref(), samples, seed, quiet, covariance)
+        Command::Run { scenario, study: StudyArgs { out, samples, seed, quiet }, covariance, sample_range } => {
+            commands::run::run(&scenario, out.as_deref(), samples, seed, quiet, covariance, sample_range)
         }
+        Command::Merge { parts, out, quiet } => commands::merge::merge(&parts, &out, quiet),
         Command::Modes { scenario, json } => commands::info::modes(&scenario, json),
         Command::Check { scenario } => commands::info::check(&scenario),
         Command::Road(args) => commands::road::road(&args),

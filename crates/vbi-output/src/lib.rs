@@ -4,11 +4,14 @@
 //!   propagation, and the CSV tables (history.csv, samples.csv, envelope.csv,
 //!   covariance.csv); [`summary::RoadFacts`] describes the road for them.
 //! - [`sweep`]: sweep.csv and sweep.md, one row per cell.
+//! - [`part`]: the files of one part of a split Monte Carlo study, and reading them
+//!   back for the merge.
 //! - [`transaction`]: an output directory whose files are published as one
 //!   transaction, with manifest.json vouching for each by SHA-256.
 //!
 //! The writers only format what the numerics computed: they never run a model.
 
+pub mod part;
 pub mod road;
 mod road_facts;
 pub mod summary;

@@ -281,6 +281,11 @@ impl OutputDir {
         }));
     }
 
+    /// The effective scenario text recorded by [`Self::set_provenance`], if any.
+    pub fn effective_scenario(&self) -> Option<String> {
+        self.provenance.as_ref()?.get("effective_scenario")?.as_str().map(str::to_string)
+    }
+
     /// Stage one file.
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> io::Result<()> {
         if !is_plain_name(name) || name == MANIFEST {

@@ -34,7 +34,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::analysis::covariance::{CovarianceResult, CovarianceSettings, propagate_covariance};
-use crate::analysis::monte_carlo::run_monte_carlo_cancellable;
+use crate::analysis::monte_carlo::{
+    MonteCarloPart, merge_monte_carlo_parts, run_monte_carlo_cancellable, run_monte_carlo_part,
+};
 use crate::analysis::{MonteCarloResult, RunReport, StaticReference, probe_references, run_once};
 use crate::error::VbiError;
 use crate::model::Model;
@@ -181,6 +183,41 @@ impl Simulation {
             _ => None,
         };
         crate::analysis::plausibility::plausibility(&self.model, schedule, &self.references, peak_elevation)
+    }
+
+    /// Samples `range` of an N-sample Monte Carlo study (one part of a split study;
+    /// see [`crate::analysis::monte_carlo::check_sample_range`] for the allowed ranges).
+    /// [`Simulation::merge_parts`] turns parts that cover 0..N into the result of one
+    /// N-sample run, bit for bit.
+    pub fn monte_carlo_part(
+        &self,
+        samples: usize,
+        range: std::ops::Range<usize>,
+        options: &MonteCarloOptions<'_>,
+    ) -> Result<MonteCarloPart, VbiError> {
+        let cancelled = AtomicBool::new(false);
+        let progress = |n: usize| {
+            if let Some(callback) = options.progress
+                && callback(n).is_break()
+            {
+                cancelled.store(true, Ordering::Relaxed);
+            }
+        };
+        run_monte_carlo_part(
+            &self.model,
+            &self.plan,
+            &self.references,
+            self.generator.as_ref(),
+            samples,
+            range,
+            &progress,
+            &cancelled,
+        )
+    }
+
+    /// Merge parts of one study (any order) into the result one run gives.
+    pub fn merge_parts(&self, parts: Vec<MonteCarloPart>) -> Result<MonteCarloResult, VbiError> {
+        merge_monte_carlo_parts(&self.plan, &self.references, parts)
     }
 
     /// The exact mean and covariance of the response (a random road only).

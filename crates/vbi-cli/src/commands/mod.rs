@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod info;
 pub mod limits;
+pub mod merge;
 pub mod notes;
 pub mod plot;
 pub mod reproduce;

@@ -351,10 +351,14 @@ pub fn run(
     seed: Option<u64>,
     quiet: bool,
     covariance: bool,
+    sample_range: Option<std::ops::Range<usize>>,
 ) -> Result<(), CliError> {
     let ov = overrides(samples, seed);
     if let Some(dir) = out {
         notes::check_out_dir(dir)?;
+    }
+    if sample_range.is_some() && out.is_none() {
+        return Err(CliError::input("--sample-range writes one part of a study for `vbi merge`: give --out DIR"));
     }
     let loaded = load(arg, &ov)?;
     if !loaded.spec.sweep.is_empty() {
@@ -369,6 +373,9 @@ pub fn run(
     let (plan_bytes, steps) = crate::commands::limits::plan_estimate(model)?;
     let wants_covariance = covariance || loaded.analysis() == Some(vbi_scenario::road::AnalysisMethod::Covariance);
     let samples_n = loaded.spec.samples;
+    if let Some(range) = &sample_range {
+        check_part_request(&loaded, range, samples_n, wants_covariance)?;
+    }
     // The impact factor divides by the static deflection: refuse a run where it cannot
     // mean anything before any work.
     crate::commands::limits::check_references(model, &probe_references(model))?;
@@ -399,6 +406,9 @@ pub fn run(
             if let Some(s) = seed {
                 given.insert("seed".into(), s.into());
             }
+            if let Some(r) = &sample_range {
+                given.insert("sample_range".into(), format!("{}..{}", r.start, r.end).into());
+            }
             let mut effective_ov = ov.clone();
             if covariance {
                 given.insert("analysis".into(), "covariance".into());
@@ -423,6 +433,10 @@ pub fn run(
     for line in describe(&loaded) {
         say!("{line}");
     }
+    if let Some(range) = sample_range {
+        let output = output.take().ok_or_else(|| CliError::input("--sample-range needs --out DIR"))?;
+        return run_part(&loaded, samples, range, quiet, output);
+    }
     let first = progress::spinner_while(quiet, "running sample 0", || simulation.run(0))?;
     let mc = if samples > 1 {
         let bar = progress::bar(samples as u64, quiet, "samples");
@@ -436,35 +450,50 @@ pub fn run(
     } else {
         None
     };
-    crate::commands::limits::check_results(&first, mc.as_ref())?;
+    report_study(&loaded, &first, mc.as_ref(), &warnings, output)
+}
+
+/// Print a study's results and, with an output directory, write and publish its files:
+/// what `vbi run` and `vbi merge` share, so that a merged study writes exactly what one
+/// run writes.
+pub fn report_study(
+    loaded: &Ready,
+    first: &RunReport,
+    mc: Option<&MonteCarloResult>,
+    warnings: &[String],
+    output: Option<OutputDir>,
+) -> Result<(), CliError> {
+    let simulation = &loaded.simulation;
+    let mut output = output;
+    crate::commands::limits::check_results(first, mc)?;
     let dt = simulation.plan().coefficients.dt;
-    let lift = match &mc {
-        None => LiftOffSummary::of_run(&first, 0, dt),
+    let lift = match mc {
+        None => LiftOffSummary::of_run(first, 0, dt),
         Some(mc) => LiftOffSummary::of_monte_carlo(mc, dt),
     };
     let validity = lift.validity();
-    match &mc {
-        None => print_single(&first, &validity)?,
+    match mc {
+        None => print_single(first, &validity)?,
         Some(mc) => {
             print_monte_carlo(mc, &lift, &validity)?;
-            print_sample_lift_off(&first)?;
+            print_sample_lift_off(first)?;
             notes::print_validity(&validity)?;
         }
     }
     notes::print_codes(simulation)?;
     if let Some(mut output) = output.take() {
-        let mut summary = match &mc {
-            None => summary::single_summary(&loaded.spec.name, simulation, &loaded.facts, &first),
-            Some(mc) => summary::monte_carlo_summary(&loaded.spec.name, simulation, &loaded.facts, mc, &first),
+        let mut summary = match mc {
+            None => summary::single_summary(&loaded.spec.name, simulation, &loaded.facts, first),
+            Some(mc) => summary::monte_carlo_summary(&loaded.spec.name, simulation, &loaded.facts, mc, first),
         };
         summary::add_study_notes(
             &mut summary,
             simulation,
             &loaded.facts,
-            &summary::StudyNotes { lift_off: Some(&lift), validity: &validity, warnings: &warnings },
+            &summary::StudyNotes { lift_off: Some(&lift), validity: &validity, warnings },
         );
-        output.write("history.csv", summary::history_csv(simulation, &first).as_bytes())?;
-        if let Some(mc) = &mc {
+        output.write("history.csv", summary::history_csv(simulation, first).as_bytes())?;
+        if let Some(mc) = mc {
             output.write("samples.csv", summary::samples_csv(mc).as_bytes())?;
             output.write(
                 "envelope.csv",
@@ -568,5 +597,78 @@ fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError
         output.publish(Some(&loaded.source.text), loaded.facts.seed)?;
         say!("wrote {}", dir.display());
     }
+    Ok(())
+}
+
+/// Refuse a `--sample-range` that cannot give a part (before any work): covariance, a
+/// single run, a range outside 0..N or off the reduction blocks, unilateral contact.
+fn check_part_request(
+    loaded: &crate::load::Loaded,
+    range: &std::ops::Range<usize>,
+    samples: usize,
+    covariance: bool,
+) -> Result<(), CliError> {
+    if covariance {
+        return Err(CliError::input(
+            "--sample-range splits a Monte Carlo study; a covariance run has no samples to split",
+        ));
+    }
+    if samples < 2 {
+        return Err(CliError::input(format!(
+            "--sample-range splits a Monte Carlo study, but the scenario runs {samples} sample(s): give --samples N"
+        )));
+    }
+    vbi::analysis::monte_carlo::check_sample_range(samples, range)
+        .map_err(|e| CliError::input(format!("--sample-range {}..{}: {e}", range.start, range.end)))?;
+    if loaded.model.contact == vbi::model::ContactModel::Unilateral {
+        return Err(CliError::input(
+            "--sample-range cannot split a study with vehicle.contact = \"unilateral\" (the count of contact \
+             maps it reports belongs to the whole run): run it whole",
+        ));
+    }
+    Ok(())
+}
+
+/// `vbi run --sample-range A..B --out DIR`: samples A..B of the N-sample study, written
+/// as a part (part.json, part_samples.csv, part_envelope.bin; vbi_output::part).
+fn run_part(
+    loaded: &Ready,
+    samples: usize,
+    range: std::ops::Range<usize>,
+    quiet: bool,
+    mut output: OutputDir,
+) -> Result<(), CliError> {
+    use vbi_output::part;
+    let simulation = &loaded.simulation;
+    let bar = progress::bar(range.len() as u64, quiet, "samples");
+    let tick = |n: usize| {
+        bar.inc(n as u64);
+        ControlFlow::Continue(())
+    };
+    let result = simulation.monte_carlo_part(samples, range.clone(), &MonteCarloOptions { progress: Some(&tick) });
+    bar.finish_and_clear();
+    let part_result = result?;
+    let probes = simulation.model().probes.len();
+    let points = simulation.plan().schedule.point_count();
+    let effective = output.effective_scenario().unwrap_or_default();
+    let meta = part::part_meta(
+        &part_result,
+        loaded.facts.seed,
+        &vbi_output::transaction::sha256_hex(&effective),
+        probes,
+        points,
+    );
+    output.write(part::PART_SAMPLES, part::part_samples_csv(&part_result, probes).as_bytes())?;
+    output.write(part::PART_ENVELOPE, &part::part_envelope_bytes(&part_result))?;
+    let text = serde_json::to_string_pretty(&meta).map_err(|e| CliError::runtime(e.to_string()))?;
+    output.write(part::PART_META, text.as_bytes())?;
+    let dir = output.target().to_path_buf();
+    output.publish(Some(&loaded.source.text), loaded.facts.seed)?;
+    say!(
+        "wrote part {}..{} of {samples} samples to {} (merge the parts with `vbi merge`)",
+        range.start,
+        range.end,
+        dir.display()
+    );
     Ok(())
 }

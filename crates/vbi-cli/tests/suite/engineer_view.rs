@@ -264,7 +264,9 @@ fn console_gives_r_dm_hz_supports_and_sections() {
     assert!(out.contains("(mean ± SE: the standard error of the mean, std/√n)"), "{out}");
     let probe = out.lines().find(|l| l.starts_with("probe x =")).unwrap();
     assert!(probe.contains("R_dm = ") && probe.contains(" mm; I = "), "{probe}");
-    assert!(!out.contains("(sem)") && !out.contains("95 %"), "{out}");
+    // The one "95 %" allowed is the fractiles' own order-statistic intervals (issue 16).
+    let means_only = out.lines().filter(|l| !l.contains("order-statistic intervals")).collect::<Vec<_>>().join("\n");
+    assert!(!out.contains("(sem)") && !means_only.contains("95 %"), "{out}");
     assert!(out.contains("rad/s (f = [1.387, 5.429, 11.757] Hz)"), "{out}");
     let o = run(vbi().args(["check", "example3"]));
     let out = stdout(&o);

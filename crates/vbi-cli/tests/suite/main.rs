@@ -14,3 +14,4 @@ mod maximum_outputs;
 mod output_transaction;
 mod progress;
 mod reproduce_report;
+mod split_merge;

@@ -394,3 +394,30 @@ fn bad_road_is_reported_with_its_cause_not_as_a_non_finite_state() {
         assert!(error.to_string().starts_with("road: grid_step"), "{model:?}: {error}");
     }
 }
+
+/// A study split into sample ranges on the reduction blocks and merged gives the
+/// N-sample run's result exactly (every field, bit for bit: `PartialEq` on f64), for
+/// parts given in any order; a gap, an overlap and a range off the blocks are refused.
+#[test]
+fn parts_merge_into_the_whole_run_exactly() {
+    use std::sync::atomic::AtomicBool;
+    use vbi::analysis::monte_carlo::{check_sample_range, merge_monte_carlo_parts, run_monte_carlo_part};
+    let m = example1(vehicle("truck-5dof", &[]), accelerating(10.0, 4.0));
+    let plan = StepPlan::new(&m).unwrap();
+    let references = probe_references(&m);
+    let road = RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), InputModel::Spatial, 3);
+    let n = 700;
+    let whole = run_monte_carlo(&m, &plan, &references, &road, n, &|_| {}).unwrap();
+    let never = AtomicBool::new(false);
+    let part =
+        |r: std::ops::Range<usize>| run_monte_carlo_part(&m, &plan, &references, &road, n, r, &|_| {}, &never).unwrap();
+    let parts = vec![part(448..700), part(0..64), part(64..448)];
+    let merged = merge_monte_carlo_parts(&plan, &references, parts.clone()).unwrap();
+    assert!(merged == whole, "the merged result differs from the whole run");
+    assert!(merge_monte_carlo_parts(&plan, &references, vec![parts[0].clone(), parts[1].clone()]).is_err());
+    assert!(
+        merge_monte_carlo_parts(&plan, &references, vec![parts[1].clone(), part(0..448), parts[0].clone()]).is_err()
+    );
+    assert!(check_sample_range(n, &(10..64)).is_err() && check_sample_range(n, &(0..100)).is_err());
+    assert!(check_sample_range(n, &(640..700)).is_ok() && check_sample_range(n, &(0..701)).is_err());
+}

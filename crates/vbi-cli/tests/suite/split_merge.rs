@@ -1,0 +1,154 @@
+//! Splitting a Monte Carlo study into sample ranges and merging the parts: the merge
+//! writes exactly what one run writes, byte for byte, and refuses parts that are
+//! missing, overlapping, of another study or changed, before writing anything.
+
+use std::path::{Path, PathBuf};
+
+use crate::common::*;
+
+const FILES: [&str; 5] = ["summary.json", "history.csv", "samples.csv", "envelope.csv", "manifest.json"];
+
+fn part(dir: &Path, name: &str, scenario: &str, samples: &str, range: &str, extra: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let o = run(vbi()
+        .args(["run", scenario, "--samples", samples, "--sample-range", range, "--quiet", "--out"])
+        .arg(&out)
+        .args(extra));
+    assert_code(&o, 0);
+    out
+}
+
+fn assert_identical(a: &Path, b: &Path) {
+    for f in FILES {
+        let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
+        assert!(x == y, "{f} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+/// Example 1 (1000 samples, three uneven parts given out of order) and Example 2 with a
+/// seed override (a last part that ends at N, not on a block): the merge equals the
+/// single run in every file, manifest included.
+#[test]
+fn merged_parts_are_byte_identical_to_one_run() {
+    let dir = TempDir::new("merge");
+    for (scenario, samples, ranges, extra) in [
+        ("example1", "1000", vec!["640..1000", "0..64", "64..640"], vec![]),
+        ("example2", "300", vec!["128..300", "0..128"], vec!["--seed", "7"]),
+    ] {
+        let whole = dir.join(&format!("{scenario}-whole"));
+        let o = run(vbi().args(["run", scenario, "--samples", samples, "--quiet", "--out"]).arg(&whole).args(&extra));
+        assert_code(&o, 0);
+        let parts: Vec<PathBuf> = ranges
+            .iter()
+            .enumerate()
+            .map(|(k, r)| part(dir.path(), &format!("{scenario}-part{k}"), scenario, samples, r, &extra))
+            .collect();
+        let merged = dir.join(&format!("{scenario}-merged"));
+        let o = run(vbi().arg("merge").args(&parts).arg("--out").arg(&merged).arg("--quiet"));
+        assert_code(&o, 0);
+        assert_identical(&whole, &merged);
+    }
+}
+
+/// The check: the same split and merge through 4 processes running at once.
+#[test]
+fn four_concurrent_processes_split_and_merge_exactly() {
+    let dir = TempDir::new("merge4");
+    let whole = dir.join("whole");
+    assert_code(&run(vbi().args(["run", "example1", "--samples", "2000", "--quiet", "--out"]).arg(&whole)), 0);
+    let ranges = ["0..512", "512..1024", "1024..1536", "1536..2000"];
+    let children: Vec<(PathBuf, std::process::Child)> = ranges
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let out = dir.join(&format!("part{k}"));
+            let child = vbi()
+                .args(["run", "example1", "--samples", "2000", "--sample-range", r, "--quiet", "--out"])
+                .arg(&out)
+                .env("RAYON_NUM_THREADS", "1")
+                .stdout(std::process::Stdio::null())
+                .spawn()
+                .expect("vbi starts");
+            (out, child)
+        })
+        .collect();
+    let mut parts = Vec::new();
+    for (out, mut child) in children {
+        assert!(child.wait().unwrap().success(), "part {}", out.display());
+        parts.push(out);
+    }
+    let merged = dir.join("merged");
+    assert_code(&run(vbi().arg("merge").args(&parts).arg("--out").arg(&merged).arg("--quiet")), 0);
+    assert_identical(&whole, &merged);
+}
+
+/// Bad parts exit 2, name the range or file at fault, and leave no output directory.
+#[test]
+fn bad_parts_are_refused_before_anything_is_written() {
+    let dir = TempDir::new("merge-bad");
+    let a = part(dir.path(), "a", "example1", "300", "0..128", &[]);
+    let b = part(dir.path(), "b", "example1", "300", "128..300", &[]);
+    let c = part(dir.path(), "c", "example1", "300", "64..192", &[]);
+    let other_seed = part(dir.path(), "s", "example1", "300", "128..300", &["--seed", "9"]);
+    let merged = dir.join("merged");
+    let refuse = |parts: &[&PathBuf], expect: &[&str]| {
+        let o = run(vbi().arg("merge").args(parts).arg("--out").arg(&merged));
+        assert_code(&o, 2);
+        // miette wraps long messages: compare with the line breaks and gutters removed.
+        let err = stderr(&o).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+        for e in expect {
+            assert!(err.contains(e), "expected `{e}` in: {err}");
+        }
+        assert!(!merged.exists(), "nothing is written on refusal");
+    };
+    refuse(&[&a], &["samples 128..300 of the 300 are in no part"]);
+    refuse(&[&b], &["samples 0..128 of the 300 are in no part"]);
+    refuse(&[&a, &b, &c], &["overlap on samples 64..128", "(0..128)", "(64..192)"]);
+    refuse(&[&a, &other_seed], &["parts of different studies", "seed"]);
+    // A changed byte in a part's samples is caught by its manifest.
+    let tampered = dir.join("t");
+    copy_dir(&b, &tampered);
+    let path = tampered.join("part_samples.csv");
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    let at = text.find("\n1").unwrap() + 5;
+    text.replace_range(at..at + 1, if &text[at..at + 1] == "7" { "8" } else { "7" });
+    std::fs::write(&path, text).unwrap();
+    refuse(&[&a, &tampered], &["part_samples.csv", "does not match its manifest"]);
+    // A directory that is not a part.
+    let whole = dir.join("whole");
+    assert_code(&run(vbi().args(["run", "example1", "--samples", "100", "--quiet", "--out"]).arg(&whole)), 0);
+    refuse(&[&whole], &["is not a part of a split study"]);
+}
+
+/// `--sample-range` requests that cannot give a part are bad input (exit 2), checked
+/// before any work: off the reduction blocks, outside 0..N, without --out, on a
+/// covariance run, on a single run.
+#[test]
+fn bad_sample_ranges_are_bad_input() {
+    let dir = TempDir::new("range-bad");
+    let out = dir.join("out");
+    for (args, expect) in [
+        (vec!["run", "example1", "--samples", "300", "--sample-range", "100..200"], "multiples of 64"),
+        (vec!["run", "example1", "--samples", "300", "--sample-range", "256..320"], "part of 0..300"),
+        (vec!["run", "example1", "--samples", "300", "--sample-range", "5..2"], "not a sample range"),
+        (vec!["run", "example1", "--samples", "300", "--covariance", "--sample-range", "0..64"], "covariance"),
+        (vec!["run", "example1_smooth", "--sample-range", "0..64"], "give --samples N"),
+    ] {
+        let o = run(vbi().args(&args).arg("--out").arg(&out));
+        assert_code(&o, 2);
+        let err = stderr(&o).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+        assert!(err.contains(expect), "{args:?}: expected `{expect}` in {err}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+    let o = run(vbi().args(["run", "example1", "--samples", "300", "--sample-range", "0..64"]));
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("give --out DIR"), "{}", stderr(&o));
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
+}
