@@ -529,6 +529,7 @@ fn run_covariance(loaded: &Ready, out: Option<OutputDir>) -> Result<(), CliError
         characteristic_k: settings.characteristic_k,
         pade_order: settings.pade_order,
         maximum_method: settings.maximum_method,
+        ..Default::default()
     };
     let started = std::time::Instant::now();
     let cov = progress::spinner_while(false, "propagating the covariance", || simulation.covariance(&cov_settings))

@@ -183,6 +183,7 @@ fn sweep_covariance(
             characteristic_k: settings.characteristic_k,
             pade_order: settings.pade_order,
             maximum_method: settings.maximum_method,
+            ..Default::default()
         };
         let cov = ready.simulation.covariance(&cov_settings).map_err(|e| {
             CliError::input(format!(

@@ -75,10 +75,17 @@ fn covariance_versus_monte_carlo_timing() {
                 std::hint::black_box(maximum_distribution(&law));
             }
         });
+        let moments_only = CovarianceSettings { distribution_of_maximum: false, ..settings };
+        let t_moments = best_of(20, || {
+            propagate_covariance(&m, &plan, &references, &road, &moments_only).unwrap();
+        });
         println!(
-            "{name}: distribution of the maximum (deflection and moment, 1 thread) {:.2} ms of the covariance run's {:.2} ms",
-            1e3 * t_max,
-            1e3 * t_cov
+            "{name}: covariance run {:.2} ms with the distribution of the maximum, {:.2} ms without ({:.2}×); \
+             the two laws alone {:.2} ms on one thread",
+            1e3 * t_cov,
+            1e3 * t_moments,
+            t_cov / t_moments,
+            1e3 * t_max
         );
         let samples = 20_000;
         let t_mc = best_of(3, || {

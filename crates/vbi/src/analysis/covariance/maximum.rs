@@ -371,7 +371,7 @@ impl MaximumLaw {
     fn quantile_in_table(&self, probability: f64, levels: &[f64], cdf: &[f64]) -> f64 {
         match cdf.iter().position(|&f| f >= probability) {
             Some(0) => self.quantile(probability),
-            Some(i) => self.solve(probability, (levels[i - 1], cdf[i - 1]), (levels[i], cdf[i]), 1e-10),
+            Some(i) => self.solve(probability, (levels[i - 1], cdf[i - 1]), (levels[i], cdf[i]), 1e-8),
             None => self.quantile(probability),
         }
     }

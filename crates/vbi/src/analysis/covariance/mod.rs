@@ -85,11 +85,20 @@ pub struct CovarianceSettings {
     /// How the distribution of the maximum is formed from the up-crossing rate (default
     /// [`MaximumMethod::Markov`]; see [`maximum`](MaximumLaw)).
     pub maximum_method: MaximumMethod,
+    /// Whether to compute the distribution of the maximum at all (default true; false
+    /// leaves [`CovarianceResult::impact_factor_distribution`] and its moment twin
+    /// empty, for callers that need only the moments).
+    pub distribution_of_maximum: bool,
 }
 
 impl Default for CovarianceSettings {
     fn default() -> Self {
-        Self { characteristic_k: DEFAULT_CHARACTERISTIC_K, pade_order: 1, maximum_method: MaximumMethod::default() }
+        Self {
+            characteristic_k: DEFAULT_CHARACTERISTIC_K,
+            pade_order: 1,
+            maximum_method: MaximumMethod::default(),
+            distribution_of_maximum: true,
+        }
     }
 }
 
@@ -265,8 +274,11 @@ pub fn propagate_covariance(
 
     let (characteristic_impact_factor, characteristic_moment_impact_factor) =
         characteristic_impact_factors(references, &out, k_char);
-    let (impact_factor_distribution, moment_impact_factor_distribution) =
-        maximum_distributions(references, &plan.schedule.times, &out, settings.maximum_method)?;
+    let (impact_factor_distribution, moment_impact_factor_distribution) = if settings.distribution_of_maximum {
+        maximum_distributions(references, &plan.schedule.times, &out, settings.maximum_method)?
+    } else {
+        (Vec::new(), Vec::new())
+    };
     let min_contact_reliability_index = (0..nw)
         .map(|j| {
             out.mean_contact_force[j]
