@@ -80,6 +80,10 @@ enum Command {
         /// Print {"angular_frequency": [...], "frequency_hz": [...]} and nothing else.
         #[arg(long)]
         json: bool,
+        /// Also write the mass-normalized mode shapes to FILE.csv: `x` (m), then
+        /// `mode_1…` (φᵢ(x), kg^-1/2, vertical, positive up) at 801 evenly spaced points.
+        #[arg(long, value_name = "FILE.csv")]
+        shapes: Option<PathBuf>,
     },
     /// Validate a scenario and print what was understood.
     Check {
@@ -170,7 +174,7 @@ fn main() -> ExitCode {
             commands::run::run(&scenario, out.as_deref(), samples, seed, quiet, covariance, sample_range)
         }
         Command::Merge { parts, out, quiet } => commands::merge::merge(&parts, &out, quiet),
-        Command::Modes { scenario, json } => commands::info::modes(&scenario, json),
+        Command::Modes { scenario, json, shapes } => commands::info::modes(&scenario, json, shapes.as_deref()),
         Command::Check { scenario } => commands::info::check(&scenario),
         Command::Road(args) => commands::road::road(&args),
         Command::Sweep { scenario, study: StudyArgs { out, samples, seed, quiet } } => {

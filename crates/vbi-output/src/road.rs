@@ -31,3 +31,28 @@ pub fn wheel_inputs_csv(times: &[f64], elevation: &[f64], wheels: usize) -> Stri
     }
     text
 }
+
+/// The mass-normalized mode shapes as CSV: `x` (m) then `mode_1…` (φᵢ(x), kg^-1/2,
+/// vertical, positive up; φᵀMφ = 1) at `points` evenly spaced points over the deck,
+/// ends included.
+pub fn mode_shapes_csv(bridge: &vbi::bridge::Bridge, points: usize) -> String {
+    let modes = bridge.mode_count();
+    let mut s = String::from("x");
+    for i in 1..=modes {
+        s.push_str(&format!(",mode_{i}"));
+    }
+    s.push('\n');
+    let length = bridge.length();
+    let mut phi = vec![0.0; modes];
+    let points = points.max(2);
+    for k in 0..points {
+        let x = length * k as f64 / (points - 1) as f64;
+        bridge.mode_values(x, &mut phi);
+        s.push_str(&format!("{x:.9e}"));
+        for v in &phi {
+            s.push_str(&format!(",{v:.9e}"));
+        }
+        s.push('\n');
+    }
+    s
+}

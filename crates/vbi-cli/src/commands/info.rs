@@ -8,10 +8,28 @@ use crate::error::CliError;
 use crate::load::load;
 
 /// `vbi modes SCENARIO [--json]`.
-pub fn modes(arg: &str, as_json: bool) -> Result<(), CliError> {
+pub fn modes(arg: &str, as_json: bool, shapes: Option<&std::path::Path>) -> Result<(), CliError> {
+    if let Some(path) = shapes {
+        let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+        if path.is_dir() || !parent.is_dir() {
+            return Err(CliError::input(format!(
+                "--shapes `{}`: give the path of a CSV file in an existing directory (it is a directory, or its \
+                 directory does not exist)",
+                path.display()
+            )));
+        }
+    }
     let loaded = load(arg, &[])?;
     let omega = loaded.model.bridge.angular_frequencies();
     let hz: Vec<f64> = omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
+    if let Some(path) = shapes {
+        let text = vbi_output::road::mode_shapes_csv(&loaded.model.bridge, SHAPE_POINTS);
+        vbi_output::transaction::write_atomic(path, text.as_bytes())
+            .map_err(|e| CliError::runtime(format!("--shapes `{}`: cannot write ({e})", path.display())))?;
+        if !as_json {
+            say!("wrote the shapes of {} modes at {SHAPE_POINTS} points to {}", omega.len(), path.display());
+        }
+    }
     if as_json {
         let v = json!({"angular_frequency": omega, "frequency_hz": hz});
         say!("{v}");
@@ -24,6 +42,9 @@ pub fn modes(arg: &str, as_json: bool) -> Result<(), CliError> {
     }
     Ok(())
 }
+
+/// Points of `vbi modes --shapes`, evenly spaced over the deck (ends included).
+const SHAPE_POINTS: usize = 801;
 
 /// `vbi check SCENARIO`.
 pub fn check(arg: &str) -> Result<(), CliError> {

@@ -231,3 +231,46 @@ fn closed_stdout_exits_quietly() {
     assert!(!stderr.contains("panicked"), "a panic was reported: {stderr}");
     assert_eq!(output.status.code(), Some(1), "exit status {:?}, stderr: {stderr}", output.status);
 }
+
+/// `vbi modes --shapes`: the mass-normalized shapes of a simply supported uniform beam
+/// against the closed form φₙ(x) = √(2/(m·L))·sin(nπx/L) (Clough & Penzien, Dynamics of
+/// Structures, §18-2), modes 1 and 2, at every written point: within 1e-4 of the peak
+/// (measured: 1.35e-5, the FE error of the default mesh). A directory that
+/// does not exist is bad input (exit 2).
+#[test]
+fn modes_writes_mass_normalized_shapes() {
+    let dir = TempDir::new("shapes");
+    let scenario = dir.join("beam.toml");
+    std::fs::write(
+        &scenario,
+        "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\nmodes = 2\n\n[motion]\ninitial_speed = 10.0\n",
+    )
+    .unwrap();
+    let out = dir.join("shapes.csv");
+    let o = run(vbi().arg("modes").arg(&scenario).arg("--shapes").arg(&out));
+    assert_code(&o, 0);
+    let (header, rows) = csv(&std::fs::read_to_string(&out).unwrap());
+    assert_eq!(header, ["x", "mode_1", "mode_2"]);
+    assert_eq!(rows.len(), 801);
+    let (m, l) = (1.5e4f64, 30.0f64);
+    let peak = (2.0 / (m * l)).sqrt();
+    let mut worst = 0.0f64;
+    for n in 1..=2 {
+        // The sign of a mode is a convention: compare with the sign that matches.
+        let sign = {
+            let r = &rows[200];
+            let v: f64 = r[n].parse().unwrap();
+            v.signum()
+        };
+        for r in &rows {
+            let x: f64 = r[0].parse().unwrap();
+            let phi: f64 = r[n].parse().unwrap();
+            let exact = sign * peak * (n as f64 * std::f64::consts::PI * x / l).sin();
+            worst = worst.max((phi - exact).abs() / peak);
+            assert!((phi - exact).abs() <= 1e-4 * peak, "mode {n} at x = {x}: {phi} against {exact}");
+        }
+    }
+    println!("largest error of the shapes: {worst:.2e} of the peak");
+    let o = run(vbi().arg("modes").arg(&scenario).arg("--shapes").arg(dir.join("no/such/dir.csv")));
+    assert_code(&o, 2);
+}
