@@ -66,6 +66,22 @@ pub fn check(arg: &str) -> Result<(), CliError> {
         simulation.model().probes.iter().map(|p| format!("{p:.3}")).collect::<Vec<_>>().join(", ")
     );
     say!("samples:  {}", loaded.spec.samples);
+    // A measured road: its grid, RMS and estimated ISO class (a note if it is too short).
+    if let Some(path) = loaded.spec.profile_path() {
+        let analysis = vbi_scenario::fsread::read_text_bounded(&path, vbi_scenario::fsread::PROFILE_LIMIT)
+            .ok()
+            .and_then(|text| vbi::road::profile::MeasuredProfile::parse_csv(&text).ok())
+            .map(|p| vbi::road::classify::analyze_profile(&p));
+        match analysis {
+            Some(Ok(a)) => {
+                for line in crate::commands::road::analysis_lines(&a) {
+                    say!("{line}");
+                }
+            }
+            Some(Err(e)) => say!("profile:  no ISO class estimate: {e}"),
+            None => {}
+        }
+    }
     Ok(())
 }
 

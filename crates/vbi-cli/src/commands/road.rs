@@ -41,16 +41,24 @@ pub struct RoadArgs {
     /// Write what each wheel of this scenario sees (time,wheel_1,...) instead.
     #[arg(long, value_name = "SCENARIO")]
     pub wheel_inputs: Option<String>,
-    /// Output CSV file.
-    #[arg(long)]
-    pub out: PathBuf,
+    /// Summarize a measured profile (CSV with the header `x,elevation`, m): points,
+    /// spacing, RMS, and the ISO 8608 class estimated from its PSD. Writes nothing.
+    #[arg(long, value_name = "FILE.csv", conflicts_with = "wheel_inputs")]
+    pub analyze: Option<PathBuf>,
+    /// Output CSV file (not with --analyze).
+    #[arg(long, required_unless_present = "analyze")]
+    pub out: Option<PathBuf>,
 }
 
 /// `vbi road ...`.
 pub fn road(args: &RoadArgs) -> Result<(), CliError> {
+    if let Some(file) = &args.analyze {
+        return analyze(file);
+    }
+    let out = args.out.as_deref().ok_or_else(|| CliError::input("give --out FILE.csv"))?;
     match &args.wheel_inputs {
-        Some(scenario) => wheel_inputs(scenario, args),
-        None => profile(args),
+        Some(scenario) => wheel_inputs(scenario, args, out),
+        None => profile(args, out),
     }
 }
 
@@ -86,7 +94,7 @@ fn spectrum_from_args(args: &RoadArgs) -> Result<RoadSpectrum, CliError> {
     Ok(spectrum)
 }
 
-fn profile(args: &RoadArgs) -> Result<(), CliError> {
+fn profile(args: &RoadArgs, out: &std::path::Path) -> Result<(), CliError> {
     let spectrum = spectrum_from_args(args)?;
     if !(args.length.is_finite() && args.length > 0.0) {
         return Err(CliError::input(format!("--length must be a positive length in m, got {}", args.length)));
@@ -115,18 +123,18 @@ fn profile(args: &RoadArgs) -> Result<(), CliError> {
             vbi_scenario::fsread::human_bytes(vbi_scenario::fsread::PROFILE_LIMIT)
         );
     }
-    check_out_file(&args.out)?;
+    check_out_file(out)?;
     let seed = args.seed.unwrap_or(1);
     let mut rng = sample_rng(seed, 0);
     let profile = generate_profile(&spectrum, 0.0, args.length, args.dx, InitialState::Stationary, &mut rng)
         .map_err(|e| CliError::input(e.to_string()))?;
     let rms = profile.rms_about_mean();
     let text = vbi_output::road::profile_csv(&profile);
-    write_atomic(&args.out, text.as_bytes())?;
+    write_atomic(out, text.as_bytes())?;
     say!("{}", spectrum.summary());
     say!("profile: {} points over {} m (dx = {} m), seed {}", profile.elevation.len(), args.length, args.dx, seed);
     say!("sample RMS {:.4} mm, theoretical RMS {:.4} mm", rms * 1e3, spectrum.rms() * 1e3);
-    say!("wrote {}", args.out.display());
+    say!("wrote {}", out.display());
     Ok(())
 }
 
@@ -143,11 +151,11 @@ fn check_out_file(out: &std::path::Path) -> Result<(), CliError> {
     }
 }
 
-fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
+fn wheel_inputs(scenario: &str, args: &RoadArgs, out: &std::path::Path) -> Result<(), CliError> {
     let overrides = crate::load::overrides(None, args.seed);
     let loaded = crate::load::load(scenario, &overrides)?;
     crate::commands::limits::check_plan_size(&loaded)?;
-    check_out_file(&args.out)?;
+    check_out_file(out)?;
     let loaded = loaded.simulation(true)?;
     let simulation = &loaded.simulation;
     let plan = simulation.plan();
@@ -156,7 +164,7 @@ fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
     // What the run integrates: with a run-up entry, the tail of the run-up's inputs.
     let (e, _, _) = vbi::analysis::wheel_inputs(simulation.model(), plan, simulation.generator(), 0)?;
     let text = vbi_output::road::wheel_inputs_csv(&plan.schedule.times[..points], &e, nw);
-    write_atomic(&args.out, text.as_bytes())?;
+    write_atomic(out, text.as_bytes())?;
     say!("road: {}", loaded.facts.description);
     if let Some(rms) = loaded.facts.rms {
         let realized = loaded.facts.rms_realized.unwrap_or(rms);
@@ -169,6 +177,44 @@ fn wheel_inputs(scenario: &str, args: &RoadArgs) -> Result<(), CliError> {
         );
     }
     say!("wheel inputs of sample 0: {points} time points × {nw} wheels (wheel 1 = front axle), m, positive up");
-    say!("wrote {}", args.out.display());
+    say!("wrote {}", out.display());
     Ok(())
+}
+
+/// `vbi road --analyze FILE.csv`: the profile's grid, RMS and estimated ISO 8608 class.
+fn analyze(file: &std::path::Path) -> Result<(), CliError> {
+    let text = vbi_scenario::fsread::read_text_bounded(file, vbi_scenario::fsread::PROFILE_LIMIT)
+        .map_err(|e| CliError::input(format!("--analyze `{}`: cannot read it ({e})", file.display())))?;
+    let profile = vbi::road::profile::MeasuredProfile::parse_csv(&text)
+        .map_err(|e| CliError::input(format!("--analyze `{}`: {e}", file.display())))?;
+    let a = vbi::road::classify::analyze_profile(&profile)
+        .map_err(|e| CliError::input(format!("--analyze `{}`: {e}", file.display())))?;
+    for line in analysis_lines(&a) {
+        say!("{line}");
+    }
+    Ok(())
+}
+
+/// The lines that describe a profile analysis (also printed by `vbi check` for a
+/// measured road).
+pub fn analysis_lines(a: &vbi::road::classify::ProfileAnalysis) -> Vec<String> {
+    vec![
+        format!(
+            "profile:  {} points over {:.3} m, dx = {:.6} m{}",
+            a.points,
+            a.length,
+            a.dx,
+            if a.uniform { "" } else { " (median spacing; interpolated onto a uniform grid)" }
+        ),
+        format!("          RMS elevation {:.3} mm (about the mean)", a.rms * 1e3),
+        format!(
+            "          ISO 8608 class {} (estimated): Gd(n0 = 0.1 cycles/m) = {:.1}e-6 m³, fitted with waviness 2 over {} octave band(s) {:.3}–{:.3} cycles/m, {} Welch segments",
+            a.class.letter(),
+            a.coefficient * 1e6,
+            a.bands,
+            a.band.0,
+            a.band.1,
+            a.segments
+        ),
+    ]
 }

@@ -274,3 +274,69 @@ fn modes_writes_mass_normalized_shapes() {
     let o = run(vbi().arg("modes").arg(&scenario).arg("--shapes").arg(dir.join("no/such/dir.csv")));
     assert_code(&o, 2);
 }
+
+/// `vbi road --analyze`: profiles generated with a known Gd(n0) are classified back.
+/// Reference: the generator's own PSD (`road_profile` checks it against the target to
+/// ±10 %); ISO 8608 Table 3 for the class limits (a factor 2 either side of the class
+/// centre). Classes A, C and E on the ISO power law and the shaped spectrum (2 km at
+/// 0.05 m): the class is right and Gd(n0) within 20 % (measured with seed 3: −6 % for the
+/// shaped spectrum, which falls below the power law near its cut-off, −2 % for the
+/// ISO one). A profile off a uniform grid is interpolated and says so; a short one is
+/// bad input. `vbi check` prints the same analysis for a measured road.
+#[test]
+fn road_analyze_estimates_the_iso_class() {
+    let dir = TempDir::new("analyze");
+    for (class, centre) in [("A", 16e-6), ("C", 256e-6), ("E", 4096e-6)] {
+        for spectrum in ["iso", "shaped"] {
+            let file = dir.join(&format!("{class}-{spectrum}.csv"));
+            let o = run(vbi()
+                .args(["road", "--class", class, "--length", "2000", "--dx", "0.05", "--seed", "5"])
+                .args(["--spectrum", spectrum, "--out"])
+                .arg(&file));
+            assert_code(&o, 0);
+            let o = run(vbi().args(["road", "--analyze"]).arg(&file));
+            assert_code(&o, 0);
+            let out = stdout(&o);
+            assert!(out.contains(&format!("ISO 8608 class {class} (estimated)")), "{class} {spectrum}: {out}");
+            let gd: f64 =
+                out.split("Gd(n0 = 0.1 cycles/m) = ").nth(1).unwrap().split("e-6").next().unwrap().parse().unwrap();
+            let ratio = gd * 1e-6 / centre;
+            assert!((ratio - 1.0).abs() <= 0.2, "{class} {spectrum}: Gd = {gd}e-6 m³, ratio {ratio}");
+        }
+    }
+    // Off a uniform grid: every 7th point dropped.
+    let text = std::fs::read_to_string(dir.join("C-iso.csv")).unwrap();
+    let thinned: Vec<&str> = text.lines().enumerate().filter(|(i, _)| *i == 0 || i % 7 != 3).map(|(_, l)| l).collect();
+    let file = dir.join("thinned.csv");
+    std::fs::write(&file, thinned.join("\n")).unwrap();
+    let out = stdout(&run(vbi().args(["road", "--analyze"]).arg(&file)));
+    assert!(out.contains("interpolated onto a uniform grid") && out.contains("class C"), "{out}");
+    let short = dir.join("short.csv");
+    std::fs::write(&short, "x,elevation\n0,0\n1,0.001\n2,0\n").unwrap();
+    let o = run(vbi().args(["road", "--analyze"]).arg(&short));
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("too short"), "{}", stderr(&o));
+    // vbi check on a measured road (the profile shifted to start 10 m before the deck,
+    // so that it covers the wheels' path).
+    let shifted: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 0 {
+                return l.to_string();
+            }
+            let (x, e) = l.split_once(',').unwrap();
+            format!("{},{e}", x.parse::<f64>().unwrap() - 10.0)
+        })
+        .collect();
+    std::fs::write(dir.join("C-shifted.csv"), shifted.join("\n")).unwrap();
+    let scenario = dir.join("measured.toml");
+    std::fs::write(
+        &scenario,
+        "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[motion]\ninitial_speed = 10.0\n\n[road]\nprofile_file = \"C-shifted.csv\"\n",
+    )
+    .unwrap();
+    let o = run(vbi().arg("check").arg(&scenario));
+    assert_code(&o, 0);
+    assert!(stdout(&o).contains("ISO 8608 class C (estimated)"), "{}", stdout(&o));
+}

@@ -7,6 +7,7 @@
 //! (`spatial`, `nonstationary`, `stationary`) all implement that one interface, so a
 //! Monte Carlo run only swaps the generator's sample index.
 
+pub mod classify;
 pub mod config;
 pub mod input_moments;
 pub mod inputs;
