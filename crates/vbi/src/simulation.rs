@@ -146,23 +146,17 @@ impl Simulation {
     /// Samples 0..`samples` and their statistics. Results do not depend on the number
     /// of threads.
     pub fn monte_carlo(&self, samples: usize, options: &MonteCarloOptions<'_>) -> Result<MonteCarloResult, VbiError> {
-        let cancelled = AtomicBool::new(false);
-        let progress = |n: usize| {
-            if let Some(callback) = options.progress
-                && callback(n).is_break()
-            {
-                cancelled.store(true, Ordering::Relaxed);
-            }
-        };
-        run_monte_carlo_cancellable(
-            &self.model,
-            &self.plan,
-            &self.references,
-            self.generator.as_ref(),
-            samples,
-            &progress,
-            &cancelled,
-        )
+        cancellable(options, |progress, cancelled| {
+            run_monte_carlo_cancellable(
+                &self.model,
+                &self.plan,
+                &self.references,
+                self.generator.as_ref(),
+                samples,
+                progress,
+                cancelled,
+            )
+        })
     }
 
     /// The signs of a unit mistake in the model and its road
@@ -195,24 +189,18 @@ impl Simulation {
         range: std::ops::Range<usize>,
         options: &MonteCarloOptions<'_>,
     ) -> Result<MonteCarloPart, VbiError> {
-        let cancelled = AtomicBool::new(false);
-        let progress = |n: usize| {
-            if let Some(callback) = options.progress
-                && callback(n).is_break()
-            {
-                cancelled.store(true, Ordering::Relaxed);
-            }
-        };
-        run_monte_carlo_part(
-            &self.model,
-            &self.plan,
-            &self.references,
-            self.generator.as_ref(),
-            samples,
-            range,
-            &progress,
-            &cancelled,
-        )
+        cancellable(options, |progress, cancelled| {
+            run_monte_carlo_part(
+                &self.model,
+                &self.plan,
+                &self.references,
+                self.generator.as_ref(),
+                samples,
+                range,
+                progress,
+                cancelled,
+            )
+        })
     }
 
     /// Merge parts of one study (any order) into the result one run gives.
@@ -239,4 +227,18 @@ impl RoadProfile for SharedProfile {
     fn slope(&self, x: f64) -> f64 {
         self.0.slope(x)
     }
+}
+
+/// Run `work` with a progress callback that forwards to `options.progress` and raises
+/// the cancellation flag the engine checks once the callback answers `Break`.
+fn cancellable<T>(options: &MonteCarloOptions<'_>, work: impl FnOnce(&(dyn Fn(usize) + Sync), &AtomicBool) -> T) -> T {
+    let cancelled = AtomicBool::new(false);
+    let progress = |n: usize| {
+        if let Some(callback) = options.progress
+            && callback(n).is_break()
+        {
+            cancelled.store(true, Ordering::Relaxed);
+        }
+    };
+    work(&progress, &cancelled)
 }

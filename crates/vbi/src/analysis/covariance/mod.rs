@@ -327,38 +327,36 @@ fn maximum_distributions(
     method: MaximumMethod,
 ) -> Result<(Vec<ImpactFactorDistribution>, Vec<ImpactFactorDistribution>), VbiError> {
     use rayon::prelude::*;
+    // The law of one response from its moments, as an impact factor on `reference`.
+    let law_of =
+        |mean: &[f64], std: &[f64], mean_rate: &[f64], std_rate: &[f64], covariance_rate: &[f64], reference: f64| {
+            let moments = ProcessMoments { time, mean, std, mean_rate, std_rate, covariance_rate };
+            MaximumLaw::new(&moments, method)
+                .map(|law| ImpactFactorDistribution::new(maximum_distribution(&law), reference))
+        };
     let one = |p: usize, moment: bool| -> Result<ImpactFactorDistribution, VbiError> {
         let reference = &references[p];
         if !moment {
-            let law = MaximumLaw::new(
-                &ProcessMoments {
-                    time,
-                    mean: &out.mean_deflection[p],
-                    std: &out.std_deflection[p],
-                    mean_rate: &out.mean_deflection_rate[p],
-                    std_rate: &out.std_deflection_rate[p],
-                    covariance_rate: &out.deflection_rate_covariance[p],
-                },
-                method,
-            )?;
-            return Ok(ImpactFactorDistribution::new(maximum_distribution(&law), reference.max_deflection));
+            return law_of(
+                &out.mean_deflection[p],
+                &out.std_deflection[p],
+                &out.mean_deflection_rate[p],
+                &out.std_deflection_rate[p],
+                &out.deflection_rate_covariance[p],
+                reference.max_deflection,
+            );
         }
         let sign = if reference.extreme_moment >= 0.0 { 1.0 } else { -1.0 };
         let flip = |v: &[f64]| v.iter().map(|x| sign * x).collect::<Vec<f64>>();
         // Cov(−M, −Ṁ) = Cov(M, Ṁ): only the means change sign.
-        let (mean, mean_rate) = (flip(&out.mean_moment[p]), flip(&out.mean_moment_rate[p]));
-        let law = MaximumLaw::new(
-            &ProcessMoments {
-                time,
-                mean: &mean,
-                std: &out.std_moment[p],
-                mean_rate: &mean_rate,
-                std_rate: &out.std_moment_rate[p],
-                covariance_rate: &out.moment_rate_covariance[p],
-            },
-            method,
-        )?;
-        Ok(ImpactFactorDistribution::new(maximum_distribution(&law), reference.extreme_moment.abs()))
+        law_of(
+            &flip(&out.mean_moment[p]),
+            &out.std_moment[p],
+            &flip(&out.mean_moment_rate[p]),
+            &out.std_moment_rate[p],
+            &out.moment_rate_covariance[p],
+            reference.extreme_moment.abs(),
+        )
     };
     let np = references.len();
     let all: Vec<ImpactFactorDistribution> =
