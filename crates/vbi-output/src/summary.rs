@@ -30,6 +30,7 @@ fn probe_json(p: &ProbeResult) -> Value {
         "static_moment_fe": p.reference.extreme_moment_fe,
         "max_dynamic_moment": p.extreme_dynamic_moment,
         "moment_impact_factor": p.moment_impact_factor,
+        "max_deck_acceleration": p.max_deck_acceleration,
     })
 }
 
@@ -199,7 +200,8 @@ pub fn monte_carlo_summary(
     let probes = mc
         .probes
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(k, p)| {
             json!({
                 "position": p.position,
                 "max_static_deflection": p.reference.max_deflection,
@@ -213,6 +215,7 @@ pub fn monte_carlo_summary(
                 "impact_factor_stats": stats_json(&p.impact_factor),
                 "moment_impact_factor_stats": stats_json(&p.moment_impact_factor),
                 "max_dynamic_deflection_stats": stats_json(&p.max_dynamic_deflection),
+                "max_deck_acceleration_sample_0": first_sample.probes.get(k).map(|r| r.max_deck_acceleration),
             })
         })
         .collect();
@@ -239,7 +242,7 @@ fn csv_number(x: f64) -> String {
 
 /// history.csv: time, front_axle_position, speed, deflection_k (m, down) per probe,
 /// moment_k (N·m) per probe, contact_force_j (N) and elevation_j (m) per wheel, then
-/// every DOF.
+/// every DOF, then acceleration_k (m/s², down) per probe.
 pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
     let (model, plan) = (simulation.model(), simulation.plan());
     let h = &report.history;
@@ -258,6 +261,10 @@ pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
         cols.push(format!("elevation_{j}"));
     }
     cols.extend(plan.dof_names.iter().cloned());
+    // Added after the DOFs, so that every earlier column keeps its position.
+    for k in 1..=model.probes.len() {
+        cols.push(format!("acceleration_{k}"));
+    }
     out.push_str(&cols.join(","));
     out.push('\n');
     for n in 0..h.time.len() {
@@ -268,6 +275,7 @@ pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
         row.extend(h.contact_force.iter().map(|d| csv_number(d[n])));
         row.extend(h.wheel_elevation.iter().map(|d| csv_number(d[n])));
         row.extend(h.dofs.iter().map(|d| csv_number(d[n])));
+        row.extend(h.acceleration.iter().map(|d| csv_number(d[n])));
         out.push_str(&row.join(","));
         out.push('\n');
     }

@@ -77,6 +77,9 @@ pub struct RunHistory {
     pub deflection: Vec<Vec<f64>>,
     /// Sagging moment at each probe (N·m): `[probe][time point]`.
     pub moment: Vec<Vec<f64>>,
+    /// Deck acceleration at each probe (m/s², positive down like the deflection; the
+    /// Newmark acceleration of the modal coordinates): `[probe][time point]`.
+    pub acceleration: Vec<Vec<f64>>,
     /// Downward contact force of each wheel (N): `[wheel][time point]`.
     pub contact_force: Vec<Vec<f64>>,
     /// Road elevation under each wheel (m): `[wheel][time point]`.
@@ -102,10 +105,13 @@ pub struct HistoryRecorder {
     pub max_moment: Vec<f64>,
     /// Smallest moment per probe, N·m.
     pub min_moment: Vec<f64>,
+    /// Largest |deck acceleration| per probe, m/s².
+    pub max_acceleration: Vec<f64>,
     /// Lift-off per wheel: (first time, steps, min force).
     lift_off: Vec<Option<(f64, usize, f64)>>,
     scratch_d: Vec<f64>,
     scratch_m: Vec<f64>,
+    scratch_a: Vec<f64>,
 }
 
 impl HistoryRecorder {
@@ -120,9 +126,11 @@ impl HistoryRecorder {
             max_deflection: vec![f64::NEG_INFINITY; np],
             max_moment: vec![f64::NEG_INFINITY; np],
             min_moment: vec![f64::INFINITY; np],
+            max_acceleration: vec![0.0; np],
             lift_off: vec![None; nw],
             scratch_d: vec![0.0; np],
             scratch_m: vec![0.0; np],
+            scratch_a: vec![0.0; np],
             wheel_names,
         }
     }
@@ -170,11 +178,17 @@ impl Recorder for HistoryRecorder {
             self.max_moment[p] = self.max_moment[p].max(self.scratch_m[p]);
             self.min_moment[p] = self.min_moment[p].min(self.scratch_m[p]);
         }
+        let modal_acceleration = &state.acceleration[nv..];
+        for p in 0..self.scratch_a.len() {
+            self.scratch_a[p] = dot(&self.probes.deflection_rows[p], modal_acceleration);
+            self.max_acceleration[p] = self.max_acceleration[p].max(self.scratch_a[p].abs());
+        }
         let nw = plan.wheels();
         let h = &mut self.history;
         if self.keep_history && h.deflection.is_empty() {
             h.deflection = vec![Vec::new(); self.scratch_d.len()];
             h.moment = vec![Vec::new(); self.scratch_d.len()];
+            h.acceleration = vec![Vec::new(); self.scratch_d.len()];
             h.contact_force = vec![Vec::new(); nw];
             h.wheel_elevation = vec![Vec::new(); nw];
             h.dofs = vec![Vec::new(); plan.dofs()];
@@ -198,6 +212,7 @@ impl Recorder for HistoryRecorder {
             for p in 0..self.scratch_d.len() {
                 h.deflection[p].push(self.scratch_d[p]);
                 h.moment[p].push(self.scratch_m[p]);
+                h.acceleration[p].push(self.scratch_a[p]);
             }
             for (i, x) in state.displacement.iter().enumerate() {
                 h.dofs[i].push(*x);

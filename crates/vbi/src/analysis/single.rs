@@ -23,6 +23,9 @@ pub struct ProbeResult {
     pub extreme_dynamic_moment: f64,
     /// Impact factor on bending moment.
     pub moment_impact_factor: f64,
+    /// Largest |deck acceleration| at the probe over the run, m/s² (comfort and
+    /// monitoring studies).
+    pub max_deck_acceleration: f64,
 }
 
 /// Everything one run produced.
@@ -114,6 +117,7 @@ pub fn run_once(
                 impact_factor: impact.impact_factor,
                 extreme_dynamic_moment: impact.extreme_dynamic_moment,
                 moment_impact_factor: impact.moment_impact_factor,
+                max_deck_acceleration: recorder.max_acceleration[p],
             }
         })
         .collect();

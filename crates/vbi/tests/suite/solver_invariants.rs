@@ -182,3 +182,35 @@ fn light_vehicle_over_bump_reports_lift_off() {
     let low = run(0.0005);
     assert!(low.lift_off.is_empty(), "{:?}", low.lift_off);
 }
+
+/// The deck acceleration recorded at a probe is the Newmark acceleration of the
+/// deflection: with the average-acceleration rule (β = 1/4, γ = 1/2; Newmark 1959,
+/// J. Eng. Mech. Div. 85, Eqs. 5–6) the displacements obey exactly
+/// (u₊ − 2u + u₋)/dt² = (a₊ + 2a + a₋)/4, so the recorded acceleration and the second
+/// difference of the recorded deflection agree to rounding: 1e-9 of the peak
+/// acceleration, Example 1 on a smooth road. The largest |acceleration| is the
+/// report's `max_deck_acceleration`.
+#[test]
+fn deck_acceleration_is_the_newmark_acceleration_of_the_deflection() {
+    use vbi::road::{ProfileInputs, SmoothRoad};
+    let bridge = vbi::bridge::Bridge::build(&vbi::bridge::paper::example1_spec(Some(1e9))).unwrap();
+    let m = model(bridge, vehicle("truck-5dof", &[]), accelerating(10.0, 4.0), 0.005, vec![15.0, 7.5]);
+    let plan = vbi::solve::StepPlan::new(&m).unwrap();
+    assert_eq!((plan.coefficients.beta, plan.coefficients.gamma), (0.25, 0.5));
+    let smooth = ProfileInputs { profile: SmoothRoad, label: "smooth".into() };
+    let report = vbi::analysis::run_once(&m, &plan, &vbi::analysis::probe_references(&m), &smooth, 0, true).unwrap();
+    let dt = plan.coefficients.dt;
+    for (p, probe) in report.probes.iter().enumerate() {
+        let (d, a) = (&report.history.deflection[p], &report.history.acceleration[p]);
+        let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(peak > 0.0 && (peak - probe.max_deck_acceleration).abs() <= 1e-15 * peak);
+        for n in 1..d.len() - 1 {
+            let second_difference = (d[n + 1] - 2.0 * d[n] + d[n - 1]) / (dt * dt);
+            let newmark = (a[n + 1] + 2.0 * a[n] + a[n - 1]) / 4.0;
+            assert!(
+                (second_difference - newmark).abs() <= 1e-9 * peak,
+                "probe {p}, point {n}: {second_difference} against {newmark} (peak {peak})"
+            );
+        }
+    }
+}
