@@ -1,48 +1,18 @@
 //! Reading a scenario (a file or a built-in example) into a ready model.
 
-use std::path::{Path, PathBuf};
-
 use vbi::model::Model;
 use vbi::road::inputs::InputModel;
 use vbi::simulation::{Road, Simulation};
 use vbi_output::RoadFacts;
 use vbi_scenario::ScenarioSpec;
 
-use crate::embedded;
 use crate::error::CliError;
 
-/// A scenario text and where it came from.
-#[derive(Debug, Clone)]
-pub struct Source {
-    /// Name for diagnostics (the path, or `example1 (built-in)`).
-    pub origin: String,
-    /// The TOML text.
-    pub text: String,
-    /// Directory relative paths in the scenario are resolved against.
-    pub base_dir: PathBuf,
-}
+pub use vbi_scenario::Source;
 
 /// Read `arg`: a path to a TOML file, or the name of a built-in example.
 pub fn read_source(arg: &str) -> Result<Source, CliError> {
-    let path = Path::new(arg);
-    if path.exists() || std::fs::symlink_metadata(path).is_ok() {
-        let text = vbi_scenario::fsread::read_text_bounded(path, vbi_scenario::fsread::SCENARIO_LIMIT)
-            .map_err(|e| CliError::input(format!("cannot read scenario file `{arg}`: {e}")))?;
-        let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
-        return Ok(Source { origin: arg.to_string(), text, base_dir });
-    }
-    if let Some(text) = embedded::example(arg) {
-        return Ok(Source {
-            origin: format!("{arg} (built-in)"),
-            text: text.to_string(),
-            base_dir: PathBuf::from("."),
-        });
-    }
-    let names: Vec<&str> = embedded::EXAMPLES.iter().map(|(n, _)| *n).collect();
-    Err(CliError::input(format!(
-        "scenario `{arg}` is neither a file nor a built-in example (built-in: {})",
-        names.join(", ")
-    )))
+    vbi_scenario::read_source(arg).map_err(|e| CliError::input(e.0))
 }
 
 /// A parsed, validated scenario with its model and road built, not yet its step plan:
@@ -92,14 +62,7 @@ impl Loaded {
 
 /// Command-line overrides of scenario keys.
 pub fn overrides(samples: Option<u64>, seed: Option<u64>) -> Vec<(String, toml::Value)> {
-    let mut v = Vec::new();
-    if let Some(n) = samples {
-        v.push(("road.samples".to_string(), toml::Value::Integer(n.min(i64::MAX as u64) as i64)));
-    }
-    if let Some(s) = seed {
-        v.push(("road.seed".to_string(), toml::Value::Integer(s.min(i64::MAX as u64) as i64)));
-    }
-    v
+    vbi_scenario::study_overrides(samples, seed)
 }
 
 /// Parse, validate and build `source` with `overrides` applied.
@@ -134,15 +97,7 @@ fn load_spec(source: Source, mut spec: ScenarioSpec) -> Result<Loaded, CliError>
         }
     }
     let road = spec.build_road(&model).map_err(|e| CliError::Input(miette::Report::new(e)))?;
-    let facts = match &spec.road {
-        RoadSettings::Smooth => RoadFacts::smooth(),
-        RoadSettings::Random(settings) => {
-            RoadFacts::random(&settings.to_numerics(), settings.spectrum.class.as_deref())
-        }
-        RoadSettings::Measured { .. } => {
-            RoadFacts::measured(format!("measured profile {}", spec.profile_path().unwrap_or_default().display()))
-        }
-    };
+    let facts = RoadFacts::of_spec(&spec);
     Ok(Loaded { source, spec, model, road, facts })
 }
 

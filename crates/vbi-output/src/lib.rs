@@ -9,6 +9,7 @@
 //!
 //! The writers only format what the numerics computed: they never run a model.
 
+pub mod checks;
 pub mod road;
 mod road_facts;
 pub mod summary;

@@ -22,6 +22,21 @@ pub struct RoadFacts {
 }
 
 impl RoadFacts {
+    /// The facts of a validated scenario's road (what `vbi run` reports for it).
+    pub fn of_spec(spec: &vbi_scenario::ScenarioSpec) -> Self {
+        use vbi_scenario::RoadSettings;
+        match &spec.road {
+            RoadSettings::Smooth => RoadFacts::smooth(),
+            RoadSettings::Random(settings) => {
+                RoadFacts::random(&settings.to_numerics(), settings.spectrum.class.as_deref())
+            }
+            RoadSettings::Measured { .. } => RoadFacts::measured(format!(
+                "measured profile {}",
+                spec.profile_path().unwrap_or_default().display()
+            )),
+        }
+    }
+
     /// A perfectly smooth road.
     pub fn smooth() -> Self {
         Self::deterministic("smooth road".into(), "smooth")

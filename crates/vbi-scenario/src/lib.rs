@@ -20,6 +20,7 @@ mod raw;
 pub mod road;
 mod schema;
 mod simulation;
+pub mod source;
 mod text;
 mod validate;
 mod vehicle_table;
@@ -38,6 +39,7 @@ pub use error::{ErrorKind, ScenarioError, ScenarioWarning, render_plain};
 pub use road::RoadSettings;
 pub use schema::SWEEP_PATHS;
 pub use simulation::BuildError;
+pub use source::{Source, SourceError, read_source, study_overrides};
 pub use text::effective_text;
 
 use document::Ctx;
