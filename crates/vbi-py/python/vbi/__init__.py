@@ -1,0 +1,158 @@
+"""vbi — vehicle–bridge interaction under random road roughness, from Python.
+
+The numerics are the vbi Rust library's, called directly (not through the ``vbi``
+command): a :class:`Scenario` is read and validated as ``vbi run`` reads it, :func:`run`
+runs it (one run, one random sample, or a Monte Carlo study) and returns a
+:class:`Result` whose ``summary`` is what ``summary.json`` holds and whose ``history``,
+``samples`` and ``envelope`` are the columns of the CSV files as NumPy arrays of the
+engine's own float64 values (the files print them rounded to 10 significant digits).
+
+Units are SI throughout: m, kg, N, s, rad; frequencies in rad/s unless a name ends in
+``_hz``; deflection positive down, moment sagging positive, elevation positive up.
+
+Computation releases the GIL; Ctrl-C (KeyboardInterrupt) stops a Monte Carlo run
+within about 50 ms plus the blocks of 64 samples in flight.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, Optional, Union
+
+import numpy as np
+
+from ._vbi import (
+    PhysicalError,
+    Scenario,
+    ScenarioError,
+    SimulationError,
+    __version__,
+    _run,
+    examples,
+    modes,
+    road_profile,
+    wheel_inputs,
+)
+
+__all__ = [
+    "PhysicalError",
+    "Result",
+    "Scenario",
+    "ScenarioError",
+    "SimulationError",
+    "__version__",
+    "covariance",
+    "examples",
+    "modes",
+    "road_profile",
+    "run",
+    "wheel_inputs",
+]
+
+Progress = Union[bool, None, Callable[[int, int], Any]]
+
+
+@dataclass
+class Result:
+    """What one ``vbi run`` gives.
+
+    Attributes:
+        analysis: ``"single"`` (one run or one sample), ``"monte_carlo"`` or
+            ``"covariance"``.
+        summary: summary.json as a dict (the same JSON, number for number).
+        history: history.csv of sample 0: ``time`` (s), ``front_axle_position`` (m),
+            ``speed`` (m/s), ``deflection_k`` (m, down), ``moment_k`` (N·m),
+            ``contact_force_j`` (N), ``elevation_j`` (m, up), then every DOF (vehicle
+            DOFs in m or rad, then ``mode_i``).
+        samples: samples.csv (Monte Carlo only, else None): ``sample``, per probe
+            ``max_dynamic_deflection_k`` (m), ``impact_factor_k``,
+            ``moment_impact_factor_k``, then ``lifted_off`` (bool).
+        envelope: envelope.csv (Monte Carlo and covariance, else None): ``time`` (s),
+            ``mean_k``, ``std_k`` (deflection, m, down) per probe,
+            ``front_axle_position`` (m).
+        covariance: covariance.csv (covariance runs only, else None): ``time``,
+            ``front_axle_position``, ``mean_moment_k``/``std_moment_k`` (N·m),
+            ``mean_contact_force_j``/``std_contact_force_j`` (N).
+    """
+
+    analysis: str
+    summary: Dict[str, Any]
+    history: Dict[str, np.ndarray]
+    samples: Optional[Dict[str, np.ndarray]] = None
+    envelope: Optional[Dict[str, np.ndarray]] = None
+    covariance: Optional[Dict[str, np.ndarray]] = None
+    _fields: tuple = field(default=("history", "samples", "envelope", "covariance"), repr=False)
+
+    def to_pandas(self) -> Dict[str, Any]:
+        """The tables as pandas DataFrames (needs pandas): a dict with the keys
+        ``history``, ``samples``, ``envelope``, ``covariance`` for the tables this
+        result has, with the CSV files' column names."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Result.to_pandas needs pandas: pip install pandas") from e
+        return {
+            name: pd.DataFrame(getattr(self, name))
+            for name in self._fields
+            if getattr(self, name) is not None
+        }
+
+    def __repr__(self) -> str:
+        probes = self.summary.get("probes", [])
+        factors = ", ".join(f"{p.get('impact_factor', float('nan')):.4f}" for p in probes)
+        return (
+            f"Result(analysis={self.analysis!r}, scenario={self.summary.get('scenario')!r}, "
+            f"samples={self.summary.get('samples')}, impact_factor=[{factors}])"
+        )
+
+
+def _result(raw: Dict[str, Any]) -> Result:
+    return Result(
+        analysis=raw["analysis"],
+        summary=raw["summary"],
+        history=raw["history"],
+        samples=raw["samples"],
+        envelope=raw["envelope"],
+        covariance=raw["covariance"],
+    )
+
+
+def _scenario(scenario: Union[Scenario, str]) -> Scenario:
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, str) and scenario in examples():
+        return Scenario.example(scenario)
+    return Scenario.from_file(scenario)
+
+
+def run(
+    scenario: Union[Scenario, str],
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    progress: Progress = False,
+) -> Result:
+    """Run a scenario as ``vbi run SCENARIO [--samples N] [--seed S]`` does.
+
+    Args:
+        scenario: a :class:`Scenario`, or a built-in example's name or a file path.
+        samples: Monte Carlo samples (``road.samples``; default the scenario's). More
+            than 1 on a random road runs a Monte Carlo study.
+        seed: seed of the random road (``road.seed``; default the scenario's).
+        progress: False (default), True (a ``samples: n/N`` line on stderr), or a
+            callable ``f(done, total)`` called on this thread during a Monte Carlo run.
+
+    A scenario with ``road.analysis = "covariance"`` runs covariance propagation, as the
+    CLI does. Raises ScenarioError (bad input), PhysicalError (a physical check, e.g.
+    no static deflection at a probe), SimulationError (a failure at run time), and
+    KeyboardInterrupt on Ctrl-C.
+    """
+    return _result(_run(_scenario(scenario), samples, seed, progress, False))
+
+
+def covariance(scenario: Union[Scenario, str], seed: Optional[int] = None) -> Result:
+    """Exact mean and covariance of the response (``vbi run SCENARIO --covariance``):
+    ``summary`` with the characteristic impact factor and the distribution of the
+    maximum per probe, ``envelope`` (mean/std of deflection, m), ``covariance``
+    (mean/std of moment, N·m, and of contact force, N) and ``history`` of sample 0.
+    Needs a random road with a time-domain input."""
+    return _result(_run(_scenario(scenario), None, seed, False, True))

@@ -1,0 +1,678 @@
+//! The native part of the Python package `vbi` (`vbi._vbi`): scenarios read and
+//! validated by vbi-scenario, runs by [`vbi::simulation::Simulation`], and the results
+//! as vbi-output builds them for `vbi run --out` (the same summary.json, the columns of
+//! the CSV tables as NumPy arrays of the engine's own f64). The Python layer
+//! (`python/vbi/__init__.py`) wraps these functions into `vbi.run`, `vbi.Result`, ….
+//!
+//! Every computation runs with the GIL released. A Monte Carlo run runs on a worker
+//! thread while the calling thread checks for signals every 50 ms: Ctrl-C
+//! (KeyboardInterrupt) sets the engine's cancellation flag through its progress
+//! callback, and the run stops after the blocks in flight.
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex};
+use std::time::Duration;
+
+use numpy::PyArray1;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+use vbi::analysis::{CovarianceResult, CovarianceSettings, MonteCarloResult, RunReport};
+use vbi::simulation::{MonteCarloOptions, Road, Simulation};
+use vbi::VbiError;
+use vbi_output::{RoadFacts, summary};
+use vbi_scenario::road::{AnalysisMethod, RoadSettings};
+use vbi_scenario::{ScenarioError as SpecError, ScenarioSpec, Source};
+
+create_exception!(
+    _vbi,
+    ScenarioError,
+    PyValueError,
+    "A scenario the CLI would refuse with exit code 2: `.key` (dotted key path or None), `.line`, `.column` (1-based, \
+     None for a value set by an override), `.message` (the CLI's one-line message), `.help`, `.kind`; str() is the \
+     CLI's diagnostic."
+);
+create_exception!(
+    _vbi,
+    PhysicalError,
+    PyValueError,
+    "A valid scenario whose model fails a physical check (a static deflection too small to divide by, a run that \
+     never ends, a matrix that is not positive definite, …)."
+);
+create_exception!(
+    _vbi,
+    SimulationError,
+    PyRuntimeError,
+    "A failure at run time (a non-finite state, results that are not finite): the CLI's exit code 1."
+);
+
+/// 1-based (line, column) of byte `offset` in `text` (column in characters).
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+fn scenario_error(py: Python<'_>, e: &SpecError, text: &str) -> PyErr {
+    let err = ScenarioError::new_err(e.render_plain());
+    let value = err.value(py);
+    let (line, column) = match e.span() {
+        Some(span) => {
+            let (l, c) = line_column(text, span.start);
+            (Some(l), Some(c))
+        }
+        None => (None, None),
+    };
+    let set = || -> PyResult<()> {
+        value.setattr("key", e.key_path())?;
+        value.setattr("line", line)?;
+        value.setattr("column", column)?;
+        value.setattr("message", e.message())?;
+        value.setattr("help", e.help_text())?;
+        value.setattr("kind", e.kind().code())?;
+        value.setattr("origin", e.origin())?;
+        Ok(())
+    };
+    match set() {
+        Ok(()) => err,
+        Err(other) => other,
+    }
+}
+
+fn plain_scenario_error(py: Python<'_>, message: String) -> PyErr {
+    let err = ScenarioError::new_err(message.clone());
+    let value = err.value(py);
+    for (k, v) in [("key", None), ("line", None), ("column", None), ("help", None), ("kind", None)] {
+        let _ = value.setattr(k, v as Option<&str>);
+    }
+    let _ = value.setattr("message", message);
+    err
+}
+
+/// A failure of the numerics: a physical check (ValueError) unless it happened at run
+/// time (a non-finite state).
+fn numerics_error(e: VbiError) -> PyErr {
+    match e {
+        VbiError::NonFinite { .. } => SimulationError::new_err(e.to_string()),
+        _ => PhysicalError::new_err(e.to_string()),
+    }
+}
+
+/// Python value → TOML value (bool, int, float, str, list/tuple, dict).
+fn to_toml(value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if value.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(value.extract()?));
+    }
+    if value.is_instance_of::<PyInt>() {
+        return Ok(toml::Value::Integer(value.extract()?));
+    }
+    if value.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(value.extract()?));
+    }
+    if value.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(value.extract()?));
+    }
+    if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let items: Vec<toml::Value> = value.try_iter()?.map(|v| to_toml(&v?)).collect::<PyResult<_>>()?;
+        return Ok(toml::Value::Array(items));
+    }
+    if let Ok(dict) = value.cast::<PyDict>() {
+        let mut table = toml::map::Map::new();
+        for (k, v) in dict.iter() {
+            table.insert(k.extract::<String>()?, to_toml(&v)?);
+        }
+        return Ok(toml::Value::Table(table));
+    }
+    // NumPy scalars and anything else that is a number.
+    if let Ok(x) = value.extract::<f64>() {
+        return Ok(toml::Value::Float(x));
+    }
+    Err(PyValueError::new_err(format!(
+        "override value {} is not a bool, int, float, str, list or dict",
+        value.repr()?
+    )))
+}
+
+/// A validated scenario: its text, where it came from, and the overrides applied to it.
+#[pyclass(module = "vbi._vbi")]
+#[derive(Clone)]
+pub struct Scenario {
+    source: Source,
+    overrides: Vec<(String, toml::Value)>,
+    name: String,
+}
+
+impl Scenario {
+    fn parse(&self, py: Python<'_>, extra: &[(String, toml::Value)]) -> PyResult<ScenarioSpec> {
+        let mut all = self.overrides.clone();
+        all.extend_from_slice(extra);
+        let mut spec = vbi_scenario::parse_scenario_with_overrides(&self.source.text, &self.source.origin, &all)
+            .map_err(|e| scenario_error(py, &e, &self.source.text))?;
+        spec.base_dir = self.source.base_dir.clone();
+        Ok(spec)
+    }
+
+    fn checked(py: Python<'_>, source: Source, overrides: Vec<(String, toml::Value)>) -> PyResult<Scenario> {
+        let mut s = Scenario { source, overrides, name: String::new() };
+        s.name = s.parse(py, &[])?.name;
+        Ok(s)
+    }
+}
+
+#[pymethods]
+impl Scenario {
+    /// Read and validate a scenario file (TOML). Relative paths in it
+    /// (`road.profile_file`) resolve against its directory. Raises ScenarioError.
+    #[staticmethod]
+    fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Scenario> {
+        let source = Source::file(&path).map_err(|e| plain_scenario_error(py, e.0))?;
+        Scenario::checked(py, source, Vec::new())
+    }
+
+    /// Validate a scenario given as TOML text; `origin` names it in diagnostics, and
+    /// relative paths resolve against `base_dir` (default ".").
+    #[staticmethod]
+    #[pyo3(signature = (text, origin = "scenario.toml", base_dir = None))]
+    fn from_toml(py: Python<'_>, text: String, origin: &str, base_dir: Option<PathBuf>) -> PyResult<Scenario> {
+        let source =
+            Source { origin: origin.to_string(), text, base_dir: base_dir.unwrap_or_else(|| PathBuf::from(".")) };
+        Scenario::checked(py, source, Vec::new())
+    }
+
+    /// A built-in example: one of `vbi.examples()` ("example1", "example1_smooth",
+    /// "example2", "example3").
+    #[staticmethod]
+    fn example(py: Python<'_>, name: &str) -> PyResult<Scenario> {
+        let source = Source::example(name).map_err(|e| plain_scenario_error(py, e.0))?;
+        Scenario::checked(py, source, Vec::new())
+    }
+
+    /// A new scenario with `overrides` applied: dotted keys as the CLI's sweep axes take
+    /// them ("motion.initial_speed", "road.class", "vehicle.parameters.kf", …), values
+    /// in the scenario's units. Later overrides of the same key win. Raises
+    /// ScenarioError for an unknown key or an invalid value.
+    fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyDict>) -> PyResult<Scenario> {
+        let mut all = self.overrides.clone();
+        for (k, v) in overrides.iter() {
+            all.push((k.extract::<String>()?, to_toml(&v)?));
+        }
+        Scenario::checked(py, self.source.clone(), all)
+    }
+
+    /// The scenario's name (`name`, or the file stem).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Where the scenario came from (a path, `NAME (built-in)`, or the `origin` given).
+    #[getter]
+    fn origin(&self) -> &str {
+        &self.source.origin
+    }
+
+    /// The scenario's TOML text as given (without the overrides).
+    #[getter]
+    fn text(&self) -> &str {
+        &self.source.text
+    }
+
+    /// The scenario as it will run: the text with the overrides written in (what
+    /// manifest.json calls `effective_scenario`).
+    #[getter]
+    fn effective_text(&self) -> String {
+        vbi_scenario::effective_text(&self.source.text, &self.overrides)
+    }
+
+    /// The overrides applied, as (key, TOML value text) pairs.
+    #[getter]
+    fn overrides(&self) -> Vec<(String, String)> {
+        self.overrides.iter().map(|(k, v)| (k.clone(), v.to_string())).collect()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scenario(name={:?}, origin={:?}, overrides={})", self.name, self.source.origin, self.overrides.len())
+    }
+}
+
+/// The built-in examples' names.
+#[pyfunction]
+fn examples() -> Vec<&'static str> {
+    vbi_scenario::source::EXAMPLES.iter().map(|(n, _)| *n).collect()
+}
+
+/// A scenario's spec, its simulation (step plan built with the GIL released) and its
+/// road facts; the static references checked as the CLI checks them.
+fn prepare(
+    py: Python<'_>,
+    scenario: &Scenario,
+    extra: &[(String, toml::Value)],
+) -> PyResult<(ScenarioSpec, Simulation, RoadFacts)> {
+    let spec = scenario.parse(py, extra)?;
+    let (model, road) = py
+        .detach(|| -> Result<_, SpecError> {
+            let model = spec.build_model()?;
+            let road = spec.build_road(&model)?;
+            Ok((model, road))
+        })
+        .map_err(|e| scenario_error(py, &e, &scenario.source.text))?;
+    // The CLI's check before any work: I = R_dm/R_sm − 1 must mean something.
+    if let Some(message) =
+        vbi_output::checks::static_reference_problem(&model, &vbi::analysis::probe_references(&model))
+    {
+        return Err(PhysicalError::new_err(message));
+    }
+    let simulation = py.detach(|| Simulation::new(model, road)).map_err(numerics_error)?;
+    let facts = RoadFacts::of_spec(&spec);
+    Ok((spec, simulation, facts))
+}
+
+fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}
+
+/// history.csv's columns (sample 0), the engine's f64.
+fn history_dict<'py>(py: Python<'py>, simulation: &Simulation, report: &RunReport) -> PyResult<Bound<'py, PyDict>> {
+    let (model, plan) = (simulation.model(), simulation.plan());
+    let h = &report.history;
+    let d = PyDict::new(py);
+    d.set_item("time", array(py, &h.time))?;
+    d.set_item("front_axle_position", array(py, &h.front_position))?;
+    d.set_item("speed", array(py, &h.speed))?;
+    for k in 0..model.probes.len() {
+        d.set_item(format!("deflection_{}", k + 1), array(py, &h.deflection[k]))?;
+    }
+    for k in 0..model.probes.len() {
+        d.set_item(format!("moment_{}", k + 1), array(py, &h.moment[k]))?;
+    }
+    for j in 0..plan.wheels() {
+        d.set_item(format!("contact_force_{}", j + 1), array(py, &h.contact_force[j]))?;
+    }
+    for j in 0..plan.wheels() {
+        d.set_item(format!("elevation_{}", j + 1), array(py, &h.wheel_elevation[j]))?;
+    }
+    for (name, values) in plan.dof_names.iter().zip(&h.dofs) {
+        d.set_item(name, array(py, values))?;
+    }
+    Ok(d)
+}
+
+/// samples.csv's columns.
+fn samples_dict<'py>(py: Python<'py>, mc: &MonteCarloResult) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let index: Vec<u64> = mc.per_sample.iter().map(|s| s.index as u64).collect();
+    d.set_item("sample", PyArray1::from_vec(py, index))?;
+    for p in 0..mc.probes.len() {
+        let col = |f: &dyn Fn(&vbi::analysis::monte_carlo::SampleResult) -> f64| -> Vec<f64> {
+            mc.per_sample.iter().map(f).collect()
+        };
+        d.set_item(format!("max_dynamic_deflection_{}", p + 1), PyArray1::from_vec(py, col(&|s| s.max_dynamic_deflection[p])))?;
+        d.set_item(format!("impact_factor_{}", p + 1), PyArray1::from_vec(py, col(&|s| s.impact_factor[p])))?;
+        d.set_item(
+            format!("moment_impact_factor_{}", p + 1),
+            PyArray1::from_vec(py, col(&|s| s.moment_impact_factor[p])),
+        )?;
+    }
+    let lifted: Vec<bool> = mc.per_sample.iter().map(|s| s.lifted_off).collect();
+    d.set_item("lifted_off", PyArray1::from_vec(py, lifted))?;
+    Ok(d)
+}
+
+/// envelope.csv's columns.
+fn envelope_dict<'py>(
+    py: Python<'py>,
+    time: &[f64],
+    front: &[f64],
+    mean: &[Vec<f64>],
+    std: &[Vec<f64>],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("time", array(py, time))?;
+    for p in 0..mean.len() {
+        d.set_item(format!("mean_{}", p + 1), array(py, &mean[p]))?;
+        d.set_item(format!("std_{}", p + 1), array(py, &std[p]))?;
+    }
+    d.set_item("front_axle_position", array(py, front))?;
+    Ok(d)
+}
+
+/// covariance.csv's columns.
+fn covariance_dict<'py>(py: Python<'py>, cov: &CovarianceResult) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("time", array(py, &cov.time))?;
+    d.set_item("front_axle_position", array(py, &cov.front_position))?;
+    for p in 0..cov.mean_moment.len() {
+        d.set_item(format!("mean_moment_{}", p + 1), array(py, &cov.mean_moment[p]))?;
+        d.set_item(format!("std_moment_{}", p + 1), array(py, &cov.std_moment[p]))?;
+    }
+    for j in 0..cov.mean_contact_force.len() {
+        d.set_item(format!("mean_contact_force_{}", j + 1), array(py, &cov.mean_contact_force[j]))?;
+        d.set_item(format!("std_contact_force_{}", j + 1), array(py, &cov.std_contact_force[j]))?;
+    }
+    Ok(d)
+}
+
+/// summary.json's value as a Python object (through its JSON text, so that every
+/// number is the one the file holds).
+fn json_to_py<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| SimulationError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// What the progress argument asks for: nothing, a line on stderr, or a callable
+/// called with (done, total) on the calling thread.
+enum Progress<'py> {
+    Off,
+    Stderr,
+    Callback(Bound<'py, PyAny>),
+}
+
+impl<'py> Progress<'py> {
+    fn from_arg(progress: Option<Bound<'py, PyAny>>) -> PyResult<Self> {
+        Ok(match progress {
+            None => Progress::Off,
+            Some(p) if p.is_callable() => Progress::Callback(p),
+            Some(p) if p.is_truthy()? => Progress::Stderr,
+            Some(_) => Progress::Off,
+        })
+    }
+
+    fn report(&self, py: Python<'py>, done: usize, total: usize) -> PyResult<()> {
+        match self {
+            Progress::Off => Ok(()),
+            Progress::Stderr => {
+                let line = format!("\rsamples: {done}/{total}");
+                let stderr = py.import("sys")?.getattr("stderr")?;
+                stderr.call_method1("write", (line,))?;
+                stderr.call_method0("flush")?;
+                Ok(())
+            }
+            Progress::Callback(f) => f.call1((done, total)).map(|_| ()),
+        }
+    }
+
+    fn finish(&self, py: Python<'py>) -> PyResult<()> {
+        if let Progress::Stderr = self {
+            py.import("sys")?.getattr("stderr")?.call_method1("write", ("\n",))?;
+        }
+        Ok(())
+    }
+}
+
+/// Most time between two checks for signals (Ctrl-C) during a Monte Carlo run.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// [`Simulation::monte_carlo`] on a worker thread, the GIL released; the calling thread
+/// wakes at least every [`SIGNAL_POLL`] to check for signals and report progress. A
+/// signal handler's exception (KeyboardInterrupt) cancels the run through the engine's
+/// progress callback and is raised once the worker has stopped.
+fn monte_carlo_interruptible(
+    py: Python<'_>,
+    simulation: &Simulation,
+    samples: usize,
+    progress: &Progress<'_>,
+) -> PyResult<MonteCarloResult> {
+    let cancel = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    let finished = (Mutex::new(false), Condvar::new());
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let tick = |n: usize| {
+                done.fetch_add(n, Ordering::Relaxed);
+                if cancel.load(Ordering::Relaxed) { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+            };
+            let result = simulation.monte_carlo(samples, &MonteCarloOptions { progress: Some(&tick) });
+            let (lock, cvar) = &finished;
+            *lock.lock().unwrap_or_else(|e| e.into_inner()) = true;
+            cvar.notify_all();
+            result
+        });
+        let mut pending: Option<PyErr> = None;
+        let mut reported = usize::MAX;
+        loop {
+            let over = py.detach(|| {
+                let (lock, cvar) = &finished;
+                let guard = lock.lock().unwrap_or_else(|e| e.into_inner());
+                let (guard, _) = cvar.wait_timeout_while(guard, SIGNAL_POLL, |f| !*f).unwrap_or_else(|e| e.into_inner());
+                *guard
+            });
+            if pending.is_none() {
+                let now = done.load(Ordering::Relaxed);
+                let step = if now != reported { progress.report(py, now, samples) } else { Ok(()) };
+                reported = now;
+                if let Err(e) = step.and_then(|_| py.check_signals()) {
+                    cancel.store(true, Ordering::Relaxed);
+                    pending = Some(e);
+                }
+            }
+            if over {
+                break;
+            }
+        }
+        let result = py.detach(|| worker.join());
+        progress.finish(py)?;
+        if let Some(e) = pending {
+            return Err(e);
+        }
+        match result {
+            Ok(r) => r.map_err(numerics_error),
+            Err(_) => Err(SimulationError::new_err("the Monte Carlo worker panicked")),
+        }
+    })
+}
+
+/// The engine behind `vbi.run` and `vbi.covariance`: returns a dict with `summary`
+/// (summary.json as Python objects), `history`, `samples`, `envelope`, `covariance`
+/// (dicts of NumPy arrays named as the CSV columns, or None) and `analysis`.
+#[pyfunction]
+#[pyo3(signature = (scenario, samples = None, seed = None, progress = None, covariance = false))]
+fn _run<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    samples: Option<u64>,
+    seed: Option<u64>,
+    progress: Option<Bound<'py, PyAny>>,
+    covariance: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut extra = vbi_scenario::study_overrides(samples, seed);
+    if covariance {
+        extra.push(("road.analysis".into(), toml::Value::String("covariance".into())));
+    }
+    let progress = Progress::from_arg(progress)?;
+    let (spec, simulation, facts) = prepare(py, scenario, &extra)?;
+    let out = PyDict::new(py);
+    let random = match &spec.road {
+        RoadSettings::Random(settings) => Some(settings),
+        _ => None,
+    };
+    let wants_covariance = covariance || random.is_some_and(|s| s.analysis == AnalysisMethod::Covariance);
+    if wants_covariance {
+        let (Some(settings), Road::Random(_)) = (random, simulation.road()) else {
+            return Err(plain_scenario_error(
+                py,
+                "covariance analysis needs a random road: add a [road] table with a class or coefficient".into(),
+            ));
+        };
+        let cov_settings = CovarianceSettings {
+            characteristic_k: settings.characteristic_k,
+            pade_order: settings.pade_order,
+            maximum_method: settings.maximum_method,
+        };
+        let cov = py
+            .detach(|| simulation.covariance(&cov_settings))
+            .map_err(|e| plain_scenario_error(py, format!("road.analysis = \"covariance\": {e}")))?;
+        let first = py.detach(|| simulation.run(0)).map_err(numerics_error)?;
+        let value = summary::covariance_summary(&spec.name, &simulation, &facts, &cov, &first);
+        out.set_item("analysis", "covariance")?;
+        out.set_item("summary", json_to_py(py, &value)?)?;
+        out.set_item("history", history_dict(py, &simulation, &first)?)?;
+        out.set_item("samples", py.None())?;
+        out.set_item(
+            "envelope",
+            envelope_dict(py, &cov.time, &cov.front_position, &cov.mean_deflection, &cov.std_deflection)?,
+        )?;
+        out.set_item("covariance", covariance_dict(py, &cov)?)?;
+        return Ok(out);
+    }
+    let first = py.detach(|| simulation.run(0)).map_err(numerics_error)?;
+    let n = spec.samples;
+    let mc = if n > 1 { Some(monte_carlo_interruptible(py, &simulation, n, &progress)?) } else { None };
+    if let Some(message) = vbi_output::checks::non_finite_problem(&first, mc.as_ref()) {
+        return Err(SimulationError::new_err(message));
+    }
+    let value = match &mc {
+        None => summary::single_summary(&spec.name, &simulation, &facts, &first),
+        Some(mc) => summary::monte_carlo_summary(&spec.name, &simulation, &facts, mc, &first),
+    };
+    out.set_item("analysis", if mc.is_some() { "monte_carlo" } else { "single" })?;
+    out.set_item("summary", json_to_py(py, &value)?)?;
+    out.set_item("history", history_dict(py, &simulation, &first)?)?;
+    match &mc {
+        Some(mc) => {
+            out.set_item("samples", samples_dict(py, mc)?)?;
+            out.set_item(
+                "envelope",
+                envelope_dict(py, &mc.time, &mc.front_position, &mc.envelope_mean, &mc.envelope_std)?,
+            )?;
+        }
+        None => {
+            out.set_item("samples", py.None())?;
+            out.set_item("envelope", py.None())?;
+        }
+    }
+    out.set_item("covariance", py.None())?;
+    Ok(out)
+}
+
+/// The bridge's natural frequencies, as `vbi modes --json` prints them:
+/// `{"angular_frequency": rad/s, "frequency_hz": Hz}` (NumPy arrays).
+#[pyfunction]
+fn modes<'py>(py: Python<'py>, scenario: &Scenario) -> PyResult<Bound<'py, PyDict>> {
+    let spec = scenario.parse(py, &[])?;
+    let model = py.detach(|| spec.build_model()).map_err(|e| scenario_error(py, &e, &scenario.source.text))?;
+    let omega = model.bridge.angular_frequencies();
+    let hz: Vec<f64> = omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
+    let d = PyDict::new(py);
+    d.set_item("angular_frequency", array(py, &omega))?;
+    d.set_item("frequency_hz", PyArray1::from_vec(py, hz))?;
+    Ok(d)
+}
+
+/// What each wheel sees over the scenario's run, sample 0 with `seed` (default the
+/// scenario's): `{"time": s, "wheel_1": m, …}` (wheel 1 = front axle, elevation positive
+/// up), as `vbi road --wheel-inputs SCENARIO --seed S` writes it.
+#[pyfunction]
+#[pyo3(signature = (scenario, seed = None))]
+fn wheel_inputs<'py>(py: Python<'py>, scenario: &Scenario, seed: Option<u64>) -> PyResult<Bound<'py, PyDict>> {
+    let (_, simulation, _) = prepare(py, scenario, &vbi_scenario::study_overrides(None, seed))?;
+    let plan = simulation.plan();
+    let nw = plan.wheels();
+    let points = plan.schedule.point_count();
+    let (e, _, _) = py
+        .detach(|| vbi::analysis::wheel_inputs(simulation.model(), plan, simulation.generator(), 0))
+        .map_err(numerics_error)?;
+    let d = PyDict::new(py);
+    d.set_item("time", array(py, &plan.schedule.times[..points]))?;
+    for j in 0..nw {
+        let column: Vec<f64> = (0..points).map(|n| e[n * nw + j]).collect();
+        d.set_item(format!("wheel_{}", j + 1), PyArray1::from_vec(py, column))?;
+    }
+    Ok(d)
+}
+
+/// A random road profile, as `vbi road --class C --length L --dx DX --seed S` writes it:
+/// `{"x": m, "elevation": m (positive up)}`, plus its `rms` (sample, about the mean, m)
+/// and `theoretical_rms` (m).
+#[pyfunction]
+#[pyo3(signature = (road_class = None, length = 1000.0, dx = 0.05, seed = 1, coefficient = None, convention = "iso", spectrum = "shaped"))]
+#[allow(clippy::too_many_arguments)]
+fn road_profile<'py>(
+    py: Python<'py>,
+    road_class: Option<&str>,
+    length: f64,
+    dx: f64,
+    seed: u64,
+    coefficient: Option<f64>,
+    convention: &str,
+    spectrum: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    use vbi::road::inputs::InitialState;
+    use vbi::road::profile::{MAX_PROFILE_POINTS, generate_profile};
+    use vbi::road::spectrum::{Convention, RoadSpectrum, SpectrumShape};
+    let coefficient = match (road_class, coefficient) {
+        (Some(_), Some(_)) => return Err(PyValueError::new_err("give road_class or coefficient, not both")),
+        (None, None) => {
+            return Err(PyValueError::new_err(
+                "give road_class (A–H, good, average, poor, very-poor) or coefficient (m³)",
+            ));
+        }
+        (Some(c), None) => vbi_scenario::road::class_coefficient(c).ok_or_else(|| {
+            let names: Vec<&str> = vbi_scenario::road::ROAD_CLASSES.iter().map(|(name, _)| *name).collect();
+            PyValueError::new_err(format!("road class `{c}` is not a road class; allowed: {}", names.join(", ")))
+        })?,
+        (None, Some(v)) => v,
+    };
+    let convention = match convention.trim().to_ascii_lowercase().as_str() {
+        "iso" => Convention::Iso,
+        "paper" => Convention::Paper,
+        _ => return Err(PyValueError::new_err(format!("convention `{convention}` is not allowed; use `iso` or `paper`"))),
+    };
+    let shape = match spectrum {
+        "shaped" => SpectrumShape::default(),
+        "iso" => SpectrumShape::default_power_law(),
+        other => return Err(PyValueError::new_err(format!("spectrum `{other}` is not allowed; use `shaped` or `iso`"))),
+    };
+    let spectrum = RoadSpectrum { coefficient, convention, shape };
+    spectrum.validate().map_err(|e| PyValueError::new_err(format!("coefficient: {e}")))?;
+    if !(length.is_finite() && length > 0.0) {
+        return Err(PyValueError::new_err(format!("length must be a positive length in m, got {length}")));
+    }
+    if !(dx.is_finite() && dx > 0.0 && dx <= length) {
+        return Err(PyValueError::new_err(format!("dx must be a positive step in m, at most length, got {dx}")));
+    }
+    if length / dx > MAX_PROFILE_POINTS as f64 {
+        return Err(PyValueError::new_err(format!(
+            "length / dx = {:.3e} points, above the limit of {MAX_PROFILE_POINTS}",
+            length / dx
+        )));
+    }
+    let profile = py
+        .detach(|| {
+            let mut rng = vbi::road::sample_rng(seed, 0);
+            generate_profile(&spectrum, 0.0, length, dx, InitialState::Stationary, &mut rng)
+        })
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let x: Vec<f64> = (0..profile.elevation.len()).map(|k| profile.start + k as f64 * profile.step).collect();
+    let d = PyDict::new(py);
+    d.set_item("x", PyArray1::from_vec(py, x))?;
+    d.set_item("elevation", array(py, &profile.elevation))?;
+    d.set_item("rms", profile.rms_about_mean())?;
+    d.set_item("theoretical_rms", spectrum.rms())?;
+    Ok(d)
+}
+
+/// The native module `vbi._vbi`.
+#[pymodule]
+fn _vbi(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<Scenario>()?;
+    m.add("ScenarioError", py.get_type::<ScenarioError>())?;
+    m.add("PhysicalError", py.get_type::<PhysicalError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add_function(wrap_pyfunction!(examples, m)?)?;
+    m.add_function(wrap_pyfunction!(_run, m)?)?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(wheel_inputs, m)?)?;
+    m.add_function(wrap_pyfunction!(road_profile, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
