@@ -74,6 +74,12 @@ def assert_table_matches_csv(table: dict, path: Path, fixed=FIXED) -> None:
             pytest.fail(f"{path.name}:{name} row {first + 2}: python {got[first]} against file {expected[first]}")
 
 
+def normalized(text: str) -> str:
+    """A diagnostic with its wrapping undone: without white space and without the
+    continuation bars of miette's wrapped lines (it also breaks lines after hyphens)."""
+    return "".join(text.replace("│", "").split())
+
+
 def cli_examples() -> list:
     out = cli("examples").stdout
     return [line.split()[0] for line in out.splitlines() if line and not line.startswith(" ")]
@@ -146,7 +152,9 @@ def test_with_overrides_rejects_unknown_keys_and_bad_values():
     with pytest.raises(vbi.ScenarioError) as bad_value:
         base.with_overrides({"motion.initial_speed": -5.0})
     assert bad_value.value.key == "motion.initial_speed"
-    assert bad_value.value.line is None  # set by an override: no place in the file
+    # The diagnostic points at the key the override replaced, in the file.
+    line = next(i for i, l in enumerate(base.text.splitlines(), 1) if l.startswith("initial_speed"))
+    assert bad_value.value.line == line
     with pytest.raises(vbi.ScenarioError):
         base.with_overrides({"road.class": "Z"})
 
@@ -167,12 +175,10 @@ def test_scenario_error_names_the_key_line_and_column_the_cli_shows(path):
     if expect != "syntax":
         assert e.key == expect
         assert expect in e.message
-    assert e.message in str(e)
+    assert normalized(e.message) in normalized(str(e))
     cli_run = cli("check", str(path), check=False)
     assert cli_run.returncode == 2
-    stderr = " ".join(cli_run.stderr.split())
-    # The CLI wraps long lines; compare with runs of white space collapsed.
-    assert " ".join(e.message.split()) in stderr
+    assert normalized(e.message) in normalized(cli_run.stderr)
     if e.line is not None:
         assert f"{path}:{e.line}:{e.column}" in cli_run.stderr
 
@@ -214,7 +220,7 @@ def test_physical_check_is_a_value_error():
     finally:
         scenario_file.unlink()
     assert cli_run.returncode == 2
-    assert " ".join(path_free.split()) in " ".join(cli_run.stderr.split())
+    assert normalized(path_free) in normalized(cli_run.stderr)
 
 
 def test_covariance_matches_vbi_run_covariance(tmp_path):
