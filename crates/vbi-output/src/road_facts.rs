@@ -30,10 +30,9 @@ impl RoadFacts {
             RoadSettings::Random(settings) => {
                 RoadFacts::random(&settings.to_numerics(), settings.spectrum.class.as_deref())
             }
-            RoadSettings::Measured { .. } => RoadFacts::measured(format!(
-                "measured profile {}",
-                spec.profile_path().unwrap_or_default().display()
-            )),
+            RoadSettings::Measured { .. } => {
+                RoadFacts::measured(format!("measured profile {}", spec.profile_path().unwrap_or_default().display()))
+            }
         }
     }
 

@@ -21,9 +21,9 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
+use vbi::VbiError;
 use vbi::analysis::{CovarianceResult, CovarianceSettings, MonteCarloResult, RunReport};
 use vbi::simulation::{MonteCarloOptions, Road, Simulation};
-use vbi::VbiError;
 use vbi_output::{RoadFacts, summary};
 use vbi_scenario::road::{AnalysisMethod, RoadSettings};
 use vbi_scenario::{ScenarioError as SpecError, ScenarioSpec, Source};
@@ -136,10 +136,7 @@ fn to_toml(value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     if let Ok(x) = value.extract::<f64>() {
         return Ok(toml::Value::Float(x));
     }
-    Err(PyValueError::new_err(format!(
-        "override value {} is not a bool, int, float, str, list or dict",
-        value.repr()?
-    )))
+    Err(PyValueError::new_err(format!("override value {} is not a bool, int, float, str, list or dict", value.repr()?)))
 }
 
 /// A validated scenario: its text, where it came from, and the overrides applied to it.
@@ -315,7 +312,10 @@ fn samples_dict<'py>(py: Python<'py>, mc: &MonteCarloResult) -> PyResult<Bound<'
         let col = |f: &dyn Fn(&vbi::analysis::monte_carlo::SampleResult) -> f64| -> Vec<f64> {
             mc.per_sample.iter().map(f).collect()
         };
-        d.set_item(format!("max_dynamic_deflection_{}", p + 1), PyArray1::from_vec(py, col(&|s| s.max_dynamic_deflection[p])))?;
+        d.set_item(
+            format!("max_dynamic_deflection_{}", p + 1),
+            PyArray1::from_vec(py, col(&|s| s.max_dynamic_deflection[p])),
+        )?;
         d.set_item(format!("impact_factor_{}", p + 1), PyArray1::from_vec(py, col(&|s| s.impact_factor[p])))?;
         d.set_item(
             format!("moment_impact_factor_{}", p + 1),
@@ -442,7 +442,8 @@ fn monte_carlo_interruptible(
             let over = py.detach(|| {
                 let (lock, cvar) = &finished;
                 let guard = lock.lock().unwrap_or_else(|e| e.into_inner());
-                let (guard, _) = cvar.wait_timeout_while(guard, SIGNAL_POLL, |f| !*f).unwrap_or_else(|e| e.into_inner());
+                let (guard, _) =
+                    cvar.wait_timeout_while(guard, SIGNAL_POLL, |f| !*f).unwrap_or_else(|e| e.into_inner());
                 *guard
             });
             if pending.is_none() {
@@ -624,12 +625,18 @@ fn road_profile<'py>(
     let convention = match convention.trim().to_ascii_lowercase().as_str() {
         "iso" => Convention::Iso,
         "paper" => Convention::Paper,
-        _ => return Err(PyValueError::new_err(format!("convention `{convention}` is not allowed; use `iso` or `paper`"))),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "convention `{convention}` is not allowed; use `iso` or `paper`"
+            )));
+        }
     };
     let shape = match spectrum {
         "shaped" => SpectrumShape::default(),
         "iso" => SpectrumShape::default_power_law(),
-        other => return Err(PyValueError::new_err(format!("spectrum `{other}` is not allowed; use `shaped` or `iso`"))),
+        other => {
+            return Err(PyValueError::new_err(format!("spectrum `{other}` is not allowed; use `shaped` or `iso`")));
+        }
     };
     let spectrum = RoadSpectrum { coefficient, convention, shape };
     spectrum.validate().map_err(|e| PyValueError::new_err(format!("coefficient: {e}")))?;

@@ -351,3 +351,11 @@ def test_scenario_repr_and_name():
     s = vbi.Scenario.example("example3")
     assert s.name == "example3" and s.origin == "example3 (built-in)"
     assert re.match(r"Scenario\(name=\"example3\"", repr(s))
+
+
+def test_run_takes_a_name_or_a_path_as_the_command_does():
+    by_name = vbi.run("example1_smooth").summary
+    by_path = vbi.run(ROOT / "examples" / "example1_smooth.toml").summary
+    assert by_name == vbi.run(vbi.Scenario.example("example1_smooth")).summary
+    # Only the name differs: the file's stem against the example's name (both "example1_smooth").
+    assert by_path == by_name

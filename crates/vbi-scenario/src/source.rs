@@ -76,9 +76,16 @@ pub fn read_source(arg: &str) -> Result<Source, SourceError> {
         return Source::file(path);
     }
     if let Some(text) = example(arg) {
-        return Ok(Source { origin: format!("{arg} (built-in)"), text: text.to_string(), base_dir: PathBuf::from(".") });
+        return Ok(Source {
+            origin: format!("{arg} (built-in)"),
+            text: text.to_string(),
+            base_dir: PathBuf::from("."),
+        });
     }
-    Err(SourceError(format!("scenario `{arg}` is neither a file nor a built-in example (built-in: {})", example_names())))
+    Err(SourceError(format!(
+        "scenario `{arg}` is neither a file nor a built-in example (built-in: {})",
+        example_names()
+    )))
 }
 
 /// The overrides of a study's options: `road.samples` and `road.seed` (as `vbi run

@@ -160,7 +160,6 @@ pub fn gb(bytes: f64) -> String {
     }
 }
 
-
 /// Refuse (exit code 2) a run whose impact factor I = R_dm/R_sm − 1 cannot mean
 /// anything ([`vbi_output::checks::static_reference_problem`]).
 pub fn check_references(model: &Model, references: &[vbi::analysis::StaticReference]) -> Result<(), CliError> {

@@ -16,8 +16,9 @@ within about 50 ms plus the blocks of 64 samples in flight.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Optional, Union
+import os
+from dataclasses import dataclass
+from typing import Any, Callable, ClassVar, Dict, Optional, Tuple, Union
 
 import numpy as np
 
@@ -81,7 +82,7 @@ class Result:
     samples: Optional[Dict[str, np.ndarray]] = None
     envelope: Optional[Dict[str, np.ndarray]] = None
     covariance: Optional[Dict[str, np.ndarray]] = None
-    _fields: tuple = field(default=("history", "samples", "envelope", "covariance"), repr=False)
+    TABLES: ClassVar[Tuple[str, ...]] = ("history", "samples", "envelope", "covariance")
 
     def to_pandas(self) -> Dict[str, Any]:
         """The tables as pandas DataFrames (needs pandas): a dict with the keys
@@ -93,7 +94,7 @@ class Result:
             raise ImportError("Result.to_pandas needs pandas: pip install pandas") from e
         return {
             name: pd.DataFrame(getattr(self, name))
-            for name in self._fields
+            for name in self.TABLES
             if getattr(self, name) is not None
         }
 
@@ -120,13 +121,15 @@ def _result(raw: Dict[str, Any]) -> Result:
 def _scenario(scenario: Union[Scenario, str]) -> Scenario:
     if isinstance(scenario, Scenario):
         return scenario
-    if isinstance(scenario, str) and scenario in examples():
+    # As the command reads its SCENARIO argument: a file of that name wins over a
+    # built-in example.
+    if isinstance(scenario, str) and not os.path.exists(scenario) and scenario in examples():
         return Scenario.example(scenario)
     return Scenario.from_file(scenario)
 
 
 def run(
-    scenario: Union[Scenario, str],
+    scenario: Union[Scenario, str, "os.PathLike[str]"],
     samples: Optional[int] = None,
     seed: Optional[int] = None,
     progress: Progress = False,

@@ -68,11 +68,12 @@ class Result:
     """envelope.csv's columns: time (s), mean_k, std_k (m), front_axle_position (m)."""
     covariance: Optional[Dict[str, npt.NDArray[np.float64]]]
     """covariance.csv's columns (covariance runs)."""
+    TABLES: Tuple[str, ...]
     def to_pandas(self) -> Dict[str, Any]: ...
 
 def examples() -> List[str]: ...
 def run(
-    scenario: Union[Scenario, str],
+    scenario: Union[Scenario, str, "os.PathLike[str]"],
     samples: Optional[int] = None,
     seed: Optional[int] = None,
     progress: Progress = False,
