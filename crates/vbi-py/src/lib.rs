@@ -306,7 +306,7 @@ fn history_dict<'py>(py: Python<'py>, simulation: &Simulation, report: &RunRepor
 /// samples.csv's columns.
 fn samples_dict<'py>(py: Python<'py>, mc: &MonteCarloResult) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let index: Vec<u64> = mc.per_sample.iter().map(|s| s.index as u64).collect();
+    let index: Vec<u64> = mc.per_sample.iter().map(|s| s.index).collect();
     d.set_item("sample", PyArray1::from_vec(py, index))?;
     for p in 0..mc.probes.len() {
         let col = |f: &dyn Fn(&vbi::analysis::monte_carlo::SampleResult) -> f64| -> Vec<f64> {
@@ -563,7 +563,7 @@ fn modes<'py>(py: Python<'py>, scenario: &Scenario) -> PyResult<Bound<'py, PyDic
     let omega = model.bridge.angular_frequencies();
     let hz: Vec<f64> = omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
     let d = PyDict::new(py);
-    d.set_item("angular_frequency", array(py, &omega))?;
+    d.set_item("angular_frequency", array(py, omega))?;
     d.set_item("frequency_hz", PyArray1::from_vec(py, hz))?;
     Ok(d)
 }
