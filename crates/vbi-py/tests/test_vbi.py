@@ -322,7 +322,7 @@ def test_gil_is_released_during_a_run():
 
 
 def test_keyboard_interrupt_stops_a_monte_carlo_run():
-    """SIGINT during a Monte Carlo run of 4 million samples (about a minute) raises
+    """SIGINT during a Monte Carlo run of 2 million samples (about 30 s) raises
     KeyboardInterrupt; the run stops within about half a second (measured: printed)."""
     scenario = vbi.Scenario.example("example1")
     sent = {}
@@ -335,7 +335,7 @@ def test_keyboard_interrupt_stops_a_monte_carlo_run():
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            vbi.run(scenario, samples=4_000_000)
+            vbi.run(scenario, samples=2_000_000)
         stopped = time.perf_counter()
     finally:
         timer.cancel()
