@@ -361,6 +361,14 @@ fn covariance_dict<'py>(py: Python<'py>, cov: &CovarianceResult) -> PyResult<Bou
     Ok(d)
 }
 
+/// The warnings summary.json lists: the scenario's, then its plausibility findings (as
+/// the CLI's `notes::warnings` collects them; the CLI also prints the latter, Python
+/// does not).
+fn study_warnings(spec: &ScenarioSpec, simulation: &Simulation) -> Vec<String> {
+    let plausibility = spec.plausibility_warnings(&simulation.plausibility());
+    spec.warnings.iter().map(|w| w.message().to_string()).chain(plausibility).collect()
+}
+
 /// summary.json's value as a Python object (through its JSON text, so that every
 /// number is the one the file holds).
 fn json_to_py<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
@@ -484,10 +492,9 @@ fn _run<'py>(
     progress: Option<Bound<'py, PyAny>>,
     covariance: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut extra = vbi_scenario::study_overrides(samples, seed);
-    if covariance {
-        extra.push(("road.analysis".into(), toml::Value::String("covariance".into())));
-    }
+    // As `vbi run --covariance`: the flag chooses the analysis; it is not an override of
+    // the scenario (whose warnings stay those of the file).
+    let extra = vbi_scenario::study_overrides(samples, seed);
     let progress = Progress::from_arg(progress)?;
     let (spec, simulation, facts) = prepare(py, scenario, &extra)?;
     let out = PyDict::new(py);
@@ -507,12 +514,20 @@ fn _run<'py>(
             characteristic_k: settings.characteristic_k,
             pade_order: settings.pade_order,
             maximum_method: settings.maximum_method,
+            ..Default::default()
         };
         let cov = py
             .detach(|| simulation.covariance(&cov_settings))
             .map_err(|e| plain_scenario_error(py, format!("road.analysis = \"covariance\": {e}")))?;
         let first = py.detach(|| simulation.run(0)).map_err(numerics_error)?;
-        let value = summary::covariance_summary(&spec.name, &simulation, &facts, &cov, &first);
+        let mut value = summary::covariance_summary(&spec.name, &simulation, &facts, &cov, &first);
+        let validity = vbi::analysis::covariance_validity(&cov.min_contact_reliability_index);
+        summary::add_study_notes(
+            &mut value,
+            &simulation,
+            &facts,
+            &summary::StudyNotes { lift_off: None, validity: &validity, warnings: &study_warnings(&spec, &simulation) },
+        );
         out.set_item("analysis", "covariance")?;
         out.set_item("summary", json_to_py(py, &value)?)?;
         out.set_item("history", history_dict(py, &simulation, &first)?)?;
@@ -530,10 +545,25 @@ fn _run<'py>(
     if let Some(message) = vbi_output::checks::non_finite_problem(&first, mc.as_ref()) {
         return Err(SimulationError::new_err(message));
     }
-    let value = match &mc {
+    let mut value = match &mc {
         None => summary::single_summary(&spec.name, &simulation, &facts, &first),
         Some(mc) => summary::monte_carlo_summary(&spec.name, &simulation, &facts, mc, &first),
     };
+    let dt = simulation.plan().coefficients.dt;
+    let lift = match &mc {
+        None => vbi::analysis::LiftOffSummary::of_run(&first, 0, dt),
+        Some(mc) => vbi::analysis::LiftOffSummary::of_monte_carlo(mc, dt),
+    };
+    summary::add_study_notes(
+        &mut value,
+        &simulation,
+        &facts,
+        &summary::StudyNotes {
+            lift_off: Some(&lift),
+            validity: &lift.validity(),
+            warnings: &study_warnings(&spec, &simulation),
+        },
+    );
     out.set_item("analysis", if mc.is_some() { "monte_carlo" } else { "single" })?;
     out.set_item("summary", json_to_py(py, &value)?)?;
     out.set_item("history", history_dict(py, &simulation, &first)?)?;

@@ -25,3 +25,6 @@ pub use covariance::{
     ProcessMoments, maximum_distribution, propagate_covariance, up_crossing_rate,
 };
 pub use entry::{Entry, EntryDeparture};
+pub mod lift_off;
+pub use lift_off::{LiftOffSummary, SampleLiftOff, VALIDITY_SHARE, Validity, covariance_validity};
+pub mod plausibility;
