@@ -11,6 +11,7 @@
 //!
 //! The writers only format what the numerics computed: they never run a model.
 
+pub mod checks;
 pub mod part;
 pub mod road;
 mod road_facts;
