@@ -300,6 +300,9 @@ fn history_dict<'py>(py: Python<'py>, simulation: &Simulation, report: &RunRepor
     for (name, values) in plan.dof_names.iter().zip(&h.dofs) {
         d.set_item(name, array(py, values))?;
     }
+    for k in 0..model.probes.len() {
+        d.set_item(format!("acceleration_{}", k + 1), array(py, &h.acceleration[k]))?;
+    }
     Ok(d)
 }
 

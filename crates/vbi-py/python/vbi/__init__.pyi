@@ -61,7 +61,7 @@ class Result:
     summary: Dict[str, Any]
     """summary.json as a dict."""
     history: Dict[str, npt.NDArray[np.float64]]
-    """history.csv's columns (sample 0): time (s), front_axle_position (m), speed (m/s), deflection_k (m), …"""
+    """history.csv's columns (sample 0): time (s), front_axle_position (m), speed (m/s), deflection_k (m), moment_k (N·m), contact_force_j (N), elevation_j (m), the DOFs, acceleration_k (m/s², down)"""
     samples: Optional[Dict[str, np.ndarray]]
     """samples.csv's columns (Monte Carlo)."""
     envelope: Optional[Dict[str, npt.NDArray[np.float64]]]
