@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The one test command: every Rust test (cargo test --release --workspace) and the
 # Python package's tests (pytest on crates/vbi-py/tests against the package built by
-# maturin into a virtual environment under the cargo target directory).
+# maturin into a virtual environment under the cargo target directory; dask.distributed
+# for vbi.distributed's tests on a local cluster).
 #
 # Needs python3 (≥ 3.9, with venv) and the network to PyPI the first time (maturin,
-# numpy, pytest); the environment is reused afterwards (remove target/py-venv to start
+# numpy, pytest, dask[distributed]); the environment is reused afterwards (remove target/py-venv to start
 # afresh). VBI_PYTHON chooses the interpreter.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,8 +17,8 @@ python=${VBI_PYTHON:-python3}
 if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv"
 fi
-if ! "$venv/bin/python" -c "import maturin, numpy, pytest" 2>/dev/null; then
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" numpy pytest
+if ! "$venv/bin/python" -c "import maturin, numpy, pytest, dask.distributed" 2>/dev/null; then
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" numpy pytest "dask[distributed]"
 fi
 
 echo "== cargo test --release --workspace"

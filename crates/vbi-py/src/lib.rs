@@ -230,6 +230,38 @@ impl Scenario {
         vbi_scenario::effective_text(&self.source.text, &self.overrides)
     }
 
+    /// The cells of the scenario's `[sweep]` grid, in `vbi sweep`'s order (the first axis
+    /// varies slowest): a list of dicts {dotted path: value}. Empty without a sweep.
+    fn sweep_cells<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let spec = self.parse(py, &[])?;
+        let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+        if spec.sweep.is_empty() {
+            return Ok(Vec::new());
+        }
+        for axis in &spec.sweep {
+            let mut next = Vec::new();
+            for cell in &cells {
+                for value in &axis.values {
+                    let mut c = cell.clone();
+                    c.push((axis.path.clone(), value.clone()));
+                    next.push(c);
+                }
+            }
+            cells = next;
+        }
+        cells
+            .iter()
+            .map(|cell| {
+                let d = PyDict::new(py);
+                for (path, value) in cell {
+                    let json = serde_json::to_value(value).unwrap_or(serde_json::Value::Null);
+                    d.set_item(path, json_to_py(py, &json)?)?;
+                }
+                Ok(d)
+            })
+            .collect()
+    }
+
     /// The overrides applied, as (key, TOML value text) pairs.
     #[getter]
     fn overrides(&self) -> Vec<(String, String)> {
@@ -545,32 +577,46 @@ fn _run<'py>(
     let first = py.detach(|| simulation.run(0)).map_err(numerics_error)?;
     let n = spec.samples;
     let mc = if n > 1 { Some(monte_carlo_interruptible(py, &simulation, n, &progress)?) } else { None };
-    if let Some(message) = vbi_output::checks::non_finite_problem(&first, mc.as_ref()) {
+    study_dict(py, &spec, &simulation, &facts, &first, mc.as_ref(), out)
+}
+
+/// The dict of a single run or a Monte Carlo study (as `vbi run` writes it): what
+/// `_run` and `_merge` return.
+fn study_dict<'py>(
+    py: Python<'py>,
+    spec: &ScenarioSpec,
+    simulation: &Simulation,
+    facts: &RoadFacts,
+    first: &RunReport,
+    mc: Option<&MonteCarloResult>,
+    out: Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if let Some(message) = vbi_output::checks::non_finite_problem(first, mc) {
         return Err(SimulationError::new_err(message));
     }
-    let mut value = match &mc {
-        None => summary::single_summary(&spec.name, &simulation, &facts, &first),
-        Some(mc) => summary::monte_carlo_summary(&spec.name, &simulation, &facts, mc, &first),
+    let mut value = match mc {
+        None => summary::single_summary(&spec.name, simulation, facts, first),
+        Some(mc) => summary::monte_carlo_summary(&spec.name, simulation, facts, mc, first),
     };
     let dt = simulation.plan().coefficients.dt;
-    let lift = match &mc {
-        None => vbi::analysis::LiftOffSummary::of_run(&first, 0, dt),
+    let lift = match mc {
+        None => vbi::analysis::LiftOffSummary::of_run(first, 0, dt),
         Some(mc) => vbi::analysis::LiftOffSummary::of_monte_carlo(mc, dt),
     };
     summary::add_study_notes(
         &mut value,
-        &simulation,
-        &facts,
+        simulation,
+        facts,
         &summary::StudyNotes {
             lift_off: Some(&lift),
             validity: &lift.validity(),
-            warnings: &study_warnings(&spec, &simulation),
+            warnings: &study_warnings(spec, simulation),
         },
     );
     out.set_item("analysis", if mc.is_some() { "monte_carlo" } else { "single" })?;
     out.set_item("summary", json_to_py(py, &value)?)?;
-    out.set_item("history", history_dict(py, &simulation, &first)?)?;
-    match &mc {
+    out.set_item("history", history_dict(py, simulation, first)?)?;
+    match mc {
         Some(mc) => {
             out.set_item("samples", samples_dict(py, mc)?)?;
             out.set_item(
@@ -585,6 +631,77 @@ fn _run<'py>(
     }
     out.set_item("covariance", py.None())?;
     Ok(out)
+}
+
+/// Samples `start..end` of the `samples`-sample Monte Carlo study of `scenario` (with
+/// `seed` as `--seed` gives it): one part for [`_merge`], as `vbi run --sample-range`
+/// computes it. Returns `{"samples": N, "start": A, "end": B, "samples_csv": str,
+/// "envelope": bytes}` (vbi_output::part's formats; picklable, for Dask).
+#[pyfunction]
+#[pyo3(signature = (scenario, samples, start, end, seed = None))]
+fn _run_part<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    samples: u64,
+    start: usize,
+    end: usize,
+    seed: Option<u64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let extra = vbi_scenario::study_overrides(Some(samples), seed);
+    let (_, simulation, _) = prepare(py, scenario, &extra)?;
+    let n = samples as usize;
+    let part = py
+        .detach(|| simulation.monte_carlo_part(n, start..end, &MonteCarloOptions::default()))
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("sample range {start}..{end}: {e}")))?;
+    let probes = simulation.model().probes.len();
+    let out = PyDict::new(py);
+    out.set_item("samples", n)?;
+    out.set_item("start", start)?;
+    out.set_item("end", end)?;
+    out.set_item("samples_csv", vbi_output::part::part_samples_csv(&part, probes))?;
+    out.set_item("envelope", pyo3::types::PyBytes::new(py, &vbi_output::part::part_envelope_bytes(&part)))?;
+    Ok(out)
+}
+
+/// Merge parts from [`_run_part`] (any order, covering 0..N once) into the study's
+/// result dict, bit for bit what `_run` gives for the whole study.
+#[pyfunction]
+#[pyo3(signature = (scenario, samples, parts, seed = None))]
+fn _merge<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    samples: u64,
+    parts: Vec<Bound<'py, PyDict>>,
+    seed: Option<u64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let extra = vbi_scenario::study_overrides(Some(samples), seed);
+    let (spec, simulation, facts) = prepare(py, scenario, &extra)?;
+    let n = samples as usize;
+    let probes = simulation.model().probes.len();
+    let points = simulation.plan().schedule.point_count();
+    let mut read = Vec::with_capacity(parts.len());
+    for part in &parts {
+        let get = |key: &str| {
+            part.get_item(key)?.ok_or_else(|| pyo3::exceptions::PyValueError::new_err(format!("a part has no `{key}`")))
+        };
+        let (n_part, start, end): (usize, usize, usize) =
+            (get("samples")?.extract()?, get("start")?.extract()?, get("end")?.extract()?);
+        if n_part != n {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "part {start}..{end} is of a {n_part}-sample study, not of {n}"
+            )));
+        }
+        let csv: String = get("samples_csv")?.extract()?;
+        let envelope: Vec<u8> = get("envelope")?.extract()?;
+        let one = vbi_output::part::read_part(n, start..end, probes, points, &csv, &envelope)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("part {start}..{end}: {e}")))?;
+        read.push(one);
+    }
+    let mc = py
+        .detach(|| simulation.merge_parts(read))
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("merge: {e}")))?;
+    let first = py.detach(|| simulation.run(0)).map_err(numerics_error)?;
+    study_dict(py, &spec, &simulation, &facts, &first, Some(&mc), PyDict::new(py))
 }
 
 /// The bridge's natural frequencies, as `vbi modes --json` prints them:
@@ -710,6 +827,8 @@ fn _vbi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add_function(wrap_pyfunction!(examples, m)?)?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
+    m.add_function(wrap_pyfunction!(_run_part, m)?)?;
+    m.add_function(wrap_pyfunction!(_merge, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(wheel_inputs, m)?)?;
     m.add_function(wrap_pyfunction!(road_profile, m)?)?;

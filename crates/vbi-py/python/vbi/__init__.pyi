@@ -44,6 +44,8 @@ class Scenario:
     def example(name: str) -> Scenario: ...
     def with_overrides(self, overrides: Mapping[str, OverrideValue]) -> Scenario:
         """Dotted keys as the CLI's sweep axes ("motion.initial_speed": m/s, "road.class", …)."""
+    def sweep_cells(self) -> List[Dict[str, OverrideValue]]:
+        """The [sweep] grid's cells in `vbi sweep`'s order ({dotted path: value}); [] without one."""
     @property
     def name(self) -> str: ...
     @property
