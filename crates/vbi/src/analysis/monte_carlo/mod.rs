@@ -433,13 +433,71 @@ impl Reducer {
     }
 }
 
-/// `a·b + c`: fused (one rounding) where the build targets a CPU with FMA, which
-/// halves the kernel's arithmetic instructions; separate otherwise (never a slow
-/// software fma). Either way every sample and every thread count gets the same
-/// arithmetic within one build.
+/// `a·b + c`: fused (one rounding) in the FMA kernel, which halves the kernel's
+/// arithmetic instructions; separate in the plain one (never a slow software fma).
+/// Which kernel runs is chosen once per process from the CPU ([`fma_kernel`]), so
+/// every sample and every thread count gets the same arithmetic on one machine.
 #[inline(always)]
-fn multiply_add(a: f64, b: f64, c: f64) -> f64 {
-    if cfg!(target_feature = "fma") { a.mul_add(b, c) } else { a * b + c }
+fn multiply_add<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// Whether this CPU runs the FMA kernel: x86-64 with AVX2 and FMA (detected at run
+/// time, once), or a build that targets FMA anyway. A portable build (no
+/// `target-cpu`) then gives the same bits as a native one; measured on this machine it
+/// is 6–9 % slower, the rest of the per-sample work (the road inputs) being compiled
+/// for the baseline CPU, so `.cargo/config.toml` still builds for the host.
+pub fn fma_kernel() -> bool {
+    static FMA: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *FMA.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                return true;
+            }
+        }
+        cfg!(target_feature = "fma")
+    })
+}
+
+/// [`run_block_with`] compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA ([`fma_kernel`] checks it).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_block_avx2_fma(
+    plan: &StepPlan,
+    operators: &BlockOperators,
+    geometry: &ProbeGeometry,
+    maps: Option<&ContactMaps<'_>>,
+    inputs: BlockInputs,
+    first: usize,
+    count: usize,
+) -> BlockOutput {
+    run_block_with::<true>(plan, operators, geometry, maps, inputs, first, count)
+}
+
+/// Advance samples `first..first + count` (count ≤ BLOCK) together, with the kernel
+/// this CPU runs ([`fma_kernel`]).
+fn run_block(
+    plan: &StepPlan,
+    operators: &BlockOperators,
+    geometry: &ProbeGeometry,
+    maps: Option<&ContactMaps<'_>>,
+    inputs: BlockInputs,
+    first: usize,
+    count: usize,
+) -> BlockOutput {
+    #[cfg(target_arch = "x86_64")]
+    if fma_kernel() && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above and by fma_kernel).
+        return unsafe { run_block_avx2_fma(plan, operators, geometry, maps, inputs, first, count) };
+    }
+    if fma_kernel() {
+        return run_block_with::<true>(plan, operators, geometry, maps, inputs, first, count);
+    }
+    run_block_with::<false>(plan, operators, geometry, maps, inputs, first, count)
 }
 
 /// Row `i` of a structure-of-arrays block (its `BLOCK` lanes).
@@ -499,12 +557,14 @@ impl BlockOperators {
     }
 }
 
-/// Advance samples `first..first + count` (count ≤ BLOCK) together.
+/// Advance samples `first..first + count` (count ≤ BLOCK) together; `FMA` chooses
+/// fused multiply-adds.
 ///
 /// Layout: `state` holds `[u; u̇; ü; r₊; ṙ₊]`, one row of `BLOCK` samples per entry, so
 /// that one step is a small dense matrix times a `(3·dofs + 2·wheels) × BLOCK` block,
 /// computed `LANES` samples at a time.
-fn run_block(
+#[inline(always)]
+fn run_block_with<const FMA: bool>(
     plan: &StepPlan,
     operators: &BlockOperators,
     geometry: &ProbeGeometry,
@@ -697,7 +757,7 @@ fn run_block(
                 for (k, &coef) in row.iter().enumerate() {
                     let x = &state[k * B + chunk * LANES..k * B + chunk * LANES + LANES];
                     for l in 0..LANES {
-                        acc[l] = multiply_add(coef, x[l], acc[l]);
+                        acc[l] = multiply_add::<FMA>(coef, x[l], acc[l]);
                     }
                 }
                 un[i * B + chunk * LANES..i * B + chunk * LANES + LANES].copy_from_slice(&acc);
