@@ -234,22 +234,10 @@ impl Scenario {
     /// varies slowest): a list of dicts {dotted path: value}. Empty without a sweep.
     fn sweep_cells<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let spec = self.parse(py, &[])?;
-        let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
         if spec.sweep.is_empty() {
             return Ok(Vec::new());
         }
-        for axis in &spec.sweep {
-            let mut next = Vec::new();
-            for cell in &cells {
-                for value in &axis.values {
-                    let mut c = cell.clone();
-                    c.push((axis.path.clone(), value.clone()));
-                    next.push(c);
-                }
-            }
-            cells = next;
-        }
-        cells
+        vbi_scenario::sweep_cells(&spec.sweep)
             .iter()
             .map(|cell| {
                 let d = PyDict::new(py);

@@ -115,6 +115,25 @@ impl SweepAxis {
     }
 }
 
+/// The cells of a sweep grid, each the overrides that set every axis to one of its
+/// values, in `vbi sweep`'s order: the first axis varies slowest. One cell with no
+/// overrides for no axes.
+pub fn sweep_cells(axes: &[SweepAxis]) -> Vec<Vec<(String, toml::Value)>> {
+    let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    for axis in axes {
+        let mut next = Vec::with_capacity(cells.len() * axis.values.len());
+        for cell in &cells {
+            for value in &axis.values {
+                let mut c = cell.clone();
+                c.push((axis.path.clone(), value.clone()));
+                next.push(c);
+            }
+        }
+        cells = next;
+    }
+    cells
+}
+
 /// Parse and validate a scenario. `origin` is the file name shown in diagnostics
 /// (its stem is the default scenario name).
 pub fn parse_scenario(text: &str, origin: &str) -> Result<ScenarioSpec, ScenarioError> {

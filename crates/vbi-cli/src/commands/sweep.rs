@@ -43,18 +43,7 @@ pub fn sweep(
         return Err(CliError::input(format!("`{arg}` has no [sweep] table: nothing to sweep")));
     }
     crate::commands::limits::check_sweep_cells(&axes)?;
-    let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
-    for axis in &axes {
-        let mut next = Vec::new();
-        for cell in &cells {
-            for value in &axis.values {
-                let mut c = cell.clone();
-                c.push((axis.path.clone(), value.clone()));
-                next.push(c);
-            }
-        }
-        cells = next;
-    }
+    let cells = vbi_scenario::sweep_cells(&axes);
     // The output directory is checked, and its staging directory made, before the
     // cells are built or run.
     let dir: PathBuf =
