@@ -93,7 +93,7 @@ pub fn run_monte_carlo_cancellable(
     let mut reducer = Reducer::new(plan, references, samples);
     engine.run_blocks(0..samples.div_ceil(BLOCK), samples, progress, cancel, |outputs| {
         for out in outputs {
-            reducer.add(references, out.samples(references, &plan.schedule.times), &out.partial());
+            reducer.add(out.samples(references, &plan.schedule.times), &out.partial());
         }
     })?;
     Ok(reducer.finish(references, engine.contact_maps()))
@@ -229,7 +229,7 @@ pub fn merge_monte_carlo_parts(
     for p in parts {
         let mut rest = p.per_sample.into_iter();
         for b in &p.blocks {
-            reducer.add(references, rest.by_ref().take(b.count).collect(), b);
+            reducer.add(rest.by_ref().take(b.count).collect(), b);
         }
     }
     Ok(reducer.finish(references, 0))
@@ -384,7 +384,7 @@ impl Reducer {
         }
     }
 
-    fn add(&mut self, _references: &[StaticReference], samples: Vec<SampleResult>, block: &BlockPartial) {
+    fn add(&mut self, samples: Vec<SampleResult>, block: &BlockPartial) {
         self.per_sample.extend(samples);
         let nb = block.count as f64;
         let na = self.total as f64;
