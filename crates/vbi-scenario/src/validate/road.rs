@@ -137,6 +137,11 @@ pub(crate) fn validate(ctx: &Ctx, raw: Option<S<RawRoad>>, warnings: &mut Warnin
 
 /// The warning that `road.samples` > 1 is ignored because `what` is deterministic.
 fn warn_ignored_samples(ctx: &Ctx, r: &RawRoad, warnings: &mut Warnings, what: &str) {
+    warn_samples_ignored(ctx, r, warnings, &format!(": {what} is deterministic, so one run is made"));
+}
+
+/// The warning "`road.samples` = N is ignored`why`", where `road.samples` > 1.
+fn warn_samples_ignored(ctx: &Ctx, r: &RawRoad, warnings: &mut Warnings, why: &str) {
     if let Some(s) = &r.samples
         && *s.get_ref() > 1
     {
@@ -144,7 +149,7 @@ fn warn_ignored_samples(ctx: &Ctx, r: &RawRoad, warnings: &mut Warnings, what: &
             ctx,
             "road.samples",
             Some(s.span()),
-            format!("`road.samples` = {} is ignored: {what} is deterministic, so one run is made", s.get_ref()),
+            format!("`road.samples` = {} is ignored{why}", s.get_ref()),
             None,
         );
     }
@@ -383,17 +388,7 @@ fn analysis(ctx: &Ctx, r: &RawRoad, warnings: &mut Warnings, shape: &SpectrumSha
             "the ISO power law has no finite shaping filter; use the shaped spectrum or Monte Carlo".into(),
         ));
     }
-    if let Some(s) = &r.samples
-        && *s.get_ref() > 1
-    {
-        warnings.push(
-            ctx,
-            "road.samples",
-            Some(s.span()),
-            format!("`road.samples` = {} is ignored by `analysis = \"covariance\"`", s.get_ref()),
-            None,
-        );
-    }
+    warn_samples_ignored(ctx, r, warnings, " by `analysis = \"covariance\"`");
     Ok(analysis)
 }
 
