@@ -46,22 +46,32 @@ fn header(name: &str, simulation: &Simulation, road: &RoadFacts) -> serde_json::
     m.insert("angular_frequency".into(), json!(omega));
     m.insert("frequency_hz".into(), json!(omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect::<Vec<_>>()));
     m.insert("damping_ratio".into(), json!(model.bridge.damping_ratios()));
+    // `vehicle` is vehicle 1 (the only one without [[vehicles]]).
+    let first = model.traffic.as_ref().map(|t| &t.vehicles[0]);
+    let vehicle = first.map_or(&model.vehicle, |v| &v.vehicle);
+    let longitudinal = first.map_or(model.longitudinal, |v| v.longitudinal);
+    let loads_1 = if first.is_some() { vehicle.static_axle_loads(model.gravity) } else { loads.clone() };
     m.insert(
         "vehicle".into(),
         json!({
-            "model": model.vehicle.name,
-            "static_axle_loads": loads,
-            "total_weight": loads.iter().sum::<f64>(),
-            "wheel_offsets": model.vehicle.wheels.iter().map(|w| w.offset).collect::<Vec<_>>(),
-            "load_transfer": model.longitudinal.load_transfer,
-            "heights": model.vehicle.masses.iter().filter(|m| !m.height_name.is_empty())
+            "model": vehicle.name,
+            "static_axle_loads": loads_1,
+            "total_weight": loads_1.iter().sum::<f64>(),
+            "wheel_offsets": vehicle.wheels.iter().map(|w| w.offset).collect::<Vec<_>>(),
+            "load_transfer": longitudinal.load_transfer,
+            "heights": vehicle.masses.iter().filter(|m| !m.height_name.is_empty())
                 .map(|m| (m.height_name.to_string(), json!(m.height))).collect::<serde_json::Map<_, _>>(),
-            "load_transfer_moment_per_acceleration": model.vehicle.pitch_dof.map(|p| model.vehicle.load_transfer_force()[p]),
-            "slope_inertia": model.longitudinal.slope_inertia,
-            "brake_front_share": model.longitudinal.brake_front_share,
+            "load_transfer_moment_per_acceleration": vehicle.pitch_dof.map(|p| vehicle.load_transfer_force()[p]),
+            "slope_inertia": longitudinal.slope_inertia,
+            "brake_front_share": longitudinal.brake_front_share,
             "entry_state": model.entry.name(),
             "contact": model.contact.name(),
         }),
+    );
+    m.insert("vehicles".into(), vehicles_json(model, plan));
+    m.insert(
+        "static_reference".into(),
+        json!(if model.traffic.is_some() { STATIC_REFERENCE_TRAFFIC } else { STATIC_REFERENCE_SINGLE }),
     );
     m.insert("bridge".into(), json!({ "surface_offset": model.longitudinal.surface_offset }));
     m.insert(
@@ -87,6 +97,71 @@ fn header(name: &str, simulation: &Simulation, road: &RoadFacts) -> serde_json::
     );
     m.insert("seed".into(), json!(road.seed));
     m
+}
+
+/// summary.json `static_reference` of one vehicle: R_sm is the largest static response
+/// over a crawl scan of the vehicle's axle loads across the deck (at most 1 cm apart).
+pub const STATIC_REFERENCE_SINGLE: &str = "single vehicle, crawl scan";
+
+/// summary.json `static_reference` of several vehicles: R_sm is the largest static
+/// response under every vehicle's static axle loads at their positions, at every step.
+pub const STATIC_REFERENCE_TRAFFIC: &str = "all vehicles, every step";
+
+/// summary.json `vehicles`: every vehicle with its name, model, lane, direction,
+/// static axle loads (N) and wheel indices (1-based, as in the history's
+/// `contact_force_j`); one entry without [[vehicles]].
+fn vehicles_json(model: &vbi::model::Model, plan: &vbi::solve::StepPlan) -> Value {
+    let length = model.bridge.length();
+    let occupancy = vbi::traffic::occupancy(&plan.schedule, length);
+    let window = |k: usize| occupancy.on_deck.get(k).copied().flatten().map(|(a, b)| json!([a, b]));
+    match &model.traffic {
+        None => {
+            let loads = model.vehicle.static_axle_loads(model.gravity);
+            json!([{
+                "name": "vehicle 1",
+                "model": model.vehicle.name,
+                "lane": 1,
+                "direction": "forward",
+                "start": model.motion.start,
+                "static_axle_loads": loads,
+                "wheels": (1..=loads.len()).collect::<Vec<_>>(),
+                "on_deck": window(0),
+            }])
+        }
+        Some(traffic) => Value::Array(
+            traffic
+                .vehicles
+                .iter()
+                .zip(traffic.placements())
+                .enumerate()
+                .map(|(k, (v, p))| {
+                    json!({
+                        "name": v.name,
+                        "model": v.vehicle.name,
+                        "lane": v.lane,
+                        "direction": v.direction.name(),
+                        "start": v.deck_position(v.motion.start, length),
+                        "static_axle_loads": v.vehicle.static_axle_loads(model.gravity),
+                        "wheels": (p.wheels.start + 1..=p.wheels.end).collect::<Vec<_>>(),
+                        "on_deck": window(k),
+                    })
+                })
+                .collect(),
+        ),
+    }
+}
+
+/// The history columns of every vehicle of a [[vehicles]] run, after all others:
+/// `position_k` (front axle x, m) and `speed_k` (m/s along its direction of travel)
+/// for vehicles k = 1, 2, …; none for one vehicle (whose columns are
+/// `front_axle_position` and `speed`).
+pub fn vehicle_history_columns(plan: &vbi::solve::StepPlan) -> Vec<(String, Vec<f64>)> {
+    let mut columns = Vec::new();
+    for (k, track) in plan.schedule.vehicles.iter().enumerate() {
+        columns.push((format!("position_{}", k + 1), track.front_position.clone()));
+        columns.push((format!("speed_{}", k + 1), track.speed.clone()));
+    }
+    columns
 }
 
 /// Unilateral contact over a Monte Carlo run, per wheel.
@@ -265,6 +340,8 @@ pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
     for k in 1..=model.probes.len() {
         cols.push(format!("acceleration_{k}"));
     }
+    let tracks = vehicle_history_columns(plan);
+    cols.extend(tracks.iter().map(|(name, _)| name.clone()));
     out.push_str(&cols.join(","));
     out.push('\n');
     for n in 0..h.time.len() {
@@ -276,6 +353,7 @@ pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
         row.extend(h.wheel_elevation.iter().map(|d| csv_number(d[n])));
         row.extend(h.dofs.iter().map(|d| csv_number(d[n])));
         row.extend(h.acceleration.iter().map(|d| csv_number(d[n])));
+        row.extend(tracks.iter().map(|(_, values)| format!("{:.6}", values.get(n).copied().unwrap_or(f64::NAN))));
         out.push_str(&row.join(","));
         out.push('\n');
     }

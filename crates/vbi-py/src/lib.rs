@@ -323,6 +323,9 @@ fn history_dict<'py>(py: Python<'py>, simulation: &Simulation, report: &RunRepor
     for k in 0..model.probes.len() {
         d.set_item(format!("acceleration_{}", k + 1), array(py, &h.acceleration[k]))?;
     }
+    for (name, values) in vbi_output::summary::vehicle_history_columns(plan) {
+        d.set_item(name, array(py, &values))?;
+    }
     Ok(d)
 }
 

@@ -20,11 +20,56 @@ pub(crate) struct Ctx {
     pub text_len: usize,
     /// (path, TOML text of the value) of every override, in order.
     pub overridden: Vec<(String, String)>,
+    /// Key prefixes renamed in diagnostics, (from, to): the validation of a
+    /// `[[vehicles]]` entry reuses that of `[vehicle]` and `[motion]`, whose keys then
+    /// read `vehicles[1].model`, `vehicles[1].motion.start`.
+    renames: Vec<(String, String)>,
 }
 
 impl Ctx {
     pub fn new(origin: &str, text: &str) -> Self {
-        Self { source: NamedSource::new(origin, Arc::from(text)), text_len: text.len(), overridden: Vec::new() }
+        Self {
+            source: NamedSource::new(origin, Arc::from(text)),
+            text_len: text.len(),
+            overridden: Vec::new(),
+            renames: Vec::new(),
+        }
+    }
+
+    /// This context with key prefixes renamed in its diagnostics: `(from, to)` turns the
+    /// path `from.key` into `to.key`, and `` `from.key` `` or `[from]` in the texts alike.
+    pub fn renamed(&self, renames: Vec<(String, String)>) -> Ctx {
+        Ctx {
+            source: self.source.clone(),
+            text_len: self.text_len,
+            overridden: self.overridden.clone(),
+            renames,
+        }
+    }
+
+    fn rename_path(&self, path: &str) -> String {
+        for (from, to) in &self.renames {
+            if path == from {
+                return to.clone();
+            }
+            if let Some(rest) = path.strip_prefix(from.as_str())
+                && rest.starts_with('.')
+            {
+                return format!("{to}{rest}");
+            }
+        }
+        path.to_string()
+    }
+
+    fn rename_text(&self, text: &str) -> String {
+        let mut text = text.to_string();
+        for (from, to) in &self.renames {
+            text = text
+                .replace(&format!("`{from}."), &format!("`{to}."))
+                .replace(&format!("`{from}`"), &format!("`{to}`"))
+                .replace(&format!("[{from}]"), &format!("[{to}]"));
+        }
+        text
     }
 
     /// 1-based line of a byte offset.
@@ -52,7 +97,11 @@ impl Ctx {
         label: impl Into<String>,
         help: Option<String>,
     ) -> ScenarioError {
-        let mut message = message.into();
+        let renamed = self.rename_path(path);
+        let path = renamed.as_str();
+        let mut message = self.rename_text(&message.into());
+        let label = self.rename_text(&label.into());
+        let help = help.map(|h| self.rename_text(&h));
         if let Some((p, v)) = self.override_of(path) {
             message.push_str(&format!(" (set by the override `{p} = {v}`)"));
         }
@@ -62,7 +111,7 @@ impl Ctx {
                 kind,
                 key_path: (!path.is_empty()).then(|| path.to_string()),
                 message,
-                label: label.into(),
+                label,
                 help,
                 span,
                 source_code: self.source.clone(),
@@ -212,7 +261,10 @@ pub(crate) fn apply_overrides<'a>(
         })?;
         let keys: Vec<&str> = match path.strip_prefix("vehicle.parameters.") {
             Some(name) => vec!["vehicle", "parameters", name],
-            None => path.split('.').collect(),
+            None => match crate::schema::vehicle_index(path).and_then(|(_, rest)| rest.strip_prefix(".parameters.")) {
+                Some(name) => vec![&path[..path.find(']').map_or(0, |i| i + 1)], "parameters", name],
+                None => path.split('.').collect(),
+            },
         };
         let sentinel = ctx.text_len + 1 + n..ctx.text_len + 1 + n;
         // The road table is not created for `road.seed` / `road.samples` alone: a
@@ -242,6 +294,24 @@ fn set_path<'a>(
     let Some((first, rest)) = keys.split_first() else {
         return Ok(());
     };
+    // `vehicles[2]`: entry 2 of the array of tables `vehicles`, which must exist.
+    if let Some((index, "")) = crate::schema::vehicle_index(first) {
+        let entry = match table.get_mut("vehicles").map(|v| v.get_mut()) {
+            Some(DeValue::Array(items)) => items.iter_mut().nth(index).map(|v| v.get_mut()),
+            _ => None,
+        };
+        return match entry {
+            Some(DeValue::Table(inner)) => set_path(ctx, inner, rest, full_path, value, sentinel),
+            _ => Err(ctx.error(
+                ErrorKind::BadOverride,
+                full_path,
+                None,
+                format!("override `{full_path}`: the scenario has no `[[vehicles]]` entry {index} (entries count from 0)"),
+                "",
+                None,
+            )),
+        };
+    }
     let key = Spanned::new(sentinel.clone(), Cow::Owned(first.to_string()));
     if rest.is_empty() {
         let span = table.get(*first).map(|v| v.span()).unwrap_or(sentinel);

@@ -42,6 +42,7 @@ pub use schema::SWEEP_PATHS;
 pub use simulation::BuildError;
 pub use source::{Source, SourceError, read_source, study_overrides};
 pub use text::effective_text;
+pub use validate::traffic::TrafficEntrySpec;
 
 use document::Ctx;
 
@@ -92,6 +93,11 @@ pub struct ScenarioSpec {
     pub entry: vbi::model::EntryState,
     /// Tyre contact (`vehicle.contact`, default linear).
     pub contact: vbi::model::ContactModel,
+    /// Several vehicles (`[[vehicles]]`, convoys expanded), vehicle 1 first; empty for
+    /// the single `[vehicle]` + `[motion]` form. With several, `vehicle`, `motion`,
+    /// `vehicle_model`, `vehicle_parameters` and `longitudinal` describe vehicle 1, and
+    /// `run_length` comes from `[run]`.
+    pub traffic: Vec<TrafficEntrySpec>,
     /// Doubtful but legal settings (render them before running).
     pub warnings: Vec<ScenarioWarning>,
     /// Spans of the top-level tables, for build-time diagnostics.
@@ -198,6 +204,8 @@ fn parse_inner(
         ("vehicle", raw.vehicle.as_ref().map(|t| t.span())),
         ("motion", raw.motion.as_ref().map(|t| t.span())),
         ("road", raw.road.as_ref().map(|t| t.span())),
+        ("vehicles", raw.vehicles.as_ref().map(|t| t.span())),
+        ("run", raw.run.as_ref().map(|t| t.span())),
     ] {
         if let Some(span) = span.filter(|s| s.end <= text.len()) {
             table_spans.insert(name, span);
@@ -224,8 +232,30 @@ fn parse_inner(
 
     let mut warnings = validate::Warnings::default();
     let bridge = validate::bridge::validate(&ctx, raw.bridge)?;
-    let vehicle = validate::vehicle::validate(&ctx, raw.vehicle, &mut warnings)?;
-    let (motion, run_length) = validate::motion::motion(&ctx, raw.motion)?;
+    check_vehicle_forms(&ctx, raw.vehicles.as_ref().map(|v| v.span()), &raw.vehicle, &raw.motion, &raw.run)?;
+    let (vehicle, motion, run_length, traffic) = match raw.vehicles {
+        None => {
+            let vehicle = validate::vehicle::validate(&ctx, raw.vehicle, &mut warnings)?;
+            let (motion, run_length) = validate::motion::motion(&ctx, raw.motion)?;
+            (vehicle, motion, run_length, Vec::new())
+        }
+        Some(list) => {
+            let out = validate::traffic::validate(&ctx, list, raw.run, bridge.length, &mut warnings)?;
+            let first = &out.vehicles[0];
+            let vehicle = validate::vehicle::VehicleOut {
+                spec: first.spec.clone(),
+                model: vehicle_table::model_of(&first.model).map_or("truck-5dof", |k| k.name()),
+                gravity: out.gravity,
+                parameters: first.parameters.clone(),
+                longitudinal: first.longitudinal,
+                entry: vbi::model::EntryState::Equilibrium,
+                entry_span: None,
+                contact: out.contact,
+                contact_span: out.contact_span.clone(),
+            };
+            (vehicle, first.motion, out.run_length, out.vehicles)
+        }
+    };
     let solver = validate::motion::solver(&ctx, raw.solver, &mut warnings)?;
     let probes = validate::motion::probes(&ctx, raw.output, &bridge.spec.spans, bridge.length)?;
     let road = validate::road::validate(&ctx, raw.road, &mut warnings)?;
@@ -257,9 +287,55 @@ fn parse_inner(
         longitudinal,
         entry: vehicle.entry,
         contact: vehicle.contact,
+        traffic,
         warnings: warnings.0,
         table_spans,
     })
+}
+
+/// The single-vehicle form (`[vehicle]` + `[motion]`) and `[[vehicles]]` (+ `[run]`)
+/// exclude each other.
+fn check_vehicle_forms(
+    ctx: &Ctx,
+    vehicles: Option<Range<usize>>,
+    vehicle: &Option<raw::S<raw::RawVehicle>>,
+    motion: &Option<raw::S<raw::RawMotion>>,
+    run: &Option<raw::S<raw::RawRun>>,
+) -> Result<(), ScenarioError> {
+    match vehicles {
+        Some(list) => {
+            for (table, span) in [("vehicle", vehicle.as_ref().map(|v| v.span())), ("motion", motion.as_ref().map(|m| m.span()))] {
+                if let Some(span) = span {
+                    return Err(ctx.conflict(
+                        table,
+                        Some(span),
+                        format!(
+                            "[{table}] and [[vehicles]] (line {}) cannot both be given: [vehicle] with [motion] is one \
+                             vehicle, [[vehicles]] lists several",
+                            ctx.line_of(list.start)
+                        ),
+                        "conflicts with [[vehicles]]",
+                        format!(
+                            "move the {table} keys into a [[vehicles]] entry{}, and the run keys (duration, \
+                             free_vibration, hold_after_stop) into [run]",
+                            if table == "motion" { " as `motion = { … }`" } else { "" }
+                        ),
+                    ));
+                }
+            }
+            Ok(())
+        }
+        None => match run {
+            Some(r) => Err(ctx.conflict(
+                "run",
+                Some(r.span()),
+                "[run] goes with [[vehicles]]; with [vehicle] and [motion], the run keys are in [motion]".to_string(),
+                "without [[vehicles]]",
+                "move `duration`, `free_vibration` and `hold_after_stop` into [motion]".into(),
+            )),
+            None => Ok(()),
+        },
+    }
 }
 
 /// Most values on one sweep axis.
@@ -322,7 +398,7 @@ fn validate_sweep(
                 }),
             ));
         }
-        if !SWEEP_PATHS.contains(&axis.path.as_str()) {
+        if !schema::is_sweep_path(&axis.path) {
             let suggestion = error::suggest(&axis.path, SWEEP_PATHS.iter().copied());
             let mut help = match suggestion {
                 Some(s) => format!("did you mean `{s}`? "),
@@ -451,6 +527,9 @@ impl ScenarioSpec {
             info.set(&mut vehicle_spec, *value);
         }
         let vehicle = vehicle_spec.build().map_err(|e| self.numerics_error("vehicle", e))?;
+        if !self.traffic.is_empty() {
+            return self.build_traffic_model(bridge);
+        }
         vbi::motion::run_duration(&self.motion, bridge.length(), vehicle.wheelbase(), &self.run_length)
             .map_err(|e| self.numerics_error("motion", e))?;
         Ok(Model {
@@ -464,7 +543,39 @@ impl ScenarioSpec {
             longitudinal: self.longitudinal,
             entry: self.entry,
             contact: self.contact,
+            traffic: None,
         })
+    }
+
+    /// [`Self::build_model`] for `[[vehicles]]`: every vehicle built from its model
+    /// and parameters, [`Model::with_traffic`], and a check that the run ends and that
+    /// no two vehicles of a lane collide.
+    fn build_traffic_model(&self, bridge: Bridge) -> Result<Model, ScenarioError> {
+        let mut vehicles = Vec::with_capacity(self.traffic.len());
+        for entry in &self.traffic {
+            let vehicle = entry.spec.build().map_err(|e| {
+                self.numerics_error("vehicles", VbiError::Vehicle(format!("vehicle `{}`: {e}", entry.name)))
+            })?;
+            vehicles.push(vbi::traffic::TrafficVehicle {
+                name: entry.name.clone(),
+                vehicle,
+                motion: entry.motion,
+                lane: entry.lane,
+                direction: entry.direction,
+                longitudinal: entry.longitudinal,
+            });
+        }
+        let probes = self.probes.clone();
+        let mut model = Model::with_traffic(bridge, vbi::traffic::Traffic { vehicles }, probes)
+            .map_err(|e| self.numerics_error("vehicles", e))?;
+        model.run_length = self.run_length;
+        model.solver = self.solver;
+        model.gravity = self.gravity;
+        model.longitudinal = vbi::model::LongitudinalForces { surface_offset: self.longitudinal.surface_offset, ..Default::default() };
+        model.contact = self.contact;
+        model.run_duration().map_err(|e| self.numerics_error("vehicles", e))?;
+        model.schedule().map_err(|e| self.numerics_error("vehicles", e))?;
+        Ok(model)
     }
 
     /// A diagnostic about this scenario at `span` (a byte range of [`Self::source`],
@@ -482,7 +593,8 @@ impl ScenarioSpec {
         ctx.error(kind, key_path, span, message, "here", help)
     }
 
-    /// Span of a top-level table ("bridge", "vehicle", "motion", "road") in the source.
+    /// Span of a top-level table ("bridge", "vehicle", "motion", "road", "vehicles",
+    /// "run") in the source.
     pub fn table_span(&self, table: &str) -> Option<Range<usize>> {
         self.table_spans.get(table).cloned()
     }
@@ -504,6 +616,10 @@ impl ScenarioSpec {
             }
             "bridge" => "check the spans, sections and supports in [bridge]",
             "vehicle" => "check the model and [vehicle.parameters]",
+            "vehicles" => {
+                "check the [[vehicles]] entries: their models and parameters, their starts and speed laws (every \
+                 vehicle must leave the deck or stop, and followers in a lane must stay behind their leader), and [run]"
+            }
             _ => "check [motion]: the run must end (the vehicle leaves the deck, stops, or `duration` is set)",
         };
         self.error_at(

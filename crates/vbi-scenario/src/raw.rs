@@ -23,6 +23,8 @@ pub(crate) struct RawScenario {
     pub solver: Option<S<RawSolver>>,
     pub output: Option<S<RawOutput>>,
     pub road: Option<S<RawRoad>>,
+    pub vehicles: Option<S<Vec<S<RawTrafficVehicle>>>>,
+    pub run: Option<S<RawRun>>,
     /// Read directly from the spanned document (each leaf needs its own span).
     #[allow(dead_code)]
     pub sweep: Option<serde::de::IgnoredAny>,
@@ -163,6 +165,58 @@ pub(crate) struct RawMotion {
     pub acceleration: Option<S<f64>>,
     pub max_speed: Option<S<f64>>,
     pub braking: Option<S<RawBraking>>,
+    pub free_vibration: Option<S<f64>>,
+    pub hold_after_stop: Option<S<f64>>,
+    pub duration: Option<S<f64>>,
+}
+
+/// One `[[vehicles]]` entry: the `[vehicle]` keys, `name`, `lane`, `convoy` and a
+/// `motion` table.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTrafficVehicle {
+    pub name: Option<S<String>>,
+    pub model: Option<S<String>>,
+    pub gravity: Option<S<f64>>,
+    pub parameters: Option<S<BTreeMap<S<String>, S<f64>>>>,
+    pub load_transfer: Option<S<bool>>,
+    pub slope_inertia: Option<S<bool>>,
+    pub brake_front_share: Option<S<f64>>,
+    pub entry_state: Option<S<String>>,
+    pub contact: Option<S<String>>,
+    pub lane: Option<S<i64>>,
+    pub motion: Option<S<RawTrafficMotion>>,
+    pub convoy: Option<S<RawConvoy>>,
+}
+
+/// `vehicles[k].motion`: the motion-law keys of `[motion]` and `direction` (the
+/// run-level keys are read so that their error can say where they belong).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTrafficMotion {
+    pub start: Option<S<f64>>,
+    pub initial_speed: Option<S<f64>>,
+    pub acceleration: Option<S<f64>>,
+    pub max_speed: Option<S<f64>>,
+    pub braking: Option<S<RawBraking>>,
+    pub direction: Option<S<String>>,
+    pub free_vibration: Option<S<f64>>,
+    pub hold_after_stop: Option<S<f64>>,
+    pub duration: Option<S<f64>>,
+}
+
+/// `vehicles[k].convoy`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawConvoy {
+    pub count: Option<S<i64>>,
+    pub spacing: Option<S<f64>>,
+}
+
+/// `[run]`: the run-level keys when the scenario has `[[vehicles]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRun {
     pub free_vibration: Option<S<f64>>,
     pub hold_after_stop: Option<S<f64>>,
     pub duration: Option<S<f64>>,

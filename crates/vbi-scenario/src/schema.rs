@@ -5,7 +5,34 @@
 
 /// Top-level keys.
 #[cfg(test)]
-pub(crate) const TOP: &[&str] = &["name", "bridge", "vehicle", "motion", "solver", "output", "road", "sweep"];
+pub(crate) const TOP: &[&str] =
+    &["name", "bridge", "vehicle", "motion", "solver", "output", "road", "sweep", "vehicles", "run"];
+
+/// Keys of a `[[vehicles]]` entry.
+pub(crate) const TRAFFIC_VEHICLE: &[&str] = &[
+    "name",
+    "model",
+    "gravity",
+    "parameters",
+    "load_transfer",
+    "slope_inertia",
+    "brake_front_share",
+    "entry_state",
+    "contact",
+    "lane",
+    "motion",
+    "convoy",
+];
+
+/// Keys of `vehicles[k].motion`.
+pub(crate) const TRAFFIC_MOTION: &[&str] =
+    &["start", "initial_speed", "acceleration", "max_speed", "braking", "direction"];
+
+/// Keys of `vehicles[k].convoy`.
+pub(crate) const CONVOY: &[&str] = &["count", "spacing"];
+
+/// Keys of `[run]`.
+pub(crate) const RUN: &[&str] = &["free_vibration", "hold_after_stop", "duration"];
 
 /// Keys of `[bridge]`.
 pub(crate) const BRIDGE: &[&str] = &[
@@ -102,7 +129,39 @@ pub const SWEEP_PATHS: &[&str] = &[
     "bridge.bearing_stiffness",
     "vehicle.load_transfer",
     "vehicle.entry_state",
+    "vehicles[K].motion.start",
+    "vehicles[K].motion.initial_speed",
+    "vehicles[K].motion.acceleration",
+    "vehicles[K].motion.braking.position",
+    "vehicles[K].motion.braking.deceleration",
+    "vehicles[K].convoy.spacing",
+    "vehicles[K].convoy.count",
+    "vehicles[K].lane",
+    "vehicles[K].load_transfer",
 ];
+
+/// True if `path` may be swept: one of [`SWEEP_PATHS`], with a `vehicles[K]` path
+/// naming an entry by its index K (0, 1, …).
+pub fn is_sweep_path(path: &str) -> bool {
+    SWEEP_PATHS.contains(&generic_vehicle_path(path).as_str())
+}
+
+/// `vehicles[3].motion.start` → `vehicles[K].motion.start`; other paths unchanged.
+pub(crate) fn generic_vehicle_path(path: &str) -> String {
+    if let Some((index, rest)) = vehicle_index(path) {
+        let _ = index;
+        return format!("vehicles[K]{rest}");
+    }
+    path.to_string()
+}
+
+/// `vehicles[3].motion.start` → (3, ".motion.start").
+pub(crate) fn vehicle_index(path: &str) -> Option<(usize, &str)> {
+    let rest = path.strip_prefix("vehicles[")?;
+    let close = rest.find(']')?;
+    let index = rest[..close].parse().ok()?;
+    Some((index, &rest[close + 1..]))
+}
 
 /// Every dotted path an override may set. `vehicle.parameters.<name>` is accepted for
 /// any name here; the name is checked against the vehicle model by the validation.
@@ -122,6 +181,11 @@ pub(crate) fn override_paths() -> Vec<String> {
     add("solver", SOLVER);
     add("output", OUTPUT);
     add("road", ROAD);
+    add("run", RUN);
+    add("vehicles[K]", TRAFFIC_VEHICLE);
+    add("vehicles[K].motion", TRAFFIC_MOTION);
+    add("vehicles[K].motion.braking", BRAKING);
+    add("vehicles[K].convoy", CONVOY);
     paths
 }
 
@@ -130,7 +194,11 @@ pub(crate) fn is_override_path(path: &str) -> bool {
     if let Some(name) = path.strip_prefix("vehicle.parameters.") {
         return !name.is_empty() && !name.contains('.');
     }
-    override_paths().iter().any(|p| p == path)
+    let generic = generic_vehicle_path(path);
+    if let Some(name) = generic.strip_prefix("vehicles[K].parameters.") {
+        return !name.is_empty() && !name.contains('.');
+    }
+    override_paths().iter().any(|p| *p == generic)
 }
 
 #[cfg(test)]
@@ -165,7 +233,8 @@ mod tests {
     #[test]
     fn sweep_paths_are_override_paths() {
         for p in SWEEP_PATHS {
-            assert!(is_override_path(p), "{p}");
+            let p = p.replace("[K]", "[0]");
+            assert!(is_override_path(&p), "{p}");
         }
     }
 }

@@ -10,6 +10,7 @@ pub const EXAMPLES: &[(&str, &str)] = &[
     ("example1_smooth", include_str!("../../../examples/example1_smooth.toml")),
     ("example2", include_str!("../../../examples/example2.toml")),
     ("example3", include_str!("../../../examples/example3.toml")),
+    ("example4", include_str!("../../../examples/example4.toml")),
 ];
 
 /// The text of a built-in example.

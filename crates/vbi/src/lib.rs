@@ -29,6 +29,7 @@ pub mod reference;
 pub mod road;
 pub mod simulation;
 pub mod solve;
+pub mod traffic;
 pub mod vehicle;
 
 pub use error::{Subsystem, VbiError};

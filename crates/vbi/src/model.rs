@@ -4,6 +4,7 @@ use crate::bridge::Bridge;
 use crate::error::VbiError;
 use crate::motion::{Motion, RunLength};
 use crate::road::WheelSchedule;
+use crate::traffic::Traffic;
 use crate::vehicle::VehicleModel;
 
 /// Newmark-β settings.
@@ -113,6 +114,13 @@ pub struct Model {
     pub entry: EntryState,
     /// Tyre contact (default: linear, always in contact).
     pub contact: ContactModel,
+    /// Several vehicles ([`crate::traffic`]; `None`, the default: one vehicle,
+    /// `vehicle` with `motion`). With traffic, `vehicle` is [`Traffic::combined`] and
+    /// `motion` vehicle 1's speed law: build such a model with [`Model::with_traffic`].
+    /// Each vehicle's load transfer, slope terms and brake split are its own
+    /// ([`crate::traffic::TrafficVehicle::longitudinal`]); `longitudinal` then gives the
+    /// deck's `surface_offset` only.
+    pub traffic: Option<Traffic>,
 }
 
 impl Model {
@@ -134,12 +142,35 @@ impl Model {
             longitudinal: LongitudinalForces { load_transfer, ..LongitudinalForces::default() },
             entry: EntryState::Equilibrium,
             contact: ContactModel::Linear,
+            traffic: None,
         }
+    }
+
+    /// A model of several vehicles on `bridge`, with the defaults of [`Model::new`]
+    /// (each vehicle keeps its own longitudinal settings). One vehicle that is forward
+    /// gives the same model as [`Model::new`] would, but for the traffic record.
+    /// Errors: no vehicle, a lane of 0, two vehicles of one name, two directions in
+    /// one lane, an invalid speed law.
+    pub fn with_traffic(bridge: Bridge, traffic: Traffic, probes: Vec<f64>) -> Result<Model, VbiError> {
+        traffic.validate()?;
+        let first = &traffic.vehicles[0];
+        let mut model = Model::new(bridge, traffic.combined(), first.motion, probes);
+        model.longitudinal = LongitudinalForces::default();
+        model.traffic = Some(traffic);
+        Ok(model)
+    }
+
+    /// Number of vehicles (1 without traffic).
+    pub fn vehicle_count(&self) -> usize {
+        self.traffic.as_ref().map_or(1, |t| t.vehicles.len())
     }
 
     /// Total simulated time, s ([`crate::motion::run_duration`] of the motion over this
     /// deck and wheelbase, under the end-of-run rules).
     pub fn run_duration(&self) -> Result<f64, VbiError> {
+        if let Some(traffic) = &self.traffic {
+            return traffic.run_duration(self.bridge.length(), &self.run_length);
+        }
         crate::motion::run_duration(&self.motion, self.bridge.length(), self.vehicle.wheelbase(), &self.run_length)
     }
 
@@ -153,6 +184,11 @@ impl Model {
     /// and the wheel inputs use.
     pub fn schedule(&self) -> Result<WheelSchedule, VbiError> {
         let steps = self.step_count()?;
+        if let Some(traffic) = &self.traffic {
+            let schedule = traffic.schedule(self.bridge.length(), self.solver.time_step, steps);
+            crate::traffic::check_spacing(traffic, &schedule)?;
+            return Ok(schedule);
+        }
         let offsets = self.vehicle.wheels.iter().map(|w| w.offset).collect();
         Ok(WheelSchedule::from_motion(&self.motion, offsets, self.solver.time_step, steps))
     }
@@ -187,7 +223,7 @@ impl Model {
         }
         // `{:?}` of an f64 is its shortest round-trip form: exact.
         let rest = format!(
-            "{:?}{:?}{:?}{:?}{:?}{:?}{:?}{:?}{:?}",
+            "{:?}{:?}{:?}{:?}{:?}{:?}{:?}{:?}{:?}{}",
             v.wheels,
             v.masses,
             v.pitch_dof,
@@ -196,7 +232,8 @@ impl Model {
             self.solver,
             self.gravity.to_bits(),
             self.longitudinal,
-            self.contact
+            self.contact,
+            self.traffic.as_ref().map(|t| format!("{t:?}")).unwrap_or_default()
         );
         hasher.write(rest.as_bytes());
         hasher.finish()

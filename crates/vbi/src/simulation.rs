@@ -167,10 +167,8 @@ impl Simulation {
         let schedule = &self.plan.schedule;
         let peak_elevation = match &self.road {
             Road::Profile(profile) => Some(
-                schedule
-                    .front_position
-                    .iter()
-                    .flat_map(|x| schedule.wheel_offsets.iter().map(move |o| x - o))
+                (0..schedule.point_count())
+                    .flat_map(|n| (0..schedule.wheel_count()).map(move |j| schedule.wheel_position(n, j)))
                     .map(|x| profile.elevation(x).abs())
                     .fold(0.0, f64::max),
             ),

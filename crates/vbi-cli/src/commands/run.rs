@@ -124,10 +124,11 @@ pub fn describe(loaded: &Ready) -> Vec<String> {
             loads.iter().sum::<f64>() / 1e3
         ),
         format!(
-            "run:      {} steps of {} s, {:.3} s simulated; front axle from {:.3} m to {:.3} m",
+            "run:      {} steps of {} s, {:.3} s simulated; {}front axle from {:.3} m to {:.3} m",
             plan.steps(),
             plan.coefficients.dt,
             plan.schedule.times.last().copied().unwrap_or(0.0),
+            if model.traffic.is_some() { "vehicle 1's " } else { "" },
             plan.schedule.front_position.first().copied().unwrap_or(0.0),
             plan.schedule.front_position.last().copied().unwrap_or(0.0)
         ),
@@ -155,7 +156,45 @@ pub fn describe(loaded: &Ready) -> Vec<String> {
             ));
         }
     }
-    lines.extend(longitudinal_lines(model, plan));
+    match &model.traffic {
+        None => lines.extend(longitudinal_lines(model, plan)),
+        Some(traffic) => lines.extend(traffic_lines(model, traffic, plan)),
+    }
+    lines
+}
+
+/// Every vehicle of a `[[vehicles]]` scenario: its model, lane, direction, axle loads,
+/// start and when it is on the deck; and how many are on the deck at most.
+fn traffic_lines(model: &vbi::model::Model, traffic: &vbi::traffic::Traffic, plan: &StepPlan) -> Vec<String> {
+    let length = model.bridge.length();
+    let occupancy = vbi::traffic::occupancy(&plan.schedule, length);
+    let lanes: std::collections::BTreeSet<u32> = traffic.vehicles.iter().map(|v| v.lane).collect();
+    let mut lines = vec![format!(
+        "vehicles: {} in {} lane(s); at most {} on the deck at once (first at t = {:.3} s)",
+        traffic.vehicles.len(),
+        lanes.len(),
+        occupancy.most_on_deck,
+        occupancy.most_on_deck_time
+    )];
+    for (k, v) in traffic.vehicles.iter().enumerate() {
+        let loads = v.vehicle.static_axle_loads(model.gravity);
+        let window = match occupancy.on_deck[k] {
+            Some((a, b)) => format!("on the deck t = {a:.3}–{b:.3} s"),
+            None => "never on the deck".to_string(),
+        };
+        let transfer = if v.longitudinal.load_transfer && v.vehicle.pitch_dof.is_some() { "on" } else { "off" };
+        lines.push(format!(
+            "  {}: {}, lane {}, {}, start x = {:.3} m, {} m/s, axle loads [{}] kN, load transfer {transfer}; {window}",
+            v.name,
+            v.vehicle.name,
+            v.lane,
+            v.direction.name(),
+            v.deck_position(v.motion.start, length),
+            v.motion.initial_speed,
+            loads.iter().map(|g| format!("{:.2}", g / 1e3)).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    lines.push("entry:    equilibrium (each vehicle at rest in static equilibrium on the road under its wheels)".into());
     lines
 }
 

@@ -4,6 +4,7 @@
 pub(crate) mod bridge;
 pub(crate) mod motion;
 pub(crate) mod road;
+pub(crate) mod traffic;
 pub(crate) mod vehicle;
 
 use std::ops::Range;

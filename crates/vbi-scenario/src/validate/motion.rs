@@ -33,7 +33,27 @@ pub(crate) const DEFAULT_RISE_TIME: f64 = 0.3;
 /// Most probes.
 const MAX_PROBES: usize = 1000;
 
+/// `[motion]` of the single-vehicle form.
 pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLength)> {
+    motion_along(ctx, raw, Travel::FORWARD)
+}
+
+/// Which way a vehicle travels, for the validation of its motion.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Travel {
+    /// The vehicle moves in −x (`vehicles[k].motion.direction = "backward"`).
+    pub backward: bool,
+    /// `start` when not given, m.
+    pub default_start: f64,
+}
+
+impl Travel {
+    pub const FORWARD: Travel = Travel { backward: false, default_start: 0.0 };
+}
+
+/// A motion table whose positions (`start`, `braking.position`) are x along the deck,
+/// for a vehicle travelling as `travel` says; the result is in x too.
+pub(crate) fn motion_along(ctx: &Ctx, raw: Option<S<RawMotion>>, travel: Travel) -> Res<(Motion, RunLength)> {
     let Some(raw) = raw else {
         return Err(ctx.missing(
             "motion",
@@ -44,7 +64,7 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
     };
     let span = raw.span();
     let raw = raw.into_inner();
-    let start = ctx.num_or("motion.start", raw.start.as_ref(), 0.0, &START)?;
+    let start = ctx.num_or("motion.start", raw.start.as_ref(), travel.default_start, &START)?;
     let Some(v0) = &raw.initial_speed else {
         return Err(ctx.missing(
             "motion.initial_speed",
@@ -111,7 +131,8 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
                     Some("give a positive `initial_speed` (m/s)".into()),
                 ));
             }
-            if position < start {
+            let behind = if travel.backward { position > start } else { position < start };
+            if behind {
                 return Err(ctx.conflict(
                     "motion.braking.position",
                     Some(p.span()),
@@ -122,7 +143,13 @@ pub(crate) fn motion(ctx: &Ctx, raw: Option<S<RawMotion>>) -> Res<(Motion, RunLe
                         fmt_number(start)
                     ),
                     "behind the start",
-                    "the vehicle moves in +x from `start`; put the braking position ahead of it".into(),
+                    if travel.backward {
+                        "the vehicle moves in −x from `start` (direction = \"backward\"); put the braking position at \
+                         a smaller x"
+                            .into()
+                    } else {
+                        "the vehicle moves in +x from `start`; put the braking position ahead of it".into()
+                    },
                 ));
             }
             SpeedLaw::Braking { position, deceleration, rise_time }

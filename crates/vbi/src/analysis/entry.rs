@@ -108,6 +108,14 @@ impl Entry {
         if model.entry == EntryState::Equilibrium || plan.vehicle_dofs == 0 || v0 <= 0.0 {
             return Ok(Entry { kind: EntryKind::Equilibrium });
         }
+        if model.traffic.is_some() {
+            return Err(VbiError::Vehicle(
+                "a stationary entry state is not available with several vehicles ([[vehicles]]): each vehicle \
+                 starts in static equilibrium (entry_state = \"equilibrium\"); start them further back on the \
+                 approach for a random steady state at entry"
+                    .into(),
+            ));
+        }
         let kind = match generator.stationary_entry(&plan.schedule)? {
             EntryRoad::Deterministic => EntryKind::Equilibrium,
             EntryRoad::Markov { transition, noise, output, seed } => {
@@ -392,6 +400,8 @@ impl RunUp {
             speed: Vec::with_capacity(points),
             acceleration: Vec::with_capacity(points),
             wheel_offsets: main.wheel_offsets.clone(),
+            vehicles: Vec::new(),
+            wheel_vehicle: Vec::new(),
         };
         for n in 0..steps {
             let back = (steps - n) as f64 * dt;

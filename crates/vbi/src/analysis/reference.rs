@@ -62,3 +62,50 @@ pub fn static_reference(bridge: &Bridge, loads: &[f64], offsets: &[f64], probe: 
     }
     best
 }
+
+/// The static reference of several vehicles (docs/traffic.md §4): at every time point
+/// of `schedule`, every wheel's static load `loads[j]` (N) at its position, summed;
+/// the extremes over the time points. `max_deflection_position` is vehicle 1's front
+/// axle at the time of the largest deflection.
+pub fn traffic_static_reference(
+    bridge: &Bridge,
+    loads: &[f64],
+    schedule: &crate::road::WheelSchedule,
+    probe: f64,
+) -> StaticReference {
+    let length = bridge.length();
+    let mut best = StaticReference {
+        probe,
+        max_deflection: 0.0,
+        max_deflection_position: 0.0,
+        max_deflection_fe: 0.0,
+        extreme_moment: 0.0,
+        extreme_moment_fe: 0.0,
+    };
+    let mut best_fe_moment_abs = 0.0f64;
+    for n in 0..schedule.point_count() {
+        let (mut d, mut d_fe, mut m, mut m_fe) = (0.0, 0.0, 0.0, 0.0);
+        for (j, g) in loads.iter().enumerate() {
+            let x = schedule.wheel_position(n, j);
+            if (0.0..=length).contains(&x) {
+                d += g * bridge.modal_static_deflection(probe, x);
+                d_fe += g * bridge.fe_static_deflection(probe, x);
+                m += g * bridge.modal_static_moment(probe, x);
+                m_fe += g * bridge.fe_static_moment(probe, x);
+            }
+        }
+        if d > best.max_deflection {
+            best.max_deflection = d;
+            best.max_deflection_position = schedule.front_position[n];
+        }
+        best.max_deflection_fe = best.max_deflection_fe.max(d_fe);
+        if m.abs() > best.extreme_moment.abs() {
+            best.extreme_moment = m;
+        }
+        if m_fe.abs() > best_fe_moment_abs {
+            best_fe_moment_abs = m_fe.abs();
+            best.extreme_moment_fe = m_fe;
+        }
+    }
+    best
+}

@@ -45,9 +45,19 @@ pub struct RunReport {
     pub contact: Option<crate::solve::contact::ContactRecord>,
 }
 
-/// The static references of every probe of `model`.
+/// The static references of every probe of `model`: for one vehicle the crawl scan of
+/// [`static_reference`]; for several, [`super::reference::traffic_static_reference`]
+/// at every time point of the run (none if the run has no schedule).
 pub fn probe_references(model: &Model) -> Vec<StaticReference> {
     let loads = model.vehicle.static_axle_loads(model.gravity);
+    if model.traffic.is_some() {
+        let Ok(schedule) = model.schedule() else { return Vec::new() };
+        return model
+            .probes
+            .iter()
+            .map(|&p| super::reference::traffic_static_reference(&model.bridge, &loads, &schedule, p))
+            .collect();
+    }
     let offsets: Vec<f64> = model.vehicle.wheels.iter().map(|w| w.offset).collect();
     model.probes.iter().map(|&p| static_reference(&model.bridge, &loads, &offsets, p)).collect()
 }

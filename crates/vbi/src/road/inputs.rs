@@ -25,6 +25,8 @@
 //! Sample `i` draws only from [`sample_rng`]`(seed, i)`, so a result never depends on
 //! the number of threads or the order in which samples are evaluated.
 
+use std::borrow::Cow;
+
 use super::profile::{GriddedProfile, OuLayout, harmonic_profile, moving_average};
 use super::spectrum::{RoadSpectrum, SpectrumShape};
 use super::{EntryRoad, PreparedInputs, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
@@ -253,9 +255,18 @@ impl RandomRoad {
                     }
                     None => schedule.front_position.clone(),
                 };
+                let leader = &schedule.front_position;
+                let several = !schedule.vehicles.is_empty();
                 DelayTaps::new(
                     &positions,
-                    &schedule.wheel_offsets,
+                    |n, j| {
+                        if several {
+                            leader[n] - schedule.wheel_position(n, j)
+                        } else {
+                            schedule.wheel_offsets[j]
+                        }
+                    },
+                    schedule.wheel_count(),
                     self.grid_step,
                     self.spectrum.filter_rate(),
                     stationary[0],
@@ -315,12 +326,12 @@ impl ProfileSource for RandomRoad {
 
 impl RandomRoad {
     /// The spatial model prepared for `schedule` (road and schedule checked).
-    fn spatial_plan<'a>(&'a self, schedule: &'a WheelSchedule) -> Result<SpatialPlan<'a>, VbiError> {
+    pub(super) fn spatial_plan<'a>(&self, schedule: Cow<'a, WheelSchedule>) -> Result<SpatialPlan<'a>, VbiError> {
         let lanes_layout = match (self.spectrum.shape, self.patch_length) {
-            (SpectrumShape::Shaped { .. }, None) => Some(self.spatial_ou_layout(schedule)?),
+            (SpectrumShape::Shaped { .. }, None) => Some(self.spatial_ou_layout(&schedule)?),
             _ => None,
         };
-        SpatialPlan::new(self, schedule, lanes_layout)
+        SpatialPlan::new(Box::new(self.clone()), schedule, lanes_layout)
     }
 }
 
@@ -346,6 +357,9 @@ impl WheelInputGenerator for RandomRoad {
                 rate.fill(0.0);
                 Ok(())
             }
+            _ if !schedule.vehicles.is_empty() => {
+                super::traffic_inputs::GroupedInputs::new(self, schedule)?.fill(sample, elevation, rate)
+            }
             InputModel::Spatial => {
                 let profile = self.spatial_profile(schedule, sample)?;
                 super::sample_profile(&profile, schedule, elevation, rate);
@@ -365,8 +379,11 @@ impl WheelInputGenerator for RandomRoad {
         self.validate()?;
         check_schedule(schedule)?;
         Ok(match self.model {
+            InputModel::Nonstationary | InputModel::Stationary | InputModel::Spatial if !schedule.vehicles.is_empty() => {
+                Box::new(super::traffic_inputs::GroupedInputs::new(self, schedule)?)
+            }
             InputModel::Nonstationary | InputModel::Stationary => Box::new(self.time_domain_plan(schedule)?),
-            InputModel::Spatial => Box::new(self.spatial_plan(schedule)?),
+            InputModel::Spatial => Box::new(self.spatial_plan(Cow::Borrowed(schedule))?),
             InputModel::Smooth => Box::new(Unprepared { generator: self, schedule }),
         })
     }

@@ -17,6 +17,7 @@ pub mod spectral;
 pub mod spectrum;
 pub mod state_space;
 mod time_domain;
+pub mod traffic_inputs;
 
 use rand_chacha::ChaCha8Rng;
 
@@ -36,8 +37,34 @@ pub struct WheelSchedule {
     pub speed: Vec<f64>,
     /// Acceleration at each time, m/s².
     pub acceleration: Vec<f64>,
-    /// Distance of each wheel behind the front axle, m (front = 0).
+    /// Distance of each wheel behind its vehicle's front axle, along its direction of
+    /// travel, m (front = 0).
     pub wheel_offsets: Vec<f64>,
+    /// Several vehicles ([`crate::traffic`]): each one's kinematics, vehicle 1 first.
+    /// Empty for one vehicle, whose kinematics are `front_position`, `speed` and
+    /// `acceleration` (with several, those are vehicle 1's).
+    pub vehicles: Vec<VehicleTrack>,
+    /// With several vehicles, the vehicle (index into `vehicles`) of each wheel; empty
+    /// for one vehicle.
+    pub wheel_vehicle: Vec<usize>,
+}
+
+/// One vehicle's kinematics at every time point of a [`WheelSchedule`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleTrack {
+    /// Front-axle position x along the deck, m.
+    pub front_position: Vec<f64>,
+    /// Distance coordinate along its direction of travel (its travel coordinate u,
+    /// [`crate::traffic`]), m: non-decreasing.
+    pub travelled: Vec<f64>,
+    /// Speed along its direction of travel, m/s (≥ 0).
+    pub speed: Vec<f64>,
+    /// Acceleration along its direction of travel, m/s² (braking < 0).
+    pub acceleration: Vec<f64>,
+    /// Direction of travel.
+    pub direction: crate::traffic::Direction,
+    /// Lane (≥ 1).
+    pub lane: u32,
 }
 
 impl WheelSchedule {
@@ -51,6 +78,8 @@ impl WheelSchedule {
             speed: Vec::with_capacity(steps + 1),
             acceleration: Vec::with_capacity(steps + 1),
             wheel_offsets,
+            vehicles: Vec::new(),
+            wheel_vehicle: Vec::new(),
         };
         for n in 0..=steps {
             let t = n as f64 * time_step;
@@ -73,13 +102,58 @@ impl WheelSchedule {
         self.wheel_offsets.len()
     }
 
-    /// Position of wheel `wheel` at time point `n`, m.
+    /// Position x of wheel `wheel` at time point `n`, m.
     pub fn wheel_position(&self, n: usize, wheel: usize) -> f64 {
-        self.front_position[n] - self.wheel_offsets[wheel]
+        match self.wheel_vehicle.get(wheel) {
+            None => self.front_position[n] - self.wheel_offsets[wheel],
+            Some(&v) => {
+                let track = &self.vehicles[v];
+                track.front_position[n] - track.direction.sign() * self.wheel_offsets[wheel]
+            }
+        }
+    }
+
+    /// dx/dt of wheel `wheel` at time point `n`, m/s: the speed of its vehicle, negative
+    /// for a backward vehicle.
+    pub fn wheel_velocity(&self, n: usize, wheel: usize) -> f64 {
+        match self.wheel_vehicle.get(wheel) {
+            None => self.speed[n],
+            Some(&v) => self.vehicles[v].direction.sign() * self.vehicles[v].speed[n],
+        }
+    }
+
+    /// The vehicle of wheel `wheel` (0 with one vehicle).
+    pub fn vehicle_of(&self, wheel: usize) -> usize {
+        self.wheel_vehicle.get(wheel).copied().unwrap_or(0)
+    }
+
+    /// Number of vehicles (1 when `vehicles` is empty).
+    pub fn vehicle_count(&self) -> usize {
+        self.vehicles.len().max(1)
+    }
+
+    /// Acceleration of vehicle `vehicle` along its direction of travel at time point
+    /// `n`, m/s².
+    pub fn vehicle_acceleration(&self, n: usize, vehicle: usize) -> f64 {
+        match self.vehicles.get(vehicle) {
+            None => self.acceleration[n],
+            Some(track) => track.acceleration[n],
+        }
     }
 
     /// Smallest and largest x any wheel visits, m.
     pub fn path_extent(&self) -> (f64, f64) {
+        if !self.vehicles.is_empty() {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for n in 0..self.point_count() {
+                for j in 0..self.wheel_count() {
+                    let x = self.wheel_position(n, j);
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                }
+            }
+            return (lo, hi);
+        }
         let max_offset = self.wheel_offsets.iter().copied().fold(0.0, f64::max);
         let lo = self.front_position.iter().copied().fold(f64::INFINITY, f64::min) - max_offset;
         let hi = self.front_position.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -244,7 +318,8 @@ impl RoadProfile for CosineBump {
     }
 }
 
-/// Wheel inputs from a deterministic profile: r_j = r(x_j), ṙ_j = r'(x_j)·v.
+/// Wheel inputs from a deterministic profile: r_j = r(x_j), ṙ_j = r'(x_j)·ẋ_j. Every
+/// lane of several vehicles drives over this one profile.
 pub struct ProfileInputs<P: RoadProfile> {
     /// The profile.
     pub profile: P,
@@ -266,7 +341,7 @@ pub(crate) fn sample_profile(
         for j in 0..wheels {
             let x = schedule.wheel_position(n, j);
             elevation[n * wheels + j] = profile.elevation(x);
-            rate[n * wheels + j] = profile.slope(x) * schedule.speed[n];
+            rate[n * wheels + j] = profile.slope(x) * schedule.wheel_velocity(n, j);
         }
     }
 }

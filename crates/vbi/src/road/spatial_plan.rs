@@ -1,6 +1,8 @@
 //! The spatial wheel inputs prepared for one schedule: where each wheel reads the
 //! gridded profile, worked out once, and the lane-parallel profile draws.
 
+use std::borrow::Cow;
+
 use rand_chacha::ChaCha8Rng;
 
 use super::profile::{GriddedProfile, OuLayout};
@@ -13,7 +15,7 @@ pub(super) const LANE_PARALLEL_MAX_BYTES: usize = 64 << 20;
 
 /// Where the spatial plan gets its profiles (the random road; kept as a trait so that
 /// this module does not depend on the road's configuration).
-pub(super) trait ProfileSource: Sync {
+pub(super) trait ProfileSource: Send + Sync {
     /// Sample `sample`'s profile along `schedule`'s path (road and schedule checked).
     fn profile(&self, schedule: &WheelSchedule, sample: u64) -> Result<GriddedProfile, VbiError>;
     /// The seed of the sample streams.
@@ -23,8 +25,8 @@ pub(super) trait ProfileSource: Sync {
 /// What every sample of the spatial model shares on one schedule: the profile's grid
 /// does not depend on the sample, so where each wheel reads it is worked out once.
 pub(super) struct SpatialPlan<'a> {
-    pub(super) road: &'a dyn ProfileSource,
-    pub(super) schedule: &'a WheelSchedule,
+    pub(super) road: Box<dyn ProfileSource + 'a>,
+    pub(super) schedule: Cow<'a, WheelSchedule>,
     /// Grid step of the profile, m.
     pub(super) step: f64,
     /// Per `[point][wheel]`, as [`GriddedProfile`]'s `elevation` and `slope` read it.
@@ -48,11 +50,11 @@ impl<'a> SpatialPlan<'a> {
     /// the schedule must have been checked); `lanes_layout` is the grid on which a
     /// block's profiles are drawn lane-parallel, when there is one.
     pub(super) fn new(
-        road: &'a dyn ProfileSource,
-        schedule: &'a WheelSchedule,
+        road: Box<dyn ProfileSource + 'a>,
+        schedule: Cow<'a, WheelSchedule>,
         lanes_layout: Option<OuLayout>,
     ) -> Result<Self, VbiError> {
-        let grid = road.profile(schedule, 0)?;
+        let grid = road.profile(&schedule, 0)?;
         let last = grid.elevation.len().saturating_sub(1);
         let wheels = schedule.wheel_count();
         let mut taps = Vec::with_capacity(schedule.point_count() * wheels);
@@ -60,7 +62,7 @@ impl<'a> SpatialPlan<'a> {
             for j in 0..wheels {
                 let x = schedule.wheel_position(n, j);
                 taps.push(match grid.locate(x) {
-                    Some((k, u)) => SpatialTap::Inside { k, u, speed: schedule.speed[n] },
+                    Some((k, u)) => SpatialTap::Inside { k, u, speed: schedule.wheel_velocity(n, j) },
                     None => SpatialTap::Edge { index: if x < grid.start || x.is_nan() { 0 } else { last } },
                 });
             }
@@ -75,7 +77,7 @@ impl<'a> SpatialPlan<'a> {
     /// exactly the arithmetic of `GriddedProfile::elevation` and `slope` (times the
     /// speed). An error if the profile cannot be built.
     pub(super) fn read(&self, sample: u64, mut put: impl FnMut(usize, f64, f64)) -> Result<(), VbiError> {
-        let profile = self.road.profile(self.schedule, sample)?;
+        let profile = self.road.profile(&self.schedule, sample)?;
         let e = &profile.elevation;
         for (i, tap) in self.taps.iter().enumerate() {
             match *tap {

@@ -55,11 +55,22 @@ pub(super) struct DelayTaps {
 }
 
 impl DelayTaps {
-    /// Taps for wheels at `offsets` behind the front positions `positions` (non-decreasing).
-    pub(super) fn new(positions: &[f64], offsets: &[f64], grid_step: f64, rate: f64, variance: f64) -> Self {
+    /// Taps for `wheels` wheels, wheel j being `distance_behind(n, j)` m behind the front
+    /// positions `positions` (non-decreasing) at point n: its offset for one vehicle,
+    /// its distance behind the lane leader's front axle for several (a wheel 0 m behind
+    /// is the front process itself).
+    pub(super) fn new(
+        positions: &[f64],
+        distance_behind: impl Fn(usize, usize) -> f64,
+        wheels: usize,
+        grid_step: f64,
+        rate: f64,
+        variance: f64,
+    ) -> Self {
         let points = positions.len();
         let start = positions.first().copied().unwrap_or(0.0);
-        let longest = offsets.iter().fold(0.0f64, |m, &d| m.max(d));
+        // The farthest any wheel is behind the front (≥ how far behind the start it gets).
+        let longest = (0..points).flat_map(|n| (0..wheels).map(move |j| (n, j))).fold(0.0f64, |m, (n, j)| m.max(distance_behind(n, j)));
         // At most MAX_BEHIND_POINTS grid points behind the start, whatever `grid_step`.
         let grid_step = grid_step.max(longest / MAX_BEHIND_POINTS as f64);
         let behind = if longest > 0.0 { (longest / grid_step).ceil() as usize + 1 } else { 0 };
@@ -67,9 +78,9 @@ impl DelayTaps {
         let behind_noise = (variance * (1.0 - behind_transition * behind_transition)).max(0.0).sqrt();
         // Backward value k (k = 0 is the front's initial value, index 0 of `v`).
         let back = |k: usize| if k == 0 { 0 } else { points + k - 1 };
-        let mut taps = Vec::with_capacity(points * offsets.len());
+        let mut taps = Vec::with_capacity(points * wheels);
         for (n, &p) in positions.iter().enumerate() {
-            for &d in offsets {
+            for d in (0..wheels).map(|j| distance_behind(n, j)) {
                 if d <= 0.0 {
                     taps.push((n, n, 0.0));
                     continue;

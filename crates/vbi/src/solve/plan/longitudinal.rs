@@ -4,11 +4,15 @@
 use super::StepPlan;
 use crate::error::{Subsystem, VbiError};
 use crate::model::Model;
+use crate::traffic::Traffic;
 
 impl StepPlan {
     /// The longitudinal terms of `model.longitudinal` (load transfer, deck couples,
     /// slope terms), worked out once.
     pub(super) fn longitudinal_terms(&mut self, model: &Model) -> Result<(), VbiError> {
+        if let Some(traffic) = &model.traffic {
+            return self.traffic_longitudinal_terms(model, traffic);
+        }
         let settings = model.longitudinal;
         let vehicle = &model.vehicle;
         let nv = self.vehicle_dofs;
@@ -18,10 +22,7 @@ impl StepPlan {
             force[..nv].copy_from_slice(&vehicle.load_transfer_force());
             self.load_transfer = force;
         }
-        let offset = settings.surface_offset;
-        if !(offset.is_finite() && offset >= 0.0) {
-            return Err(VbiError::invalid(Subsystem::Bridge, "surface_offset", "finite and ≥ 0 m", offset));
-        }
+        let offset = checked_surface_offset(settings.surface_offset)?;
         if offset > 0.0 {
             let shares = longitudinal_shares(&self.static_loads, settings.brake_front_share)?;
             let mass = vehicle.total_mass(model.gravity);
@@ -47,6 +48,82 @@ impl StepPlan {
         }
         Ok(())
     }
+
+    /// [`Self::longitudinal_terms`] of several vehicles: each one's load transfer
+    /// (times its own acceleration), its deck couples (its static loads' shares of its
+    /// own mass, with the sign of its direction) and its slope terms (the deck slope
+    /// along its direction of travel).
+    fn traffic_longitudinal_terms(&mut self, model: &Model, traffic: &Traffic) -> Result<(), VbiError> {
+        let nm = self.modes;
+        let placements = traffic.placements();
+        let offset = checked_surface_offset(model.longitudinal.surface_offset)?;
+        let mut load_transfer = vec![0.0; self.dofs()];
+        let mut any_transfer = false;
+        let mut couples = vec![0.0; self.wheels()];
+        let mut slope_masses = Vec::new();
+        let mut slope_owners = Vec::new();
+        self.load_transfer_vehicle = vec![0; self.vehicle_dofs];
+        for (k, (v, p)) in traffic.vehicles.iter().zip(&placements).enumerate() {
+            self.load_transfer_vehicle[p.dofs.clone()].fill(k);
+            if v.longitudinal.load_transfer {
+                load_transfer[p.dofs.clone()].copy_from_slice(&v.vehicle.load_transfer_force());
+                any_transfer = true;
+            }
+            if offset > 0.0 {
+                let shares = longitudinal_shares(&self.static_loads[p.wheels.clone()], v.longitudinal.brake_front_share)
+                    .map_err(|e| VbiError::Vehicle(format!("vehicle `{}`: {e}", v.name)))?;
+                let mass = v.vehicle.total_mass(model.gravity);
+                for (c, share) in couples[p.wheels.clone()].iter_mut().zip(shares) {
+                    *c = offset * share * mass;
+                }
+            }
+            if v.longitudinal.slope_inertia {
+                for m in &v.vehicle.masses {
+                    slope_masses.push((m.dof + p.dofs.start, m.mass));
+                    slope_owners.push((k, m.offset));
+                }
+            }
+        }
+        if any_transfer {
+            self.load_transfer = load_transfer;
+        }
+        if offset > 0.0 {
+            self.deck_couple = couples;
+        }
+        if !slope_masses.is_empty() {
+            let length = model.bridge.length();
+            let mut slope = vec![0.0; nm];
+            let schedule = &self.schedule;
+            self.mass_slopes = (0..schedule.point_count())
+                .map(|n| {
+                    let mut row = vec![0.0; slope_owners.len() * nm];
+                    for (q, &(k, mass_offset)) in slope_owners.iter().enumerate() {
+                        let track = &schedule.vehicles[k];
+                        let sign = track.direction.sign();
+                        let x = track.front_position[n] - sign * mass_offset;
+                        if (0.0..=length).contains(&x) {
+                            model.bridge.mode_slopes(x, &mut slope);
+                            // The slope along the direction of travel.
+                            for (r, s) in row[q * nm..(q + 1) * nm].iter_mut().zip(&slope) {
+                                *r = sign * s;
+                            }
+                        }
+                    }
+                    row
+                })
+                .collect();
+            self.slope_masses = slope_masses;
+        }
+        Ok(())
+    }
+}
+
+/// The deck's surface offset, checked: finite and ≥ 0 m.
+fn checked_surface_offset(offset: f64) -> Result<f64, VbiError> {
+    if !(offset.is_finite() && offset >= 0.0) {
+        return Err(VbiError::invalid(Subsystem::Bridge, "surface_offset", "finite and ≥ 0 m", offset));
+    }
+    Ok(offset)
 }
 
 /// Each wheel's share of the vehicle's longitudinal force: in proportion to the static

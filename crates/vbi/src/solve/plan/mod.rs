@@ -130,6 +130,9 @@ pub struct StepPlan {
     /// Load transfer: generalized force on every DOF per unit s̈, N/(m/s²) (kg·m on the
     /// pitch DOF); empty when load transfer is off.
     pub load_transfer: Vec<f64>,
+    /// With several vehicles, the vehicle of each vehicle DOF, whose acceleration
+    /// multiplies `load_transfer` there (empty: vehicle 0).
+    pub(crate) load_transfer_vehicle: Vec<usize>,
     /// Deck couple per unit s̈ and unit mode slope of each wheel, e·share_j·M (kg·m);
     /// empty when the surface offset is 0.
     pub deck_couple: Vec<f64>,
@@ -252,6 +255,7 @@ impl StepPlan {
             initial_acceleration_from_vehicle_displacement: Vec::new(),
             initial_acceleration_from_vehicle_velocity: Vec::new(),
             load_transfer: Vec::new(),
+            load_transfer_vehicle: Vec::new(),
             deck_couple: Vec::new(),
             slope_masses: Vec::new(),
             mass_slopes: Vec::new(),
@@ -286,6 +290,11 @@ impl StepPlan {
     /// Number of wheels.
     pub fn wheels(&self) -> usize {
         self.static_loads.len()
+    }
+
+    /// +1 if vehicle `vehicle` travels forward, −1 backward.
+    fn vehicle_direction(&self, vehicle: usize) -> f64 {
+        self.schedule.vehicles.get(vehicle).map_or(1.0, |t| t.direction.sign())
     }
 
     /// Number of steps (time points − 1).
@@ -336,7 +345,6 @@ impl StepPlan {
         let nm = self.modes;
         let nd = self.dofs();
         let nw = self.wheels();
-        let speed = self.schedule.speed[n];
         let mut damping = base.1.clone();
         let mut stiffness = base.2.clone();
         let mut load = DVector::zeros(nd);
@@ -349,6 +357,8 @@ impl StepPlan {
             let g = self.static_loads[j];
             let phi = &contact.mode_values;
             let psi = &contact.mode_slopes;
+            // dx_j/dt: the vehicle's speed, negative for a backward vehicle.
+            let speed = self.schedule.wheel_velocity(n, j);
             if pattern & (1 << j) != 0 {
                 if let Some(d) = self.wheel_dof[j] {
                     load[d] -= g;
@@ -381,14 +391,19 @@ impl StepPlan {
                 }
             }
         }
-        let accel = self.schedule.acceleration[n];
-        if accel != 0.0 {
-            for (l, f) in load.iter_mut().zip(&self.load_transfer) {
-                *l += accel * f;
+        let accelerations: Vec<f64> =
+            (0..self.schedule.vehicle_count()).map(|v| self.schedule.vehicle_acceleration(n, v)).collect();
+        if accelerations.iter().any(|&a| a != 0.0) {
+            let of_dof = |i: usize| accelerations[self.load_transfer_vehicle.get(i).copied().unwrap_or(0)];
+            for (i, (l, f)) in load.iter_mut().zip(&self.load_transfer).enumerate() {
+                *l += of_dof(i) * f;
             }
             for (j, &couple) in self.deck_couple.iter().enumerate() {
                 let contact = &self.contacts[n][j];
                 if contact.on_deck && pattern & (1 << j) == 0 {
+                    let vehicle = self.schedule.vehicle_of(j);
+                    // The tyre force points along the vehicle's travel: −x backward.
+                    let accel = accelerations[vehicle] * self.vehicle_direction(vehicle);
                     for i in 0..nm {
                         load[nv + i] += accel * couple * contact.mode_slopes[i];
                     }
@@ -396,6 +411,7 @@ impl StepPlan {
             }
             if let Some(slopes) = self.mass_slopes.get(n) {
                 for (q, &(dof, mass)) in self.slope_masses.iter().enumerate() {
+                    let accel = of_dof(dof);
                     for k in 0..nm {
                         stiffness[(dof, nv + k)] -= mass * accel * slopes[q * nm + k];
                     }
