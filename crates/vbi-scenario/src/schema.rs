@@ -194,6 +194,9 @@ pub(crate) fn is_override_path(path: &str) -> bool {
     if let Some(name) = path.strip_prefix("vehicle.parameters.") {
         return !name.is_empty() && !name.contains('.');
     }
+    if path.starts_with("vehicles[") && vehicle_index(path).is_none() {
+        return false;
+    }
     let generic = generic_vehicle_path(path);
     if let Some(name) = generic.strip_prefix("vehicles[K].parameters.") {
         return !name.is_empty() && !name.contains('.');
@@ -215,6 +218,7 @@ mod tests {
         for key in TOP {
             let text = match *key {
                 "bridge" | "motion" => BASE.to_string(),
+                "vehicles" | "run" => continue,
                 "name" => format!("name = true\n{BASE}"),
                 other => format!("{BASE}\n[{other}]\n"),
             };
@@ -222,9 +226,15 @@ mod tests {
                 assert!(e.kind() != ErrorKind::UnknownKey, "{key}: {e}");
             }
         }
+        const TRAFFIC: &str = "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[[vehicles]]\nmotion = { initial_speed = 10.0 }\n";
         for path in override_paths() {
             let value = toml::Value::Boolean(true);
-            if let Err(e) = parse_scenario_with_overrides(BASE, "schema.toml", &[(path.clone(), value)]) {
+            let (base, path) = if path.starts_with("vehicles[K]") || path.starts_with("run.") {
+                (TRAFFIC, path.replace("[K]", "[0]"))
+            } else {
+                (BASE, path)
+            };
+            if let Err(e) = parse_scenario_with_overrides(base, "schema.toml", &[(path.clone(), value)]) {
                 assert!(!matches!(e.kind(), ErrorKind::UnknownKey | ErrorKind::BadOverride), "{path}: {e}");
             }
         }

@@ -247,7 +247,7 @@ fn examples_wrap_whole_sentences() {
             descriptions.push(line[19..].to_string());
         }
     }
-    assert_eq!(descriptions.len(), 4, "{out}");
+    assert_eq!(descriptions.len(), vbi_scenario::source::EXAMPLES.len(), "{out}");
     for d in &descriptions {
         assert!(d.ends_with('.'), "cut mid-sentence: {d}");
     }

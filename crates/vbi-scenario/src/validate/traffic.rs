@@ -314,10 +314,11 @@ pub(crate) fn validate(
                 &format!("{prefix}.motion.direction"),
                 m.direction.as_ref().map(|d| d.span()).or(Some(entry_span.clone())),
                 format!(
-                    "lane {lane} has `{}` travelling {} and this entry travelling {}: a lane carries one direction",
+                    "`{prefix}.motion.direction` = \"{}\": lane {lane} already has `{}` travelling {}, and a lane \
+                     carries one direction",
+                    direction.name(),
                     w.name,
-                    w.direction.name(),
-                    direction.name()
+                    w.direction.name()
                 ),
                 "other direction in the same lane",
                 "put vehicles of the other direction in another `lane`".into(),

@@ -31,7 +31,10 @@ fn every_example_builds() {
         let model = spec.build_model().unwrap_or_else(|e| panic!("{name}: {}", e.render_plain()));
         assert_eq!(model.bridge.mode_count(), spec.bridge.modes, "{name}");
         assert_eq!(model.probes, spec.probes, "{name}");
-        assert_eq!(model.vehicle.name, spec.vehicle_model, "{name}");
+        // With [[vehicles]], `vehicle_model` is vehicle 1's and `model.vehicle` their union.
+        let first = model.traffic.as_ref().map_or(&model.vehicle, |t| &t.vehicles[0].vehicle);
+        assert_eq!(first.name, spec.vehicle_model, "{name}");
+        assert_eq!(model.vehicle_count(), spec.traffic.len().max(1), "{name}");
         let w = model.bridge.angular_frequencies();
         assert!(w.windows(2).all(|p| p[0] <= p[1]) && w[0] > 0.0, "{name}: {w:?}");
         // The scenario's mirror of the vehicle defaults is the library's.

@@ -86,13 +86,18 @@ fn covariance(m: &Model, plan: &StepPlan, road: &RandomRoad, pade_order: usize) 
 /// Run Monte Carlo and compare the deflection envelope of every probe. Returns the
 /// worst relative std error.
 fn compare(name: &str, m: &Model, road: &RandomRoad) -> f64 {
+    compare_with(name, m, road, 1, 0.03)
+}
+
+/// [`compare`] with the Padé order of the road filter and the tolerance on the std.
+fn compare_with(name: &str, m: &Model, road: &RandomRoad, pade_order: usize, tolerance: f64) -> f64 {
     let plan = StepPlan::new(m).unwrap();
     let references = probe_references(m);
     let t0 = Instant::now();
     let mc = run_monte_carlo(m, &plan, &references, road, SAMPLES, &|_| {}).unwrap();
     let t_mc = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let cov = covariance(m, &plan, road, 1);
+    let cov = covariance(m, &plan, road, pade_order);
     let t_cov = t1.elapsed().as_secs_f64();
     let mut worst = 0.0f64;
     for p in 0..m.probes.len() {
@@ -104,7 +109,7 @@ fn compare(name: &str, m: &Model, road: &RandomRoad) -> f64 {
             100.0 * max,
             100.0 * rms
         );
-        assert!(max < 0.03, "{name}: std differs from Monte Carlo by {:.2} %", 100.0 * max);
+        assert!(max < tolerance, "{name}: std differs from Monte Carlo by {:.2} %", 100.0 * max);
         assert!(z < 5.0, "{name}: mean differs from Monte Carlo by {z:.2} SE");
         worst = worst.max(max);
     }
@@ -146,6 +151,53 @@ fn spatial_single_wheel_matches_monte_carlo() {
     let bridge = Bridge::build(&paper::example1_spec(Some(1e9))).unwrap();
     let m = model(bridge, vehicle("quarter-car", &[]), accelerating(10.0, 4.0), 0.005, vec![7.5, 15.0]);
     compare("quarter car, spatial", &m, &road(InputModel::Spatial, 16));
+}
+
+/// Two trucks in two lanes (docs/traffic.md §3): one forward from x = 0 at 10 m/s
+/// accelerating at 2 m/s², one backward from x = 30 m at 12 m/s, nonstationary inputs
+/// (one filter per vehicle, independent): the stacked filter's std matches 20 000
+/// samples within 3 % (6 SE, as above).
+#[test]
+fn two_vehicles_in_two_lanes_match_monte_carlo() {
+    use vbi::traffic::{Direction, Traffic, TrafficVehicle};
+    let bridge = Bridge::build(&paper::example1_spec(Some(1e9))).unwrap();
+    let truck = |name: &str, motion: Motion, lane: u32, direction: Direction| TrafficVehicle {
+        name: name.into(),
+        vehicle: vehicle("truck-5dof", &[]),
+        motion,
+        lane,
+        direction,
+        longitudinal: vbi::model::LongitudinalForces::default(),
+    };
+    let vehicles = vec![
+        truck("a", accelerating(10.0, 2.0), 1, Direction::Forward),
+        truck("b", Motion::constant(0.0, 12.0), 2, Direction::Backward),
+    ];
+    let mut m = Model::with_traffic(bridge, Traffic { vehicles }, vec![7.5, 15.0]).unwrap();
+    m.solver.time_step = 0.005;
+    compare("two lanes, nonstationary", &m, &road(InputModel::Nonstationary, 21));
+}
+
+/// Two trucks in one lane, 12 m apart at 10 m/s, spatial inputs: the follower's wheels
+/// are Padé delays of order 3 behind the leader's front wheel (12 to 16.2 m). Measured
+/// against 20 000 samples; the tolerance is the documented error of the stand-in
+/// (docs/traffic.md §3), which is why delays above `MAX_LANE_DELAY` are refused.
+#[test]
+fn a_convoy_in_one_lane_matches_monte_carlo_with_pade_delays() {
+    use vbi::traffic::{Direction, Traffic, TrafficVehicle};
+    let bridge = Bridge::build(&paper::example1_spec(Some(1e9))).unwrap();
+    let truck = |name: &str, start: f64| TrafficVehicle {
+        name: name.into(),
+        vehicle: vehicle("truck-5dof", &[]),
+        motion: Motion::constant(start, 10.0),
+        lane: 1,
+        direction: Direction::Forward,
+        longitudinal: vbi::model::LongitudinalForces::default(),
+    };
+    let mut m = Model::with_traffic(bridge, Traffic { vehicles: vec![truck("leader", 0.0), truck("follower", -12.0)] }, vec![7.5, 15.0])
+        .unwrap();
+    m.solver.time_step = 0.005;
+    compare_with("convoy, one lane, spatial, Padé 3", &m, &road(InputModel::Spatial, 22), 3, 0.05);
 }
 
 /// Per-time-point ensemble mean and variance of the contact forces and deflections of

@@ -35,6 +35,7 @@ mod road_spectrum;
 mod simulation;
 mod solver_invariants;
 mod solver_references;
+mod traffic;
 mod unilateral_contact;
 mod vehicle_matrices;
 mod vehicle_parameters;

@@ -122,13 +122,43 @@ pub struct RoadFilter {
     pub pade_order: usize,
     kind: FilterKind,
     rule: StepRule,
+    /// Several vehicles: the filters of the input groups (docs/traffic.md §3), whose
+    /// states are stacked block-diagonally; empty for one vehicle.
+    blocks: Vec<FilterBlock>,
 }
+
+/// One input group's filter within a [`RoadFilter`] of several vehicles.
+#[derive(Debug, Clone)]
+struct FilterBlock {
+    /// The group's filter, on its own schedule.
+    filter: RoadFilter,
+    /// The group's schedule (one vehicle, or a lane leader with its followers at fixed
+    /// distances behind), in its travel coordinate.
+    schedule: WheelSchedule,
+    /// Index of its first state in the stacked state.
+    offset: usize,
+}
+
+/// Per block of a several-vehicle filter: the last step length and its Φ and Q, reused
+/// while the step length repeats (as the one-vehicle propagation does).
+#[derive(Debug, Default)]
+pub(super) struct BlockCache {
+    entries: Vec<(f64, Vec<f64>, Vec<f64>)>,
+}
+
+/// Largest distance (m) over which a Padé delay stands in for the road between two
+/// vehicles of one lane in the covariance propagation; beyond it the propagation is
+/// refused (docs/traffic.md §3 gives the measured error).
+pub const MAX_LANE_DELAY: f64 = 25.0;
 
 impl RoadFilter {
     /// The filter of `road` on `schedule`, with trailing wheels through Padé order
     /// `pade_order` (spatial model only; the time-domain models need 1).
     pub fn new(road: &RandomRoad, schedule: &WheelSchedule, pade_order: usize) -> Result<Self, VbiError> {
         road.validate()?;
+        if !schedule.vehicles.is_empty() && road.model != InputModel::Smooth {
+            return Self::of_traffic(road, schedule, pade_order);
+        }
         let wheels = schedule.wheel_count();
         if road.model != InputModel::Spatial && pade_order != 1 {
             return Err(VbiError::Road(format!(
@@ -165,6 +195,7 @@ impl RoadFilter {
                 pade_order,
                 kind: FilterKind::Smooth,
                 rule,
+                blocks: Vec::new(),
             });
         }
         if road.model == InputModel::Spatial {
@@ -242,7 +273,109 @@ impl RoadFilter {
             }
             (InitialState::Zero, _) => vec![0.0; d * d],
         };
-        Ok(Self { dimension: d, output, stationary_covariance: stationary, initial_covariance, pade_order, kind, rule })
+        Ok(Self {
+            dimension: d,
+            output,
+            stationary_covariance: stationary,
+            initial_covariance,
+            pade_order,
+            kind,
+            rule,
+            blocks: Vec::new(),
+        })
+    }
+
+    /// The filter of several vehicles: one block per input group
+    /// ([`crate::road::traffic_inputs`]), stacked. A lane's followers are Padé delays
+    /// behind its leader's front wheel, which needs them to keep their distance (the
+    /// same speed law) and that distance to be at most [`MAX_LANE_DELAY`].
+    fn of_traffic(road: &RandomRoad, schedule: &WheelSchedule, pade_order: usize) -> Result<Self, VbiError> {
+        let wheels = schedule.wheel_count();
+        let mut blocks = Vec::new();
+        let mut offset = 0;
+        let mut groups_output = Vec::new();
+        for group in crate::road::traffic_inputs::input_groups(road, schedule) {
+            let single = fixed_distance_schedule(&group.schedule)?;
+            let filter = RoadFilter::new(&group.road, &single, pade_order)?;
+            groups_output.push((group.wheels, offset, filter.dimension));
+            let dimension = filter.dimension;
+            blocks.push(FilterBlock { filter, schedule: single, offset });
+            offset += dimension;
+        }
+        let d = offset;
+        let mut output = vec![0.0; wheels * d];
+        let (mut stationary, mut initial) = (vec![0.0; d * d], vec![0.0; d * d]);
+        for (block, (group_wheels, base, bd)) in blocks.iter().zip(&groups_output) {
+            for (local, &j) in group_wheels.iter().enumerate() {
+                for m in 0..*bd {
+                    output[j * d + base + m] = block.filter.output[local * bd + m];
+                }
+            }
+            for i in 0..*bd {
+                for m in 0..*bd {
+                    stationary[(base + i) * d + base + m] = block.filter.stationary_covariance[i * bd + m];
+                    initial[(base + i) * d + base + m] = block.filter.initial_covariance[i * bd + m];
+                }
+            }
+        }
+        let first = &blocks[0].filter;
+        Ok(Self {
+            dimension: d,
+            output,
+            stationary_covariance: stationary,
+            initial_covariance: initial,
+            pade_order,
+            kind: first.kind.clone(),
+            rule: first.rule,
+            blocks,
+        })
+    }
+
+    /// True for the filter of several vehicles (stacked blocks).
+    pub(super) fn is_stacked(&self) -> bool {
+        !self.blocks.is_empty()
+    }
+
+    /// Φ and Q of step n → n + 1 of a several-vehicle filter: each block over its own
+    /// step length. Returns whether any block moved (else Φ = I and there is no noise).
+    pub(super) fn stacked_transition(
+        &self,
+        n: usize,
+        cache: &mut BlockCache,
+        phi: &mut [f64],
+        q: &mut [f64],
+    ) -> Result<bool, VbiError> {
+        let d = self.dimension;
+        phi[..d * d].fill(0.0);
+        q[..d * d].fill(0.0);
+        if cache.entries.len() != self.blocks.len() {
+            cache.entries = self.blocks.iter().map(|b| (f64::NAN, vec![0.0; b.filter.dimension.pow(2)], vec![0.0; b.filter.dimension.pow(2)])).collect();
+        }
+        let mut moved = false;
+        for (block, (cached, bphi, bq)) in self.blocks.iter().zip(cache.entries.iter_mut()) {
+            let bd = block.filter.dimension;
+            let base = block.offset;
+            let ds = block.filter.step_distance(&block.schedule, n);
+            if ds == 0.0 {
+                for i in 0..bd {
+                    phi[(base + i) * d + base + i] = 1.0;
+                }
+                continue;
+            }
+            moved = true;
+            if cached.is_nan() || (ds - *cached).abs() > 1e-10 * ds {
+                let mut work = vec![0.0; 3 * bd * bd];
+                block.filter.transition(ds, bphi, bq, &mut work)?;
+                *cached = ds;
+            }
+            for i in 0..bd {
+                for m in 0..bd {
+                    phi[(base + i) * d + base + m] = bphi[i * bd + m];
+                    q[(base + i) * d + base + m] = bq[i * bd + m];
+                }
+            }
+        }
+        Ok(moved)
     }
 
     /// Step length Δs of step n → n + 1, m (the generator's rule).
@@ -310,6 +443,42 @@ impl RoadFilter {
             }
         }
     }
+}
+
+/// A group's schedule in the one-vehicle form the filters take: a single vehicle as it
+/// is; a lane's vehicles as wheels at fixed distances behind the leader's front axle.
+/// An error if those distances change over the run (the vehicles do not share a speed
+/// law) or one exceeds [`MAX_LANE_DELAY`].
+fn fixed_distance_schedule(group: &WheelSchedule) -> Result<WheelSchedule, VbiError> {
+    if group.vehicles.is_empty() {
+        return Ok(group.clone());
+    }
+    let wheels = group.wheel_count();
+    let behind = |n: usize, j: usize| group.front_position[n] - group.wheel_position(n, j);
+    let mut offsets = Vec::with_capacity(wheels);
+    for j in 0..wheels {
+        let d0 = behind(0, j);
+        if let Some(n) = (0..group.point_count()).find(|&n| (behind(n, j) - d0).abs() > 1e-9 * d0.abs().max(1.0)) {
+            return Err(VbiError::Road(format!(
+                "covariance propagation of one lane needs its vehicles to keep their distance (the same speed law): \
+                 wheel {} is {:.3} m behind the lane's leader at t = 0 and {:.3} m at t = {:.3} s; use Monte Carlo, or \
+                 put the vehicles in different lanes",
+                j + 1,
+                d0,
+                behind(n, j),
+                group.times[n]
+            )));
+        }
+        if d0 > MAX_LANE_DELAY {
+            return Err(VbiError::Road(format!(
+                "covariance propagation of one lane stands in a Padé delay for the road between its vehicles, and \
+                 documents its error up to {MAX_LANE_DELAY} m (docs/traffic.md §3); a wheel here is {d0:.3} m behind the \
+                 lane's leader: use Monte Carlo"
+            )));
+        }
+        offsets.push(d0.max(0.0));
+    }
+    Ok(WheelSchedule { wheel_offsets: offsets, vehicles: Vec::new(), wheel_vehicle: Vec::new(), ..group.clone() })
 }
 
 /// Solve A·P + P·Aᵀ + B·Bᵀ = 0 (A stable) by its Kronecker form; row-major result.

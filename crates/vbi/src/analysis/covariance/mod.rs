@@ -218,11 +218,14 @@ pub fn propagate_covariance(
     let mut un = vec![0.0; nd];
     let mut cached_step = f64::NAN;
     let mut noisy = false;
+    let mut block_cache = filter::BlockCache::default();
 
     for (step, op) in plan.operators.iter().enumerate() {
         // Road transition over this step's Δs, reused while Δs repeats (the generator's
         // rule: to 1e-10 relative).
-        if d > 0 {
+        if d > 0 && filter.is_stacked() {
+            noisy = filter.stacked_transition(step, &mut block_cache, &mut phi_r, &mut q)?;
+        } else if d > 0 {
             let ds = filter.step_distance(&plan.schedule, step);
             if ds == 0.0 {
                 phi_r.fill(0.0);

@@ -28,6 +28,8 @@ pub fn uniform_schedule(start: f64, v0: f64, a: f64, dt: f64, steps: usize, offs
         speed,
         acceleration,
         wheel_offsets: offsets.to_vec(),
+        vehicles: Vec::new(),
+        wheel_vehicle: Vec::new(),
     }
 }
 
