@@ -258,7 +258,9 @@ fn parse_inner(
     };
     let solver = validate::motion::solver(&ctx, raw.solver, &mut warnings)?;
     let probes = validate::motion::probes(&ctx, raw.output, &bridge.spec.spans, bridge.length)?;
+    let analysis_span = raw.road.as_ref().and_then(|r| r.get_ref().analysis.as_ref().map(|a| a.span()));
     let road = validate::road::validate(&ctx, raw.road, &mut warnings)?;
+    check_lanes_for_covariance(&ctx, &traffic, &road.road, analysis_span)?;
     validate::vehicle::check_entry(&ctx, vehicle.entry, vehicle.entry_span.clone(), &road.road)?;
     validate::vehicle::check_contact(&ctx, vehicle.contact, vehicle.contact_span.clone(), &road.road)?;
     let longitudinal = vbi::model::LongitudinalForces { surface_offset: bridge.surface_offset, ..vehicle.longitudinal };
@@ -336,6 +338,34 @@ fn check_vehicle_forms(
             None => Ok(()),
         },
     }
+}
+
+/// Covariance propagation refuses several vehicles in one lane on the spatial road
+/// (docs/traffic.md §3): say so before any work, pointing at `road.analysis`.
+fn check_lanes_for_covariance(
+    ctx: &Ctx,
+    traffic: &[TrafficEntrySpec],
+    road: &RoadSettings,
+    analysis_span: Option<Range<usize>>,
+) -> Result<(), ScenarioError> {
+    let RoadSettings::Random(settings) = road else { return Ok(()) };
+    if settings.analysis != road::AnalysisMethod::Covariance || settings.road.model != vbi::road::inputs::InputModel::Spatial {
+        return Ok(());
+    }
+    let Some(lane) = traffic.iter().map(|v| v.lane).find(|&l| traffic.iter().filter(|v| v.lane == l).count() > 1) else {
+        return Ok(());
+    };
+    Err(ctx.conflict(
+        "road.analysis",
+        analysis_span,
+        format!(
+            "`road.analysis` = \"covariance\" cannot follow several vehicles in one lane (lane {lane}) on the spatial \
+             road: the road between them would be a Padé delay, whose measured error is 8.7 % to 44 % of the std \
+             (docs/traffic.md §3)"
+        ),
+        "several vehicles in one lane",
+        "use `analysis = \"monte-carlo\"` (exact for a convoy), or put the vehicles in different lanes".into(),
+    ))
 }
 
 /// Most values on one sweep axis.

@@ -178,12 +178,13 @@ fn two_vehicles_in_two_lanes_match_monte_carlo() {
     compare("two lanes, nonstationary", &m, &road(InputModel::Nonstationary, 21));
 }
 
-/// Two trucks in one lane, 12 m apart at 10 m/s, spatial inputs: the follower's wheels
-/// are Padé delays of order 3 behind the leader's front wheel (12 to 16.2 m). Measured
-/// against 20 000 samples; the tolerance is the documented error of the stand-in
-/// (docs/traffic.md §3), which is why delays above `MAX_LANE_DELAY` are refused.
+/// Two trucks in one lane on the spatial road (docs/traffic.md §3). The covariance
+/// propagation refuses them, because a Padé delay cannot stand in for the road between
+/// vehicles: measured here (with `lane_delays` forced on) against 4 000 samples
+/// (relative SE of a std 1.1 %), order 3, follower 5.5 m behind, the std at mid-span is
+/// off by more than 5 % (8.7 % measured when written). The refusal is the default.
 #[test]
-fn a_convoy_in_one_lane_matches_monte_carlo_with_pade_delays() {
+fn a_convoy_in_one_lane_is_refused_because_pade_delays_between_vehicles_are_off() {
     use vbi::traffic::{Direction, Traffic, TrafficVehicle};
     let bridge = Bridge::build(&paper::example1_spec(Some(1e9))).unwrap();
     let truck = |name: &str, start: f64| TrafficVehicle {
@@ -194,10 +195,21 @@ fn a_convoy_in_one_lane_matches_monte_carlo_with_pade_delays() {
         direction: Direction::Forward,
         longitudinal: vbi::model::LongitudinalForces::default(),
     };
-    let mut m = Model::with_traffic(bridge, Traffic { vehicles: vec![truck("leader", 0.0), truck("follower", -12.0)] }, vec![7.5, 15.0])
+    let mut m = Model::with_traffic(bridge, Traffic { vehicles: vec![truck("leader", 0.0), truck("follower", -5.5)] }, vec![7.5, 15.0])
         .unwrap();
     m.solver.time_step = 0.005;
-    compare_with("convoy, one lane, spatial, Padé 3", &m, &road(InputModel::Spatial, 22), 3, 0.05);
+    let plan = StepPlan::new(&m).unwrap();
+    let references = probe_references(&m);
+    let r = road(InputModel::Spatial, 22);
+    let refused = propagate_covariance(&m, &plan, &references, &r, &CovarianceSettings { pade_order: 3, ..CovarianceSettings::default() });
+    let message = refused.expect_err("one lane with two vehicles must be refused").to_string();
+    assert!(message.contains("one lane") && message.contains("Monte Carlo"), "{message}");
+    let mc = run_monte_carlo(&m, &plan, &references, &r, 4000, &|_| {}).unwrap();
+    let settings = CovarianceSettings { pade_order: 3, lane_delays: true, ..CovarianceSettings::default() };
+    let cov = propagate_covariance(&m, &plan, &references, &r, &settings).unwrap();
+    let (max, rms, _) = relative_error(&mc.envelope_std[1], &cov.std_deflection[1]);
+    println!("one lane, follower 5.5 m behind, Padé 3: std max error {:.2} %, rms {:.2} %", 100.0 * max, 100.0 * rms);
+    assert!(max > 0.05, "the Padé stand-in is better than documented ({:.2} %): revisit the refusal", 100.0 * max);
 }
 
 /// Per-time-point ensemble mean and variance of the contact forces and deflections of

@@ -146,18 +146,25 @@ pub(super) struct BlockCache {
     entries: Vec<(f64, Vec<f64>, Vec<f64>)>,
 }
 
-/// Largest distance (m) over which a Padé delay stands in for the road between two
-/// vehicles of one lane in the covariance propagation; beyond it the propagation is
-/// refused (docs/traffic.md §3 gives the measured error).
-pub const MAX_LANE_DELAY: f64 = 25.0;
 
 impl RoadFilter {
     /// The filter of `road` on `schedule`, with trailing wheels through Padé order
     /// `pade_order` (spatial model only; the time-domain models need 1).
     pub fn new(road: &RandomRoad, schedule: &WheelSchedule, pade_order: usize) -> Result<Self, VbiError> {
+        Self::with_lane_delays(road, schedule, pade_order, false)
+    }
+
+    /// [`Self::new`], with `lane_delays` letting Padé delays stand in for the road
+    /// between vehicles of one lane (see [`super::CovarianceSettings::lane_delays`]).
+    pub fn with_lane_delays(
+        road: &RandomRoad,
+        schedule: &WheelSchedule,
+        pade_order: usize,
+        lane_delays: bool,
+    ) -> Result<Self, VbiError> {
         road.validate()?;
         if !schedule.vehicles.is_empty() && road.model != InputModel::Smooth {
-            return Self::of_traffic(road, schedule, pade_order);
+            return Self::of_traffic(road, schedule, pade_order, lane_delays);
         }
         let wheels = schedule.wheel_count();
         if road.model != InputModel::Spatial && pade_order != 1 {
@@ -286,15 +293,29 @@ impl RoadFilter {
     }
 
     /// The filter of several vehicles: one block per input group
-    /// ([`crate::road::traffic_inputs`]), stacked. A lane's followers are Padé delays
-    /// behind its leader's front wheel, which needs them to keep their distance (the
-    /// same speed law) and that distance to be at most [`MAX_LANE_DELAY`].
-    fn of_traffic(road: &RandomRoad, schedule: &WheelSchedule, pade_order: usize) -> Result<Self, VbiError> {
+    /// ([`crate::road::traffic_inputs`]), stacked. Several vehicles in one lane
+    /// (spatial input) are refused unless `lane_delays`: then the followers are Padé
+    /// delays behind the leader's front wheel, which needs them to keep their distance.
+    fn of_traffic(
+        road: &RandomRoad,
+        schedule: &WheelSchedule,
+        pade_order: usize,
+        lane_delays: bool,
+    ) -> Result<Self, VbiError> {
         let wheels = schedule.wheel_count();
         let mut blocks = Vec::new();
         let mut offset = 0;
         let mut groups_output = Vec::new();
         for group in crate::road::traffic_inputs::input_groups(road, schedule) {
+            if !group.schedule.vehicles.is_empty() && !lane_delays {
+                return Err(VbiError::Road(format!(
+                    "covariance propagation cannot follow several vehicles in one lane (lane {}) on the spatial road: \
+                     the road between them would be a Padé delay, whose error, measured against Monte Carlo, is 8.7 % \
+                     to 44 % of the std for followers 5.5 to 12 m behind (docs/traffic.md §3); use Monte Carlo, or put \
+                     the vehicles in different lanes",
+                    group.key
+                )));
+            }
             let single = fixed_distance_schedule(&group.schedule)?;
             let filter = RoadFilter::new(&group.road, &single, pade_order)?;
             groups_output.push((group.wheels, offset, filter.dimension));
@@ -448,7 +469,7 @@ impl RoadFilter {
 /// A group's schedule in the one-vehicle form the filters take: a single vehicle as it
 /// is; a lane's vehicles as wheels at fixed distances behind the leader's front axle.
 /// An error if those distances change over the run (the vehicles do not share a speed
-/// law) or one exceeds [`MAX_LANE_DELAY`].
+/// law).
 fn fixed_distance_schedule(group: &WheelSchedule) -> Result<WheelSchedule, VbiError> {
     if group.vehicles.is_empty() {
         return Ok(group.clone());
@@ -467,13 +488,6 @@ fn fixed_distance_schedule(group: &WheelSchedule) -> Result<WheelSchedule, VbiEr
                 d0,
                 behind(n, j),
                 group.times[n]
-            )));
-        }
-        if d0 > MAX_LANE_DELAY {
-            return Err(VbiError::Road(format!(
-                "covariance propagation of one lane stands in a Padé delay for the road between its vehicles, and \
-                 documents its error up to {MAX_LANE_DELAY} m (docs/traffic.md §3); a wheel here is {d0:.3} m behind the \
-                 lane's leader: use Monte Carlo"
             )));
         }
         offsets.push(d0.max(0.0));

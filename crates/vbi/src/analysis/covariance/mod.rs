@@ -89,6 +89,11 @@ pub struct CovarianceSettings {
     /// leaves [`CovarianceResult::impact_factor_distribution`] and its moment twin
     /// empty, for callers that need only the moments).
     pub distribution_of_maximum: bool,
+    /// Let a Padé delay of `pade_order` stand in for the road between vehicles of one
+    /// lane under the `spatial` model (default false: refused, because its measured
+    /// error is 8.7 % to 44 % of the std for followers 5.5 to 12 m behind; see
+    /// docs/traffic.md §3). For measuring that error only.
+    pub lane_delays: bool,
 }
 
 impl Default for CovarianceSettings {
@@ -98,6 +103,7 @@ impl Default for CovarianceSettings {
             pade_order: 1,
             maximum_method: MaximumMethod::default(),
             distribution_of_maximum: true,
+            lane_delays: false,
         }
     }
 }
@@ -183,7 +189,7 @@ pub fn propagate_covariance(
     let nd = plan.dofs();
     let nw = plan.wheels();
     let points = plan.schedule.point_count();
-    let filter = RoadFilter::new(road, &plan.schedule, settings.pade_order)?;
+    let filter = RoadFilter::with_lane_delays(road, &plan.schedule, settings.pade_order, settings.lane_delays)?;
     let d = filter.dimension;
     let layout = Layout { nd, d, dp: if damped && d > 0 { d } else { 0 } };
     let n = layout.size();
