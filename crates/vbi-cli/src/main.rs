@@ -61,9 +61,12 @@ enum Command {
     },
     /// Merge the parts of a split Monte Carlo study (`vbi run --sample-range`) into
     /// exactly what one run writes: summary.json, history.csv, samples.csv,
-    /// envelope.csv and manifest.json, byte-identical to `vbi run --samples N --out`.
+    /// envelope.csv and manifest.json, byte-identical to `vbi run --samples N --out`;
+    /// or the parts of a split sweep (`vbi sweep --cells`) into sweep.csv, sweep.md and
+    /// manifest.json, byte-identical to `vbi sweep --out`.
     Merge {
-        /// The part directories, in any order; together they must cover 0..N once.
+        /// The part directories, in any order, all of one kind; together they must
+        /// cover the samples 0..N (or the cells of the grid) once.
         #[arg(required = true, num_args = 1..)]
         parts: Vec<PathBuf>,
         /// Output directory.
@@ -99,6 +102,11 @@ enum Command {
         scenario: String,
         #[command(flatten)]
         study: StudyArgs,
+        /// Run only cells A..B (half-open: A to B−1, counted from 0 in the grid's order,
+        /// the first [sweep] axis varying slowest) and write them to --out as a part for
+        /// `vbi merge`. 0 ≤ A < B ≤ the number of cells.
+        #[arg(long, value_name = "A..B", value_parser = parse_cell_range)]
+        cells: Option<std::ops::Range<usize>>,
     },
     /// Throughput of the Monte Carlo engine on Example 1 (truck, 3 modes).
     Bench {
@@ -153,6 +161,24 @@ fn parse_sample_range(text: &str) -> Result<std::ops::Range<usize>, String> {
     Ok(a..b)
 }
 
+/// "A..B" → A..B, a range of sweep cells (half-open, A < B; the cell count is checked
+/// once the scenario is read).
+fn parse_cell_range(text: &str) -> Result<std::ops::Range<usize>, String> {
+    let allowed = "a cell range is A..B, two integers with A < B: cells A to B−1 of the grid, counted from 0 \
+                   (for example 0..4)";
+    let Some((a, b)) = text.split_once("..") else { return Err(format!("`{text}` is not A..B; {allowed}")) };
+    let (Ok(a), Ok(b)) = (a.trim().parse::<usize>(), b.trim().parse::<usize>()) else {
+        return Err(format!("`{text}` is not two whole numbers A..B; {allowed}"));
+    };
+    if a == b {
+        return Err(format!("`{text}` is empty (it holds no cell); {allowed}"));
+    }
+    if a > b {
+        return Err(format!("`{text}` is reversed (A > B); {allowed}"));
+    }
+    Ok(a..b)
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -177,8 +203,15 @@ fn main() -> ExitCode {
         Command::Modes { scenario, json, shapes } => commands::info::modes(&scenario, json, shapes.as_deref()),
         Command::Check { scenario } => commands::info::check(&scenario),
         Command::Road(args) => commands::road::road(&args),
-        Command::Sweep { scenario, study: StudyArgs { out, samples, seed, quiet } } => {
-            commands::sweep::sweep(&scenario, out.as_deref(), samples, seed, quiet)
+        Command::Sweep { scenario, study: StudyArgs { out, samples, seed, quiet }, cells } => {
+            commands::sweep::sweep(&commands::sweep::SweepRequest {
+                scenario: &scenario,
+                out: out.as_deref(),
+                samples,
+                seed,
+                quiet,
+                cells,
+            })
         }
         Command::Bench { samples, repeat, time_step, scaling } => {
             commands::bench::bench(samples, repeat, time_step, scaling)

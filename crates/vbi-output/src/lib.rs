@@ -6,6 +6,7 @@
 //! - [`sweep`]: sweep.csv and sweep.md, one row per cell.
 //! - [`part`]: the files of one part of a split Monte Carlo study, and reading them
 //!   back for the merge.
+//! - [`sweep_part`]: the files of one part of a split sweep (a range of its cells).
 //! - [`transaction`]: an output directory whose files are published as one
 //!   transaction, with manifest.json vouching for each by SHA-256.
 //!
@@ -17,6 +18,7 @@ pub mod road;
 mod road_facts;
 pub mod summary;
 pub mod sweep;
+pub mod sweep_part;
 pub mod transaction;
 
 pub use summary::RoadFacts;

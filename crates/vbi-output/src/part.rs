@@ -5,7 +5,9 @@
 //! - `part.json`: what study it belongs to — `format` ("vbi-part"), `format_version`
 //!   (1), `vbi_version`, `samples` (N), `sample_range` ([A, B], half-open), `block`
 //!   (the engine's reduction block, 64), `seed`, `scenario_sha256` (of the effective
-//!   scenario text), `probes`, `points` (time points of the run);
+//!   scenario text), `scenario_name` (the name the study ran under: a scenario without
+//!   `name` is named after its file, which the merge does not have), `probes`, `points`
+//!   (time points of the run);
 //! - `part_samples.csv`: every sample of the range with its exact values (Rust's
 //!   shortest round-trip decimal form of each f64, so the merge recovers the same bits);
 //! - `part_envelope.bin`: the envelope's per-block partials, little-endian: for every
@@ -35,6 +37,7 @@ pub fn part_meta(
     part: &MonteCarloPart,
     seed: Option<u64>,
     scenario_sha256: &str,
+    scenario_name: &str,
     probes: usize,
     points: usize,
 ) -> Value {
@@ -47,6 +50,7 @@ pub fn part_meta(
         "block": BLOCK,
         "seed": seed,
         "scenario_sha256": scenario_sha256,
+        "scenario_name": scenario_name,
         "probes": probes,
         "points": points,
     })

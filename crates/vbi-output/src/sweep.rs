@@ -36,6 +36,10 @@ pub const COVARIANCE_PROBE_COLUMNS: [&str; 8] = [
 pub struct SweepTable {
     csv: String,
     markdown: String,
+    /// Bytes of sweep.csv's header (its first line).
+    csv_header: usize,
+    /// Bytes of sweep.md's heading, note and table header (everything before the rows).
+    markdown_header: usize,
 }
 
 impl SweepTable {
@@ -59,7 +63,7 @@ impl SweepTable {
             probes.iter().map(|x| format!("I at x = {x:.2} m")).collect::<Vec<_>>().join(" | "),
             "---|".repeat(axes.len() + probes.len() + 2)
         );
-        Self { csv, markdown }
+        Self::with_header(csv, markdown)
     }
 
     /// Add the row of one cell: its axis values as written, and its Monte Carlo result.
@@ -120,7 +124,7 @@ impl SweepTable {
             probes.iter().map(|x| format!("characteristic I at x = {x:.2} m")).collect::<Vec<_>>().join(" | "),
             "---|".repeat(axes.len() + probes.len() + 2)
         );
-        Self { csv, markdown }
+        Self::with_header(csv, markdown)
     }
 
     /// Add the row of one covariance cell: its axis values, its result, the probes'
@@ -160,6 +164,34 @@ impl SweepTable {
         self.markdown.push_str(&format!("| {} |\n", md_row.join(" | ")));
     }
 
+    fn with_header(csv: String, markdown: String) -> Self {
+        Self { csv_header: csv.len(), markdown_header: markdown.len(), csv, markdown }
+    }
+
+    /// sweep.csv's rows so far, without its header: one line per cell.
+    pub fn csv_rows(&self) -> &str {
+        &self.csv[self.csv_header..]
+    }
+
+    /// sweep.md's table rows so far, without its heading and table header: one line per
+    /// cell.
+    pub fn markdown_rows(&self) -> &str {
+        &self.markdown[self.markdown_header..]
+    }
+
+    /// Append the rows of `cells` cells from the tables of a sweep part (its CSV and
+    /// markdown text, each with its header, as [`Self::csv`] and [`Self::markdown`] gave
+    /// them). Both must start with this table's header (the same scenario, axes and
+    /// probes) and hold exactly `cells` rows; the error says which table differs and how.
+    /// Nothing is appended on error.
+    pub fn append_part(&mut self, csv: &str, markdown: &str, cells: usize) -> Result<(), String> {
+        let csv_rows = rows_after_header(csv, &self.csv[..self.csv_header], "CSV", cells)?;
+        let markdown_rows = rows_after_header(markdown, &self.markdown[..self.markdown_header], "markdown", cells)?;
+        self.csv.push_str(csv_rows);
+        self.markdown.push_str(markdown_rows);
+        Ok(())
+    }
+
     /// sweep.csv so far.
     pub fn csv(&self) -> &str {
         &self.csv
@@ -168,5 +200,39 @@ impl SweepTable {
     /// sweep.md so far.
     pub fn markdown(&self) -> &str {
         &self.markdown
+    }
+}
+
+/// The rows of `text` after `header`, checked to be `cells` lines.
+fn rows_after_header<'a>(text: &'a str, header: &str, what: &str, cells: usize) -> Result<&'a str, String> {
+    let rows = text
+        .strip_prefix(header)
+        .ok_or_else(|| format!("the {what} table does not have the header of this scenario's sweep"))?;
+    let lines = rows.split_inclusive('\n').count();
+    if lines != cells || !(rows.is_empty() || rows.ends_with('\n')) {
+        return Err(format!("the {what} table holds {lines} row(s), expected {cells}"));
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A part's table, appended to an empty table of the same sweep, gives the part's
+    /// rows; another header or another row count is refused.
+    #[test]
+    fn part_rows_append_exactly() {
+        let mut part = SweepTable::covariance("s", &["motion.initial_speed"], &[12.5], 1.645);
+        part.csv.push_str("1,2\n3,4\n");
+        part.markdown.push_str("| a |\n| b |\n");
+        let mut whole = SweepTable::covariance("s", &["motion.initial_speed"], &[12.5], 1.645);
+        assert!(whole.append_part(part.csv(), part.markdown(), 3).unwrap_err().contains("2 row(s), expected 3"));
+        let other = SweepTable::covariance("t", &["motion.initial_speed"], &[12.5], 1.645);
+        assert!(whole.append_part(part.csv(), other.markdown(), 2).unwrap_err().contains("markdown"));
+        whole.append_part(part.csv(), part.markdown(), 2).unwrap();
+        assert_eq!(whole.csv(), part.csv());
+        assert_eq!(whole.markdown(), part.markdown());
+        assert_eq!(whole.csv_rows(), "1,2\n3,4\n");
     }
 }

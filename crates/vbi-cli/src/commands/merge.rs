@@ -1,11 +1,14 @@
 //! `vbi merge PART_DIR... --out DIR`: the parts of a split Monte Carlo study into what one
-//! run writes.
+//! run writes, or the parts of a split sweep into what one sweep writes.
 //!
 //! Order: every part is read and checked (complete and untampered against its manifest,
-//! the same study, covering 0..N once) before anything is written (exit 2 naming the
-//! part and the range at fault); then the scenario is rebuilt from the text the parts
-//! recorded, the parts are reduced in block order exactly as one run reduces its blocks,
-//! and the outputs are written by the same code as `vbi run` (byte-identical).
+//! all of one kind, the same study, covering 0..N or the grid's cells once) before
+//! anything is written (exit 2 naming the part and the range at fault); then the
+//! scenario is rebuilt from the text the parts recorded. A Monte Carlo study's parts are
+//! reduced in block order exactly as one run reduces its blocks, and the outputs are
+//! written by the same code as `vbi run`; a sweep's parts hold their cells' finished
+//! rows, which are concatenated in cell order under the table's header and written by the
+//! same code as `vbi sweep` (byte-identical in both cases).
 
 use std::path::{Path, PathBuf};
 
@@ -13,10 +16,13 @@ use serde_json::Value;
 use vbi::analysis::monte_carlo::MonteCarloPart;
 use vbi_output::OutputDir;
 use vbi_output::part::{self, PART_ENVELOPE, PART_META, PART_SAMPLES};
+use vbi_output::sweep_part::{
+    SWEEP_PART_CSV, SWEEP_PART_FORMAT, SWEEP_PART_FORMAT_VERSION, SWEEP_PART_MD, SWEEP_PART_META,
+};
 use vbi_output::transaction::{sha256_file, sha256_hex};
 use vbi_scenario::fsread::read_bounded;
 
-use crate::console::say;
+use crate::console::{say, say_raw};
 use crate::error::CliError;
 use crate::load::{Source, load_source, overrides};
 
@@ -29,9 +35,106 @@ const META_LIMIT: u64 = 16 << 20;
 const LINE_BYTES_PER_PROBE: u64 = 3 * 26;
 const LINE_BYTES_FIXED: u64 = 128;
 
+/// Bytes per cell allowed in a sweep part's CSV or markdown table: a row's axis values
+/// and, per probe, up to 8 numbers of at most 14 characters with their separators.
+const SWEEP_ROW_BYTES_FIXED: u64 = 4096;
+const SWEEP_ROW_BYTES_PER_PROBE: u64 = 8 * 24;
+/// Bytes allowed for a sweep part table's header.
+const SWEEP_HEADER_BYTES: u64 = 64 << 10;
+
+/// What a part directory holds: a range of a Monte Carlo study's samples (`vbi run
+/// --sample-range`) or a range of a sweep's cells (`vbi sweep --cells`). Told from the
+/// descriptor its manifest lists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PartKind {
+    MonteCarlo,
+    Sweep,
+}
+
+impl PartKind {
+    /// The descriptor file (part.json, sweep_part.json).
+    fn meta_file(self) -> &'static str {
+        match self {
+            Self::MonteCarlo => PART_META,
+            Self::Sweep => SWEEP_PART_META,
+        }
+    }
+
+    /// The descriptor's `format` and `format_version`.
+    fn format(self) -> (&'static str, u64) {
+        match self {
+            Self::MonteCarlo => (part::PART_FORMAT, part::PART_FORMAT_VERSION),
+            Self::Sweep => (SWEEP_PART_FORMAT, SWEEP_PART_FORMAT_VERSION),
+        }
+    }
+
+    /// The descriptor's range and total keys, and what they count.
+    fn range_key(self) -> &'static str {
+        match self {
+            Self::MonteCarlo => "sample_range",
+            Self::Sweep => "cell_range",
+        }
+    }
+
+    fn total_key(self) -> &'static str {
+        match self {
+            Self::MonteCarlo => "samples",
+            Self::Sweep => "cells",
+        }
+    }
+
+    /// What the range counts ("samples", "cells").
+    fn unit(self) -> &'static str {
+        self.total_key()
+    }
+
+    /// The command line's override that names the part's range in its manifest.
+    fn range_override(self) -> &'static str {
+        match self {
+            Self::MonteCarlo => "sample_range",
+            Self::Sweep => "cells",
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::MonteCarlo => "a part of a split Monte Carlo study (`vbi run --sample-range`)",
+            Self::Sweep => "a part of a split sweep (`vbi sweep --cells`)",
+        }
+    }
+
+    /// The descriptor's keys that must agree between the parts of one study, and what
+    /// each means.
+    fn study_keys(self) -> &'static [(&'static str, &'static str)] {
+        match self {
+            Self::MonteCarlo => &[
+                ("seed", "seed"),
+                ("samples", "number of samples N"),
+                ("vbi_version", "vbi version"),
+                ("block", "reduction block"),
+                ("probes", "probes"),
+                ("points", "time points"),
+                ("scenario_name", "scenario name"),
+                ("scenario_sha256", "scenario text (SHA-256 of the effective scenario)"),
+            ],
+            Self::Sweep => &[
+                ("seed", "seed"),
+                ("cells", "number of cells"),
+                ("vbi_version", "vbi version"),
+                ("analysis", "analysis"),
+                ("axes", "sweep axes"),
+                ("probes", "probes"),
+                ("scenario_name", "scenario name"),
+                ("scenario_sha256", "scenario text (SHA-256 of the effective scenario)"),
+            ],
+        }
+    }
+}
+
 /// One part as read from its directory, checked against its manifest.
 struct PartDir {
     dir: PathBuf,
+    kind: PartKind,
     manifest: Value,
     meta: Value,
     range: std::ops::Range<usize>,
@@ -61,12 +164,24 @@ fn read_part_dir(dir: &Path) -> Result<PartDir, CliError> {
     let manifest = read_json(&dir.join("manifest.json"), dir, "manifest.json")?;
     let files = manifest["files"].as_array().cloned().unwrap_or_default();
     let listed: Vec<&str> = files.iter().filter_map(Value::as_str).collect();
-    if !listed.contains(&PART_META) {
-        return Err(CliError::input(format!(
-            "{} is not a part of a split study (its manifest lists no {PART_META}); write parts with `vbi run --samples N --sample-range A..B --out DIR`",
-            describe(dir)
-        )));
-    }
+    let kind = match (listed.contains(&PART_META), listed.contains(&SWEEP_PART_META)) {
+        (true, false) => PartKind::MonteCarlo,
+        (false, true) => PartKind::Sweep,
+        (true, true) => {
+            return Err(CliError::input(format!(
+                "{}: its manifest lists both {PART_META} and {SWEEP_PART_META}: it is not a part vbi wrote",
+                describe(dir)
+            )));
+        }
+        (false, false) => {
+            return Err(CliError::input(format!(
+                "{} is not a part of a split study or sweep (its manifest lists no {PART_META} and no \
+                 {SWEEP_PART_META}); write parts with `vbi run --samples N --sample-range A..B --out DIR` or \
+                 `vbi sweep SCENARIO --cells A..B --out DIR`",
+                describe(dir)
+            )));
+        }
+    };
     for name in &listed {
         if !vbi_output::transaction::is_plain_name(name) {
             return Err(CliError::input(format!(
@@ -90,25 +205,36 @@ fn read_part_dir(dir: &Path) -> Result<PartDir, CliError> {
             )));
         }
     }
-    let meta = read_json(&dir.join(PART_META), dir, PART_META)?;
-    if meta["format"] != part::PART_FORMAT || meta["format_version"] != part::PART_FORMAT_VERSION {
+    let meta_file = kind.meta_file();
+    let meta = read_json(&dir.join(meta_file), dir, meta_file)?;
+    let (format, version) = kind.format();
+    if meta["format"] != format || meta["format_version"] != version {
         return Err(CliError::input(format!(
-            "{}: {PART_META} is not a vbi part of format {} version {}",
-            describe(dir),
-            part::PART_FORMAT,
-            part::PART_FORMAT_VERSION
+            "{}: {meta_file} is not a vbi part of format {format} version {version}",
+            describe(dir)
         )));
     }
-    let range = match (meta["sample_range"][0].as_u64(), meta["sample_range"][1].as_u64()) {
+    let key = kind.range_key();
+    let range = match (meta[key][0].as_u64(), meta[key][1].as_u64()) {
         (Some(a), Some(b)) if a < b => a as usize..b as usize,
-        _ => return Err(CliError::input(format!("{}: {PART_META} has no valid sample_range", describe(dir)))),
+        _ => return Err(CliError::input(format!("{}: {meta_file} has no valid {key}", describe(dir)))),
     };
-    Ok(PartDir { dir: dir.to_path_buf(), manifest, meta, range })
+    Ok(PartDir { dir: dir.to_path_buf(), kind, manifest, meta, range })
 }
 
-/// Every part belongs to the same study as the first, and to this vbi.
+/// Every part is of the first part's kind, belongs to the same study as the first, and
+/// to this vbi.
 fn check_same_study(parts: &[PartDir]) -> Result<(), CliError> {
     let first = &parts[0];
+    if let Some(p) = parts.iter().find(|p| p.kind != first.kind) {
+        return Err(CliError::input(format!(
+            "{} is {} and {} is {}: merge the parts of one study at a time",
+            describe(&first.dir),
+            first.kind.name(),
+            describe(&p.dir),
+            p.kind.name()
+        )));
+    }
     if first.meta["vbi_version"] != env!("CARGO_PKG_VERSION") {
         return Err(CliError::input(format!(
             "{} was written by vbi {}, and this is vbi {}: merge with the version that wrote the parts",
@@ -118,15 +244,7 @@ fn check_same_study(parts: &[PartDir]) -> Result<(), CliError> {
         )));
     }
     for p in &parts[1..] {
-        for (key, what) in [
-            ("seed", "seed"),
-            ("samples", "number of samples N"),
-            ("vbi_version", "vbi version"),
-            ("block", "reduction block"),
-            ("probes", "probes"),
-            ("points", "time points"),
-            ("scenario_sha256", "scenario text (SHA-256 of the effective scenario)"),
-        ] {
+        for &(key, what) in first.kind.study_keys() {
             if p.meta[key] != first.meta[key] {
                 return Err(CliError::input(format!(
                     "{} and {} are parts of different studies: their {what} differ ({} against {})",
@@ -141,15 +259,18 @@ fn check_same_study(parts: &[PartDir]) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The parts cover 0..N once: name the missing range, or the two parts that overlap.
-fn check_coverage(parts: &mut [PartDir], samples: usize) -> Result<(), CliError> {
+/// The parts cover 0..`total` once (`total` samples or cells): name the missing range,
+/// or the two parts that overlap.
+fn check_coverage(parts: &mut [PartDir], total: usize) -> Result<(), CliError> {
+    let samples = total;
+    let unit = parts[0].kind.unit();
     parts.sort_by_key(|p| p.range.start);
     let mut next = 0;
     let mut previous: Option<&PartDir> = None;
     for p in parts.iter() {
         if p.range.start > next {
             return Err(CliError::input(format!(
-                "samples {next}..{} of the {samples} are in no part{}",
+                "{unit} {next}..{} of the {samples} are in no part{}",
                 p.range.start,
                 previous
                     .map(|q| format!(" (between {} and {})", describe(&q.dir), describe(&p.dir)))
@@ -159,7 +280,7 @@ fn check_coverage(parts: &mut [PartDir], samples: usize) -> Result<(), CliError>
         if p.range.start < next {
             let q = previous.expect("a part before");
             return Err(CliError::input(format!(
-                "{} ({}..{}) and {} ({}..{}) overlap on samples {}..{}: every sample must be in one part",
+                "{} ({}..{}) and {} ({}..{}) overlap on {unit} {}..{}: every one must be in one part",
                 describe(&q.dir),
                 q.range.start,
                 q.range.end,
@@ -175,7 +296,7 @@ fn check_coverage(parts: &mut [PartDir], samples: usize) -> Result<(), CliError>
     }
     if next != samples {
         return Err(CliError::input(format!(
-            "samples {next}..{samples} of the {samples} are in no part (after {})",
+            "{unit} {next}..{samples} of the {samples} are in no part (after {})",
             previous.map(|q| describe(&q.dir)).unwrap_or_default()
         )));
     }
@@ -187,24 +308,35 @@ pub fn merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<(), CliError> 
     crate::commands::notes::check_out_dir(out)?;
     let mut parts = dirs.iter().map(|d| read_part_dir(d)).collect::<Result<Vec<_>, _>>()?;
     check_same_study(&parts)?;
-    let samples = parts[0].meta["samples"].as_u64().unwrap_or(0) as usize;
-    check_coverage(&mut parts, samples)?;
+    let total_key = parts[0].kind.total_key();
+    let total = parts[0].meta[total_key].as_u64().unwrap_or(0) as usize;
+    check_coverage(&mut parts, total)?;
+    match parts[0].kind {
+        PartKind::MonteCarlo => merge_monte_carlo(&parts, total, out, quiet),
+        PartKind::Sweep => merge_sweep(&parts, total, out),
+    }
+}
 
-    // The study as its parts ran it: the scenario text and the command line's overrides
-    // (less the sample range), which the single run records the same way.
-    let first = &parts[0];
+/// The scenario the parts ran, from the first part's manifest: its text, the command
+/// line's overrides less the part's range (as the whole run records them), the
+/// overrides as scenario keys, and the effective text, checked against the SHA-256 the
+/// part's descriptor names.
+fn parts_scenario(
+    first: &PartDir,
+) -> Result<(Source, serde_json::Map<String, Value>, Vec<(String, toml::Value)>, String), CliError> {
     let text = first.manifest["scenario"]
         .as_str()
         .ok_or_else(|| CliError::input(format!("{}: its manifest has no scenario text", describe(&first.dir))))?
         .to_string();
     let mut given = first.manifest["overrides"].as_object().cloned().unwrap_or_default();
-    given.remove("sample_range");
+    given.remove(first.kind.range_override());
     let ov = overrides(given.get("samples").and_then(Value::as_u64), given.get("seed").and_then(Value::as_u64));
     let effective = vbi_scenario::effective_text(&text, &ov);
     if Some(sha256_hex(&effective).as_str()) != first.meta["scenario_sha256"].as_str() {
         return Err(CliError::input(format!(
-            "{}: the scenario its manifest records does not give the scenario its {PART_META} names (SHA-256)",
-            describe(&first.dir)
+            "{}: the scenario its manifest records does not give the scenario its {} names (SHA-256)",
+            describe(&first.dir),
+            first.kind.meta_file()
         )));
     }
     let source = Source {
@@ -212,7 +344,19 @@ pub fn merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<(), CliError> 
         text,
         base_dir: first.dir.clone(),
     };
-    let loaded = load_source(source, &ov)?;
+    Ok((source, given, ov, effective))
+}
+
+/// The parts of a Monte Carlo study of `samples` samples (checked, in sample order).
+fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool) -> Result<(), CliError> {
+    let (source, given, ov, effective) = parts_scenario(&parts[0])?;
+    let mut loaded = load_source(source, &ov)?;
+    // The name the parts ran under (a scenario without `name` is named after its file,
+    // which the merge does not have; parts written before part.json recorded it keep the
+    // scenario's own).
+    if let Some(name) = parts[0].meta["scenario_name"].as_str() {
+        loaded.spec.name = name.to_string();
+    }
     if loaded.spec.samples != samples {
         return Err(CliError::input(format!(
             "the parts say N = {samples}, but their scenario runs {} samples",
@@ -222,7 +366,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<(), CliError> 
     let probes = loaded.model.probes.len();
     let points = parts[0].meta["points"].as_u64().unwrap_or(0) as usize;
     let mut read = Vec::with_capacity(parts.len());
-    for p in &parts {
+    for p in parts {
         let limit = p.range.len() as u64 * (LINE_BYTES_PER_PROBE * probes as u64 + LINE_BYTES_FIXED) + 4096;
         let csv = read_bounded(&p.dir.join(PART_SAMPLES), limit)
             .map_err(|e| CliError::input(format!("{}: {PART_SAMPLES}: {e}", describe(&p.dir))))?;
@@ -250,4 +394,69 @@ pub fn merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<(), CliError> 
     let first_sample = crate::progress::spinner_while(quiet, "running sample 0", || ready.simulation.run(0))?;
     let warnings = crate::commands::notes::warnings(&ready.spec, &ready.simulation);
     crate::commands::run::report_study(&ready, &first_sample, Some(&mc), &warnings, Some(output))
+}
+
+/// Read a sweep part's table file, bounded by the size `cells` rows of `probes` probes
+/// can have.
+fn read_sweep_table(p: &PartDir, name: &str, probes: usize) -> Result<String, CliError> {
+    let limit =
+        SWEEP_HEADER_BYTES + p.range.len() as u64 * (SWEEP_ROW_BYTES_FIXED + SWEEP_ROW_BYTES_PER_PROBE * probes as u64);
+    let bytes = read_bounded(&p.dir.join(name), limit)
+        .map_err(|e| CliError::input(format!("{}: {name}: {e}", describe(&p.dir))))?;
+    String::from_utf8(bytes).map_err(|_| CliError::input(format!("{}: {name} is not UTF-8 text", describe(&p.dir))))
+}
+
+/// The parts of a sweep of `cells` cells (checked, in cell order): the scenario is
+/// parsed again (not built: the rows are finished) for the table's header, each part's
+/// rows are checked to sit under that header, and sweep.csv and sweep.md are written
+/// as `vbi sweep` writes them.
+fn merge_sweep(parts: &[PartDir], cells: usize, out: &Path) -> Result<(), CliError> {
+    let first = &parts[0];
+    let (source, given, ov, effective) = parts_scenario(first)?;
+    let mut spec = vbi_scenario::parse_scenario_with_overrides(&source.text, &source.origin, &ov)
+        .map_err(|e| CliError::Input(miette::Report::new(e)))?;
+    // The name the parts ran under (a scenario without `name` is named after its file,
+    // which the merge does not have).
+    spec.name = first.meta["scenario_name"]
+        .as_str()
+        .ok_or_else(|| CliError::input(format!("{}: {SWEEP_PART_META} has no scenario_name", describe(&first.dir))))?
+        .to_string();
+    crate::commands::limits::check_sweep_cells(&spec.sweep)?;
+    let grid = if spec.sweep.is_empty() { 0 } else { vbi_scenario::sweep_cells(&spec.sweep).len() };
+    if grid != cells {
+        return Err(CliError::input(format!(
+            "the parts say the sweep has {cells} cells, but their scenario's [sweep] grid has {grid}"
+        )));
+    }
+    let covariance = first.meta["analysis"] == "covariance";
+    let scenario_covariance = matches!(&spec.road, vbi_scenario::RoadSettings::Random(s)
+        if s.analysis == vbi_scenario::road::AnalysisMethod::Covariance);
+    if covariance != scenario_covariance {
+        return Err(CliError::input(format!(
+            "{}: {SWEEP_PART_META} says analysis = {}, but its scenario's is not: the part was not written by `vbi sweep`",
+            describe(&first.dir),
+            first.meta["analysis"]
+        )));
+    }
+    let mut table = crate::commands::sweep::empty_table_of(&spec, &spec.probes, &spec.sweep, covariance);
+    for p in parts {
+        let csv = read_sweep_table(p, SWEEP_PART_CSV, spec.probes.len())?;
+        let markdown = read_sweep_table(p, SWEEP_PART_MD, spec.probes.len())?;
+        table.append_part(&csv, &markdown, p.range.len()).map_err(|e| {
+            CliError::input(format!(
+                "{} (cells {}..{}): {e}: it is not a part of this sweep",
+                describe(&p.dir),
+                p.range.start,
+                p.range.end
+            ))
+        })?;
+    }
+
+    // Everything is checked: only now is the output directory made.
+    let mut output = OutputDir::create(out)?;
+    output.set_provenance(Value::Object(given), Some(effective));
+    say!("merged {} parts of a {cells}-cell sweep", parts.len());
+    say_raw!("{}", table.markdown());
+    let seed = vbi_output::RoadFacts::of_spec(&spec).seed;
+    crate::commands::sweep::publish_tables(output, &table, &source.text, seed)
 }

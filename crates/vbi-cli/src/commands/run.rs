@@ -656,6 +656,7 @@ fn run_part(
         &part_result,
         loaded.facts.seed,
         &vbi_output::transaction::sha256_hex(&effective),
+        &loaded.spec.name,
         probes,
         points,
     );

@@ -1,20 +1,25 @@
-//! `vbi sweep`: a Monte Carlo run in every cell of a grid.
+//! `vbi sweep`: a Monte Carlo run (or covariance propagation) in every cell of a grid,
+//! or, with `--cells A..B`, in cells A..B−1 only, written as a part for `vbi merge`.
 
 use std::path::{Path, PathBuf};
 
-use std::ops::ControlFlow;
+use std::ops::{ControlFlow, Range};
 
 use vbi::analysis::probe_references;
 use vbi::simulation::MonteCarloOptions;
 use vbi_output::OutputDir;
 use vbi_output::sweep::SweepTable;
+use vbi_output::sweep_part::{self, SWEEP_PART_CSV, SWEEP_PART_MD, SWEEP_PART_META};
 
 use vbi_scenario::road::{AnalysisMethod, RoadSettings};
 
 use crate::console::{say, say_raw};
 use crate::error::CliError;
-use crate::load::{load_cell, load_source, overrides, read_source};
+use crate::load::{Loaded, Ready, load_cell, load_source, overrides, read_source};
 use crate::progress;
+
+/// One cell of a sweep grid: the overrides that set every axis to one of its values.
+type Cell = Vec<(String, toml::Value)>;
 
 fn value_text(v: &toml::Value) -> String {
     match v {
@@ -23,16 +28,55 @@ fn value_text(v: &toml::Value) -> String {
     }
 }
 
-/// `vbi sweep SCENARIO [--out DIR] [--samples N] [--seed S] [--quiet]`.
-pub fn sweep(
-    arg: &str,
-    out: Option<&Path>,
-    samples: Option<u64>,
-    seed: Option<u64>,
-    quiet: bool,
-) -> Result<(), CliError> {
+fn cell_text(cell: &Cell) -> String {
+    cell.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect::<Vec<_>>().join(", ")
+}
+
+/// What `vbi sweep` was asked for.
+pub struct SweepRequest<'a> {
+    /// SCENARIO: a TOML file or a built-in example's name.
+    pub scenario: &'a str,
+    /// --out DIR (default ./sweep-<scenario name>; required with `cells`).
+    pub out: Option<&'a Path>,
+    /// --samples N: Monte Carlo samples in every cell.
+    pub samples: Option<u64>,
+    /// --seed S: the road's seed in every cell.
+    pub seed: Option<u64>,
+    /// --quiet: no progress bars.
+    pub quiet: bool,
+    /// --cells A..B: only cells A..B−1 (half-open, in the grid's order), written as a
+    /// part for `vbi merge`.
+    pub cells: Option<Range<usize>>,
+}
+
+/// Refuse a `--cells` range that does not lie in the grid's `count` cells (bad input).
+fn check_cell_range(range: &Range<usize>, count: usize, axes: &[vbi_scenario::SweepAxis]) -> Result<(), CliError> {
+    if range.start < range.end && range.end <= count {
+        return Ok(());
+    }
+    Err(CliError::input(format!(
+        "--cells {}..{}: the sweep has {count} cells ({}), so a range A..B must have 0 ≤ A < B ≤ {count} \
+         (cells A to B−1, in `vbi sweep`'s order, the first axis varying slowest)",
+        range.start,
+        range.end,
+        axes.iter().map(|a| format!("{} × `{}`", a.values.len(), a.path)).collect::<Vec<_>>().join(", ")
+    )))
+}
+
+/// `vbi sweep SCENARIO [--out DIR] [--samples N] [--seed S] [--cells A..B] [--quiet]`.
+///
+/// Order: the output path, the scenario and its grid, the cell range (exit 2), every
+/// cell of the range validated and its memory bounded (exit 2), the output directory
+/// created, and only then the step plans and the runs. A part checks and builds only
+/// its own cells: a cell the whole sweep would refuse is refused by the part that holds
+/// it.
+pub fn sweep(request: &SweepRequest<'_>) -> Result<(), CliError> {
+    let SweepRequest { scenario: arg, out, samples, seed, quiet, .. } = *request;
     if let Some(dir) = out {
         crate::commands::notes::check_out_dir(dir)?;
+    }
+    if request.cells.is_some() && out.is_none() {
+        return Err(CliError::input("--cells writes one part of a sweep for `vbi merge`: give --out DIR"));
     }
     let source = read_source(arg)?;
     let base = overrides(samples, seed);
@@ -43,7 +87,15 @@ pub fn sweep(
         return Err(CliError::input(format!("`{arg}` has no [sweep] table: nothing to sweep")));
     }
     crate::commands::limits::check_sweep_cells(&axes)?;
-    let cells = vbi_scenario::sweep_cells(&axes);
+    let all_cells = vbi_scenario::sweep_cells(&axes);
+    let range = match &request.cells {
+        Some(range) => {
+            check_cell_range(range, all_cells.len(), &axes)?;
+            range.clone()
+        }
+        None => 0..all_cells.len(),
+    };
+    let cells = &all_cells[range.clone()];
     // The output directory is checked, and its staging directory made, before the
     // cells are built or run.
     let dir: PathBuf =
@@ -55,7 +107,7 @@ pub fn sweep(
     let mut loaded_cells = Vec::with_capacity(cells.len());
     let mut plan_bytes = 0.0;
     let mut sample_bytes = 0.0;
-    for cell in &cells {
+    for cell in cells {
         let mut ov = base.clone();
         ov.extend(cell.iter().cloned());
         let loaded = load_cell(source.clone(), &ov)?;
@@ -63,7 +115,7 @@ pub fn sweep(
             return Err(CliError::input(format!(
                 "the sweep cell {} uses {} but the scenario uses {}: `road.analysis` must be the same in every \
                  cell (sweep it in two scenarios)",
-                cell.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect::<Vec<_>>().join(", "),
+                cell_text(cell),
                 if covariance { "Monte Carlo" } else { "covariance propagation" },
                 if covariance { "covariance propagation" } else { "Monte Carlo" },
             )));
@@ -94,27 +146,109 @@ pub fn sweep(
     if let Some(s) = seed {
         given.insert("seed".into(), s.into());
     }
+    if request.cells.is_some() {
+        given.insert("cells".into(), format!("{}..{}", range.start, range.end).into());
+    }
     output.set_provenance(serde_json::Value::Object(given), Some(vbi_scenario::effective_text(&source.text, &base)));
     let plan_bar = progress::bar(loaded_cells.len() as u64, quiet, "step plans");
-    let mut built = Vec::with_capacity(loaded_cells.len());
+    let mut ready_cells = Vec::with_capacity(loaded_cells.len());
     for loaded in loaded_cells {
-        built.push(loaded.simulation(true)?);
+        ready_cells.push(loaded.simulation(true)?);
         plan_bar.inc(1);
     }
     plan_bar.finish_and_clear();
-    let ready_cells = built;
+    let mut table = empty_table(&first, &axes, covariance);
     if covariance {
-        return sweep_covariance(&first, &axes, &cells, &ready_cells, output, &source.text);
+        covariance_rows(&mut table, cells, &ready_cells)?;
+    } else {
+        monte_carlo_rows(&mut table, cells, &ready_cells, quiet)?;
     }
+    say_raw!("{}", table.markdown());
+    if request.cells.is_some() {
+        let axis_paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
+        let effective = output.effective_scenario().unwrap_or_default();
+        let scenario_sha256 = vbi_output::transaction::sha256_hex(&effective);
+        let meta = sweep_part::sweep_part_meta(&sweep_part::SweepPartMeta {
+            cells: all_cells.len(),
+            range: range.clone(),
+            seed: first.facts.seed,
+            scenario_sha256: &scenario_sha256,
+            scenario_name: &first.spec.name,
+            covariance,
+            axes: &axis_paths,
+            probes: &first.model.probes,
+        });
+        output.write(SWEEP_PART_CSV, table.csv().as_bytes())?;
+        output.write(SWEEP_PART_MD, table.markdown().as_bytes())?;
+        let text = serde_json::to_string_pretty(&meta).map_err(|e| CliError::runtime(e.to_string()))?;
+        output.write(SWEEP_PART_META, text.as_bytes())?;
+        output.publish(Some(&source.text), first.facts.seed)?;
+        say!(
+            "wrote cells {}..{} of the {}-cell sweep to {} (merge the parts with `vbi merge`)",
+            range.start,
+            range.end,
+            all_cells.len(),
+            dir.display()
+        );
+        return Ok(());
+    }
+    publish_tables(output, &table, &source.text, first.facts.seed)
+}
+
+/// The empty sweep.csv and sweep.md of the scenario `first` (its name, axes and probes):
+/// a Monte Carlo table, or a covariance table with the characteristic k of its road.
+pub fn empty_table(first: &Loaded, axes: &[vbi_scenario::SweepAxis], covariance: bool) -> SweepTable {
+    empty_table_of(&first.spec, &first.model.probes, axes, covariance)
+}
+
+/// [`empty_table`] from a scenario's validated spec and its probes (m).
+pub fn empty_table_of(
+    spec: &vbi_scenario::ScenarioSpec,
+    probes: &[f64],
+    axes: &[vbi_scenario::SweepAxis],
+    covariance: bool,
+) -> SweepTable {
+    let axis_paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
+    if !covariance {
+        return SweepTable::new(&spec.name, &axis_paths, probes);
+    }
+    let k = match &spec.road {
+        RoadSettings::Random(settings) => settings.characteristic_k,
+        _ => f64::NAN,
+    };
+    SweepTable::covariance(&spec.name, &axis_paths, probes, k)
+}
+
+/// Write sweep.csv and sweep.md and publish them: what `vbi sweep` and `vbi merge` of
+/// sweep parts share, so that a merged sweep writes exactly what one sweep writes.
+pub fn publish_tables(
+    mut output: OutputDir,
+    table: &SweepTable,
+    scenario_text: &str,
+    seed: Option<u64>,
+) -> Result<(), CliError> {
+    let dir = output.target().to_path_buf();
+    output.write("sweep.csv", table.csv().as_bytes())?;
+    output.write("sweep.md", table.markdown().as_bytes())?;
+    output.publish(Some(scenario_text), seed)?;
+    say!("wrote {}", dir.display());
+    Ok(())
+}
+
+/// A Monte Carlo run in each of `cells`, its row added to `table`.
+fn monte_carlo_rows(
+    table: &mut SweepTable,
+    cells: &[Cell],
+    ready_cells: &[Ready],
+    quiet: bool,
+) -> Result<(), CliError> {
     let total: u64 = ready_cells.iter().map(|l| l.spec.samples as u64).sum();
     let bar = progress::bar(total, quiet, "sweep");
-    let axis_paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
-    let mut table = SweepTable::new(&first.spec.name, &axis_paths, &first.model.probes);
     let tick = |n: usize| {
         bar.inc(n as u64);
         ControlFlow::Continue(())
     };
-    for (cell, ready) in cells.iter().zip(&ready_cells) {
+    for (cell, ready) in cells.iter().zip(ready_cells) {
         let mc = ready.simulation.monte_carlo(ready.spec.samples, &MonteCarloOptions { progress: Some(&tick) })?;
         // A cell whose statistics are not finite fails the sweep (exit 1), naming the cell,
         // instead of writing NaN into sweep.csv.
@@ -125,7 +259,7 @@ pub fn sweep(
                 "the sweep cell {} gave a non-finite impact factor at the probe x = {:.3} m (mean {}, std {}); \
                  likely causes: `solver.time_step` too coarse for the kept modes (`bridge.modes`), extreme values \
                  in [vehicle.parameters], or a road far too rough",
-                cell.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect::<Vec<_>>().join(", "),
+                cell_text(cell),
                 p.position,
                 p.impact_factor.mean,
                 p.impact_factor.std
@@ -135,11 +269,6 @@ pub fn sweep(
         table.push(&values, &mc);
     }
     bar.finish_and_clear();
-    say_raw!("{}", table.markdown());
-    output.write("sweep.csv", table.csv().as_bytes())?;
-    output.write("sweep.md", table.markdown().as_bytes())?;
-    output.publish(Some(&source.text), first.facts.seed)?;
-    say!("wrote {}", dir.display());
     Ok(())
 }
 
@@ -147,23 +276,10 @@ fn sanitize(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect()
 }
 
-/// The cells of a covariance sweep: each one's exact mean and covariance (no samples),
-/// the characteristic and mean-response impact factors and the reliability index
-/// against lift-off in sweep.csv and sweep.md.
-fn sweep_covariance(
-    first: &crate::load::Loaded,
-    axes: &[vbi_scenario::SweepAxis],
-    cells: &[Vec<(String, toml::Value)>],
-    ready_cells: &[crate::load::Ready],
-    mut output: OutputDir,
-    source_text: &str,
-) -> Result<(), CliError> {
-    let axis_paths: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
-    let k = match &first.spec.road {
-        RoadSettings::Random(settings) => settings.characteristic_k,
-        _ => f64::NAN,
-    };
-    let mut table = SweepTable::covariance(&first.spec.name, &axis_paths, &first.model.probes, k);
+/// Covariance propagation in each of `cells` (exact mean and covariance, no samples), its
+/// row added to `table`: the characteristic and mean-response impact factors and the
+/// reliability index against lift-off.
+fn covariance_rows(table: &mut SweepTable, cells: &[Cell], ready_cells: &[Ready]) -> Result<(), CliError> {
     for (cell, ready) in cells.iter().zip(ready_cells) {
         let RoadSettings::Random(settings) = &ready.spec.road else {
             return Err(CliError::input("covariance analysis needs a random road: add a [road] table with a class"));
@@ -175,20 +291,11 @@ fn sweep_covariance(
             ..Default::default()
         };
         let cov = ready.simulation.covariance(&cov_settings).map_err(|e| {
-            CliError::input(format!(
-                "the sweep cell {}: road.analysis = \"covariance\": {e}",
-                cell.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect::<Vec<_>>().join(", ")
-            ))
+            CliError::input(format!("the sweep cell {}: road.analysis = \"covariance\": {e}", cell_text(cell)))
         })?;
         let valid = vbi::analysis::covariance_validity(&cov.min_contact_reliability_index).valid;
         let values: Vec<String> = cell.iter().map(|(_, v)| value_text(v)).collect();
         table.push_covariance(&values, &cov, ready.simulation.references(), valid);
     }
-    say_raw!("{}", table.markdown());
-    let dir = output.target().to_path_buf();
-    output.write("sweep.csv", table.csv().as_bytes())?;
-    output.write("sweep.md", table.markdown().as_bytes())?;
-    output.publish(Some(source_text), first.facts.seed)?;
-    say!("wrote {}", dir.display());
     Ok(())
 }
