@@ -15,3 +15,4 @@ mod output_transaction;
 mod progress;
 mod reproduce_report;
 mod split_merge;
+mod sweep_parts;

@@ -50,6 +50,28 @@ fn merged_parts_are_byte_identical_to_one_run() {
     }
 }
 
+/// Regression: a scenario file without `name` is named after its file, which the merge
+/// does not have; the merged summary.json said "the scenario of the part `…`" and
+/// differed from the single run's. part.json now records the name.
+#[test]
+fn merge_keeps_the_name_of_a_scenario_without_one() {
+    let dir = TempDir::new("merge-name");
+    let text: String = example1_text().lines().filter(|l| !l.starts_with("name")).map(|l| format!("{l}\n")).collect();
+    let scenario = dir.join("unnamed.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let scenario = scenario.to_str().unwrap();
+    let whole = dir.join("whole");
+    assert_code(&run(vbi().args(["run", scenario, "--samples", "100", "--quiet", "--out"]).arg(&whole)), 0);
+    let parts = [
+        part(dir.path(), "p0", scenario, "100", "0..64", &[]),
+        part(dir.path(), "p1", scenario, "100", "64..100", &[]),
+    ];
+    let merged = dir.join("merged");
+    assert_code(&run(vbi().arg("merge").args(&parts).arg("--out").arg(&merged).arg("--quiet")), 0);
+    assert_eq!(json(&merged.join("summary.json"))["scenario"], "unnamed");
+    assert_identical(&whole, &merged);
+}
+
 /// The check: the same split and merge through 4 processes running at once.
 #[test]
 fn four_concurrent_processes_split_and_merge_exactly() {
