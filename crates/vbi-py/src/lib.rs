@@ -384,6 +384,41 @@ fn covariance_dict<'py>(py: Python<'py>, cov: &CovarianceResult) -> PyResult<Bou
     Ok(d)
 }
 
+/// maximum.csv's columns (a covariance run): one row per probe, quantity and level —
+/// `probe` (1-based), `position` (m), `quantity` ("deflection", m, or "moment", N·m,
+/// each in the sense of its static extreme), `method` ("rice-markov" or
+/// "rice-poisson"), `level` (m or N·m), `probability` (P(max over the run ≤ level)),
+/// `impact_factor` (I at that level). `quantity` and `method` are lists of str (made
+/// NumPy string arrays by the Python layer), the rest the engine's values.
+fn maximum_dict<'py>(py: Python<'py>, simulation: &Simulation, cov: &CovarianceResult) -> PyResult<Bound<'py, PyDict>> {
+    let (mut probe, mut position, mut quantity, mut method) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut level, mut probability, mut impact_factor) = (Vec::new(), Vec::new(), Vec::new());
+    for (p, r) in simulation.references().iter().enumerate() {
+        for (name, d) in
+            [("deflection", &cov.impact_factor_distribution[p]), ("moment", &cov.moment_impact_factor_distribution[p])]
+        {
+            for (&b, &probability_b) in d.maximum.levels.iter().zip(&d.maximum.probability) {
+                probe.push(p as u64 + 1);
+                position.push(r.probe);
+                quantity.push(name);
+                method.push(d.maximum.method.name());
+                level.push(b);
+                probability.push(probability_b);
+                impact_factor.push(d.impact_factor(b));
+            }
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("probe", PyArray1::from_vec(py, probe))?;
+    d.set_item("position", PyArray1::from_vec(py, position))?;
+    d.set_item("quantity", quantity)?;
+    d.set_item("method", method)?;
+    d.set_item("level", PyArray1::from_vec(py, level))?;
+    d.set_item("probability", PyArray1::from_vec(py, probability))?;
+    d.set_item("impact_factor", PyArray1::from_vec(py, impact_factor))?;
+    Ok(d)
+}
+
 /// The warnings summary.json lists: the scenario's, then its plausibility findings (as
 /// the CLI's `notes::warnings` collects them; the CLI also prints the latter, Python
 /// does not).
@@ -503,8 +538,8 @@ fn monte_carlo_interruptible(
 }
 
 /// The engine behind `vbi.run` and `vbi.covariance`: returns a dict with `summary`
-/// (summary.json as Python objects), `history`, `samples`, `envelope`, `covariance`
-/// (dicts of NumPy arrays named as the CSV columns, or None) and `analysis`.
+/// (summary.json as Python objects), `history`, `samples`, `envelope`, `covariance`,
+/// `maximum` (dicts of NumPy arrays named as the CSV columns, or None) and `analysis`.
 #[pyfunction]
 #[pyo3(signature = (scenario, samples = None, seed = None, progress = None, covariance = false))]
 fn _run<'py>(
@@ -560,6 +595,7 @@ fn _run<'py>(
             envelope_dict(py, &cov.time, &cov.front_position, &cov.mean_deflection, &cov.std_deflection)?,
         )?;
         out.set_item("covariance", covariance_dict(py, &cov)?)?;
+        out.set_item("maximum", maximum_dict(py, &simulation, &cov)?)?;
         return Ok(out);
     }
     let first = py.detach(|| simulation.run(0)).map_err(numerics_error)?;
@@ -618,6 +654,7 @@ fn study_dict<'py>(
         }
     }
     out.set_item("covariance", py.None())?;
+    out.set_item("maximum", py.None())?;
     Ok(out)
 }
 

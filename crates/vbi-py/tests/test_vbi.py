@@ -49,6 +49,8 @@ def rust_e9(x: float) -> str:
 
 
 def formatted(name: str, values: np.ndarray, fixed=FIXED) -> list:
+    if values.dtype.kind in "US":
+        return [str(v) for v in values]
     if values.dtype == np.bool_:
         return [str(int(v)) for v in values]
     if np.issubdtype(values.dtype, np.integer):
@@ -234,6 +236,28 @@ def test_covariance_matches_vbi_run_covariance(tmp_path):
     assert_table_matches_csv(result.history, out / "history.csv")
     steps = result.summary["run"]["steps"]
     assert result.envelope["mean_1"].shape == (steps + 1,) or len(result.envelope["time"]) > steps
+
+
+def test_covariance_maximum_is_the_clis_maximum_csv(tmp_path):
+    """Result.maximum holds maximum.csv's columns (the distribution of the maximum over
+    the run): the same names in the same order, every value printing as the file's
+    text; a Monte Carlo result has none."""
+    out = tmp_path / "out"
+    cli("run", "example2", "--covariance", "--out", str(out), "--quiet")
+    result = vbi.covariance("example2")
+    maximum = result.maximum
+    assert_table_matches_csv(maximum, out / "maximum.csv")
+    assert maximum["probe"].dtype.kind == "i" or maximum["probe"].dtype.kind == "u"
+    assert maximum["level"].dtype == np.float64 and maximum["quantity"].dtype.kind == "U"
+    assert set(maximum["quantity"]) == {"deflection", "moment"}
+    # P(max ≤ level) is a distribution function of the level for each probe and quantity.
+    for probe in np.unique(maximum["probe"]):
+        for quantity in ("deflection", "moment"):
+            rows = (maximum["probe"] == probe) & (maximum["quantity"] == quantity)
+            assert rows.sum() == 101
+            p = maximum["probability"][rows]
+            assert np.all(np.diff(p) >= 0) and 0 < p[0] < p[-1] < 1
+    assert vbi.run("example1", samples=2).maximum is None
 
 
 def test_modes_match_vbi_modes_json():

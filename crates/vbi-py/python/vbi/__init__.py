@@ -74,6 +74,14 @@ class Result:
         covariance: covariance.csv (covariance runs only, else None): ``time``,
             ``front_axle_position``, ``mean_moment_k``/``std_moment_k`` (N·m),
             ``mean_contact_force_j``/``std_contact_force_j`` (N).
+        maximum: maximum.csv (covariance runs only, else None): the distribution of
+            the maximum over the run, one row per probe, quantity and level —
+            ``probe`` (1-based, int), ``position`` (m), ``quantity`` (str:
+            ``"deflection"``, m, or ``"moment"``, N·m, each in the sense of its static
+            extreme), ``method`` (str: ``"rice-markov"`` or ``"rice-poisson"``,
+            ``road.maximum_method``), ``level`` (m or N·m), ``probability``
+            (P(max ≤ level)) and ``impact_factor`` (I at that level); 101 levels per
+            probe and quantity, P from 1e-4 to 1 − 1e-6.
     """
 
     analysis: str
@@ -82,12 +90,13 @@ class Result:
     samples: Optional[Dict[str, np.ndarray]] = None
     envelope: Optional[Dict[str, np.ndarray]] = None
     covariance: Optional[Dict[str, np.ndarray]] = None
-    TABLES: ClassVar[Tuple[str, ...]] = ("history", "samples", "envelope", "covariance")
+    maximum: Optional[Dict[str, np.ndarray]] = None
+    TABLES: ClassVar[Tuple[str, ...]] = ("history", "samples", "envelope", "covariance", "maximum")
 
     def to_pandas(self) -> Dict[str, Any]:
         """The tables as pandas DataFrames (needs pandas): a dict with the keys
-        ``history``, ``samples``, ``envelope``, ``covariance`` for the tables this
-        result has, with the CSV files' column names."""
+        ``history``, ``samples``, ``envelope``, ``covariance``, ``maximum`` for the
+        tables this result has, with the CSV files' column names."""
         try:
             import pandas as pd
         except ImportError as e:  # pragma: no cover - depends on the environment
@@ -108,6 +117,10 @@ class Result:
 
 
 def _result(raw: Dict[str, Any]) -> Result:
+    maximum = raw.get("maximum")
+    if maximum is not None:
+        # The text columns come as lists of str: NumPy string arrays, like the others.
+        maximum = {name: np.asarray(column) for name, column in maximum.items()}
     return Result(
         analysis=raw["analysis"],
         summary=raw["summary"],
@@ -115,6 +128,7 @@ def _result(raw: Dict[str, Any]) -> Result:
         samples=raw["samples"],
         envelope=raw["envelope"],
         covariance=raw["covariance"],
+        maximum=maximum,
     )
 
 
@@ -156,6 +170,8 @@ def covariance(scenario: Union[Scenario, str], seed: Optional[int] = None) -> Re
     """Exact mean and covariance of the response (``vbi run SCENARIO --covariance``):
     ``summary`` with the characteristic impact factor and the distribution of the
     maximum per probe, ``envelope`` (mean/std of deflection, m), ``covariance``
-    (mean/std of moment, N·m, and of contact force, N) and ``history`` of sample 0.
-    Needs a random road with a time-domain input."""
+    (mean/std of moment, N·m, and of contact force, N), ``maximum`` (maximum.csv: the
+    law of the maximum over the run per probe and quantity — ``level`` in m or N·m,
+    ``probability`` = P(max ≤ level), ``impact_factor`` at that level) and ``history``
+    of sample 0. Needs a random road with a time-domain input."""
     return _result(_run(_scenario(scenario), None, seed, False, True))

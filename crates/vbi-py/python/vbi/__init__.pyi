@@ -70,6 +70,8 @@ class Result:
     """envelope.csv's columns: time (s), mean_k, std_k (m), front_axle_position (m)."""
     covariance: Optional[Dict[str, npt.NDArray[np.float64]]]
     """covariance.csv's columns (covariance runs)."""
+    maximum: Optional[Dict[str, np.ndarray]]
+    """maximum.csv's columns (covariance runs): probe (int, 1-based), position (m), quantity (str: "deflection", m, or "moment", N·m), method (str: "rice-markov" or "rice-poisson"), level (m or N·m), probability (P(max over the run ≤ level)), impact_factor (I at that level)."""
     TABLES: Tuple[str, ...]
     def to_pandas(self) -> Dict[str, Any]: ...
 
