@@ -68,7 +68,7 @@ impl PartKind {
         }
     }
 
-    /// The descriptor's range and total keys, and what they count.
+    /// The descriptor's key of the part's range [A, B].
     fn range_key(self) -> &'static str {
         match self {
             Self::MonteCarlo => "sample_range",
@@ -76,6 +76,7 @@ impl PartKind {
         }
     }
 
+    /// The descriptor's key of the whole study's count (N samples, or the grid's cells).
     fn total_key(self) -> &'static str {
         match self {
             Self::MonteCarlo => "samples",
@@ -96,6 +97,7 @@ impl PartKind {
         }
     }
 
+    /// What such a part is, for messages.
     fn name(self) -> &'static str {
         match self {
             Self::MonteCarlo => "a part of a split Monte Carlo study (`vbi run --sample-range`)",
@@ -262,15 +264,23 @@ fn check_same_study(parts: &[PartDir]) -> Result<(), CliError> {
 /// The parts cover 0..`total` once (`total` samples or cells): name the missing range,
 /// or the two parts that overlap.
 fn check_coverage(parts: &mut [PartDir], total: usize) -> Result<(), CliError> {
-    let samples = total;
     let unit = parts[0].kind.unit();
+    let one = unit.trim_end_matches('s');
+    if let Some(p) = parts.iter().find(|p| p.range.end > total) {
+        return Err(CliError::input(format!(
+            "{} holds {unit} {}..{}, outside the study's 0..{total}",
+            describe(&p.dir),
+            p.range.start,
+            p.range.end
+        )));
+    }
     parts.sort_by_key(|p| p.range.start);
     let mut next = 0;
     let mut previous: Option<&PartDir> = None;
     for p in parts.iter() {
         if p.range.start > next {
             return Err(CliError::input(format!(
-                "{unit} {next}..{} of the {samples} are in no part{}",
+                "{unit} {next}..{} of the {total} are in no part{}",
                 p.range.start,
                 previous
                     .map(|q| format!(" (between {} and {})", describe(&q.dir), describe(&p.dir)))
@@ -280,7 +290,7 @@ fn check_coverage(parts: &mut [PartDir], total: usize) -> Result<(), CliError> {
         if p.range.start < next {
             let q = previous.expect("a part before");
             return Err(CliError::input(format!(
-                "{} ({}..{}) and {} ({}..{}) overlap on {unit} {}..{}: every one must be in one part",
+                "{} ({}..{}) and {} ({}..{}) overlap on {unit} {}..{}: every {one} must be in one part",
                 describe(&q.dir),
                 q.range.start,
                 q.range.end,
@@ -294,9 +304,9 @@ fn check_coverage(parts: &mut [PartDir], total: usize) -> Result<(), CliError> {
         next = p.range.end;
         previous = Some(p);
     }
-    if next != samples {
+    if next != total {
         return Err(CliError::input(format!(
-            "{unit} {next}..{samples} of the {samples} are in no part (after {})",
+            "{unit} {next}..{total} of the {total} are in no part (after {})",
             previous.map(|q| describe(&q.dir)).unwrap_or_default()
         )));
     }
