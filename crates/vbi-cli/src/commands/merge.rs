@@ -327,13 +327,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<(), CliError> 
     }
 }
 
-/// The scenario the parts ran, from the first part's manifest: its text, the command
-/// line's overrides less the part's range (as the whole run records them), the
-/// overrides as scenario keys, and the effective text, checked against the SHA-256 the
-/// part's descriptor names.
-fn parts_scenario(
-    first: &PartDir,
-) -> Result<(Source, serde_json::Map<String, Value>, Vec<(String, toml::Value)>, String), CliError> {
+/// The scenario the parts ran, as the first part's manifest records it.
+struct PartsScenario {
+    /// The scenario text, named after the part.
+    source: Source,
+    /// The command line's overrides less the part's range, as the whole run records them.
+    given: serde_json::Map<String, Value>,
+    /// The same overrides as scenario keys.
+    overrides: Vec<(String, toml::Value)>,
+    /// The effective scenario text (checked against the SHA-256 the descriptor names).
+    effective: String,
+}
+
+/// The scenario the parts ran, from the first part's manifest, checked against the
+/// SHA-256 the part's descriptor names.
+fn parts_scenario(first: &PartDir) -> Result<PartsScenario, CliError> {
     let text = first.manifest["scenario"]
         .as_str()
         .ok_or_else(|| CliError::input(format!("{}: its manifest has no scenario text", describe(&first.dir))))?
@@ -354,12 +362,12 @@ fn parts_scenario(
         text,
         base_dir: first.dir.clone(),
     };
-    Ok((source, given, ov, effective))
+    Ok(PartsScenario { source, given, overrides: ov, effective })
 }
 
 /// The parts of a Monte Carlo study of `samples` samples (checked, in sample order).
 fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool) -> Result<(), CliError> {
-    let (source, given, ov, effective) = parts_scenario(&parts[0])?;
+    let PartsScenario { source, given, overrides: ov, effective } = parts_scenario(&parts[0])?;
     let mut loaded = load_source(source, &ov)?;
     // The name the parts ran under (a scenario without `name` is named after its file,
     // which the merge does not have; parts written before part.json recorded it keep the
@@ -422,7 +430,7 @@ fn read_sweep_table(p: &PartDir, name: &str, probes: usize) -> Result<String, Cl
 /// as `vbi sweep` writes them.
 fn merge_sweep(parts: &[PartDir], cells: usize, out: &Path) -> Result<(), CliError> {
     let first = &parts[0];
-    let (source, given, ov, effective) = parts_scenario(first)?;
+    let PartsScenario { source, given, overrides: ov, effective } = parts_scenario(first)?;
     let mut spec = vbi_scenario::parse_scenario_with_overrides(&source.text, &source.origin, &ov)
         .map_err(|e| CliError::Input(miette::Report::new(e)))?;
     // The name the parts ran under (a scenario without `name` is named after its file,
