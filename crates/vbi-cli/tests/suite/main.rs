@@ -15,4 +15,5 @@ mod output_transaction;
 mod progress;
 mod reproduce_report;
 mod split_merge;
+mod sweep_parts;
 mod traffic_outputs;
