@@ -123,6 +123,14 @@ enum Command {
         /// in a fresh process, with its peak memory (VmHWM).
         #[arg(long)]
         scaling: bool,
+        /// The case to time: example1 (default), example3-10-modes, viaduct10-30-modes,
+        /// example3-spatial, example4 (three trucks).
+        #[arg(long, default_value = "example1")]
+        case: String,
+        /// Time every case, each in a fresh process with its default samples, and
+        /// tabulate sample-steps/s, ns per sample-step, % of peak flops and peak memory.
+        #[arg(long)]
+        suite: bool,
     },
     /// Reproduce the paper's studies from the built-in examples: writes DIR/index.html
     /// (figures as inline SVG, PNG copies beside it; tables with CSV copies).
@@ -213,8 +221,8 @@ fn main() -> ExitCode {
                 cells,
             })
         }
-        Command::Bench { samples, repeat, time_step, scaling } => {
-            commands::bench::bench(samples, repeat, time_step, scaling)
+        Command::Bench { samples, repeat, time_step, scaling, case, suite } => {
+            commands::bench::bench(samples, repeat, time_step, scaling, &case, suite)
         }
         Command::Examples { name } => commands::info::examples(name.as_deref()),
         Command::Reproduce { out, samples, quiet } => commands::reproduce::reproduce(&out, samples, quiet),

@@ -70,16 +70,66 @@ const PEAK_LINE: &str = "peak RSS:";
 /// `vbi bench [--samples N] [--repeat R] [--time-step DT] [--scaling]`.
 ///
 /// `time_step` overrides the scenario's time step, s (default: the scenario's, 0.005).
-pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: bool) -> Result<(), CliError> {
+/// The cases of `vbi bench --case` and `--suite`: (name, what it is, default samples
+/// in the suite).
+pub const BENCH_CASES: &[(&str, &str, usize)] = &[
+    ("example1", "Example 1: the truck on a 30 m span, 3 modes, non-stationary inputs", 10_000),
+    ("example3-10-modes", "Example 3's deck with 10 modes, the braking truck, non-stationary inputs", 2_000),
+    ("viaduct10-30-modes", "a 10-span viaduct (10 × 30 m) with 30 modes, the truck at 25 m/s, spatial inputs", 1_000),
+    ("example3-spatial", "Example 3's deck, 4 modes, one truck at 10 m/s, spatial inputs (the single-truck twin of example4)", 2_000),
+    ("example4", "Example 4: three trucks (two in convoy, one oncoming) on Example 3's deck, spatial inputs", 2_000),
+];
+
+/// A 10-span viaduct for `--case viaduct10-30-modes` (the issue "Long bridges at full
+/// speed": 10 × 30 m, EI 9.6e9 N·m², m 1.5e4 kg/m, rigid supports, 30 modes).
+const VIADUCT10: &str = "name = \"viaduct10\"\n[bridge]\nspans = [30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0]\n\
+flexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\nmodes = 30\nelements_per_span = 20\n\
+damping = { ratio = 0.02, kind = \"rayleigh\" }\n[vehicle]\nmodel = \"truck-5dof\"\n[motion]\ninitial_speed = 25.0\n\
+[output]\nprobes = [165.0]\n[road]\nclass = \"poor\"\ninput = \"spatial\"\n";
+
+/// The scenario of bench case `case`.
+fn case_source(case: &str) -> Result<(vbi_scenario::Source, Vec<(String, toml::Value)>), CliError> {
+    let set = |path: &str, value: toml::Value| vec![(path.to_string(), value)];
+    Ok(match case {
+        "example1" => (read_source("example1")?, Vec::new()),
+        "example3-10-modes" => (read_source("example3")?, set("bridge.modes", toml::Value::Integer(10))),
+        "viaduct10-30-modes" => (
+            vbi_scenario::Source { origin: "viaduct10 (bench)".into(), text: VIADUCT10.into(), base_dir: ".".into() },
+            Vec::new(),
+        ),
+        "example3-spatial" => {
+            let mut o = set("road.input", toml::Value::String("spatial".into()));
+            o.push(("motion.braking.position".into(), toml::Value::Float(1e4)));
+            (read_source("example3")?, o)
+        }
+        "example4" => (read_source("example4")?, Vec::new()),
+        other => {
+            let names: Vec<&str> = BENCH_CASES.iter().map(|c| c.0).collect();
+            return Err(CliError::input(format!("--case {other:?} is not a bench case; cases: {}", names.join(", "))));
+        }
+    })
+}
+
+pub fn bench(
+    samples: usize,
+    repeat: usize,
+    time_step: Option<f64>,
+    scaling: bool,
+    case: &str,
+    suite: bool,
+) -> Result<(), CliError> {
     if samples == 0 || repeat == 0 {
         return Err(CliError::input("--samples and --repeat must be at least 1"));
     }
     if let Some(dt) = time_step.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
         return Err(CliError::input(format!("--time-step must be a positive number of seconds, got {dt}")));
     }
-    let source = read_source("example1")?;
+    let (source, overrides) = case_source(case)?;
+    if suite {
+        return suite_table(repeat);
+    }
     let start = Instant::now();
-    let mut loaded = load_source(source, &[])?;
+    let mut loaded = load_source(source, &overrides)?;
     if let Some(dt) = time_step {
         loaded.model.solver.time_step = dt;
     }
@@ -134,6 +184,9 @@ pub fn bench(samples: usize, repeat: usize, time_step: Option<f64>, scaling: boo
     if let (Some(hwm), Some(before)) = (status_bytes("VmHWM"), rss_before) {
         say!("{PEAK_LINE:<21} {:.1} MiB (VmHWM; {:.1} MiB before the Monte Carlo runs)", mib(hwm), mib(before));
     }
+    if case != "example1" {
+        return Ok(());
+    }
     deterministic_run(repeat)?;
     if scaling {
         scaling_table(repeat, simulation.model().solver.time_step)?;
@@ -169,6 +222,103 @@ fn deterministic_run(repeat: usize) -> Result<(), CliError> {
         (plan_time + run_time) * 1e3 / steps as f64 * 1000.0
     );
     Ok(())
+}
+
+/// `--suite`: every case of [`BENCH_CASES`] in a fresh `vbi bench --case` process
+/// (its peak RSS is its own), with its default samples: sample-steps/s, ns per
+/// sample-step, the flop-based fraction of peak and the peak memory.
+fn suite_table(repeat: usize) -> Result<(), CliError> {
+    say!("vbi bench --suite: each case a fresh `vbi bench --case` process, best of {repeat}, {} thread(s)", rayon::current_num_threads());
+    say!(
+        "{:<20} {:>5} {:>6} {:>7} {:>14} {:>12} {:>9} {:>11}",
+        "case",
+        "DOFs",
+        "steps",
+        "samples",
+        "sample-steps/s",
+        "ns/smp-step",
+        "% peak",
+        "peak (MiB)"
+    );
+    let mut rates = Vec::new();
+    for &(case, what, samples) in BENCH_CASES {
+        let exe = std::env::current_exe()?;
+        let output = Command::new(exe)
+            .args(["bench", "--case", case, "--samples", &samples.to_string(), "--repeat", &repeat.to_string()])
+            .output()?;
+        let text = String::from_utf8_lossy(&output.stdout);
+        if !output.status.success() {
+            return Err(CliError::runtime(format!(
+                "vbi bench --case {case} failed: {}",
+                String::from_utf8_lossy(&output.stderr)
+            )));
+        }
+        let report = parse_report(&text).ok_or_else(|| CliError::runtime(format!("unexpected output of vbi bench:\n{text}")))?;
+        let sample_steps = samples as f64 * report.steps as f64;
+        let rate = sample_steps / report.best;
+        say!(
+            "{:<20} {:>5} {:>6} {:>7} {:>14.3e} {:>12.2} {:>9.2} {:>11}",
+            case,
+            report.dofs,
+            report.steps,
+            samples,
+            rate,
+            1e9 / rate,
+            report.peak_fraction,
+            report.peak.map_or("n/a".to_string(), |b| format!("{:.1}", mib(b)))
+        );
+        rates.push((case, what, rate));
+    }
+    say!();
+    for (case, what, _) in &rates {
+        say!("  {case}: {what}");
+    }
+    let of = |name: &str| rates.iter().find(|r| r.0 == name).map(|r| r.2);
+    if let (Some(one), Some(three)) = (of("example3-spatial"), of("example4")) {
+        say!(
+            "three trucks against one on the same deck: {:.2}× the sample-step time ({:.3e} against {:.3e} sample-steps/s)",
+            one / three,
+            three,
+            one
+        );
+    }
+    Ok(())
+}
+
+/// What one child `vbi bench --case` printed.
+struct CaseReport {
+    dofs: usize,
+    steps: usize,
+    best: f64,
+    peak_fraction: f64,
+    peak: Option<u64>,
+}
+
+fn parse_report(text: &str) -> Option<CaseReport> {
+    // "vbi bench: example1 (...), 8 DOFs, 467 steps of 0.005 s"
+    let first = text.lines().next()?;
+    let steps = first.split(" steps of").next()?.rsplit(' ').next()?.parse().ok()?;
+    let dofs = first.split(" DOFs").next()?.rsplit(' ').next()?.parse().ok()?;
+    let best = text
+        .lines()
+        .find(|l| l.starts_with("samples:"))?
+        .split_once("best of ")?
+        .1
+        .split_once(": ")?
+        .1
+        .split(" s)")
+        .next()?
+        .trim()
+        .parse()
+        .ok()?;
+    // "achieved:             1.234e9 flop/s = 3.21 % of peak ..."
+    let peak_fraction = text.lines().find(|l| l.starts_with("achieved:"))?.split_once(" = ")?.1.split(" %").next()?.trim().parse().ok()?;
+    let peak = text
+        .lines()
+        .find_map(|l| l.strip_prefix(PEAK_LINE))
+        .and_then(|l| l.split_whitespace().next()?.parse::<f64>().ok())
+        .map(|m| (m * 1_048_576.0) as u64);
+    Some(CaseReport { dofs, steps, best, peak_fraction, peak })
 }
 
 /// What one child `vbi bench` reported.
