@@ -55,7 +55,9 @@ def formatted(name: str, values: np.ndarray, fixed=FIXED) -> list:
         return [str(int(v)) for v in values]
     if np.issubdtype(values.dtype, np.integer):
         return [str(int(v)) for v in values]
-    if name in fixed:
+    # Kinematics print with six decimals, as `front_axle_position` does: every vehicle's
+    # `position_k` and `speed_k` of a [[vehicles]] run too.
+    if name in fixed or re.fullmatch(r"(position|speed)_\d+", name):
         return [f"{v:.6f}" for v in values]
     return [rust_e9(float(v)) for v in values]
 

@@ -103,10 +103,8 @@ impl Traffic {
         self.vehicles
             .iter()
             .map(|v| {
-                let p = Placement {
-                    dofs: dof..dof + v.vehicle.dof_count(),
-                    wheels: wheel..wheel + v.vehicle.wheels.len(),
-                };
+                let p =
+                    Placement { dofs: dof..dof + v.vehicle.dof_count(), wheels: wheel..wheel + v.vehicle.wheels.len() };
                 dof = p.dofs.end;
                 wheel = p.wheels.end;
                 p
@@ -212,8 +210,7 @@ impl Traffic {
     /// deck of length `deck_length` m. The schedule's own `front_position`, `speed` and
     /// `acceleration` are vehicle 1's.
     pub fn schedule(&self, deck_length: f64, time_step: f64, steps: usize) -> WheelSchedule {
-        let offsets: Vec<f64> =
-            self.vehicles.iter().flat_map(|v| v.vehicle.wheels.iter().map(|w| w.offset)).collect();
+        let offsets: Vec<f64> = self.vehicles.iter().flat_map(|v| v.vehicle.wheels.iter().map(|w| w.offset)).collect();
         let mut tracks = Vec::with_capacity(self.vehicles.len());
         let mut wheel_vehicle = Vec::with_capacity(offsets.len());
         for (k, v) in self.vehicles.iter().enumerate() {

@@ -260,11 +260,7 @@ impl RandomRoad {
                 DelayTaps::new(
                     &positions,
                     |n, j| {
-                        if several {
-                            leader[n] - schedule.wheel_position(n, j)
-                        } else {
-                            schedule.wheel_offsets[j]
-                        }
+                        if several { leader[n] - schedule.wheel_position(n, j) } else { schedule.wheel_offsets[j] }
                     },
                     schedule.wheel_count(),
                     self.grid_step,
@@ -379,7 +375,9 @@ impl WheelInputGenerator for RandomRoad {
         self.validate()?;
         check_schedule(schedule)?;
         Ok(match self.model {
-            InputModel::Nonstationary | InputModel::Stationary | InputModel::Spatial if !schedule.vehicles.is_empty() => {
+            InputModel::Nonstationary | InputModel::Stationary | InputModel::Spatial
+                if !schedule.vehicles.is_empty() =>
+            {
                 Box::new(super::traffic_inputs::GroupedInputs::new(self, schedule)?)
             }
             InputModel::Nonstationary | InputModel::Stationary => Box::new(self.time_domain_plan(schedule)?),

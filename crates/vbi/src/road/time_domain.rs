@@ -70,7 +70,9 @@ impl DelayTaps {
         let points = positions.len();
         let start = positions.first().copied().unwrap_or(0.0);
         // The farthest any wheel is behind the front (≥ how far behind the start it gets).
-        let longest = (0..points).flat_map(|n| (0..wheels).map(move |j| (n, j))).fold(0.0f64, |m, (n, j)| m.max(distance_behind(n, j)));
+        let longest = (0..points)
+            .flat_map(|n| (0..wheels).map(move |j| (n, j)))
+            .fold(0.0f64, |m, (n, j)| m.max(distance_behind(n, j)));
         // At most MAX_BEHIND_POINTS grid points behind the start, whatever `grid_step`.
         let grid_step = grid_step.max(longest / MAX_BEHIND_POINTS as f64);
         let behind = if longest > 0.0 { (longest / grid_step).ceil() as usize + 1 } else { 0 };

@@ -107,7 +107,8 @@ pub fn linear_contact_force(
     let (mut h, mut h_dot) = (elevation, rate);
     if contact.on_deck {
         h += dot(&contact.mode_values, &u[nv..]);
-        h_dot += dot(&contact.mode_values, &v[nv..]) + plan.schedule.wheel_velocity(point, j) * dot(&contact.mode_slopes, &u[nv..]);
+        h_dot += dot(&contact.mode_values, &v[nv..])
+            + plan.schedule.wheel_velocity(point, j) * dot(&contact.mode_slopes, &u[nv..]);
     }
     g + plan.tyre_stiffness[j] * (h - u[d]) + plan.tyre_damping[j] * (h_dot - v[d])
 }

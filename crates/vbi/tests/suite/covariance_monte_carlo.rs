@@ -195,13 +195,23 @@ fn a_convoy_in_one_lane_is_refused_because_pade_delays_between_vehicles_are_off(
         direction: Direction::Forward,
         longitudinal: vbi::model::LongitudinalForces::default(),
     };
-    let mut m = Model::with_traffic(bridge, Traffic { vehicles: vec![truck("leader", 0.0), truck("follower", -5.5)] }, vec![7.5, 15.0])
-        .unwrap();
+    let mut m = Model::with_traffic(
+        bridge,
+        Traffic { vehicles: vec![truck("leader", 0.0), truck("follower", -5.5)] },
+        vec![7.5, 15.0],
+    )
+    .unwrap();
     m.solver.time_step = 0.005;
     let plan = StepPlan::new(&m).unwrap();
     let references = probe_references(&m);
     let r = road(InputModel::Spatial, 22);
-    let refused = propagate_covariance(&m, &plan, &references, &r, &CovarianceSettings { pade_order: 3, ..CovarianceSettings::default() });
+    let refused = propagate_covariance(
+        &m,
+        &plan,
+        &references,
+        &r,
+        &CovarianceSettings { pade_order: 3, ..CovarianceSettings::default() },
+    );
     let message = refused.expect_err("one lane with two vehicles must be refused").to_string();
     assert!(message.contains("one lane") && message.contains("Monte Carlo"), "{message}");
     let mc = run_monte_carlo(&m, &plan, &references, &r, 4000, &|_| {}).unwrap();

@@ -23,7 +23,14 @@ fn traffic_model(bridge: Bridge, vehicles: Vec<TrafficVehicle>, dt: f64, duratio
     m
 }
 
-fn single_model(bridge: Bridge, vehicle: VehicleModel, motion: Motion, dt: f64, duration: f64, probes: Vec<f64>) -> Model {
+fn single_model(
+    bridge: Bridge,
+    vehicle: VehicleModel,
+    motion: Motion,
+    dt: f64,
+    duration: f64,
+    probes: Vec<f64>,
+) -> Model {
     let mut m = model(bridge, vehicle, motion, dt, probes);
     m.run_length = RunLength { duration: Some(duration), ..RunLength::default() };
     m
@@ -69,7 +76,8 @@ fn two_moving_forces_give_the_sum_of_their_single_runs() {
     let (h, h1, h2) = (histories(&both, &smooth()), histories(&one, &smooth()), histories(&two, &smooth()));
     assert_eq!(h.time.len(), h1.time.len());
     for p in 0..2 {
-        for (series, s1, s2) in [(&h.deflection[p], &h1.deflection[p], &h2.deflection[p]), (&h.moment[p], &h1.moment[p], &h2.moment[p])]
+        for (series, s1, s2) in
+            [(&h.deflection[p], &h1.deflection[p], &h2.deflection[p]), (&h.moment[p], &h1.moment[p], &h2.moment[p])]
         {
             let scale = max_abs(series);
             let worst = (0..series.len()).map(|n| (series[n] - s1[n] - s2[n]).abs()).fold(0.0, f64::max);
@@ -84,9 +92,20 @@ fn two_moving_forces_give_the_sum_of_their_single_runs() {
 /// to 1e-9 of their peak (the deck's residual motion is below 1e-10 of it).
 #[test]
 fn sprung_masses_on_a_rigid_deck_do_not_couple() {
-    let bridge = || uniform_span(30.0, 1e22, 1.5e4, Support { vertical_stiffness: None, rotational_stiffness: None }, 3, 10, DampingModel::Rayleigh { ratio: 0.02 });
+    let bridge = || {
+        uniform_span(
+            30.0,
+            1e22,
+            1.5e4,
+            Support { vertical_stiffness: None, rotational_stiffness: None },
+            3,
+            10,
+            DampingModel::Rayleigh { ratio: 0.02 },
+        )
+    };
     let mass = || vehicle("sprung-mass", &[]);
-    let bump = || ProfileInputs { profile: CosineBump { center: 12.0, length: 2.0, height: 0.01 }, label: "bump".into() };
+    let bump =
+        || ProfileInputs { profile: CosineBump { center: 12.0, length: 2.0, height: 0.01 }, label: "bump".into() };
     let (a, b) = (Motion::constant(0.0, 10.0), Motion::constant(0.0, 8.0));
     let (dt, duration) = (0.002, 3.0);
     let both = traffic_model(
@@ -100,8 +119,10 @@ fn sprung_masses_on_a_rigid_deck_do_not_couple() {
     let h1 = histories(&single_model(bridge(), mass(), a, dt, duration, vec![15.0]), &bump());
     // Vehicle b drives backward from x = 30 m: as a forward vehicle it meets the bump at
     // u = 30 − 12 = 18 m.
-    let mirrored = || ProfileInputs { profile: CosineBump { center: 18.0, length: 2.0, height: 0.01 }, label: "bump".into() };
-    let h2 = histories(&single_model(bridge(), mass(), Motion::constant(0.0, 8.0), dt, duration, vec![15.0]), &mirrored());
+    let mirrored =
+        || ProfileInputs { profile: CosineBump { center: 18.0, length: 2.0, height: 0.01 }, label: "bump".into() };
+    let h2 =
+        histories(&single_model(bridge(), mass(), Motion::constant(0.0, 8.0), dt, duration, vec![15.0]), &mirrored());
     for (k, single) in [(0, &h1), (1, &h2)] {
         let (dof, one) = (&h.dofs[k], &single.dofs[0]);
         let scale = max_abs(one);
@@ -134,11 +155,12 @@ fn a_backward_vehicle_mirrors_a_forward_one_on_a_symmetric_bridge() {
     let forward = single_model(bridge(), truck(), Motion::constant(0.0, 10.0), dt, duration, vec![11.0]);
     let bump = || ProfileInputs { profile: SmoothRoad, label: "smooth".into() };
     let (hb, hf) = (histories(&backward, &bump()), histories(&forward, &bump()));
-    let pairs: Vec<(&Vec<f64>, &Vec<f64>)> = vec![(&hb.deflection[0], &hf.deflection[0]), (&hb.moment[0], &hf.moment[0])]
-        .into_iter()
-        .chain(hb.contact_force.iter().zip(&hf.contact_force))
-        .chain(hb.dofs.iter().zip(&hf.dofs).take(5))
-        .collect();
+    let pairs: Vec<(&Vec<f64>, &Vec<f64>)> =
+        vec![(&hb.deflection[0], &hf.deflection[0]), (&hb.moment[0], &hf.moment[0])]
+            .into_iter()
+            .chain(hb.contact_force.iter().zip(&hf.contact_force))
+            .chain(hb.dofs.iter().zip(&hf.dofs).take(5))
+            .collect();
     for (i, (b, f)) in pairs.into_iter().enumerate() {
         let scale = max_abs(f);
         let worst = (0..f.len()).map(|n| (b[n] - f[n]).abs()).fold(0.0, f64::max);
@@ -177,7 +199,9 @@ fn convoy(spacing: f64, second_lane: u32) -> Model {
 fn followers_in_one_lane_read_the_leaders_road_shifted_by_spacing_over_speed() {
     let m = convoy(15.0, 1);
     let lag = 300;
-    for (model, trailing) in [(InputModel::Spatial, TrailingWheels::Pade), (InputModel::Nonstationary, TrailingWheels::Exact)] {
+    for (model, trailing) in
+        [(InputModel::Spatial, TrailingWheels::Pade), (InputModel::Nonstationary, TrailingWheels::Exact)]
+    {
         let mut road = RandomRoad::new(spectrum_of("poor"), model, 7);
         road.trailing = trailing;
         let (e, w) = inputs(&m, &road, 3);
@@ -241,7 +265,9 @@ fn the_static_reference_of_a_convoy_is_the_largest_summed_influence_line() {
     let vehicles = loads
         .iter()
         .enumerate()
-        .map(|(k, &g)| member(&format!("f{k}"), force(g), Motion::constant(-6.0 * k as f64, 10.0), 1, Direction::Forward))
+        .map(|(k, &g)| {
+            member(&format!("f{k}"), force(g), Motion::constant(-6.0 * k as f64, 10.0), 1, Direction::Forward)
+        })
         .collect();
     let mut m = Model::with_traffic(example1_bridge(None, 4, 20), Traffic { vehicles }, vec![probe]).unwrap();
     m.solver.time_step = 0.01;
@@ -262,4 +288,33 @@ fn the_static_reference_of_a_convoy_is_the_largest_summed_influence_line() {
     assert!(error < 1e-9, "R_sm (FE) {} against the closed form {expected}: {error:e}", reference.max_deflection_fe);
     // The modal R_sm is the same scan with 4 modes: close, not equal.
     assert!((reference.max_deflection - expected).abs() / expected < 0.02);
+}
+
+/// The Monte Carlo block engine with several vehicles multiplies only the non-zero
+/// coefficients of the step maps (a vehicle on the approach is coupled to nothing but
+/// its own wheels). Its samples equal the single-sample integrator's (`run_once`, the
+/// dense maps) to 1e-12 relative, for a convoy of four trucks 20 m apart (most of them
+/// off the 30 m deck most of the time) and an oncoming one, spatial and nonstationary.
+#[test]
+fn the_monte_carlo_engine_with_several_vehicles_equals_single_runs() {
+    let truck = || vehicle("truck-5dof", &[]);
+    let mut vehicles: Vec<TrafficVehicle> = (0..4)
+        .map(|k| member(&format!("t{k}"), truck(), Motion::constant(-20.0 * k as f64, 15.0), 1, Direction::Forward))
+        .collect();
+    vehicles.push(member("oncoming", truck(), Motion::constant(-5.0, 12.0), 2, Direction::Backward));
+    let mut m = Model::with_traffic(example1_bridge(Some(1e9), 4, 10), Traffic { vehicles }, vec![10.0, 15.0]).unwrap();
+    m.solver.time_step = 0.005;
+    let plan = StepPlan::new(&m).unwrap();
+    let references = probe_references(&m);
+    for input in [InputModel::Spatial, InputModel::Nonstationary] {
+        let road = RandomRoad::new(spectrum_of("poor"), input, 5);
+        let mc = vbi::analysis::run_monte_carlo(&m, &plan, &references, &road, 40, &|_| {}).unwrap();
+        for s in [0usize, 17, 39] {
+            let one = run_once(&m, &plan, &references, &road, s as u64, false).unwrap();
+            for p in 0..2 {
+                let (a, b) = (mc.per_sample[s].max_dynamic_deflection[p], one.probes[p].max_dynamic_deflection);
+                assert!((a - b).abs() <= 1e-12 * b.abs(), "{input:?} sample {s} probe {p}: engine {a} against {b}");
+            }
+        }
+    }
 }

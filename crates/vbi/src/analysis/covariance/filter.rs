@@ -146,7 +146,6 @@ pub(super) struct BlockCache {
     entries: Vec<(f64, Vec<f64>, Vec<f64>)>,
 }
 
-
 impl RoadFilter {
     /// The filter of `road` on `schedule`, with trailing wheels through Padé order
     /// `pade_order` (spatial model only; the time-domain models need 1).
@@ -370,7 +369,11 @@ impl RoadFilter {
         phi[..d * d].fill(0.0);
         q[..d * d].fill(0.0);
         if cache.entries.len() != self.blocks.len() {
-            cache.entries = self.blocks.iter().map(|b| (f64::NAN, vec![0.0; b.filter.dimension.pow(2)], vec![0.0; b.filter.dimension.pow(2)])).collect();
+            cache.entries = self
+                .blocks
+                .iter()
+                .map(|b| (f64::NAN, vec![0.0; b.filter.dimension.pow(2)], vec![0.0; b.filter.dimension.pow(2)]))
+                .collect();
         }
         let mut moved = false;
         for (block, (cached, bphi, bq)) in self.blocks.iter().zip(cache.entries.iter_mut()) {

@@ -533,6 +533,19 @@ pub(crate) struct BlockOperators {
     width: usize,
     rows: Vec<f64>,
     loads: Vec<f64>,
+    /// Several vehicles: every row's non-zero coefficients, so that a step costs what
+    /// its couplings cost. A vehicle off the deck is coupled to nothing but its own
+    /// wheels, and its block of the step map is exactly zero elsewhere (the LU keeps
+    /// exact zeros), so the vehicles waiting on the approach or gone cost only their
+    /// own small blocks. `None` for one vehicle (its dense kernel, bit for bit).
+    sparse: Option<SparseRows>,
+}
+
+/// The non-zero coefficients of every row of every step: row `r = n·dofs + i` holds
+/// `entries[starts[r]..starts[r + 1]]`, each (column, coefficient).
+pub(crate) struct SparseRows {
+    starts: Vec<usize>,
+    entries: Vec<(u32, f64)>,
 }
 
 impl BlockOperators {
@@ -553,7 +566,20 @@ impl BlockOperators {
             }
             loads.extend_from_slice(&op.from_loads);
         }
-        Self { width, rows, loads }
+        let sparse = (plan.schedule.vehicles.len() > 1).then(|| {
+            let damped_tyres = plan.tyre_damping.iter().any(|&ct| ct != 0.0);
+            let active = if damped_tyres { width } else { 3 * nd + nw };
+            let mut starts = Vec::with_capacity(steps * nd + 1);
+            let mut entries = Vec::new();
+            for row in rows.chunks(width) {
+                starts.push(entries.len());
+                entries
+                    .extend(row[..active].iter().enumerate().filter(|(_, c)| **c != 0.0).map(|(k, &c)| (k as u32, c)));
+            }
+            starts.push(entries.len());
+            SparseRows { starts, entries }
+        });
+        Self { width, rows, loads, sparse }
     }
 }
 
@@ -750,17 +776,35 @@ fn run_block_with<const FMA: bool>(
         }
         let rows = &operators.rows[n * nd * width..(n + 1) * nd * width];
         let loads = &operators.loads[n * nd..(n + 1) * nd];
-        for i in 0..nd {
-            let row = &rows[i * width..i * width + active];
-            for chunk in 0..B / LANES {
-                let mut acc = [loads[i]; LANES];
-                for (k, &coef) in row.iter().enumerate() {
-                    let x = &state[k * B + chunk * LANES..k * B + chunk * LANES + LANES];
-                    for l in 0..LANES {
-                        acc[l] = multiply_add::<FMA>(coef, x[l], acc[l]);
+        if let Some(sparse) = &operators.sparse {
+            for i in 0..nd {
+                let r = n * nd + i;
+                let row = &sparse.entries[sparse.starts[r]..sparse.starts[r + 1]];
+                for chunk in 0..B / LANES {
+                    let mut acc = [loads[i]; LANES];
+                    for &(k, coef) in row {
+                        let k = k as usize;
+                        let x = &state[k * B + chunk * LANES..k * B + chunk * LANES + LANES];
+                        for l in 0..LANES {
+                            acc[l] = multiply_add::<FMA>(coef, x[l], acc[l]);
+                        }
                     }
+                    un[i * B + chunk * LANES..i * B + chunk * LANES + LANES].copy_from_slice(&acc);
                 }
-                un[i * B + chunk * LANES..i * B + chunk * LANES + LANES].copy_from_slice(&acc);
+            }
+        } else {
+            for i in 0..nd {
+                let row = &rows[i * width..i * width + active];
+                for chunk in 0..B / LANES {
+                    let mut acc = [loads[i]; LANES];
+                    for (k, &coef) in row.iter().enumerate() {
+                        let x = &state[k * B + chunk * LANES..k * B + chunk * LANES + LANES];
+                        for l in 0..LANES {
+                            acc[l] = multiply_add::<FMA>(coef, x[l], acc[l]);
+                        }
+                    }
+                    un[i * B + chunk * LANES..i * B + chunk * LANES + LANES].copy_from_slice(&acc);
+                }
             }
         }
         if let Some(maps) = maps

@@ -70,8 +70,9 @@ impl StepPlan {
                 any_transfer = true;
             }
             if offset > 0.0 {
-                let shares = longitudinal_shares(&self.static_loads[p.wheels.clone()], v.longitudinal.brake_front_share)
-                    .map_err(|e| VbiError::Vehicle(format!("vehicle `{}`: {e}", v.name)))?;
+                let shares =
+                    longitudinal_shares(&self.static_loads[p.wheels.clone()], v.longitudinal.brake_front_share)
+                        .map_err(|e| VbiError::Vehicle(format!("vehicle `{}`: {e}", v.name)))?;
                 let mass = v.vehicle.total_mass(model.gravity);
                 for (c, share) in couples[p.wheels.clone()].iter_mut().zip(shares) {
                     *c = offset * share * mass;
