@@ -2,7 +2,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::bridge::Bridge;
+use crate::bridge::{Bridge, DeckEquilibrium};
 use crate::solve::{Recorder, StepPlan, StepState};
 
 /// Mode-shape rows that turn modal coordinates into probe responses.
@@ -44,6 +44,51 @@ impl ProbeGeometry {
     }
 }
 
+/// What the shear at the probes, the support reactions and the static deflection need
+/// (docs/outputs.md, "Shear and support reactions"): the deck's equilibrium and the
+/// inertia of the deck left of each probe. Opt-in ([`HistoryRecorder::with_deck_forces`]):
+/// the Monte Carlo kernel never builds one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeckForceGeometry {
+    /// Reactions per unit load ([`Bridge::deck_equilibrium`]).
+    pub equilibrium: DeckEquilibrium,
+    /// ∫₀^{x_p} m·φᵢ dx per probe, `[probe][mode]`, kg^½ ([`Bridge::modal_mass_integral`]).
+    pub inertia_left: Vec<Vec<f64>>,
+    /// Downward static deflection per unit modal load: φᵢ(x_p)/ωᵢ², `[probe][mode]`
+    /// (m per N·kg^-½): with the wheels' φᵢ(x_j)·G_j, the crawl response behind R_sm.
+    pub static_rows: Vec<Vec<f64>>,
+}
+
+impl DeckForceGeometry {
+    /// The geometry of `probes` (m) on `bridge`: one static solve per support.
+    pub fn new(bridge: &Bridge, probes: &[f64]) -> Self {
+        let nm = bridge.mode_count();
+        let omega = bridge.angular_frequencies();
+        let mut inertia_left = Vec::with_capacity(probes.len());
+        let mut static_rows = Vec::with_capacity(probes.len());
+        for &p in probes {
+            let mut row = vec![0.0; nm];
+            bridge.modal_mass_integral(p, &mut row);
+            inertia_left.push(row);
+            let mut phi = vec![0.0; nm];
+            bridge.mode_values(p, &mut phi);
+            static_rows.push(phi.iter().zip(omega).map(|(f, w)| f / (w * w)).collect());
+        }
+        Self { equilibrium: bridge.deck_equilibrium(), inertia_left, static_rows }
+    }
+}
+
+/// The recorder's state for [`DeckForceGeometry`].
+#[derive(Debug, Clone)]
+struct DeckForces {
+    geometry: DeckForceGeometry,
+    positions: Vec<f64>,
+    reaction: Vec<f64>,
+    shear: Vec<f64>,
+    /// (position m, downward contact force N) of the wheels on the deck.
+    wheels: Vec<(f64, f64)>,
+}
+
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
@@ -80,6 +125,17 @@ pub struct RunHistory {
     /// Deck acceleration at each probe (m/s², positive down like the deflection; the
     /// Newmark acceleration of the modal coordinates): `[probe][time point]`.
     pub acceleration: Vec<Vec<f64>>,
+    /// Shear force just left of each probe, V(x_p⁻) (N; the sum of the upward forces on
+    /// the deck left of the probe, so V = dM/dx with the sagging moment):
+    /// `[probe][time point]`; empty without [`HistoryRecorder::with_deck_forces`].
+    pub shear: Vec<Vec<f64>>,
+    /// Vertical reaction of each support (N, positive up; the supports in the order of
+    /// the bridge spec): `[support][time point]`; empty without deck forces.
+    pub reaction: Vec<Vec<f64>>,
+    /// Static deflection at each probe under the static axle loads at the wheels'
+    /// positions (m, down; from the kept modes, as R_sm): `[probe][time point]`; empty
+    /// without deck forces.
+    pub static_deflection: Vec<Vec<f64>>,
     /// Downward contact force of each wheel (N): `[wheel][time point]`.
     pub contact_force: Vec<Vec<f64>>,
     /// Road elevation under each wheel (m): `[wheel][time point]`.
@@ -107,6 +163,11 @@ pub struct HistoryRecorder {
     pub min_moment: Vec<f64>,
     /// Largest |deck acceleration| per probe, m/s².
     pub max_acceleration: Vec<f64>,
+    /// Largest |shear force| per probe, N (empty without deck forces).
+    pub max_shear: Vec<f64>,
+    /// Largest (most upward) reaction per support, N (empty without deck forces).
+    pub max_reaction: Vec<f64>,
+    deck: Option<DeckForces>,
     /// Lift-off per wheel: (first time, steps, min force).
     lift_off: Vec<Option<(f64, usize, f64)>>,
     scratch_d: Vec<f64>,
@@ -127,12 +188,32 @@ impl HistoryRecorder {
             max_moment: vec![f64::NEG_INFINITY; np],
             min_moment: vec![f64::INFINITY; np],
             max_acceleration: vec![0.0; np],
+            max_shear: Vec::new(),
+            max_reaction: Vec::new(),
+            deck: None,
             lift_off: vec![None; nw],
             scratch_d: vec![0.0; np],
             scratch_m: vec![0.0; np],
             scratch_a: vec![0.0; np],
             wheel_names,
         }
+    }
+
+    /// Also record the shear at the probes, the support reactions and, with the
+    /// histories, the static deflection ([`DeckForceGeometry`] of the same probes).
+    pub fn with_deck_forces(mut self, geometry: DeckForceGeometry) -> Self {
+        let supports = geometry.equilibrium.support_count();
+        let np = self.probes.positions.len();
+        self.max_shear = vec![0.0; np];
+        self.max_reaction = vec![f64::NEG_INFINITY; supports];
+        self.deck = Some(DeckForces {
+            geometry,
+            positions: self.probes.positions.clone(),
+            reaction: vec![0.0; supports],
+            shear: vec![0.0; np],
+            wheels: Vec::new(),
+        });
+        self
     }
 
     /// The lift-off events, one per wheel that lifted off.
@@ -184,6 +265,15 @@ impl Recorder for HistoryRecorder {
             self.max_acceleration[p] = self.max_acceleration[p].max(self.scratch_a[p].abs());
         }
         let nw = plan.wheels();
+        if let Some(deck) = &mut self.deck {
+            deck.record(plan, state);
+            for (m, r) in self.max_reaction.iter_mut().zip(&deck.reaction) {
+                *m = m.max(*r);
+            }
+            for (m, v) in self.max_shear.iter_mut().zip(&deck.shear) {
+                *m = m.max(v.abs());
+            }
+        }
         let h = &mut self.history;
         if self.keep_history && h.deflection.is_empty() {
             h.deflection = vec![Vec::new(); self.scratch_d.len()];
@@ -192,6 +282,11 @@ impl Recorder for HistoryRecorder {
             h.contact_force = vec![Vec::new(); nw];
             h.wheel_elevation = vec![Vec::new(); nw];
             h.dofs = vec![Vec::new(); plan.dofs()];
+            if let Some(deck) = &self.deck {
+                h.shear = vec![Vec::new(); deck.shear.len()];
+                h.reaction = vec![Vec::new(); deck.reaction.len()];
+                h.static_deflection = vec![Vec::new(); deck.shear.len()];
+            }
         }
         for j in 0..nw {
             let force = contact_force(plan, state, j);
@@ -217,7 +312,78 @@ impl Recorder for HistoryRecorder {
             for (i, x) in state.displacement.iter().enumerate() {
                 h.dofs[i].push(*x);
             }
+            if let Some(deck) = &self.deck {
+                for (p, v) in deck.shear.iter().enumerate() {
+                    h.shear[p].push(*v);
+                    h.static_deflection[p].push(deck.static_deflection(plan, state.point, p));
+                }
+                for (s, r) in deck.reaction.iter().enumerate() {
+                    h.reaction[s].push(*r);
+                }
+            }
         }
         ControlFlow::Continue(())
+    }
+}
+
+impl DeckForces {
+    /// The reactions and the shear at the probes in `state`: the static equilibrium of
+    /// the deck under the contact forces on it, the deck couples and the inertia load
+    /// −m·ÿ (module docs of [`crate::bridge::DeckEquilibrium`]).
+    fn record(&mut self, plan: &StepPlan, state: &StepState<'_>) {
+        let nv = plan.vehicle_dofs;
+        let modal_acceleration = &state.acceleration[nv..];
+        let eq = &self.geometry.equilibrium;
+        for (s, r) in self.reaction.iter_mut().enumerate() {
+            *r = dot(eq.reaction_per_modal_acceleration(s), modal_acceleration);
+        }
+        let n = state.point;
+        let accel = plan.schedule.acceleration[n];
+        self.wheels.clear();
+        for j in 0..plan.wheels() {
+            if !plan.contacts[n][j].on_deck {
+                continue;
+            }
+            let (x, force) = (plan.schedule.wheel_position(n, j), contact_force(plan, state, j));
+            self.wheels.push((x, force));
+            let couple = match plan.deck_couple.get(j) {
+                Some(c) if accel != 0.0 && state.contact_pattern & (1 << j) == 0 => accel * c,
+                _ => 0.0,
+            };
+            for (s, r) in self.reaction.iter_mut().enumerate() {
+                *r += force * eq.reaction_per_force(s, x);
+                if couple != 0.0 {
+                    *r += couple * eq.reaction_per_couple(s, x);
+                }
+            }
+        }
+        let supports = eq.support_positions();
+        for (p, v) in self.shear.iter_mut().enumerate() {
+            let at = self.positions[p];
+            let mut sum = -dot(&self.geometry.inertia_left[p], modal_acceleration);
+            for (s, &xs) in supports.iter().enumerate() {
+                if xs < at {
+                    sum += self.reaction[s];
+                }
+            }
+            for &(x, force) in &self.wheels {
+                if x < at {
+                    sum -= force;
+                }
+            }
+            *v = sum;
+        }
+    }
+
+    /// Downward static deflection at probe `p` under the static axle loads of the
+    /// wheels on the deck at time point `n`, m.
+    fn static_deflection(&self, plan: &StepPlan, n: usize, p: usize) -> f64 {
+        let row = &self.geometry.static_rows[p];
+        plan.contacts[n]
+            .iter()
+            .zip(&plan.static_loads)
+            .filter(|(c, _)| c.on_deck)
+            .map(|(c, g)| g * dot(row, &c.mode_values))
+            .sum()
     }
 }

@@ -10,7 +10,7 @@
 mod history;
 mod reference;
 
-pub use history::{HistoryRecorder, LiftOffEvent, ProbeGeometry, RunHistory};
+pub use history::{DeckForceGeometry, HistoryRecorder, LiftOffEvent, ProbeGeometry, RunHistory};
 pub use reference::{StaticReference, static_reference};
 mod single;
 pub use single::{

@@ -1,7 +1,7 @@
 //! One run: simulate a sample and reduce it to impact factors.
 
 use super::entry::Entry;
-use super::history::{HistoryRecorder, LiftOffEvent, ProbeGeometry, RunHistory};
+use super::history::{DeckForceGeometry, HistoryRecorder, LiftOffEvent, ProbeGeometry, RunHistory};
 use super::reference::{StaticReference, static_reference};
 use crate::error::VbiError;
 use crate::model::Model;
@@ -26,6 +26,9 @@ pub struct ProbeResult {
     /// Largest |deck acceleration| at the probe over the run, m/s² (comfort and
     /// monitoring studies).
     pub max_deck_acceleration: f64,
+    /// Largest |shear force| just left of the probe over the run, N (from the deck's
+    /// equilibrium: docs/outputs.md).
+    pub max_shear: f64,
 }
 
 /// Everything one run produced.
@@ -33,6 +36,9 @@ pub struct ProbeResult {
 pub struct RunReport {
     /// One entry per probe.
     pub probes: Vec<ProbeResult>,
+    /// Largest (most upward) vertical reaction of each support over the run, N, the
+    /// supports in the order of the bridge spec.
+    pub max_support_reactions: Vec<f64>,
     /// Lift-off events (empty if every wheel stayed in contact).
     pub lift_off: Vec<LiftOffEvent>,
     /// Histories (empty unless asked for).
@@ -102,7 +108,8 @@ pub fn run_once(
     let (elevation, rate, departure) = entry.sample(plan, prepared.as_ref(), sample)?;
     let geometry = ProbeGeometry::new(&model.bridge, &model.probes);
     let names = model.vehicle.wheels.iter().map(|w| w.name.clone()).collect();
-    let mut recorder = HistoryRecorder::new(geometry, names, keep_history);
+    let deck = DeckForceGeometry::new(&model.bridge, &model.probes);
+    let mut recorder = HistoryRecorder::new(geometry, names, keep_history).with_deck_forces(deck);
     let contact = simulate_sample(plan, &elevation, &rate, departure.as_ref(), None, &mut recorder)?;
     let probes = references
         .iter()
@@ -118,11 +125,13 @@ pub fn run_once(
                 extreme_dynamic_moment: impact.extreme_dynamic_moment,
                 moment_impact_factor: impact.moment_impact_factor,
                 max_deck_acceleration: recorder.max_acceleration[p],
+                max_shear: recorder.max_shear[p],
             }
         })
         .collect();
     Ok(RunReport {
         probes,
+        max_support_reactions: recorder.max_reaction.clone(),
         lift_off: recorder.lift_off_events(),
         history: recorder.history,
         steps: plan.steps(),

@@ -17,12 +17,14 @@ pub mod banded;
 mod budget;
 mod eigen;
 mod element;
+mod equilibrium;
 mod fe;
 mod mesh;
 pub mod paper;
 mod statics;
 
 use banded::{BandedCholesky, SymBanded};
+pub use equilibrium::DeckEquilibrium;
 
 use element::{shape_curvatures, shape_slopes, shape_values};
 
@@ -168,6 +170,10 @@ pub struct Bridge {
     segments: Vec<Segment>,
     /// Support positions, m.
     support_positions: Vec<f64>,
+    /// The supports as specified, left to right.
+    supports: Vec<Support>,
+    /// Node index of each support.
+    support_nodes: Vec<usize>,
     /// Global DOF (2·node + {0: w, 1: θ}) → free DOF.
     dof_map: Vec<Option<usize>>,
     /// Free-DOF stiffness, consistent mass and static flexibility.
@@ -237,6 +243,39 @@ impl FeMatrices {
         match self {
             Self::Dense { stiffness, .. } => stiffness.nrows(),
             Self::Banded { stiffness, .. } => stiffness.dim(),
+        }
+    }
+
+    /// K⁻¹·b in place (free DOFs), with one step of iterative refinement: the
+    /// reactions sum to the loads to ≈ 1e-12 instead of the ≈ cond(K)·ε of a plain solve.
+    fn solve_in_place(&self, b: &mut [f64]) {
+        let rhs = b.to_vec();
+        let apply = |x: &mut [f64]| match self {
+            Self::Dense { flexibility, .. } => {
+                let y: Vec<f64> =
+                    (0..x.len()).map(|i| (0..x.len()).map(|j| flexibility[(i, j)] * x[j]).sum()).collect();
+                x.copy_from_slice(&y);
+            }
+            Self::Banded { factor, .. } => factor.solve_in_place(x),
+        };
+        apply(b);
+        let mut residual = vec![0.0; b.len()];
+        match self {
+            Self::Dense { stiffness, .. } => {
+                for (i, r) in residual.iter_mut().enumerate() {
+                    *r = rhs[i] - (0..b.len()).map(|j| stiffness[(i, j)] * b[j]).sum::<f64>();
+                }
+            }
+            Self::Banded { stiffness, .. } => {
+                stiffness.mul_vec(b, &mut residual);
+                for (r, f) in residual.iter_mut().zip(&rhs) {
+                    *r = f - *r;
+                }
+            }
+        }
+        apply(&mut residual);
+        for (x, d) in b.iter_mut().zip(&residual) {
+            *x += d;
         }
     }
 
@@ -367,6 +406,8 @@ impl Bridge {
             element_segment: mesh.element_segment,
             segments: mesh.segments,
             support_positions: mesh.support_positions,
+            supports: spec.supports.clone(),
+            support_nodes: mesh.support_nodes,
             dof_map: asm.dof_map,
             matrices,
             shapes: modes.shapes,

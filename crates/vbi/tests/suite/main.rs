@@ -18,6 +18,7 @@ mod covariance_bench;
 mod covariance_exact;
 mod covariance_filters;
 mod covariance_monte_carlo;
+mod deck_forces;
 mod entry_state;
 mod error_messages;
 mod input_moments;
