@@ -31,6 +31,7 @@ fn probe_json(p: &ProbeResult) -> Value {
         "max_dynamic_moment": p.extreme_dynamic_moment,
         "moment_impact_factor": p.moment_impact_factor,
         "max_deck_acceleration": p.max_deck_acceleration,
+        "max_shear": p.max_shear,
     })
 }
 
@@ -168,6 +169,7 @@ pub fn single_summary(name: &str, simulation: &Simulation, road: &RoadFacts, rep
     let mut m = header(name, simulation, road);
     m.insert("samples".into(), json!(1));
     m.insert("probes".into(), Value::Array(report.probes.iter().map(probe_json).collect()));
+    m.insert("max_support_reactions".into(), json!(report.max_support_reactions));
     m.insert(
         "lift_off".into(),
         json!({
@@ -216,10 +218,12 @@ pub fn monte_carlo_summary(
                 "moment_impact_factor_stats": stats_json(&p.moment_impact_factor),
                 "max_dynamic_deflection_stats": stats_json(&p.max_dynamic_deflection),
                 "max_deck_acceleration_sample_0": first_sample.probes.get(k).map(|r| r.max_deck_acceleration),
+                "max_shear_sample_0": first_sample.probes.get(k).map(|r| r.max_shear),
             })
         })
         .collect();
     m.insert("probes".into(), Value::Array(probes));
+    m.insert("max_support_reactions_sample_0".into(), json!(first_sample.max_support_reactions));
     m.insert(
         "lift_off".into(),
         json!({
@@ -242,7 +246,8 @@ fn csv_number(x: f64) -> String {
 
 /// history.csv: time, front_axle_position, speed, deflection_k (m, down) per probe,
 /// moment_k (N·m) per probe, contact_force_j (N) and elevation_j (m) per wheel, then
-/// every DOF, then acceleration_k (m/s², down) per probe.
+/// every DOF, then acceleration_k (m/s², down) per probe, shear_k (N) per probe,
+/// reaction_s (N, up) per support and static_deflection_k (m, down) per probe.
 pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
     let (model, plan) = (simulation.model(), simulation.plan());
     let h = &report.history;
@@ -265,6 +270,16 @@ pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
     for k in 1..=model.probes.len() {
         cols.push(format!("acceleration_{k}"));
     }
+    // Also at the end, for the same reason.
+    for k in 1..=h.shear.len() {
+        cols.push(format!("shear_{k}"));
+    }
+    for s in 1..=h.reaction.len() {
+        cols.push(format!("reaction_{s}"));
+    }
+    for k in 1..=h.static_deflection.len() {
+        cols.push(format!("static_deflection_{k}"));
+    }
     out.push_str(&cols.join(","));
     out.push('\n');
     for n in 0..h.time.len() {
@@ -276,6 +291,7 @@ pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
         row.extend(h.wheel_elevation.iter().map(|d| csv_number(d[n])));
         row.extend(h.dofs.iter().map(|d| csv_number(d[n])));
         row.extend(h.acceleration.iter().map(|d| csv_number(d[n])));
+        row.extend(h.shear.iter().chain(&h.reaction).chain(&h.static_deflection).map(|d| csv_number(d[n])));
         out.push_str(&row.join(","));
         out.push('\n');
     }

@@ -323,6 +323,15 @@ fn history_dict<'py>(py: Python<'py>, simulation: &Simulation, report: &RunRepor
     for k in 0..model.probes.len() {
         d.set_item(format!("acceleration_{}", k + 1), array(py, &h.acceleration[k]))?;
     }
+    for (k, v) in h.shear.iter().enumerate() {
+        d.set_item(format!("shear_{}", k + 1), array(py, v))?;
+    }
+    for (s, v) in h.reaction.iter().enumerate() {
+        d.set_item(format!("reaction_{}", s + 1), array(py, v))?;
+    }
+    for (k, v) in h.static_deflection.iter().enumerate() {
+        d.set_item(format!("static_deflection_{}", k + 1), array(py, v))?;
+    }
     Ok(d)
 }
 

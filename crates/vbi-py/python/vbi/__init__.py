@@ -64,7 +64,9 @@ class Result:
         history: history.csv of sample 0: ``time`` (s), ``front_axle_position`` (m),
             ``speed`` (m/s), ``deflection_k`` (m, down), ``moment_k`` (N·m),
             ``contact_force_j`` (N), ``elevation_j`` (m, up), then every DOF (vehicle
-            DOFs in m or rad, then ``mode_i``).
+            DOFs in m or rad, then ``mode_i``), then ``acceleration_k`` (m/s², down),
+            ``shear_k`` (N), ``reaction_s`` (N, up, per support) and
+            ``static_deflection_k`` (m, down).
         samples: samples.csv (Monte Carlo only, else None): ``sample``, per probe
             ``max_dynamic_deflection_k`` (m), ``impact_factor_k``,
             ``moment_impact_factor_k``, then ``lifted_off`` (bool).

@@ -45,7 +45,7 @@ impl ProbeGeometry {
 }
 
 /// What the shear at the probes, the support reactions and the static deflection need
-/// (docs/outputs.md, "Shear and support reactions"): the deck's equilibrium and the
+/// (docs/shear-and-reactions.md): the deck's equilibrium and the
 /// inertia of the deck left of each probe. Opt-in ([`HistoryRecorder::with_deck_forces`]):
 /// the Monte Carlo kernel never builds one.
 #[derive(Debug, Clone, PartialEq)]

@@ -27,7 +27,7 @@ pub struct ProbeResult {
     /// monitoring studies).
     pub max_deck_acceleration: f64,
     /// Largest |shear force| just left of the probe over the run, N (from the deck's
-    /// equilibrium: docs/outputs.md).
+    /// equilibrium: docs/shear-and-reactions.md).
     pub max_shear: f64,
 }
 

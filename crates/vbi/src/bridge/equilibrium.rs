@@ -1,6 +1,6 @@
 //! The equilibrium of the deck as a whole: the vertical support reactions per unit load
 //! and the integrals of the deck's inertia, from which the recorder builds the reactions
-//! and the shear force at the probes (docs/outputs.md, "Shear and support reactions").
+//! and the shear force at the probes (docs/shear-and-reactions.md).
 //!
 //! Method (the mode-acceleration method: Williams 1945; Craig & Kurdila, *Fundamentals
 //! of Structural Dynamics*, 2nd ed. 2006, §14.4): at each instant the deck is in static

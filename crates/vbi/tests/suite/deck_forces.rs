@@ -1,6 +1,6 @@
 //! Shear at the probes and support reactions (`shear_k`, `reaction_s`, `max_shear`,
 //! `max_support_reactions`): the equilibrium of the deck under the wheel forces, the
-//! deck couples and its inertia (docs/outputs.md, "Shear and support reactions").
+//! deck couples and its inertia (docs/shear-and-reactions.md).
 
 use std::ops::ControlFlow;
 
