@@ -2,8 +2,9 @@
 //!
 //! Columns are found by their header names, so added or reordered columns do no harm:
 //! - `history.csv` (`time`, `front_axle_position`, `deflection_k` in m positive down,
-//!   `contact_force_j` in N, …) gives `deflection_history` (mm against time, with R_sm from
-//!   summary.json as a dotted line), `vehicle_position` (the front axle's position against
+//!   `contact_force_j` in N, `static_deflection_k` in m, …) gives `deflection_history` (mm
+//!   against time, with the static deflection at the same vehicle positions dashed and R_sm
+//!   from summary.json as a dotted line), `vehicle_position` (the front axle's position against
 //!   time: [`figures`] draws it as the second panel of `deflection_history`) and
 //!   `contact_forces` (kN against time);
 //! - `envelope.csv` (`time`, `mean_k`, `std_k` in m) gives `deflection_envelope` (mean and a
@@ -267,7 +268,26 @@ fn history_from(data: &CsvData, summary: &Summary) -> Result<Vec<(String, Chart)
             require_finite(data, column, &raw)?;
             let y = scaled(&raw, 1e3);
             let (color, style) = curve_look(n, LineStyle::Solid);
-            chart.series.push(Series::new(summary.probe_name(k), x.clone(), y).with_color(color).with_style(style));
+            // Beside its static counterpart the curve says that it is the dynamic one.
+            let label = match data.index(&format!("static_deflection_{k}")) {
+                Some(_) => format!("dynamic, {}", summary.probe_name(k)),
+                None => summary.probe_name(k),
+            };
+            chart.series.push(Series::new(label, x.clone(), y).with_color(color).with_style(style));
+        }
+        // The static deflection under the static axle loads at the same vehicle positions
+        // (the crawl response, history.csv's static_deflection_k), dashed in its probe's colour.
+        for (n, &(k, _)) in deflections.iter().enumerate() {
+            if let Some(column) = data.index(&format!("static_deflection_{k}")) {
+                let raw = data.numbers(column)?;
+                require_finite(data, column, &raw)?;
+                let (color, _) = curve_look(n, LineStyle::Solid);
+                chart.series.push(
+                    Series::new(format!("static (crawl), {}", summary.probe_name(k)), x.clone(), scaled(&raw, 1e3))
+                        .with_style(LineStyle::Dashed)
+                        .with_color(color),
+                );
+            }
         }
         // R_sm of each probe, the largest static deflection, as a dotted line of its colour.
         for (n, &(k, _)) in deflections.iter().enumerate() {

@@ -313,3 +313,28 @@ fn samples_give_a_histogram_of_the_impact_factor_with_mean_and_p95() {
     assert_eq!(h.series[0].x, [0.25, 0.25]);
     assert_eq!(h.series[1].label, "p95 = 0.500");
 }
+
+/// The static influence line beside the dynamic deflection: a `static_deflection_k`
+/// column is drawn as a dashed curve of its probe's colour, in mm, labelled as the crawl
+/// response, and the dynamic curve then says that it is the dynamic one. Without the
+/// column the chart is as before (the test above).
+#[test]
+fn static_deflection_is_drawn_dashed_beside_the_dynamic_one() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let text = "\
+time,front_axle_position,deflection_1,static_deflection_1
+0,0,0,0
+0.1,2,1.0e-3,0.8e-3
+0.2,4,2.5e-3,1.5e-3
+";
+    write(dir.path(), "history.csv", text);
+    write(dir.path(), "summary.json", r#"{"probes": [{"position": 15.0, "max_static_deflection": 1.6e-3}]}"#);
+    let charts = plot_directory(dir.path()).expect("plots");
+    let deflection = &charts[0].1;
+    let labels: Vec<&str> = deflection.series.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(labels, ["dynamic, x = 15 m", "static (crawl), x = 15 m", "R_sm (static maximum), x = 15 m"]);
+    let crawl = &deflection.series[1];
+    assert_eq!(crawl.style, LineStyle::Dashed);
+    assert_eq!(crawl.color, deflection.series[0].color);
+    assert!(close(&crawl.y, &[0.0, 0.8, 1.5]), "{:?}", crawl.y);
+}
