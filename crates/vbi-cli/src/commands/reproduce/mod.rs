@@ -216,9 +216,22 @@ fn table(out: &mut OutputDir, t: Table) -> Result<Table, CliError> {
     Ok(t)
 }
 
-/// Deflection vs front-axle position: sample 0 and the ensemble mean ± std.
+/// Deflection vs front-axle position: sample 0 and the ensemble mean ± std, with the
+/// static deflection under the axle loads at the same positions (the crawl response
+/// behind R_sm; the cells share the vehicle and the bridge, so it is drawn once).
 fn deflection_chart(title: &str, cells: &[(&str, &Cell)], probe: usize) -> Chart {
     let mut chart = Chart::new(title, "front-axle position (m)", "mid-span deflection, down (mm)");
+    if let Some((_, cell)) = cells.first()
+        && let Some(crawl) = cell.first.history.static_deflection.get(probe)
+    {
+        chart.series.push(Series {
+            label: "static (crawl), the axle loads at the same positions".to_string(),
+            x: cell.first.history.front_position.clone(),
+            y: mm(crawl),
+            style: LineStyle::Dotted,
+            color: Some(6),
+        });
+    }
     for (k, (label, cell)) in cells.iter().enumerate() {
         let h = &cell.first.history;
         let env_mean = mm(&cell.mc.envelope_mean[probe]);
