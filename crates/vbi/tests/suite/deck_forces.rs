@@ -315,3 +315,54 @@ fn static_deflection_is_the_crawl_response_behind_r_sm() {
         assert!(peak <= r_sm * (1.0 + 1e-12) && peak >= r_sm * (1.0 - 1e-4), "{peak} against {r_sm}");
     }
 }
+
+/// The banded solver path (large bridges) gives the dense path's reactions: a 6-span
+/// viaduct with soft bearings at both ends, built both ways. Per unit force, the reaction
+/// influence lines agree to 1e-10 (two factorizations of one K, each refined once) and
+/// sum to 1 to 1e-12 at every point (vertical equilibrium of a unit load); the reactions
+/// of each mode's inertia agree to 1e-9 of their largest (the modes themselves agree to
+/// the eigen-solvers' tolerance, far below).
+#[test]
+fn banded_and_dense_bridges_give_the_same_reactions() {
+    use vbi::bridge::EigenSolver;
+    let spans = 6;
+    let mut supports = vec![Support::default(); spans + 1];
+    supports[0].vertical_stiffness = Some(5e8);
+    supports[spans].vertical_stiffness = Some(5e8);
+    let spec = BridgeSpec {
+        spans: vec![30.0; spans],
+        segments: vec![Segment {
+            from: 0.0,
+            to: 30.0 * spans as f64,
+            section: SectionVariation::Uniform(SectionProperties { flexural_rigidity: 9.6e9, mass_per_length: 1.5e4 }),
+        }],
+        supports,
+        elements_per_span: 20,
+        modes: 6,
+        damping: DampingModel::default(),
+    };
+    let banded = Bridge::build_with_solver(&spec, EigenSolver::Banded).unwrap().deck_equilibrium();
+    let dense = Bridge::build_with_solver(&spec, EigenSolver::Dense).unwrap().deck_equilibrium();
+    let (mut worst_pair, mut worst_sum) = (0.0f64, 0.0f64);
+    for k in 0..=1800 {
+        let x = 0.1 * k as f64 + 0.037 * (k % 3) as f64;
+        let mut sum = 0.0;
+        for s in 0..=spans {
+            let (b, d) = (banded.reaction_per_force(s, x), dense.reaction_per_force(s, x));
+            worst_pair = worst_pair.max((b - d).abs());
+            sum += b;
+        }
+        if x <= 180.0 {
+            worst_sum = worst_sum.max((sum - 1.0).abs());
+        }
+    }
+    println!("banded − dense {worst_pair:.2e}, |Σ R − 1| {worst_sum:.2e} per unit force");
+    assert!(worst_pair <= 1e-10 && worst_sum <= 1e-12, "{worst_pair}, {worst_sum}");
+    for s in 0..=spans {
+        let (b, d) = (banded.reaction_per_modal_acceleration(s), dense.reaction_per_modal_acceleration(s));
+        let peak = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for (i, (b, d)) in b.iter().zip(d).enumerate() {
+            assert!((b - d).abs() <= 1e-9 * peak, "support {s}, mode {i}: {b} against {d}");
+        }
+    }
+}
