@@ -127,6 +127,11 @@ impl WheelSchedule {
         self.wheel_vehicle.get(wheel).copied().unwrap_or(0)
     }
 
+    /// +1 if vehicle `vehicle` travels in +x, −1 if backward (+1 with one vehicle).
+    pub fn vehicle_direction(&self, vehicle: usize) -> f64 {
+        self.vehicles.get(vehicle).map_or(1.0, |t| t.direction.sign())
+    }
+
     /// Number of vehicles (1 when `vehicles` is empty).
     pub fn vehicle_count(&self) -> usize {
         self.vehicles.len().max(1)

@@ -292,11 +292,6 @@ impl StepPlan {
         self.static_loads.len()
     }
 
-    /// +1 if vehicle `vehicle` travels forward, −1 backward.
-    fn vehicle_direction(&self, vehicle: usize) -> f64 {
-        self.schedule.vehicles.get(vehicle).map_or(1.0, |t| t.direction.sign())
-    }
-
     /// Number of steps (time points − 1).
     pub fn steps(&self) -> usize {
         self.operators.len()
@@ -403,7 +398,7 @@ impl StepPlan {
                 if contact.on_deck && pattern & (1 << j) == 0 {
                     let vehicle = self.schedule.vehicle_of(j);
                     // The tyre force points along the vehicle's travel: −x backward.
-                    let accel = accelerations[vehicle] * self.vehicle_direction(vehicle);
+                    let accel = accelerations[vehicle] * self.schedule.vehicle_direction(vehicle);
                     for i in 0..nm {
                         load[nv + i] += accel * couple * contact.mode_slopes[i];
                     }
