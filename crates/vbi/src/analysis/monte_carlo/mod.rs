@@ -566,7 +566,7 @@ impl BlockOperators {
             }
             loads.extend_from_slice(&op.from_loads);
         }
-        let sparse = (plan.schedule.vehicles.len() > 1).then(|| {
+        let mut sparse = (plan.schedule.vehicles.len() > 1).then(|| {
             let damped_tyres = plan.tyre_damping.iter().any(|&ct| ct != 0.0);
             let active = if damped_tyres { width } else { 3 * nd + nw };
             let mut starts = Vec::with_capacity(steps * nd + 1);
@@ -579,6 +579,11 @@ impl BlockOperators {
             starts.push(entries.len());
             SparseRows { starts, entries }
         });
+        // The sparse rows replace the dense ones (which are then not kept).
+        if let Some(s) = sparse.as_mut() {
+            s.entries.shrink_to_fit();
+            rows = Vec::new();
+        }
         Self { width, rows, loads, sparse }
     }
 }
@@ -774,7 +779,6 @@ fn run_block_with<const FMA: bool>(
             state[(3 * nd + j) * B..(3 * nd + j + 1) * B].copy_from_slice(&elev[src..src + B]);
             state[(3 * nd + nw + j) * B..(3 * nd + nw + j + 1) * B].copy_from_slice(&rate[src..src + B]);
         }
-        let rows = &operators.rows[n * nd * width..(n + 1) * nd * width];
         let loads = &operators.loads[n * nd..(n + 1) * nd];
         if let Some(sparse) = &operators.sparse {
             for i in 0..nd {
@@ -793,6 +797,7 @@ fn run_block_with<const FMA: bool>(
                 }
             }
         } else {
+            let rows = &operators.rows[n * nd * width..(n + 1) * nd * width];
             for i in 0..nd {
                 let row = &rows[i * width..i * width + active];
                 for chunk in 0..B / LANES {
