@@ -149,6 +149,7 @@ fn reproduce_writes_a_complete_self_contained_report() {
     check_trend_levels(&dir);
     check_numbering(&html);
     check_lift_off_marks(&dir, &html);
+    check_traffic(&dir, &html, &ids);
     check_layout_in_chromium(&dir);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -234,6 +235,42 @@ fn check_layout_in_chromium(dir: &std::path::Path) {
         Some(0) => assert!(stdout.contains("overflowing=0"), "{stdout}"),
         Some(77) => eprintln!("report layout check skipped: {}", stderr.trim()),
         _ => panic!("report layout check failed:\n{stdout}{stderr}"),
+    }
+}
+
+/// Issue 13: the several-vehicles section, with two trucks' mean I at every spacing beside
+/// the single truck, and the braking comparison (checked within the one reproduce run above,
+/// so that it adds no second run to CI).
+fn check_traffic(dir: &std::path::Path, html: &str, ids: &HashSet<String>) {
+    assert!(html.contains("Beyond the paper — several vehicles"), "several-vehicles section missing");
+    for id in ["traffic_spacing", "traffic_deflection", "traffic_braking"] {
+        assert!(ids.contains(id), "{id} missing");
+    }
+    assert!(dir.join("traffic_spacing.png").is_file() && dir.join("traffic_deflection.svg").is_file());
+    let text = std::fs::read_to_string(dir.join("traffic_spacing.csv")).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().skip(1).map(split_csv).collect();
+    let spacings: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(spacings, ["6", "10", "15", "20", "30", "45", "single truck"]);
+    for r in &rows {
+        // "0.305 ± 0.031", R_sm, R_dm (mm)
+        let mean: f64 = r[1].split_whitespace().next().unwrap().parse().unwrap();
+        let r_sm: f64 = r[2].parse().unwrap();
+        let r_dm: f64 = r[3].parse().unwrap();
+        assert!(mean.is_finite() && r_sm > 0.0 && r_dm > 0.0, "{r:?}");
+        // I = R_dm/R_sm − 1 per sample, so the mean I is the mean R_dm over R_sm, less 1.
+        assert!((mean - (r_dm / r_sm - 1.0)).abs() < 2e-3, "{r:?}");
+    }
+    for r in &rows[..6] {
+        assert!(["higher", "lower", "no difference within the intervals"].contains(&r[5].as_str()), "{r:?}");
+    }
+    let text = std::fs::read_to_string(dir.join("traffic_braking.csv")).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().skip(1).map(split_csv).collect();
+    assert_eq!(rows.len(), 2, "the single truck and the pair");
+    for r in &rows {
+        assert!(
+            ["braking raises I", "braking lowers I", "no difference within the intervals"].contains(&r[6].as_str()),
+            "{r:?}"
+        );
     }
 }
 

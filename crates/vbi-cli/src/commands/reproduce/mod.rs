@@ -29,6 +29,7 @@ mod maximum;
 mod overview;
 mod rear_wheel;
 mod tables;
+mod traffic;
 mod verdict;
 mod wheel_inputs;
 
@@ -319,7 +320,7 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
         return Err(CliError::input(format!("--samples must be at least 2 (got {samples})")));
     }
     let mut out = OutputDir::create(out_dir)?;
-    let bar = progress::bar(317, quiet, "reproduce");
+    let bar = progress::bar(317 + traffic::CELLS, quiet, "reproduce");
     let mut study =
         Study { samples, bar, cells_run: 0, sample_steps: 0.0, findings: Vec::new(), lift_cells: Vec::new() };
     let mut sections = Vec::new();
@@ -336,6 +337,7 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
     sections.push(entry::section(&mut out, &mut study)?);
     sections.push(maximum::section(&mut out, &mut study)?);
     sections.push(contact::section(&mut out, &mut study)?);
+    sections.push(traffic::section(&mut out, &mut study)?);
     study.bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
     sections.insert(0, overview::overview_section(&mut out, &study, elapsed)?);
