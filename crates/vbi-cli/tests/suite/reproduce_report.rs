@@ -243,10 +243,14 @@ fn check_layout_in_chromium(dir: &std::path::Path) {
 /// so that it adds no second run to CI).
 fn check_traffic(dir: &std::path::Path, html: &str, ids: &HashSet<String>) {
     assert!(html.contains("Beyond the paper — several vehicles"), "several-vehicles section missing");
-    for id in ["traffic_spacing", "traffic_deflection", "traffic_braking"] {
-        assert!(ids.contains(id), "{id} missing");
+    for id in ["traffic_impact_against_spacing", "traffic_deflection_against_spacing", "traffic_braking_deflection"] {
+        assert!(ids.contains(id), "figure {id} missing");
+        assert!(dir.join(format!("{id}.png")).is_file() && dir.join(format!("{id}.svg")).is_file(), "{id} copies");
     }
-    assert!(dir.join("traffic_spacing.png").is_file() && dir.join("traffic_deflection.svg").is_file());
+    for id in ["traffic_spacing", "traffic_braking"] {
+        assert!(ids.contains(id), "table {id} missing");
+        assert!(dir.join(format!("{id}.csv")).is_file(), "{id}.csv missing");
+    }
     let text = std::fs::read_to_string(dir.join("traffic_spacing.csv")).unwrap();
     let rows: Vec<Vec<String>> = text.lines().skip(1).map(split_csv).collect();
     let spacings: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
@@ -267,10 +271,7 @@ fn check_traffic(dir: &std::path::Path, html: &str, ids: &HashSet<String>) {
     let rows: Vec<Vec<String>> = text.lines().skip(1).map(split_csv).collect();
     assert_eq!(rows.len(), 2, "the single truck and the pair");
     for r in &rows {
-        assert!(
-            ["braking raises I", "braking lowers I", "no difference within the intervals"].contains(&r[6].as_str()),
-            "{r:?}"
-        );
+        assert!(["raises I", "lowers I", "no difference within the intervals"].contains(&r[6].as_str()), "{r:?}");
     }
 }
 

@@ -317,7 +317,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     chart.x_range = Some((x_lo, x_hi));
     let fig_i = figure(
         out,
-        "traffic_spacing",
+        "traffic_impact_against_spacing",
         &format!(
             "Two trucks in one lane on the Example 1 bridge at {SPEED} m/s, Poor road, spatial input: the mean mid-span impact factor against the spacing, each relative to its own R_sm (both trucks' loads), with 95 % interval bars, {samples} samples per point; dashed with shading: the single truck and its 95 % interval"
         ),
@@ -358,7 +358,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     chart.y_range = Some((0.0, 1.1 * top));
     let fig_r = figure(
         out,
-        "traffic_deflection",
+        "traffic_deflection_against_spacing",
         &format!(
             "The two quantities behind the impact factor of the previous figure: R_sm, the largest static mid-span deflection under both trucks' axle loads at every step, and the mean over {samples} samples of R_dm, the largest dynamic one; dashed: the single truck"
         ),
@@ -391,9 +391,46 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             format!("{:.3} / {:.3}", constant.static_deflection() * 1e3, braking.static_deflection() * 1e3),
             format!("{:.3} / {:.3}", constant.dynamic_deflection() * 1e3, braking.dynamic_deflection() * 1e3),
             shown(d, se),
-            direction(d, se, "braking raises I", "braking lowers I").to_string(),
+            direction(d, se, "raises I", "lowers I").to_string(),
         ]);
     }
+    // Figure: the ensemble mean deflection against time, the pair at constant speed and braking.
+    let mut chart = Chart::new(
+        format!("Two trucks {BRAKING_SPACING} m apart: constant speed against braking"),
+        "time (s)",
+        "mid-span deflection, down (mm)",
+    );
+    for (k, (label, cell)) in [("constant speed", constant_pair), ("braking", &braking_pair)].into_iter().enumerate() {
+        let mean = mm(&cell.mc.envelope_mean[0]);
+        let std = mm(&cell.mc.envelope_std[0]);
+        chart.bands.push(Band {
+            label: String::new(),
+            x: cell.mc.time.clone(),
+            lower: mean.iter().zip(&std).map(|(m, s)| m - s).collect(),
+            upper: mean.iter().zip(&std).map(|(m, s)| m + s).collect(),
+            color: Some(k),
+        });
+        chart.series.push(Series {
+            label: format!("{label}: mean, shaded ± 1 std"),
+            x: cell.mc.time.clone(),
+            y: mean,
+            style: if k == 0 { LineStyle::Dashed } else { LineStyle::Solid },
+            color: Some(k),
+        });
+    }
+    let end = [constant_pair, &braking_pair].iter().filter_map(|c| c.mc.time.last().copied()).fold(0.0, f64::max);
+    // From just before the leader reaches the deck (the trucks are on the approach before).
+    chart.x_range = Some(((RUN_UP / SPEED - 0.5).max(0.0), end));
+    let fig_b = figure(
+        out,
+        "traffic_braking_deflection",
+        &format!(
+            "Two trucks {BRAKING_SPACING} m apart on the Example 1 bridge, Poor road: the mean mid-span deflection over {samples} samples (shaded: ± one standard deviation of the samples) against time, at constant {SPEED} m/s and with both trucks braking from the moment the leader is at x = {BRAKING_POSITION} m; the leader reaches the deck at t = {:.1} s",
+            RUN_UP / SPEED
+        ),
+        &chart,
+    )?;
+
     let t_braking = table(
         out,
         Table {
@@ -493,7 +530,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         heading: "Beyond the paper — several vehicles".into(),
         paragraphs: vec![
             format!(
-                "The paper has one vehicle on the deck. vbi runs several (<code>[[vehicles]]</code>, docs/traffic.md): here two 5-DOF trucks in one lane, one behind the other, on the <b>Example 1 bridge</b> (a single span of 30 m on bearings, three modes, probe at mid-span), at a constant {SPEED} m/s on the Poor road (ISO C). The leader's front axle (and the single truck's) starts {RUN_UP} m up the approach and the follower's the spacing behind it, every truck at rest in static equilibrium: each has driven at least {RUN_UP} m of the rough road when it reaches the deck, so that the follower does not stand out merely by arriving more settled into its vibration (the entry-state section shows how much a truck's state at entry moves I). Tyres are unilateral. The road is the <i>spatial</i> input, one profile in space under every wheel, so the follower drives over exactly the road the leader drove over (the time-domain inputs with Padé trailing wheels would give it an independent road). Each cell has {samples} samples ({SAMPLES_PER_REPORT_SAMPLE} × <code>--samples</code>); every cell uses the same seed, so sample k of every cell has the same road, and the differences below are taken sample by sample. Intervals are mean ± 1.96 SE; a difference is called a rise, a fall, higher or lower only when its interval excludes 0."
+                "The paper has one vehicle on the deck. vbi runs several (<code>[[vehicles]]</code>, docs/traffic.md): here two 5-DOF trucks in one lane, one behind the other, on the <b>Example 1 bridge</b> (a single span of 30 m on bearings, three modes, probe at mid-span), at a constant {SPEED} m/s on the Poor road (ISO C). The leader's front axle (and the single truck's) starts {RUN_UP} m up the approach and the follower's the spacing behind it, every truck at rest in static equilibrium: each has driven at least {RUN_UP} m of the rough road when it reaches the deck, so that the follower does not stand out merely by arriving more settled into its vibration (the section on the vehicle's state at entry shows how much that state moves I). Tyres are unilateral. The road is the <i>spatial</i> input, one profile in space under every wheel, so the follower drives over exactly the road the leader drove over (the time-domain inputs with Padé trailing wheels would give it an independent road). Each cell has {samples} samples ({SAMPLES_PER_REPORT_SAMPLE} × <code>--samples</code>); every cell uses the same seed, so sample k of every cell has the same road, and the differences below are taken sample by sample. Intervals are mean ± 1.96 SE; a difference is called a rise, a fall, higher or lower only when its interval excludes 0."
             ),
             format!(
                 "<b>Against the spacing:</b> for two vehicles the static reference R_sm is the largest static deflection under both trucks' axle loads at their positions at every step (summary.json <code>static_reference</code> = \"{}\"), so the pair's I is relative to the pair's own R_sm. R_sm is {} mm for spacings {} m ({:.3} mm for the single truck) and the mean R_dm {} mm ({:.3} mm). The pair's mean I is {against_single}. Between neighbouring spacings it {}.{alone_text}",
@@ -506,7 +543,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 joined(&shape)
             ),
             format!(
-                "<b>The leader braking</b> ({BRAKING_SPACING} m apart; last table): the leader's deceleration rises to {DECELERATION} m/s² over {RISE_TIME} s from x = {BRAKING_POSITION} m, and it stops with its front axle at x = {leader_stop:.1} m; the follower brakes at the same moment with the same deceleration, so the two stay {BRAKING_SPACING} m apart and {stops}. Load transfer is on (the truck's default). Braking {} ({} at constant speed, {} braking), and {} (it stops at x = {single_stop:.1} m). Braking's effect on the pair minus its effect on the single truck, per road sample: {} ({contrast}).",
+                "<b>The leader braking</b> ({BRAKING_SPACING} m apart; the braking table and the last figure below): the leader's deceleration rises to {DECELERATION} m/s² over {RISE_TIME} s from x = {BRAKING_POSITION} m, and it stops with its front axle at x = {leader_stop:.1} m; the follower brakes at the same moment with the same deceleration, so the two stay {BRAKING_SPACING} m apart and {stops}. Load transfer is on (the truck's default). Braking {} ({} at constant speed, {} braking), and {} (it stops at x = {single_stop:.1} m). Braking's effect on the pair minus its effect on the single truck, per road sample: {} ({contrast}).",
                 effect("the pair's", d_pair, se_pair),
                 constant_pair.ci(),
                 braking_pair.ci(),
@@ -518,7 +555,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 SPACINGS.len() + 3
             ),
         ],
-        figures: vec![fig_i, fig_r],
+        figures: vec![fig_i, fig_r, fig_b],
         tables: vec![t_spacing, t_braking],
     })
 }
