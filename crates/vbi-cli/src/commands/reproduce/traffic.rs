@@ -559,3 +559,32 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         tables: vec![t_spacing, t_braking],
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A difference is a rise or a fall only when its 95 % interval excludes 0.
+    #[test]
+    fn a_difference_is_named_only_outside_its_interval() {
+        assert_eq!(direction(0.020, 0.010, "rises", "falls"), "rises");
+        assert_eq!(direction(-0.020, 0.010, "rises", "falls"), "falls");
+        assert_eq!(direction(0.019, 0.010, "rises", "falls"), "no difference within the intervals");
+        assert_eq!(direction(0.0, 0.0, "rises", "falls"), "no difference within the intervals");
+        assert_eq!(listed(&[6.0, 10.0, 15.0]), "6, 10 and 15 m");
+        assert_eq!(listed(&[45.0]), "45 m");
+        assert_eq!(listed(&[]), "none");
+    }
+
+    /// The follower of the braking comparison brakes when the leader does, so the two keep
+    /// their spacing: its braking position is the spacing behind the leader's, and it is
+    /// not behind its own start.
+    #[test]
+    fn the_follower_brakes_with_the_leader() {
+        let leader = entry("leader", 1, 0.0, -RUN_UP, Some(BRAKING_POSITION));
+        let follower = entry("follower", 1, 0.0, -RUN_UP - BRAKING_SPACING, Some(BRAKING_POSITION - BRAKING_SPACING));
+        assert!(leader.contains("start = -60.0") && leader.contains("position = 10.0"), "{leader}");
+        assert!(follower.contains("start = -75.0") && follower.contains("position = -5.0"), "{follower}");
+        assert!(BRAKING_POSITION - BRAKING_SPACING >= -RUN_UP - BRAKING_SPACING);
+    }
+}
