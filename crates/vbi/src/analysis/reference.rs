@@ -26,41 +26,13 @@ pub fn static_reference(bridge: &Bridge, loads: &[f64], offsets: &[f64], probe: 
     let wheelbase = offsets.iter().copied().fold(0.0, f64::max);
     let span = length + wheelbase;
     let points = ((span / 0.01).ceil() as usize).clamp(2000, 200_000);
-    let mut best = StaticReference {
-        probe,
-        max_deflection: 0.0,
-        max_deflection_position: 0.0,
-        max_deflection_fe: 0.0,
-        extreme_moment: 0.0,
-        extreme_moment_fe: 0.0,
-    };
-    let mut best_fe_moment_abs = 0.0f64;
+    let mut scan = Scan::new(probe);
     for k in 0..=points {
         let s = span * k as f64 / points as f64;
-        let (mut d, mut d_fe, mut m, mut m_fe) = (0.0, 0.0, 0.0, 0.0);
-        for (g, off) in loads.iter().zip(offsets) {
-            let x = s - off;
-            if (0.0..=length).contains(&x) {
-                d += g * bridge.modal_static_deflection(probe, x);
-                d_fe += g * bridge.fe_static_deflection(probe, x);
-                m += g * bridge.modal_static_moment(probe, x);
-                m_fe += g * bridge.fe_static_moment(probe, x);
-            }
-        }
-        if d > best.max_deflection {
-            best.max_deflection = d;
-            best.max_deflection_position = s;
-        }
-        best.max_deflection_fe = best.max_deflection_fe.max(d_fe);
-        if m.abs() > best.extreme_moment.abs() {
-            best.extreme_moment = m;
-        }
-        if m_fe.abs() > best_fe_moment_abs {
-            best_fe_moment_abs = m_fe.abs();
-            best.extreme_moment_fe = m_fe;
-        }
+        let wheels = loads.iter().zip(offsets).map(|(g, off)| (*g, s - off));
+        scan.add(bridge, wheels, s);
     }
-    best
+    scan.best
 }
 
 /// The static reference of several vehicles (docs/traffic.md §4): at every time point
@@ -73,20 +45,39 @@ pub fn traffic_static_reference(
     schedule: &crate::road::WheelSchedule,
     probe: f64,
 ) -> StaticReference {
-    let length = bridge.length();
-    let mut best = StaticReference {
-        probe,
-        max_deflection: 0.0,
-        max_deflection_position: 0.0,
-        max_deflection_fe: 0.0,
-        extreme_moment: 0.0,
-        extreme_moment_fe: 0.0,
-    };
-    let mut best_fe_moment_abs = 0.0f64;
+    let mut scan = Scan::new(probe);
     for n in 0..schedule.point_count() {
+        let wheels = loads.iter().enumerate().map(|(j, g)| (*g, schedule.wheel_position(n, j)));
+        scan.add(bridge, wheels, schedule.front_position[n]);
+    }
+    scan.best
+}
+
+/// The running extremes of a scan over load positions.
+struct Scan {
+    best: StaticReference,
+    best_fe_moment_abs: f64,
+}
+
+impl Scan {
+    fn new(probe: f64) -> Self {
+        let best = StaticReference {
+            probe,
+            max_deflection: 0.0,
+            max_deflection_position: 0.0,
+            max_deflection_fe: 0.0,
+            extreme_moment: 0.0,
+            extreme_moment_fe: 0.0,
+        };
+        Scan { best, best_fe_moment_abs: 0.0 }
+    }
+
+    /// Add one position of the loads: `wheels` are (load N, x m); the wheels on the deck
+    /// count. `front` is the front axle's position, recorded with the largest deflection.
+    fn add(&mut self, bridge: &Bridge, wheels: impl Iterator<Item = (f64, f64)>, front: f64) {
+        let (length, probe) = (bridge.length(), self.best.probe);
         let (mut d, mut d_fe, mut m, mut m_fe) = (0.0, 0.0, 0.0, 0.0);
-        for (j, g) in loads.iter().enumerate() {
-            let x = schedule.wheel_position(n, j);
+        for (g, x) in wheels {
             if (0.0..=length).contains(&x) {
                 d += g * bridge.modal_static_deflection(probe, x);
                 d_fe += g * bridge.fe_static_deflection(probe, x);
@@ -94,18 +85,18 @@ pub fn traffic_static_reference(
                 m_fe += g * bridge.fe_static_moment(probe, x);
             }
         }
+        let best = &mut self.best;
         if d > best.max_deflection {
             best.max_deflection = d;
-            best.max_deflection_position = schedule.front_position[n];
+            best.max_deflection_position = front;
         }
         best.max_deflection_fe = best.max_deflection_fe.max(d_fe);
         if m.abs() > best.extreme_moment.abs() {
             best.extreme_moment = m;
         }
-        if m_fe.abs() > best_fe_moment_abs {
-            best_fe_moment_abs = m_fe.abs();
+        if m_fe.abs() > self.best_fe_moment_abs {
+            self.best_fe_moment_abs = m_fe.abs();
             best.extreme_moment_fe = m_fe;
         }
     }
-    best
 }
