@@ -262,7 +262,7 @@ fn history_from(data: &CsvData, summary: &Summary) -> Result<Vec<(String, Chart)
         };
         let span = finite_extent(&x);
         let mut chart =
-            Chart::new("Bridge deflection under the moving vehicle", x_label, "Deflection (mm, positive down)");
+            Chart::new(if data.indexed("position_").is_empty() { "Bridge deflection under the moving vehicle" } else { "Bridge deflection under the moving vehicles" }, x_label, "Deflection (mm, positive down)");
         for (n, &(k, column)) in deflections.iter().enumerate() {
             let raw = data.numbers(column)?;
             require_finite(data, column, &raw)?;
@@ -309,8 +309,21 @@ fn history_from(data: &CsvData, summary: &Summary) -> Result<Vec<(String, Chart)
         }
         charts.push(("deflection_history".to_string(), chart));
         if let (Some(t), Some(p)) = (&time, &position) {
-            let mut panel = Chart::new("Vehicle position", "Time (s)", "Front-axle position (m)")
-                .with_series(Series::new("front axle", t.clone(), p.clone()).with_color(0));
+            // Several vehicles ([[vehicles]]): every vehicle's `position_k`.
+            let vehicles = data.indexed("position_");
+            let mut panel = Chart::new(
+                if vehicles.is_empty() { "Vehicle position" } else { "Vehicle positions" },
+                "Time (s)",
+                "Front-axle position (m)",
+            );
+            if vehicles.is_empty() {
+                panel = panel.with_series(Series::new("front axle", t.clone(), p.clone()).with_color(0));
+            }
+            for (n, &(k, column)) in vehicles.iter().enumerate() {
+                let (color, style) = curve_look(n, LineStyle::Solid);
+                let series = Series::new(format!("vehicle {k}, front axle"), t.clone(), data.numbers(column)?);
+                panel.series.push(series.with_color(color).with_style(style));
+            }
             if let Some((a, b)) = span {
                 panel = panel.with_x_range(a, b);
             }

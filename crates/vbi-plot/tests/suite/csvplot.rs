@@ -338,3 +338,22 @@ time,front_axle_position,deflection_1,static_deflection_1
     assert_eq!(crawl.color, deflection.series[0].color);
     assert!(close(&crawl.y, &[0.0, 0.8, 1.5]), "{:?}", crawl.y);
 }
+
+/// A history of several vehicles ([[vehicles]], docs/traffic.md) draws every vehicle's
+/// `position_k` in the position panel, one series each, with the file's values.
+#[test]
+fn several_vehicles_get_one_position_series_each() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    write(
+        dir.path(),
+        "history.csv",
+        "time,front_axle_position,speed,deflection_1,position_1,speed_1,position_2,speed_2\n\
+         0.000000,0.000000,10.000000,0,0.000000,10.000000,80.000000,10.000000\n\
+         0.005000,0.050000,10.000000,1.0e-4,0.050000,10.000000,79.950000,10.000000\n",
+    );
+    let charts = plot_directory(dir.path()).expect("charts");
+    let (_, panel) = charts.iter().find(|(n, _)| n == "vehicle_position").expect("position panel");
+    let labels: Vec<&str> = panel.series.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(labels, ["vehicle 1, front axle", "vehicle 2, front axle"]);
+    assert!(close(&panel.series[1].y, &[80.0, 79.95]), "{:?}", panel.series[1].y);
+}
