@@ -385,3 +385,20 @@ def test_run_takes_a_name_or_a_path_as_the_command_does():
     assert by_name == vbi.run(vbi.Scenario.example("example1_smooth")).summary
     # Only the name differs: the file's stem against the example's name (both "example1_smooth").
     assert by_path == by_name
+
+
+def test_several_vehicles_from_python():
+    """[[vehicles]] through the package: an override reaches an entry by its index, the
+    history holds every vehicle's position_k, and the convoy's follower starts `spacing`
+    behind its leader (docs/traffic.md)."""
+    scenario = vbi.Scenario.example("example4").with_overrides({"vehicles[0].convoy.spacing": 20.0})
+    result = vbi.run(scenario, samples=1)
+    names = [v["name"] for v in result.summary["vehicles"]]
+    assert names == ["convoy 1", "convoy 2", "oncoming"]
+    assert result.summary["static_reference"] == "all vehicles, every step"
+    h = result.history
+    assert abs(h["position_1"][0] - h["position_2"][0] - 20.0) < 1e-12
+    # The oncoming truck drives in -x from x = 80 m at 10 m/s.
+    assert abs(h["position_3"][200] - (80.0 - 10.0 * h["time"][200])) < 1e-9
+    with pytest.raises(vbi.ScenarioError, match="no `\\[\\[vehicles\\]\\]` entry 7"):
+        vbi.Scenario.example("example4").with_overrides({"vehicles[7].lane": 3})
