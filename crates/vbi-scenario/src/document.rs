@@ -297,7 +297,7 @@ fn set_path<'a>(
     // `vehicles[2]`: entry 2 of the array of tables `vehicles`, which must exist.
     if let Some((index, "")) = crate::schema::vehicle_index(first) {
         let entry = match table.get_mut("vehicles").map(|v| v.get_mut()) {
-            Some(DeValue::Array(items)) => items.iter_mut().nth(index).map(|v| v.get_mut()),
+            Some(DeValue::Array(items)) => items.get_mut(index).map(|v| v.get_mut()),
             _ => None,
         };
         return match entry {

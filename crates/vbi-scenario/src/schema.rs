@@ -201,7 +201,7 @@ pub(crate) fn is_override_path(path: &str) -> bool {
     if let Some(name) = generic.strip_prefix("vehicles[K].parameters.") {
         return !name.is_empty() && !name.contains('.');
     }
-    override_paths().iter().any(|p| *p == generic)
+    override_paths().contains(&generic)
 }
 
 #[cfg(test)]
