@@ -21,6 +21,7 @@
 pub mod analysis;
 pub mod bridge;
 pub mod builder;
+mod cpu;
 pub mod design_codes;
 pub mod error;
 pub mod model;

@@ -243,6 +243,7 @@ impl OuLayout {
     /// [`Self::generate`] for `rngs.len()` profiles at once, laid out
     /// `elevation[k·rngs.len() + lane]`: every lane draws in the same order and does the
     /// same arithmetic as `generate`, and the rows are written whole.
+    #[inline(always)]
     pub(crate) fn generate_lanes<R: rand::Rng>(&self, elevation: &mut [f64], rngs: &mut [R]) {
         let lanes = rngs.len();
         let mut q = vec![0.0; lanes];

@@ -144,6 +144,7 @@ impl TimeDomainPlan {
     /// draws from its own stream in the same order and does the same arithmetic as
     /// `run_any`, so the values do not depend on the block; the update runs across
     /// lanes, which vectorizes.
+    #[inline(always)]
     pub(super) fn run_block_fixed<const D: usize>(
         &self,
         rngs: &mut [ChaCha8Rng],
@@ -200,6 +201,7 @@ impl TimeDomainPlan {
     }
 
     /// The states of `rngs.len()` samples, `[component][lane]`, at every time point.
+    #[inline(always)]
     pub(super) fn run_block(&self, rngs: &mut [ChaCha8Rng], mut visit: impl FnMut(usize, &[f64])) {
         let count = rngs.len();
         match self.dim {
@@ -225,6 +227,7 @@ impl TimeDomainPlan {
     }
 
     /// The wheel input of state index `k` (0: the front process; k ≥ 1: p_k − q_f).
+    #[inline(always)]
     pub(super) fn wheel_value(state: &[f64], k: usize, stride: usize, lane: usize) -> f64 {
         if k == 0 { state[lane] } else { state[k * stride + lane] - state[lane] }
     }
@@ -232,6 +235,7 @@ impl TimeDomainPlan {
     /// The backward continuation behind the start of [`DelayTaps`], drawn from `rng`
     /// after the front process: `values[points + k − 1]` is the road k grid steps
     /// behind P_0 (zero for a zero initial state, where the road starts flat at P_0).
+    #[inline(always)]
     pub(super) fn fill_behind(
         &self,
         delay: &DelayTaps,
@@ -258,7 +262,46 @@ impl PreparedInputs for TimeDomainPlan {
         self.fill_block(sample, 1, elevation, rate, 1)
     }
 
+    /// With the AVX2 and FMA twin where the CPU has them ([`crate::cpu`]).
     fn fill_block(
+        &self,
+        first: u64,
+        count: usize,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+        stride: usize,
+    ) -> Result<(), VbiError> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::avx2_fma() {
+            // SAFETY: the CPU has AVX2 and FMA (checked just above).
+            return unsafe { self.fill_block_avx2_fma(first, count, elevation, rate, stride) };
+        }
+        self.fill_block_with(first, count, elevation, rate, stride)
+    }
+}
+
+impl TimeDomainPlan {
+    /// [`Self::fill_block_with`] compiled for AVX2 and FMA (the same bits).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn fill_block_avx2_fma(
+        &self,
+        first: u64,
+        count: usize,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+        stride: usize,
+    ) -> Result<(), VbiError> {
+        self.fill_block_with(first, count, elevation, rate, stride)
+    }
+
+    /// [`PreparedInputs::fill_block`], inlined into its callers (so that it is
+    /// compiled for the CPU features of each).
+    #[inline(always)]
+    fn fill_block_with(
         &self,
         first: u64,
         count: usize,

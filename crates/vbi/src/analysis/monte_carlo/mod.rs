@@ -444,9 +444,10 @@ fn multiply_add<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 
 /// Whether this CPU runs the FMA kernel: x86-64 with AVX2 and FMA (detected at run
 /// time, once), or a build that targets FMA anyway. A portable build (no
-/// `target-cpu`) then gives the same bits as a native one; measured on this machine it
-/// is 6–9 % slower, the rest of the per-sample work (the road inputs) being compiled
-/// for the baseline CPU, so `.cargo/config.toml` still builds for the host.
+/// `target-cpu`) then gives the same bits as a native one (the road fills dispatch at
+/// run time too, [`crate::cpu`]); measured on this machine it is 7–10 % slower, the
+/// normal draws (`rand`, `rand_chacha`) being compiled for the baseline CPU, so
+/// `.cargo/config.toml` still builds for the host.
 pub fn fma_kernel() -> bool {
     static FMA: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *FMA.get_or_init(|| {
@@ -509,6 +510,7 @@ fn lanes(x: &[f64], i: usize) -> &[f64; BLOCK] {
 /// Σ x in a fixed order that vectorizes: eight interleaved partial sums (element `i`
 /// into partial `i mod 8`), then combined pairwise. The order depends only on the
 /// length, so the result is reproducible.
+#[inline(always)]
 fn lane_sum(x: &[f64]) -> f64 {
     let mut partial = [0.0f64; 8];
     let mut chunks = x.chunks_exact(8);
@@ -607,7 +609,6 @@ fn run_block_with<const FMA: bool>(
     const B: usize = BLOCK;
     let nd = plan.dofs();
     let nv = plan.vehicle_dofs;
-    let nm = plan.modes;
     let nw = plan.wheels();
     let np = geometry.positions.len();
     let points = plan.schedule.point_count();
@@ -696,7 +697,27 @@ fn run_block_with<const FMA: bool>(
         }
     }
 
-    let observe = |n: usize, state: &[f64], out: &mut BlockOutput| {
+    // A function, not a closure: a closure is compiled for the CPU features of the
+    // function that defines it, not for those of the kernel it is called from, and
+    // this one is too large to be inlined; `#[inline(always)]` compiles it into each
+    // kernel ([`run_block_avx2_fma`] included).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn observe_point(
+        plan: &StepPlan,
+        geometry: &ProbeGeometry,
+        elev: &[f64],
+        rate: &[f64],
+        count: usize,
+        n: usize,
+        state: &[f64],
+        out: &mut BlockOutput,
+    ) {
+        let nd = plan.dofs();
+        let nv = plan.vehicle_dofs;
+        let nm = plan.modes;
+        let nw = plan.wheels();
+        let np = geometry.positions.len();
         let u = &state[..nd * B];
         let v = &state[nd * B..2 * nd * B];
         for p in 0..np {
@@ -768,8 +789,8 @@ fn run_block_with<const FMA: bool>(
                 }
             }
         }
-    };
-    observe(0, &state, &mut out);
+    }
+    observe_point(plan, geometry, &elev, &rate, count, 0, &state, &mut out);
 
     for n in 0..plan.steps() {
         let next = n + 1;
@@ -842,7 +863,7 @@ fn run_block_with<const FMA: bool>(
                 *ui = *uni;
             }
         }
-        observe(next, &state, &mut out);
+        observe_point(plan, geometry, &elev, &rate, count, next, &state, &mut out);
     }
     out.non_finite = state[..2 * nd * B].chunks(B).any(|row| row[..count].iter().any(|x| !x.is_finite()))
         || out.max_deflection.iter().any(|x| x.is_nan());
