@@ -756,7 +756,7 @@ fn run_block_with<const FMA: bool>(
             let g = plan.static_loads[j];
             let kt = plan.tyre_stiffness[j];
             let ct = plan.tyre_damping[j];
-            let (h, h_dot) = (lanes(&elev, n * nw + j), lanes(&rate, n * nw + j));
+            let (h, h_dot) = (lanes(elev, n * nw + j), lanes(rate, n * nw + j));
             let (z, z_dot) = (lanes(u, dof), lanes(v, dof));
             let mut force = [0.0f64; B];
             for s in 0..B {
