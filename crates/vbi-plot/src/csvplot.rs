@@ -261,8 +261,15 @@ fn history_from(data: &CsvData, summary: &Summary) -> Result<Vec<(String, Chart)
             (None, None) => return Err(data.error(1, "neither a 'time' nor a 'front_axle_position' column")),
         };
         let span = finite_extent(&x);
-        let mut chart =
-            Chart::new(if data.indexed("position_").is_empty() { "Bridge deflection under the moving vehicle" } else { "Bridge deflection under the moving vehicles" }, x_label, "Deflection (mm, positive down)");
+        let mut chart = Chart::new(
+            if data.indexed("position_").is_empty() {
+                "Bridge deflection under the moving vehicle"
+            } else {
+                "Bridge deflection under the moving vehicles"
+            },
+            x_label,
+            "Deflection (mm, positive down)",
+        );
         for (n, &(k, column)) in deflections.iter().enumerate() {
             let raw = data.numbers(column)?;
             require_finite(data, column, &raw)?;

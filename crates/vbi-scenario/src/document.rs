@@ -39,12 +39,7 @@ impl Ctx {
     /// This context with key prefixes renamed in its diagnostics: `(from, to)` turns the
     /// path `from.key` into `to.key`, and `` `from.key` `` or `[from]` in the texts alike.
     pub fn renamed(&self, renames: Vec<(String, String)>) -> Ctx {
-        Ctx {
-            source: self.source.clone(),
-            text_len: self.text_len,
-            overridden: self.overridden.clone(),
-            renames,
-        }
+        Ctx { source: self.source.clone(), text_len: self.text_len, overridden: self.overridden.clone(), renames }
     }
 
     fn rename_path(&self, path: &str) -> String {
@@ -306,7 +301,9 @@ fn set_path<'a>(
                 ErrorKind::BadOverride,
                 full_path,
                 None,
-                format!("override `{full_path}`: the scenario has no `[[vehicles]]` entry {index} (entries count from 0)"),
+                format!(
+                    "override `{full_path}`: the scenario has no `[[vehicles]]` entry {index} (entries count from 0)"
+                ),
                 "",
                 None,
             )),

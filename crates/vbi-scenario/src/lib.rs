@@ -306,7 +306,9 @@ fn check_vehicle_forms(
 ) -> Result<(), ScenarioError> {
     match vehicles {
         Some(list) => {
-            for (table, span) in [("vehicle", vehicle.as_ref().map(|v| v.span())), ("motion", motion.as_ref().map(|m| m.span()))] {
+            for (table, span) in
+                [("vehicle", vehicle.as_ref().map(|v| v.span())), ("motion", motion.as_ref().map(|m| m.span()))]
+            {
                 if let Some(span) = span {
                     return Err(ctx.conflict(
                         table,
@@ -349,10 +351,13 @@ fn check_lanes_for_covariance(
     analysis_span: Option<Range<usize>>,
 ) -> Result<(), ScenarioError> {
     let RoadSettings::Random(settings) = road else { return Ok(()) };
-    if settings.analysis != road::AnalysisMethod::Covariance || settings.road.model != vbi::road::inputs::InputModel::Spatial {
+    if settings.analysis != road::AnalysisMethod::Covariance
+        || settings.road.model != vbi::road::inputs::InputModel::Spatial
+    {
         return Ok(());
     }
-    let Some(lane) = traffic.iter().map(|v| v.lane).find(|&l| traffic.iter().filter(|v| v.lane == l).count() > 1) else {
+    let Some(lane) = traffic.iter().map(|v| v.lane).find(|&l| traffic.iter().filter(|v| v.lane == l).count() > 1)
+    else {
         return Ok(());
     };
     Err(ctx.conflict(
@@ -601,7 +606,8 @@ impl ScenarioSpec {
         model.run_length = self.run_length;
         model.solver = self.solver;
         model.gravity = self.gravity;
-        model.longitudinal = vbi::model::LongitudinalForces { surface_offset: self.longitudinal.surface_offset, ..Default::default() };
+        model.longitudinal =
+            vbi::model::LongitudinalForces { surface_offset: self.longitudinal.surface_offset, ..Default::default() };
         model.contact = self.contact;
         model.run_duration().map_err(|e| self.numerics_error("vehicles", e))?;
         model.schedule().map_err(|e| self.numerics_error("vehicles", e))?;

@@ -245,7 +245,8 @@ mod tests {
     #[test]
     fn overrides_reach_vehicles_entries() {
         const TRAFFIC: &str = "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[[vehicles]]\nmotion = { initial_speed = 10.0 }\n\n[[vehicles]]\nmotion = { initial_speed = 10.0, start = -20.0 }\n";
-        let set = |path: &str, value: toml::Value| parse_scenario_with_overrides(TRAFFIC, "t.toml", &[(path.into(), value)]);
+        let set =
+            |path: &str, value: toml::Value| parse_scenario_with_overrides(TRAFFIC, "t.toml", &[(path.into(), value)]);
         let spec = set("vehicles[1].lane", toml::Value::Integer(2)).unwrap();
         assert_eq!(spec.traffic[1].lane, 2);
         let spec = set("vehicles[0].parameters.kf", toml::Value::Float(9.0e5)).unwrap();

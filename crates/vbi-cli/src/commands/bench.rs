@@ -76,7 +76,11 @@ pub const BENCH_CASES: &[(&str, &str, usize)] = &[
     ("example1", "Example 1: the truck on a 30 m span, 3 modes, non-stationary inputs", 10_000),
     ("example3-10-modes", "Example 3's deck with 10 modes, the braking truck, non-stationary inputs", 2_000),
     ("viaduct10-30-modes", "a 10-span viaduct (10 × 30 m) with 30 modes, the truck at 25 m/s, spatial inputs", 1_000),
-    ("example3-spatial", "Example 3's deck, 4 modes, one truck at 10 m/s, spatial inputs (the single-truck twin of example4)", 2_000),
+    (
+        "example3-spatial",
+        "Example 3's deck, 4 modes, one truck at 10 m/s, spatial inputs (the single-truck twin of example4)",
+        2_000,
+    ),
     ("example4", "Example 4: three trucks (two in convoy, one oncoming) on Example 3's deck, spatial inputs", 2_000),
 ];
 
@@ -228,7 +232,10 @@ fn deterministic_run(repeat: usize) -> Result<(), CliError> {
 /// (its peak RSS is its own), with its default samples: sample-steps/s, ns per
 /// sample-step, the flop-based fraction of peak and the peak memory.
 fn suite_table(repeat: usize) -> Result<(), CliError> {
-    say!("vbi bench --suite: each case a fresh `vbi bench --case` process, best of {repeat}, {} thread(s)", rayon::current_num_threads());
+    say!(
+        "vbi bench --suite: each case a fresh `vbi bench --case` process, best of {repeat}, {} thread(s)",
+        rayon::current_num_threads()
+    );
     say!(
         "{:<20} {:>5} {:>6} {:>7} {:>14} {:>12} {:>9} {:>11}",
         "case",
@@ -253,7 +260,8 @@ fn suite_table(repeat: usize) -> Result<(), CliError> {
                 String::from_utf8_lossy(&output.stderr)
             )));
         }
-        let report = parse_report(&text).ok_or_else(|| CliError::runtime(format!("unexpected output of vbi bench:\n{text}")))?;
+        let report =
+            parse_report(&text).ok_or_else(|| CliError::runtime(format!("unexpected output of vbi bench:\n{text}")))?;
         let sample_steps = samples as f64 * report.steps as f64;
         let rate = sample_steps / report.best;
         say!(
@@ -312,7 +320,16 @@ fn parse_report(text: &str) -> Option<CaseReport> {
         .parse()
         .ok()?;
     // "achieved:             1.234e9 flop/s = 3.21 % of peak ..."
-    let peak_fraction = text.lines().find(|l| l.starts_with("achieved:"))?.split_once(" = ")?.1.split(" %").next()?.trim().parse().ok()?;
+    let peak_fraction = text
+        .lines()
+        .find(|l| l.starts_with("achieved:"))?
+        .split_once(" = ")?
+        .1
+        .split(" %")
+        .next()?
+        .trim()
+        .parse()
+        .ok()?;
     let peak = text
         .lines()
         .find_map(|l| l.strip_prefix(PEAK_LINE))

@@ -194,7 +194,8 @@ fn traffic_lines(model: &vbi::model::Model, traffic: &vbi::traffic::Traffic, pla
             loads.iter().map(|g| format!("{:.2}", g / 1e3)).collect::<Vec<_>>().join(", ")
         ));
     }
-    lines.push("entry:    equilibrium (each vehicle at rest in static equilibrium on the road under its wheels)".into());
+    lines
+        .push("entry:    equilibrium (each vehicle at rest in static equilibrium on the road under its wheels)".into());
     lines
 }
 

@@ -12,7 +12,11 @@ fn check_lists_every_vehicle_and_the_deck_occupancy() {
     assert_code(&o, 0);
     let text = stdout(&o);
     assert!(text.contains("vehicles: 3 in 2 lane(s); at most 3 on the deck at once"), "{text}");
-    for line in ["convoy 1: truck-5dof, lane 1, forward", "convoy 2: truck-5dof, lane 1, forward", "oncoming: truck-5dof, lane 2, backward"] {
+    for line in [
+        "convoy 1: truck-5dof, lane 1, forward",
+        "convoy 2: truck-5dof, lane 1, forward",
+        "oncoming: truck-5dof, lane 2, backward",
+    ] {
         assert!(text.contains(line), "missing `{line}`:\n{text}");
     }
     // The second truck of the convoy enters 15 m / 10 m/s = 1.5 s after the first.

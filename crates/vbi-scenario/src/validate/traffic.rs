@@ -79,7 +79,8 @@ pub(crate) fn validate(
         ));
     }
     let run = run.map(S::into_inner);
-    let free_vibration = ctx.num_or("run.free_vibration", run.as_ref().and_then(|r| r.free_vibration.as_ref()), 0.0, &TIME)?;
+    let free_vibration =
+        ctx.num_or("run.free_vibration", run.as_ref().and_then(|r| r.free_vibration.as_ref()), 0.0, &TIME)?;
     let hold_after_stop =
         ctx.num_or("run.hold_after_stop", run.as_ref().and_then(|r| r.hold_after_stop.as_ref()), 2.0, &TIME)?;
     let duration_raw = run.as_ref().and_then(|r| r.duration.clone());
@@ -92,7 +93,8 @@ pub(crate) fn validate(
         let prefix = format!("vehicles[{k}]");
         let entry_span = entry.span();
         let e = entry.into_inner();
-        let scoped = ctx.renamed(vec![("motion".into(), format!("{prefix}.motion")), ("vehicle".into(), prefix.clone())]);
+        let scoped =
+            ctx.renamed(vec![("motion".into(), format!("{prefix}.motion")), ("vehicle".into(), prefix.clone())]);
         if let Some(n) = &e.name {
             let v = n.get_ref();
             if v.trim().is_empty() || v.chars().count() > 100 || v.chars().any(char::is_control) || v.contains(':') {
@@ -128,7 +130,10 @@ pub(crate) fn validate(
                      in static equilibrium"
                 ),
                 "not available with several vehicles",
-                Some("remove it, and start the vehicles further back on the approach for a random steady state at entry".into()),
+                Some(
+                    "remove it, and start the vehicles further back on the approach for a random steady state at entry"
+                        .into(),
+                ),
             ));
         }
         match &shared {
@@ -172,19 +177,25 @@ pub(crate) fn validate(
                 &format!("{prefix}.motion"),
                 Some(entry_span.clone()),
                 format!("`{prefix}.motion` is required: at least `{prefix}.motion.initial_speed` (m/s)"),
-                format!("add e.g. `motion = {{ initial_speed = 10.0 }}` to the entry (line {})", ctx.line_of(entry_span.start)),
+                format!(
+                    "add e.g. `motion = {{ initial_speed = 10.0 }}` to the entry (line {})",
+                    ctx.line_of(entry_span.start)
+                ),
             ));
         };
         let motion_span = raw_motion.span();
         let m = raw_motion.into_inner();
-        for (key, value) in [("free_vibration", &m.free_vibration), ("hold_after_stop", &m.hold_after_stop), ("duration", &m.duration)]
+        for (key, value) in
+            [("free_vibration", &m.free_vibration), ("hold_after_stop", &m.hold_after_stop), ("duration", &m.duration)]
         {
             if let Some(v) = value {
                 return Err(ctx.error(
                     ErrorKind::InvalidValue,
                     &format!("{prefix}.motion.{key}"),
                     Some(v.span()),
-                    format!("`{prefix}.motion.{key}` describes the run, not one vehicle: with [[vehicles]] it goes in [run]"),
+                    format!(
+                        "`{prefix}.motion.{key}` describes the run, not one vehicle: with [[vehicles]] it goes in [run]"
+                    ),
                     "belongs in [run]",
                     Some(format!("write it as\n[run]\n{key} = {}", fmt_number(*v.get_ref()))),
                 ));
@@ -225,7 +236,9 @@ pub(crate) fn validate(
                 let cspan = c.span();
                 let c = c.get_ref();
                 let count = match &c.count {
-                    Some(n) => ctx.int(&format!("{prefix}.convoy.count"), n, 1, MAX_VEHICLES as i64, "vehicle count")? as usize,
+                    Some(n) => {
+                        ctx.int(&format!("{prefix}.convoy.count"), n, 1, MAX_VEHICLES as i64, "vehicle count")? as usize
+                    }
                     None => {
                         return Err(ctx.missing(
                             &format!("{prefix}.convoy.count"),
@@ -242,7 +255,9 @@ pub(crate) fn validate(
                         return Err(ctx.missing(
                             &format!("{prefix}.convoy.spacing"),
                             Some(cspan),
-                            format!("`{prefix}.convoy.spacing` is required: the distance from one front axle to the next, m"),
+                            format!(
+                                "`{prefix}.convoy.spacing` is required: the distance from one front axle to the next, m"
+                            ),
                             "e.g. `convoy = { count = 2, spacing = 15.0 }`".into(),
                         ));
                     }

@@ -170,7 +170,8 @@ fn conservation_models() -> Vec<(&'static str, Model)> {
             truck("follower", vbi::motion::Motion::constant(-25.0, 10.0), 1, Direction::Forward),
             truck("oncoming", oncoming, 2, Direction::Backward),
         ];
-        let mut m = Model::with_traffic(example1_bridge(Some(1e9), 3, 20), Traffic { vehicles }, vec![7.5, 15.0]).unwrap();
+        let mut m =
+            Model::with_traffic(example1_bridge(Some(1e9), 3, 20), Traffic { vehicles }, vec![7.5, 15.0]).unwrap();
         m.longitudinal.surface_offset = forces.surface_offset;
         m
     };
@@ -223,28 +224,29 @@ fn reactions_balance_the_wheel_forces_and_the_deck_inertia() {
 #[test]
 fn reactions_of_one_span_on_bearings_satisfy_the_moment_balance() {
     for (what, m) in conservation_models().into_iter().filter(|(_, m)| m.bridge.support_positions().len() == 2) {
-    let bump = ProfileInputs { profile: CosineBump { center: 12.0, length: 0.5, height: 0.02 }, label: "bump".into() };
-    let (plan, h, acc) = run(&m, &bump);
-    assert!(!plan.deck_couple.is_empty(), "the deck couples are on");
-    let length = m.bridge.length();
-    let first_moment = mode_moments(&m.bridge, 1);
-    let (mut worst, mut peak) = (0.0f64, 0.0f64);
-    for n in 0..h.time.len() {
-        let mut right = dot(&first_moment, &acc[n]);
-        for j in 0..plan.wheels() {
-            let x = plan.schedule.wheel_position(n, j);
-            if (0.0..=length).contains(&x) {
-                // The couple of the wheel's vehicle: its acceleration along +x.
-                let v = plan.schedule.vehicle_of(j);
-                let accel = plan.schedule.vehicle_acceleration(n, v) * plan.schedule.vehicle_direction(v);
-                right += h.contact_force[j][n] * x - accel * plan.deck_couple[j];
+        let bump =
+            ProfileInputs { profile: CosineBump { center: 12.0, length: 0.5, height: 0.02 }, label: "bump".into() };
+        let (plan, h, acc) = run(&m, &bump);
+        assert!(!plan.deck_couple.is_empty(), "the deck couples are on");
+        let length = m.bridge.length();
+        let first_moment = mode_moments(&m.bridge, 1);
+        let (mut worst, mut peak) = (0.0f64, 0.0f64);
+        for n in 0..h.time.len() {
+            let mut right = dot(&first_moment, &acc[n]);
+            for j in 0..plan.wheels() {
+                let x = plan.schedule.wheel_position(n, j);
+                if (0.0..=length).contains(&x) {
+                    // The couple of the wheel's vehicle: its acceleration along +x.
+                    let v = plan.schedule.vehicle_of(j);
+                    let accel = plan.schedule.vehicle_acceleration(n, v) * plan.schedule.vehicle_direction(v);
+                    right += h.contact_force[j][n] * x - accel * plan.deck_couple[j];
+                }
             }
+            peak = peak.max(right.abs());
+            worst = worst.max((h.reaction[1][n] * length - right).abs());
         }
-        peak = peak.max(right.abs());
-        worst = worst.max((h.reaction[1][n] * length - right).abs());
-    }
-    println!("{what}: moment balance about the left bearing within {:.3e} of {peak:.4e} N·m", worst / peak);
-    assert!(worst <= 1e-9 * peak, "{what}: {worst} N·m against {peak} N·m");
+        println!("{what}: moment balance about the left bearing within {:.3e} of {peak:.4e} N·m", worst / peak);
+        assert!(worst <= 1e-9 * peak, "{what}: {worst} N·m against {peak} N·m");
     }
 }
 
