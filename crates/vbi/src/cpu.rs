@@ -21,3 +21,51 @@ pub(crate) fn avx2_fma() -> bool {
         false
     }
 }
+
+/// A road fill whose body (`fill_block_with`, `#[inline(always)]`) [`fill_block`]
+/// runs compiled for AVX2 and FMA where the CPU has them.
+pub(crate) trait BlockFill {
+    /// [`crate::road::PreparedInputs::fill_block`]'s body.
+    fn fill_block_with(
+        &self,
+        first: u64,
+        count: usize,
+        elevation: &mut [f64],
+        rate: &mut [f64],
+        stride: usize,
+    ) -> Result<(), crate::VbiError>;
+}
+
+/// `fill.fill_block_with(..)`, through its AVX2 and FMA twin on a CPU that has them.
+pub(crate) fn fill_block<F: BlockFill>(
+    fill: &F,
+    first: u64,
+    count: usize,
+    elevation: &mut [f64],
+    rate: &mut [f64],
+    stride: usize,
+) -> Result<(), crate::VbiError> {
+    #[cfg(target_arch = "x86_64")]
+    if avx2_fma() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above).
+        return unsafe { fill_block_avx2_fma(fill, first, count, elevation, rate, stride) };
+    }
+    fill.fill_block_with(first, count, elevation, rate, stride)
+}
+
+/// [`BlockFill::fill_block_with`] compiled for AVX2 and FMA (the same bits).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn fill_block_avx2_fma<F: BlockFill>(
+    fill: &F,
+    first: u64,
+    count: usize,
+    elevation: &mut [f64],
+    rate: &mut [f64],
+    stride: usize,
+) -> Result<(), crate::VbiError> {
+    fill.fill_block_with(first, count, elevation, rate, stride)
+}

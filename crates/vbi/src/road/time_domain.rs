@@ -262,7 +262,7 @@ impl PreparedInputs for TimeDomainPlan {
         self.fill_block(sample, 1, elevation, rate, 1)
     }
 
-    /// With the AVX2 and FMA twin where the CPU has them ([`crate::cpu`]).
+    /// With the AVX2 and FMA twin where the CPU has them ([`crate::cpu::fill_block`]).
     fn fill_block(
         &self,
         first: u64,
@@ -271,33 +271,11 @@ impl PreparedInputs for TimeDomainPlan {
         rate: &mut [f64],
         stride: usize,
     ) -> Result<(), VbiError> {
-        #[cfg(target_arch = "x86_64")]
-        if crate::cpu::avx2_fma() {
-            // SAFETY: the CPU has AVX2 and FMA (checked just above).
-            return unsafe { self.fill_block_avx2_fma(first, count, elevation, rate, stride) };
-        }
-        self.fill_block_with(first, count, elevation, rate, stride)
+        crate::cpu::fill_block(self, first, count, elevation, rate, stride)
     }
 }
 
-impl TimeDomainPlan {
-    /// [`Self::fill_block_with`] compiled for AVX2 and FMA (the same bits).
-    ///
-    /// # Safety
-    /// The CPU must have AVX2 and FMA.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn fill_block_avx2_fma(
-        &self,
-        first: u64,
-        count: usize,
-        elevation: &mut [f64],
-        rate: &mut [f64],
-        stride: usize,
-    ) -> Result<(), VbiError> {
-        self.fill_block_with(first, count, elevation, rate, stride)
-    }
-
+impl crate::cpu::BlockFill for TimeDomainPlan {
     /// [`PreparedInputs::fill_block`], inlined into its callers (so that it is
     /// compiled for the CPU features of each).
     #[inline(always)]
