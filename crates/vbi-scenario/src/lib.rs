@@ -609,7 +609,8 @@ impl ScenarioSpec {
         model.longitudinal =
             vbi::model::LongitudinalForces { surface_offset: self.longitudinal.surface_offset, ..Default::default() };
         model.contact = self.contact;
-        model.run_duration().map_err(|e| self.numerics_error("vehicles", e))?;
+        // The schedule checks that the run ends (its step count needs the run's length)
+        // and that no two vehicles of a lane collide.
         model.schedule().map_err(|e| self.numerics_error("vehicles", e))?;
         Ok(model)
     }
