@@ -236,6 +236,7 @@ pub(crate) struct RawSolver {
     pub time_step: Option<S<f64>>,
     pub beta: Option<S<f64>>,
     pub gamma: Option<S<f64>>,
+    pub kernel: Option<S<String>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -87,7 +87,7 @@ pub(crate) const MOTION: &[&str] = &[
 pub(crate) const BRAKING: &[&str] = &["position", "deceleration", "rise_time"];
 
 /// Keys of `[solver]`.
-pub(crate) const SOLVER: &[&str] = &["time_step", "beta", "gamma"];
+pub(crate) const SOLVER: &[&str] = &["time_step", "beta", "gamma", "kernel"];
 
 /// Keys of `[output]`.
 pub(crate) const OUTPUT: &[&str] = &["probes"];

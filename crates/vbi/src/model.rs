@@ -16,11 +16,41 @@ pub struct SolverSettings {
     pub beta: f64,
     /// Newmark γ (default 1/2).
     pub gamma: f64,
+    /// How each step is applied (default [`StepKernel::Auto`]).
+    pub kernel: StepKernel,
 }
 
 impl Default for SolverSettings {
     fn default() -> Self {
-        Self { time_step: 0.005, beta: 0.25, gamma: 0.5 }
+        Self { time_step: 0.005, beta: 0.25, gamma: 0.5, kernel: StepKernel::Auto }
+    }
+}
+
+/// How a plan applies one Newmark step to a sample (docs/solver.md, "Step kernels").
+/// Both give the same numbers to round-off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StepKernel {
+    /// The cheaper of the two for the model, by their operation counts per
+    /// sample-step ([`crate::solve::StepPlan::kernel_costs`]).
+    #[default]
+    Auto,
+    /// One dense affine map per step, `dofs × (3·dofs + 2·wheels)`: the fastest for a
+    /// few modes.
+    Dense,
+    /// The modal structure: diagonal bridge, constant vehicle block, one low-rank
+    /// coupling term per wheel on the deck (Woodbury). Cost and memory per step grow
+    /// with modes × wheels on the deck instead of dofs².
+    Modal,
+}
+
+impl StepKernel {
+    /// The scenario's spelling: `"auto"`, `"dense"` or `"modal"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            StepKernel::Auto => "auto",
+            StepKernel::Dense => "dense",
+            StepKernel::Modal => "modal",
+        }
     }
 }
 

@@ -152,14 +152,7 @@ pub fn bench(
     }
     let sample_steps = samples as f64 * plan.steps() as f64;
     let rate = sample_steps / best;
-    let damped = plan.tyre_damping.iter().any(|&c| c != 0.0);
-    let flops = vbi::analysis::monte_carlo::flops_per_sample_step(
-        plan.dofs(),
-        plan.modes,
-        plan.wheels(),
-        simulation.model().probes.len(),
-        damped,
-    );
+    let flops = vbi::analysis::monte_carlo::plan_flops_per_sample_step(plan, simulation.model().probes.len());
     let (peak, how) = peak_flops();
     say!(
         "vbi bench: {} ({}), {} DOFs, {} steps of {} s",
@@ -168,6 +161,14 @@ pub fn bench(
         plan.dofs(),
         plan.steps(),
         plan.coefficients.dt
+    );
+    let (dense_cost, modal_cost) = plan.kernel_costs();
+    say!(
+        "step kernel:          {} (solver.kernel = {}; estimated multiply-adds per sample-step: dense {:.0}, modal {:.0})",
+        plan.kernel().name(),
+        simulation.model().solver.kernel.name(),
+        dense_cost,
+        modal_cost
     );
     say!("threads:              {}", rayon::current_num_threads());
     say!("setup (parse, modes, plan, R_sm): {:.4} s", setup);

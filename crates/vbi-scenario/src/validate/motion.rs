@@ -1,6 +1,6 @@
 //! `[motion]`, `[solver]` and `[output]`.
 
-use vbi::model::SolverSettings;
+use vbi::model::{SolverSettings, StepKernel};
 use vbi::motion::{Motion, RunLength, SpeedLaw};
 
 use super::{Lower, Quantity, Res, Warnings, q};
@@ -222,6 +222,10 @@ pub(crate) fn motion_along(ctx: &Ctx, raw: Option<S<RawMotion>>, travel: Travel)
     Ok((Motion { start, initial_speed, law }, RunLength { free_vibration, hold_after_stop, duration }))
 }
 
+/// The words of `solver.kernel`.
+const KERNELS: [(&str, StepKernel); 3] =
+    [("auto", StepKernel::Auto), ("dense", StepKernel::Dense), ("modal", StepKernel::Modal)];
+
 pub(crate) fn solver(ctx: &Ctx, raw: Option<S<RawSolver>>, warnings: &mut Warnings) -> Res<SolverSettings> {
     let defaults = SolverSettings::default();
     let Some(raw) = raw else { return Ok(defaults) };
@@ -260,7 +264,8 @@ pub(crate) fn solver(ctx: &Ctx, raw: Option<S<RawSolver>>, warnings: &mut Warnin
             Some("the time step must then resolve the highest kept bridge and vehicle frequencies; β = 0.25, γ = 0.5 is unconditionally stable".into()),
         );
     }
-    Ok(SolverSettings { time_step, beta, gamma })
+    let kernel = ctx.choice_or("solver.kernel", raw.kernel.as_ref(), &KERNELS, defaults.kernel)?;
+    Ok(SolverSettings { time_step, beta, gamma, kernel })
 }
 
 pub(crate) fn probes(ctx: &Ctx, raw: Option<S<RawOutput>>, spans: &[f64], length: f64) -> Res<Vec<f64>> {

@@ -7,5 +7,6 @@ mod bad;
 mod build;
 mod examples;
 mod good;
+mod modal_kernel;
 mod proptest_scenarios;
 mod robust;

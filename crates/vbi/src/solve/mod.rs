@@ -19,6 +19,7 @@
 //! stiffness) are assembled once.
 
 pub mod contact;
+mod modal;
 mod plan;
 mod record;
 
@@ -26,5 +27,6 @@ pub use plan::{
     ContactPattern, MAX_UNILATERAL_WHEELS, NewmarkCoefficients, RigidRoadStep, StepOperator, StepPlan, WheelContact,
     longitudinal_shares,
 };
+pub use modal::ModalSteps;
 pub use record::{Recorder, StepState, simulate, simulate_from, simulate_sample};
 pub(crate) use record::{gemv_add, release_wheels, step_candidate};

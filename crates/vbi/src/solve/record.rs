@@ -3,6 +3,7 @@
 use std::ops::ControlFlow;
 
 use super::contact::{ContactMaps, ContactRecord, MAX_CONTACT_ITERATIONS, linear_contact_forces, pattern_of};
+use super::modal::{ModalScratch, ModalSteps};
 use super::plan::{ContactPattern, StepOperator, StepPlan};
 use crate::error::VbiError;
 
@@ -173,20 +174,25 @@ pub fn simulate_sample(
 
     let mut un = vec![0.0; nd];
     let (mut vn, mut an) = (vec![0.0; nd], vec![0.0; nd]);
-    for (n, op) in plan.operators.iter().enumerate() {
+    let mut modal_scratch = plan.modal.as_ref().map(|m| m.scratch(1, nw));
+    for n in 0..plan.steps() {
         let next = n + 1;
         let (e_next, r_next) = (&elevation[next * nw..(next + 1) * nw], &rate[next * nw..(next + 1) * nw]);
         let previous = pattern;
         let mut iterations = 0;
         loop {
-            let held;
-            let map: &StepOperator = if pattern == 0 {
-                op
+            if let (0, Some(modal), Some(scratch)) = (pattern, &plan.modal, modal_scratch.as_mut()) {
+                modal_candidate(plan, modal, scratch, n, &c, &u, &v, &a, e_next, r_next, &mut un, &mut vn, &mut an);
             } else {
-                held = maps.expect("patterns only with unilateral contact").operator(n, pattern)?;
-                &held
-            };
-            step_candidate(map, &c, &u, &v, &a, e_next, r_next, &mut un, &mut vn, &mut an);
+                let held;
+                let map: &StepOperator = if pattern == 0 {
+                    &plan.operators[n]
+                } else {
+                    held = maps.expect("patterns only with unilateral contact").operator(n, pattern)?;
+                    &held
+                };
+                step_candidate(map, &c, &u, &v, &a, e_next, r_next, &mut un, &mut vn, &mut an);
+            }
             if maps.is_none() {
                 break;
             }
@@ -240,6 +246,36 @@ pub(crate) fn step_candidate(
     for i in 0..u.len() {
         an[i] = c.a0 * (un[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];
         // The association of the linear integrator, so that full contact is bit for bit.
+        vn[i] = v[i] + (c.a6 * a[i] + c.a7 * an[i]);
+    }
+}
+
+/// [`step_candidate`] with the modal kernel (one lane, the Monte Carlo kernel's
+/// arithmetic: [`crate::analysis::monte_carlo::fma_kernel`] chooses fused
+/// multiply-adds, so a sample run alone gives the Monte Carlo engine's bits).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn modal_candidate(
+    plan: &StepPlan,
+    modal: &ModalSteps,
+    scratch: &mut ModalScratch,
+    n: usize,
+    c: &super::NewmarkCoefficients,
+    u: &[f64],
+    v: &[f64],
+    a: &[f64],
+    elevation: &[f64],
+    rate: &[f64],
+    un: &mut [f64],
+    vn: &mut [f64],
+    an: &mut [f64],
+) {
+    if crate::analysis::monte_carlo::fma_kernel() {
+        modal.step::<true, 1>(plan, n, u, v, a, elevation, rate, un, scratch);
+    } else {
+        modal.step::<false, 1>(plan, n, u, v, a, elevation, rate, un, scratch);
+    }
+    for i in 0..u.len() {
+        an[i] = c.a0 * (un[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];
         vn[i] = v[i] + (c.a6 * a[i] + c.a7 * an[i]);
     }
 }

@@ -226,7 +226,9 @@ pub fn propagate_covariance(
     let mut noisy = false;
     let mut block_cache = filter::BlockCache::default();
 
-    for (step, op) in plan.operators.iter().enumerate() {
+    for step in 0..plan.steps() {
+        let op = plan.operator(step)?;
+        let op: &crate::solve::StepOperator = &op;
         // Road transition over this step's Δs, reused while Δs repeats (the generator's
         // rule: to 1e-10 relative).
         if d > 0 && filter.is_stacked() {
@@ -394,7 +396,7 @@ fn check_request(
     }
     plan.check_model(model)?;
     let points = plan.schedule.point_count();
-    if plan.operators.len() + 1 != points || plan.schedule.wheel_count() != plan.wheels() {
+    if plan.steps() + 1 != points || plan.schedule.wheel_count() != plan.wheels() {
         return Err(VbiError::Road("the plan's schedule does not match its step maps".into()));
     }
     if plan.unilateral {

@@ -14,6 +14,18 @@ pub fn flops_per_sample_step(dofs: usize, modes: usize, wheels: usize, probes: u
     update + newmark + observe
 }
 
+/// [`flops_per_sample_step`] of the kernel `plan` uses: for the modal kernel, its
+/// step's own count averaged over the steps ([`crate::solve::ModalSteps::flops_per_step`])
+/// plus the same Newmark bookkeeping and observations.
+pub fn plan_flops_per_sample_step(plan: &crate::solve::StepPlan, probes: usize) -> f64 {
+    let damped = plan.tyre_damping.iter().any(|&c| c != 0.0);
+    let dense = flops_per_sample_step(plan.dofs(), plan.modes, plan.wheels(), probes, damped);
+    let Some(modal) = plan.modal_steps() else { return dense };
+    let (nd, nw) = (plan.dofs() as f64, plan.wheels() as f64);
+    let update = 2.0 * 3.0 * nd * nd + 2.0 * nw * nd * if damped { 2.0 } else { 1.0 };
+    dense - update + modal.mean_flops_per_step(plan)
+}
+
 /// Bytes a Monte Carlo run holds per sample until its statistics are computed: the
 /// per-sample record (three vectors of one value per probe, with their headers) and
 /// the copies the statistics sort. Measured on Example 1 (1 probe): 231 B per sample.

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 mod cost;
 mod results;
-pub use cost::{flops_per_sample_step, sample_record_bytes};
+pub use cost::{flops_per_sample_step, plan_flops_per_sample_step, sample_record_bytes};
 pub use results::{
     FRACTILE_CONFIDENCE, FractileIntervals, MonteCarloResult, ProbeStatistics, QuantileInterval, SampleResult,
     SummaryStats,
@@ -556,6 +556,10 @@ impl BlockOperators {
         let nw = plan.wheels();
         let width = 3 * nd + 2 * nw;
         let steps = plan.steps();
+        if plan.modal.is_some() {
+            // The modal kernel reads the plan's own data.
+            return Self { width, rows: Vec::new(), loads: Vec::new(), sparse: None };
+        }
         let mut rows = Vec::with_capacity(steps * nd * width);
         let mut loads = Vec::with_capacity(steps * nd);
         for op in &plan.operators {
@@ -679,6 +683,7 @@ fn run_block_with<const FMA: bool>(
     let mut lane_pattern: Vec<ContactPattern> = vec![0; B];
     let mut lane_landed: Vec<ContactPattern> = vec![0; B];
     let mut lane = LaneScratch::new(nd, nw);
+    let mut modal_scratch = plan.modal.as_ref().map(|m| m.scratch(B, nw));
     if maps.is_some() {
         for s in 0..count {
             lane.gather_state(&state, s);
@@ -800,8 +805,14 @@ fn run_block_with<const FMA: bool>(
             state[(3 * nd + j) * B..(3 * nd + j + 1) * B].copy_from_slice(&elev[src..src + B]);
             state[(3 * nd + nw + j) * B..(3 * nd + nw + j + 1) * B].copy_from_slice(&rate[src..src + B]);
         }
-        let loads = &operators.loads[n * nd..(n + 1) * nd];
-        if let Some(sparse) = &operators.sparse {
+        if let (Some(modal), Some(scratch)) = (&plan.modal, modal_scratch.as_mut()) {
+            let (u, rest) = state.split_at(nd * B);
+            let (v, rest) = rest.split_at(nd * B);
+            let (a, rest) = rest.split_at(nd * B);
+            let (e, r) = rest.split_at(nw * B);
+            modal.step::<FMA, B>(plan, n, u, v, a, e, &r[..nw * B], &mut un, scratch);
+        } else if let Some(sparse) = &operators.sparse {
+            let loads = &operators.loads[n * nd..(n + 1) * nd];
             for i in 0..nd {
                 let r = n * nd + i;
                 let row = &sparse.entries[sparse.starts[r]..sparse.starts[r + 1]];
@@ -818,6 +829,7 @@ fn run_block_with<const FMA: bool>(
                 }
             }
         } else {
+            let loads = &operators.loads[n * nd..(n + 1) * nd];
             let rows = &operators.rows[n * nd * width..(n + 1) * nd * width];
             for i in 0..nd {
                 let row = &rows[i * width..i * width + active];

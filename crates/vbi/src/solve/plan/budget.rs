@@ -5,7 +5,7 @@ use super::StepPlan;
 #[cfg(doc)]
 use super::{StepOperator, WheelContact};
 use crate::error::VbiError;
-use crate::model::Model;
+use crate::model::{Model, StepKernel};
 
 impl StepPlan {
     /// Refuse a `model` this plan was not built from.
@@ -60,12 +60,31 @@ impl StepPlan {
         1.25 * per_step * steps
     }
 
-    /// [`Self::estimated_bytes`] of the plan `model` would build, and its (unchecked)
-    /// number of steps, without building it.
+    /// Estimated memory of a modal-kernel plan, bytes ([`Self::estimated_bytes`]'s
+    /// counterpart): per step the wheels' [`WheelContact`]s, and the modal step's data
+    /// with every wheel on the deck (their w_j and D⁻¹φ_j, `2·wheels·modes` values; the
+    /// small system, `(2·wheels)²`; the load response, `dofs`; 9 vector headers), scaled
+    /// by 1.25 as the dense estimate.
+    pub fn estimated_modal_bytes(dofs: usize, wheels: usize, modes: usize, steps: f64) -> f64 {
+        let nd = dofs as f64;
+        let nw = wheels as f64;
+        let nm = modes as f64;
+        let per_step = 8.0 * (2.0 * nw * nm + 2.0 * nw * nm + 4.0 * nw * nw + nd + nw * nw) + 9.0 * 24.0 + nw * 72.0;
+        1.25 * per_step * steps
+    }
+
+    /// [`Self::estimated_bytes`] (or [`Self::estimated_modal_bytes`], for the kernel
+    /// the model's `solver.kernel` resolves to with every wheel on the deck) of the plan
+    /// `model` would build, and its (unchecked) number of steps, without building it.
     pub fn estimate_for(model: &Model) -> Result<(f64, f64), VbiError> {
         let steps = crate::motion::raw_step_count(model.run_duration()?, model.solver.time_step);
-        let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
-        let bytes = Self::estimated_bytes(dofs, model.vehicle.wheels.len(), model.bridge.mode_count(), steps);
+        let (nv, nm, nw) = (model.vehicle.dof_count(), model.bridge.mode_count(), model.vehicle.wheels.len());
+        let coupled = model.vehicle.wheels.iter().filter(|w| w.dof.is_some()).count();
+        let kernel = Self::resolve_kernel(model.solver.kernel, Self::kernel_costs_of(nv, nm, nw, coupled));
+        let bytes = match kernel {
+            StepKernel::Modal => Self::estimated_modal_bytes(nv + nm, nw, nm, steps),
+            _ => Self::estimated_bytes(nv + nm, nw, nm, steps),
+        };
         Ok((bytes, steps))
     }
 }

@@ -2,9 +2,14 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::modal::ModalSteps;
 use crate::error::VbiError;
-use crate::model::Model;
+use crate::model::{Model, StepKernel};
 use crate::road::WheelSchedule;
+
+/// How much slower the modal kernel runs per multiply-add than the dense kernel's
+/// regular rows (measured on this machine's examples; docs/solver.md).
+const MODAL_LOOP_FACTOR: f64 = 1.5;
 
 mod budget;
 mod longitudinal;
@@ -111,8 +116,12 @@ pub struct StepPlan {
     pub wheel_dof: Vec<Option<usize>>,
     /// Contact geometry, `[time point][wheel]`.
     pub contacts: Vec<Vec<WheelContact>>,
-    /// Step maps; `operators[n]` goes from time point n to n + 1.
+    /// Step maps of the dense kernel; `operators[n]` goes from time point n to n + 1.
+    /// Empty when the plan uses the modal kernel ([`Self::operator`] builds any of
+    /// them on demand).
     pub operators: Vec<StepOperator>,
+    /// The modal kernel's data (`None`: the dense kernel, [`Self::operators`]).
+    pub(crate) modal: Option<ModalSteps>,
     /// Initial displacement per unit wheel elevation r_j(0): `dofs × wheels` (the
     /// vehicle starts in static equilibrium on the road under it, the bridge at rest).
     pub initial_from_elevation: Vec<f64>,
@@ -146,7 +155,7 @@ pub struct StepPlan {
     /// separates, and the step uses the map of its contact pattern.
     pub unilateral: bool,
     /// The position-independent blocks (M, C, K), for the maps of other contact
-    /// patterns.
+    /// patterns and for the modal kernel.
     pub(crate) base_blocks: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
     /// [`Model::fingerprint`] of the model the plan was built from.
     pub(crate) fingerprint: u64,
@@ -247,7 +256,8 @@ impl StepPlan {
             wheel_dof: vehicle.wheels.iter().map(|w| w.dof).collect(),
             static_loads,
             contacts,
-            operators: Vec::with_capacity(steps),
+            operators: Vec::new(),
+            modal: None,
             initial_from_elevation: Vec::new(),
             initial_acceleration_from_loads: Vec::new(),
             initial_acceleration_from_elevation: Vec::new(),
@@ -271,15 +281,73 @@ impl StepPlan {
         plan.longitudinal_terms(model)?;
 
         let base = plan.base_matrices(model);
-        if plan.unilateral {
-            plan.base_blocks = base.clone();
-        }
+        plan.base_blocks = base.clone();
         plan.initial_conditions(&base)?;
-        for n in 0..steps {
-            let op = plan.step_operator(&base, n)?;
-            plan.operators.push(op);
+        if Self::resolve_kernel(settings.kernel, plan.kernel_costs()) == StepKernel::Modal {
+            plan.modal = Some(ModalSteps::new(&plan)?);
+        } else {
+            plan.operators.reserve_exact(steps);
+            for n in 0..steps {
+                let op = plan.step_operator(&base, n)?;
+                plan.operators.push(op);
+            }
         }
         Ok(plan)
+    }
+
+    /// The kernel this plan uses: [`StepKernel::Dense`] or [`StepKernel::Modal`].
+    pub fn kernel(&self) -> StepKernel {
+        if self.modal.is_some() { StepKernel::Modal } else { StepKernel::Dense }
+    }
+
+    /// Multiply-adds per sample-step of the two kernels, (dense, modal), with the most
+    /// wheels this plan has on the deck at once ([`Self::kernel_costs_of`]).
+    pub fn kernel_costs(&self) -> (f64, f64) {
+        let on_deck = self
+            .contacts
+            .iter()
+            .map(|row| row.iter().zip(&self.wheel_dof).filter(|(c, d)| c.on_deck && d.is_some()).count())
+            .max()
+            .unwrap_or(0);
+        Self::kernel_costs_of(self.vehicle_dofs, self.modes, self.wheels(), on_deck)
+    }
+
+    /// Multiply-adds per sample-step of the two kernels, (dense, modal), for
+    /// `vehicle_dofs` vehicle DOFs, `modes` modes, `wheels` wheels of which at most
+    /// `on_deck` are coupled to the deck at once: dense `dofs·(3·dofs + 2·wheels)`;
+    /// modal `modes·(7 + 3·on_deck) + 3·vehicle_dofs² + (2·on_deck)² + 4·wheels·vehicle_dofs`,
+    /// times [`MODAL_LOOP_FACTOR`] for its less regular loops.
+    pub fn kernel_costs_of(vehicle_dofs: usize, modes: usize, wheels: usize, on_deck: usize) -> (f64, f64) {
+        let (nv, nm, nw, on_deck) = (vehicle_dofs as f64, modes as f64, wheels as f64, on_deck as f64);
+        let nd = nv + nm;
+        let dense = nd * (3.0 * nd + 2.0 * nw);
+        let rank = 2.0 * on_deck;
+        let modal = MODAL_LOOP_FACTOR * (nm * (7.0 + 3.0 * on_deck) + 3.0 * nv * nv + rank * rank + 4.0 * nw * nv);
+        (dense, modal)
+    }
+
+    /// The kernel `requested` resolves to for a model of these sizes
+    /// ([`StepKernel::Auto`]: the one with the smaller [`Self::kernel_costs_of`]).
+    pub fn resolve_kernel(requested: StepKernel, costs: (f64, f64)) -> StepKernel {
+        match requested {
+            StepKernel::Auto if costs.1 < costs.0 => StepKernel::Modal,
+            StepKernel::Auto => StepKernel::Dense,
+            other => other,
+        }
+    }
+
+    /// The dense map of step `n` (to point n + 1) in full contact: the stored one of
+    /// the dense kernel, else built now (as [`Self::pattern_operator`] with pattern 0).
+    pub fn operator(&self, n: usize) -> Result<std::borrow::Cow<'_, StepOperator>, VbiError> {
+        match self.operators.get(n) {
+            Some(op) => Ok(std::borrow::Cow::Borrowed(op)),
+            None => Ok(std::borrow::Cow::Owned(self.pattern_operator(&self.base_blocks, n, 0)?)),
+        }
+    }
+
+    /// The modal kernel's data, if the plan uses it.
+    pub fn modal_steps(&self) -> Option<&ModalSteps> {
+        self.modal.as_ref()
     }
 
     /// Total number of DOFs.
@@ -294,7 +362,7 @@ impl StepPlan {
 
     /// Number of steps (time points − 1).
     pub fn steps(&self) -> usize {
-        self.operators.len()
+        self.schedule.point_count() - 1
     }
 
     /// The position-independent blocks: vehicle suspension and modal diagonal.
@@ -342,28 +410,18 @@ impl StepPlan {
         let nw = self.wheels();
         let mut damping = base.1.clone();
         let mut stiffness = base.2.clone();
-        let mut load = DVector::zeros(nd);
         let mut elevation = DMatrix::zeros(nd, nw);
         let mut rate = DMatrix::zeros(nd, nw);
         for j in 0..nw {
             let contact = &self.contacts[n][j];
             let kt = self.tyre_stiffness[j];
             let ct = self.tyre_damping[j];
-            let g = self.static_loads[j];
             let phi = &contact.mode_values;
             let psi = &contact.mode_slopes;
             // dx_j/dt: the vehicle's speed, negative for a backward vehicle.
             let speed = self.schedule.wheel_velocity(n, j);
             if pattern & (1 << j) != 0 {
-                if let Some(d) = self.wheel_dof[j] {
-                    load[d] -= g;
-                }
                 continue;
-            }
-            if contact.on_deck {
-                for i in 0..nm {
-                    load[nv + i] -= phi[i] * g;
-                }
             }
             let Some(d) = self.wheel_dof[j] else { continue };
             // Tyre on the axle: kt (z − h) + ct (ż − ḣ), h = φᵀξ + r, ḣ = φᵀξ̇ + v ψᵀξ + ṙ.
@@ -386,6 +444,49 @@ impl StepPlan {
                 }
             }
         }
+        if let Some(slopes) = self.mass_slopes.get(n) {
+            for (q, &(dof, mass)) in self.slope_masses.iter().enumerate() {
+                let accel = self.dof_acceleration(n, dof);
+                if accel == 0.0 {
+                    continue;
+                }
+                for k in 0..nm {
+                    stiffness[(dof, nv + k)] -= mass * accel * slopes[q * nm + k];
+                }
+            }
+        }
+        let load = self.load_in(n, pattern);
+        Coupled { mass: base.0.clone(), damping, stiffness, load, elevation, rate }
+    }
+
+    /// The acceleration s̈ (m/s²) at point `n` of the vehicle that vehicle DOF `dof`
+    /// belongs to (the one that multiplies its load transfer and slope terms).
+    pub(crate) fn dof_acceleration(&self, n: usize, dof: usize) -> f64 {
+        self.schedule.vehicle_acceleration(n, self.load_transfer_vehicle.get(dof).copied().unwrap_or(0))
+    }
+
+    /// The right-hand side from the static axle loads at point `n` with the wheels of
+    /// `pattern` in flight: −G_j·φ(x_j) on the modes for each wheel on the deck (−G_j
+    /// on the DOF of a wheel in flight), the load transfer and the deck couples.
+    fn load_in(&self, n: usize, pattern: ContactPattern) -> DVector<f64> {
+        let nv = self.vehicle_dofs;
+        let nm = self.modes;
+        let mut load = DVector::zeros(self.dofs());
+        for j in 0..self.wheels() {
+            let contact = &self.contacts[n][j];
+            let g = self.static_loads[j];
+            if pattern & (1 << j) != 0 {
+                if let Some(d) = self.wheel_dof[j] {
+                    load[d] -= g;
+                }
+                continue;
+            }
+            if contact.on_deck {
+                for i in 0..nm {
+                    load[nv + i] -= contact.mode_values[i] * g;
+                }
+            }
+        }
         let accelerations: Vec<f64> =
             (0..self.schedule.vehicle_count()).map(|v| self.schedule.vehicle_acceleration(n, v)).collect();
         if accelerations.iter().any(|&a| a != 0.0) {
@@ -404,16 +505,13 @@ impl StepPlan {
                     }
                 }
             }
-            if let Some(slopes) = self.mass_slopes.get(n) {
-                for (q, &(dof, mass)) in self.slope_masses.iter().enumerate() {
-                    let accel = of_dof(dof);
-                    for k in 0..nm {
-                        stiffness[(dof, nv + k)] -= mass * accel * slopes[q * nm + k];
-                    }
-                }
-            }
         }
-        Coupled { mass: base.0.clone(), damping, stiffness, load, elevation, rate }
+        load
+    }
+
+    /// [`Self::load_in`] in full contact.
+    pub(crate) fn full_contact_load(&self, n: usize) -> DVector<f64> {
+        self.load_in(n, 0)
     }
 
     /// Initial state: bridge at rest, vehicle in static equilibrium on the road under

@@ -1,0 +1,578 @@
+//! The modal step kernel: one Newmark step in O(modes·wheels + vehicle DOFs²) per
+//! sample, with O(modes·wheels) stored per step (docs/solver.md, "Step kernels").
+//!
+//! In modal coordinates the bridge's mass, damping and stiffness are diagonal, the
+//! vehicle's blocks do not change along the run, and each wheel on the deck couples
+//! the two through its mode values φ_j = φ(x_j) and slopes ψ_j = φ'(x_j). The effective
+//! matrix of a step, A = K + a0·M + a1·C at the new time point, is therefore
+//!
+//! ```text
+//! A = A0 + Σ_j U_j V_jᵀ + Σ_d U_d V_dᵀ,    A0 = diag(A0_vv, D)   (constant)
+//! U_j = [0; φ_j],  V_j = [−κ_j e_d; w_j],  w_j = κ_j φ_j + c_j·v_j·ψ_j,  κ_j = k_j + a1·c_j
+//! U_d = [e_d; 0],  V_d = [0; r_d],         r_d = −Σ_{j at d} w_j + Σ_{masses q at d} t_q
+//! ```
+//!
+//! for the wheels j on the deck (k_j, c_j the tyre's stiffness and damping, v_j the
+//! wheel's velocity, d its vehicle DOF) and t_q = −m_q·s̈·y'_q the paper's slope terms.
+//! A0_vv holds the vehicle with its tyres on a rigid road, D = ω² + a0 + a1·2ζω. The
+//! Woodbury identity solves A·x = b as x = y − Z·S·Vᵀy with y = A0⁻¹b, Z = A0⁻¹U and
+//! S = (I + VᵀZ)⁻¹, a k×k matrix (k = wheels on the deck + their vehicle DOFs) worked
+//! out once per step. The right-hand side `M·p + C·q + E·r₊ + R·ṙ₊` has the same
+//! structure, so a step touches every mode a fixed number of times plus once per
+//! wheel on the deck: the bridge's part of the dense map is never formed. The static
+//! axle loads' response A⁻¹f is stored per step (as the dense kernel's `from_loads`).
+//!
+//! The dense map ([`StepPlan::pattern_operator`]) and this kernel give the same numbers
+//! to round-off (tests `modal_kernel::*`: 1e-12 relative on the histories of every
+//! built-in example).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::plan::StepPlan;
+use crate::error::VbiError;
+
+/// The non-zero coefficients of the rows of a small matrix: row `i` holds
+/// `entries[starts[i]..starts[i + 1]]`, each (column, coefficient).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct SparseMatrix {
+    starts: Vec<usize>,
+    entries: Vec<(u32, f64)>,
+}
+
+impl SparseMatrix {
+    /// The non-zeros of the rows of `rows × cols` matrix `value(i, k)`.
+    fn from_fn(rows: usize, cols: usize, value: impl Fn(usize, usize) -> f64) -> Self {
+        let mut starts = Vec::with_capacity(rows + 1);
+        let mut entries = Vec::new();
+        for i in 0..rows {
+            starts.push(entries.len());
+            for k in 0..cols {
+                let x = value(i, k);
+                if x != 0.0 {
+                    entries.push((k as u32, x));
+                }
+            }
+        }
+        starts.push(entries.len());
+        Self { starts, entries }
+    }
+
+    #[inline(always)]
+    fn row(&self, i: usize) -> &[(u32, f64)] {
+        &self.entries[self.starts[i]..self.starts[i + 1]]
+    }
+}
+
+/// What one step of the modal kernel needs beyond the plan's contact geometry.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ModalStep {
+    /// The wheels with a vehicle DOF on the deck at the new point (the rank-one terms).
+    wheels: Vec<u32>,
+    /// Bridge vectors ρ, `modes` each: the w_j of `wheels`, then the slope terms t_q.
+    rows: Vec<f64>,
+    /// D⁻¹φ_j of `wheels`, `modes` each.
+    spread: Vec<f64>,
+    /// ρ_rᵀ·D⁻¹φ_j, `[ρ][wheel]`.
+    cross: Vec<f64>,
+    /// The vehicle DOFs of the small system's DOF columns.
+    dofs: Vec<u32>,
+    /// V_dᵀy = Σ coefficient·ρ_rᵀy_b: (DOF column, ρ index, coefficient).
+    dof_terms: Vec<(u32, u32, f64)>,
+    /// S = (I + VᵀZ)⁻¹, row-major k×k, the wheel columns first.
+    inverse: Vec<f64>,
+    /// A⁻¹·f: the response to the static axle loads (and the longitudinal loads), m.
+    from_loads: Vec<f64>,
+}
+
+/// The modal kernel's data: the constant blocks and one [`ModalStep`] per step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalSteps {
+    vehicle_dofs: usize,
+    modes: usize,
+    /// y_b = h∘u + … : the coefficients of u, u̇, ü of every mode in D⁻¹(M p + C q).
+    mode_from_displacement: Vec<f64>,
+    mode_from_velocity: Vec<f64>,
+    mode_from_acceleration: Vec<f64>,
+    /// A0_vv⁻¹(M_v p + C_v q) as rows over `[u_v; u̇_v; ü_v]`.
+    vehicle_rows: SparseMatrix,
+    /// Column d of A0_vv⁻¹ (its non-zeros, (row, value)), `[dof]`.
+    dof_response: Vec<Vec<(u32, f64)>>,
+    /// κ_j = k_j + a1·c_j of every wheel, N/m.
+    kappa: Vec<f64>,
+    /// Whether any tyre has damping (else σ_j is never needed).
+    damped: bool,
+    /// Largest ρ count and small-system size over the steps (scratch sizes).
+    max_rows: usize,
+    max_rank: usize,
+    pub(crate) steps: Vec<ModalStep>,
+}
+
+impl ModalSteps {
+    /// Bytes held, for the memory estimate and the bench.
+    pub fn bytes(&self) -> usize {
+        let per: usize = self
+            .steps
+            .iter()
+            .map(|s| {
+                8 * (s.rows.len() + s.spread.len() + s.cross.len() + s.inverse.len() + s.from_loads.len())
+                    + 4 * (s.wheels.len() + s.dofs.len())
+                    + 16 * s.dof_terms.len()
+                    + 8 * 24
+            })
+            .sum();
+        per + 8 * 3 * self.modes + 16 * self.vehicle_rows.entries.len()
+    }
+
+    /// Floating-point operations of one sample's step `n` (an FMA counts as 2),
+    /// counted from the loops of [`Self::step`].
+    pub fn flops_per_step(&self, plan: &StepPlan, n: usize) -> f64 {
+        let step = &self.steps[n];
+        let (nv, nm) = (self.vehicle_dofs as f64, self.modes as f64);
+        let nj = step.wheels.len() as f64;
+        let nr = (step.rows.len() / self.modes.max(1)) as f64;
+        let k = nj + step.dofs.len() as f64;
+        let coupled_wheels = plan.wheel_dof.iter().filter(|d| d.is_some()).count() as f64;
+        let response: f64 =
+            plan.wheel_dof.iter().flatten().map(|&d| self.dof_response[d].len() as f64).sum::<f64>();
+        let dof_response: f64 = step.dofs.iter().map(|&d| self.dof_response[d as usize].len() as f64).sum();
+        let sigma = if self.damped && nj > 0.0 { 5.0 * nm + 2.0 * nj * nm } else { 0.0 };
+        2.0 * (3.0 * nm + nr * nm + nr * nj + self.vehicle_rows.entries.len() as f64 + response + k * k + nj * nm + dof_response)
+            + sigma
+            + nj * 10.0
+            + coupled_wheels * 4.0
+            + nv
+            + nm
+    }
+
+    /// [`Self::flops_per_step`] averaged over the steps.
+    pub fn mean_flops_per_step(&self, plan: &StepPlan) -> f64 {
+        let steps = self.steps.len().max(1);
+        (0..self.steps.len()).map(|n| self.flops_per_step(plan, n)).sum::<f64>() / steps as f64
+    }
+
+    /// The kernel's data for `plan` (whose contacts, longitudinal terms and base blocks
+    /// are in place).
+    pub(crate) fn new(plan: &StepPlan) -> Result<Self, VbiError> {
+        let nv = plan.vehicle_dofs;
+        let nm = plan.modes;
+        let nd = plan.dofs();
+        let nw = plan.wheels();
+        let c = plan.coefficients;
+        let (mass, damping, stiffness) = &plan.base_blocks;
+        // The vehicle on a rigid road, tyres included (full contact).
+        let mut damping_v = damping.view((0, 0), (nv, nv)).into_owned();
+        let mut stiffness_v = stiffness.view((0, 0), (nv, nv)).into_owned();
+        for j in 0..nw {
+            if let Some(d) = plan.wheel_dof[j] {
+                damping_v[(d, d)] += plan.tyre_damping[j];
+                stiffness_v[(d, d)] += plan.tyre_stiffness[j];
+            }
+        }
+        let mass_v = mass.view((0, 0), (nv, nv)).into_owned();
+        let effective_v = &stiffness_v + &mass_v * c.a0 + &damping_v * c.a1;
+        let inverse_v = if nv == 0 {
+            DMatrix::zeros(0, 0)
+        } else {
+            effective_v.lu().try_inverse().ok_or(VbiError::SingularSystem { step: 0, time: plan.schedule.times[0] })?
+        };
+        let p_u = &inverse_v * (&mass_v * c.a0 + &damping_v * c.a1);
+        let p_v = &inverse_v * (&mass_v * c.a2 + &damping_v * c.a4);
+        let p_a = &inverse_v * (&mass_v * c.a3 + &damping_v * c.a5);
+        let vehicle_rows = SparseMatrix::from_fn(nv, 3 * nv, |i, k| match k / nv.max(1) {
+            0 => p_u[(i, k)],
+            1 => p_v[(i, k - nv)],
+            _ => p_a[(i, k - 2 * nv)],
+        });
+        let dof_response: Vec<Vec<(u32, f64)>> = (0..nv)
+            .map(|d| (0..nv).filter(|&i| inverse_v[(i, d)] != 0.0).map(|i| (i as u32, inverse_v[(i, d)])).collect())
+            .collect();
+        let diagonal: Vec<f64> =
+            (0..nm).map(|i| stiffness[(nv + i, nv + i)] + c.a0 * mass[(nv + i, nv + i)] + c.a1 * damping[(nv + i, nv + i)]).collect();
+        let mode_coefficient = |m: f64, d: f64, i: usize| {
+            (m * mass[(nv + i, nv + i)] + d * damping[(nv + i, nv + i)]) / diagonal[i]
+        };
+        let kappa: Vec<f64> = (0..nw).map(|j| plan.tyre_stiffness[j] + c.a1 * plan.tyre_damping[j]).collect();
+        let mut modal = ModalSteps {
+            vehicle_dofs: nv,
+            modes: nm,
+            mode_from_displacement: (0..nm).map(|i| mode_coefficient(c.a0, c.a1, i)).collect(),
+            mode_from_velocity: (0..nm).map(|i| mode_coefficient(c.a2, c.a4, i)).collect(),
+            mode_from_acceleration: (0..nm).map(|i| mode_coefficient(c.a3, c.a5, i)).collect(),
+            vehicle_rows,
+            dof_response,
+            kappa,
+            damped: plan.tyre_damping.iter().any(|&ct| ct != 0.0),
+            max_rows: 0,
+            max_rank: 0,
+            steps: Vec::with_capacity(plan.schedule.point_count().saturating_sub(1)),
+        };
+        let steps = plan.schedule.point_count() - 1;
+        for n in 0..steps {
+            let step = modal.step_at(plan, &diagonal, n)?;
+            modal.max_rows = modal.max_rows.max(step.rows.len() / nm.max(1));
+            modal.max_rank = modal.max_rank.max(step.wheels.len() + step.dofs.len());
+            modal.steps.push(step);
+        }
+        debug_assert_eq!(nd, nv + nm);
+        Ok(modal)
+    }
+
+    /// The data of step `n` (to point n + 1).
+    fn step_at(&self, plan: &StepPlan, diagonal: &[f64], n: usize) -> Result<ModalStep, VbiError> {
+        let nm = self.modes;
+        let point = n + 1;
+        let speed_of = |j: usize| plan.schedule.wheel_velocity(point, j);
+        let wheels: Vec<u32> = (0..plan.wheels())
+            .filter(|&j| plan.contacts[point][j].on_deck && plan.wheel_dof[j].is_some())
+            .map(|j| j as u32)
+            .collect();
+        let nj = wheels.len();
+        let mut rows = Vec::with_capacity(nj * nm);
+        let mut spread = Vec::with_capacity(nj * nm);
+        for &j in &wheels {
+            let j = j as usize;
+            let contact = &plan.contacts[point][j];
+            let (kappa, damping, speed) = (self.kappa[j], plan.tyre_damping[j], speed_of(j));
+            rows.extend((0..nm).map(|i| kappa * contact.mode_values[i] + damping * speed * contact.mode_slopes[i]));
+            spread.extend((0..nm).map(|i| contact.mode_values[i] / diagonal[i]));
+        }
+        // The slope terms t_q = −m_q·s̈·y'_q of the masses under way (model notes §5a).
+        let mut slope_dofs = Vec::new();
+        if let Some(slopes) = plan.mass_slopes.get(point) {
+            for (q, &(dof, mass)) in plan.slope_masses.iter().enumerate() {
+                let accel = plan.dof_acceleration(point, dof);
+                let slope = &slopes[q * nm..(q + 1) * nm];
+                if accel != 0.0 && slope.iter().any(|&s| s != 0.0) {
+                    rows.extend(slope.iter().map(|s| -mass * accel * s));
+                    slope_dofs.push(dof);
+                }
+            }
+        }
+        let nr = rows.len() / nm.max(1);
+        let mut cross = vec![0.0; nr * nj];
+        for r in 0..nr {
+            for w in 0..nj {
+                cross[r * nj + w] = dot(&rows[r * nm..(r + 1) * nm], &spread[w * nm..(w + 1) * nm]);
+            }
+        }
+        // The DOF columns: every vehicle DOF a coupled wheel or a slope term acts on.
+        let mut dofs: Vec<u32> = Vec::new();
+        let mut dof_terms = Vec::new();
+        let column_of = |dofs: &mut Vec<u32>, d: usize| match dofs.iter().position(|&x| x as usize == d) {
+            Some(c) => c,
+            None => {
+                dofs.push(d as u32);
+                dofs.len() - 1
+            }
+        };
+        for (w, &j) in wheels.iter().enumerate() {
+            let d = plan.wheel_dof[j as usize].expect("coupled wheels have a DOF");
+            let col = column_of(&mut dofs, d);
+            dof_terms.push((col as u32, w as u32, -1.0));
+        }
+        for (q, &d) in slope_dofs.iter().enumerate() {
+            let col = column_of(&mut dofs, d);
+            dof_terms.push((col as u32, (nj + q) as u32, 1.0));
+        }
+        let k = nj + dofs.len();
+        // G = I + VᵀZ.
+        let mut g = DMatrix::<f64>::identity(k, k);
+        for (w, &j) in wheels.iter().enumerate() {
+            let d = plan.wheel_dof[j as usize].expect("coupled wheels have a DOF");
+            for w2 in 0..nj {
+                g[(w, w2)] += cross[w * nj + w2];
+            }
+            for (e, &de) in dofs.iter().enumerate() {
+                let z = self.dof_response[de as usize].iter().find(|(i, _)| *i as usize == d).map_or(0.0, |x| x.1);
+                g[(w, nj + e)] -= self.kappa[j as usize] * z;
+            }
+        }
+        for &(e, r, coef) in &dof_terms {
+            for w2 in 0..nj {
+                g[(nj + e as usize, w2)] += coef * cross[r as usize * nj + w2];
+            }
+        }
+        let singular = || VbiError::SingularSystem { step: n, time: plan.schedule.times[point] };
+        let inverse = if k == 0 { DMatrix::zeros(0, 0) } else { g.lu().try_inverse().ok_or_else(singular)? };
+        if inverse.iter().any(|x| !x.is_finite()) {
+            return Err(singular());
+        }
+        let mut step = ModalStep {
+            wheels,
+            rows,
+            spread,
+            cross,
+            dofs,
+            dof_terms,
+            inverse: inverse.transpose().as_slice().to_vec(),
+            from_loads: Vec::new(),
+        };
+        step.from_loads = self.load_response(plan, &step, diagonal, point)?;
+        Ok(step)
+    }
+
+    /// A⁻¹·f at `point`, by the same Woodbury solve (y = A0⁻¹f, then the correction).
+    fn load_response(
+        &self,
+        plan: &StepPlan,
+        step: &ModalStep,
+        diagonal: &[f64],
+        point: usize,
+    ) -> Result<Vec<f64>, VbiError> {
+        let (nv, nm) = (self.vehicle_dofs, self.modes);
+        let f = plan.full_contact_load(point);
+        let mut y = vec![0.0; nv + nm];
+        for d in 0..nv {
+            for &(i, z) in &self.dof_response[d] {
+                y[i as usize] += z * f[d];
+            }
+        }
+        for i in 0..nm {
+            y[nv + i] = f[nv + i] / diagonal[i];
+        }
+        let nj = step.wheels.len();
+        let k = nj + step.dofs.len();
+        let hat: Vec<f64> = (0..step.rows.len() / nm.max(1)).map(|r| dot(&step.rows[r * nm..(r + 1) * nm], &y[nv..])).collect();
+        let mut vty = vec![0.0; k];
+        for (w, &j) in step.wheels.iter().enumerate() {
+            let d = plan.wheel_dof[j as usize].expect("coupled wheels have a DOF");
+            vty[w] = -self.kappa[j as usize] * y[d] + hat[w];
+        }
+        for &(e, r, coef) in &step.dof_terms {
+            vty[nj + e as usize] += coef * hat[r as usize];
+        }
+        let t = DMatrix::from_row_slice(k, k, &step.inverse) * DVector::from_column_slice(&vty);
+        for w in 0..nj {
+            for i in 0..nm {
+                y[nv + i] -= step.spread[w * nm + i] * t[w];
+            }
+        }
+        for (e, &d) in step.dofs.iter().enumerate() {
+            for &(i, z) in &self.dof_response[d as usize] {
+                y[i as usize] -= z * t[nj + e];
+            }
+        }
+        Ok(y)
+    }
+
+    /// Scratch for [`ModalSteps::step`] with `lanes` samples.
+    pub(crate) fn scratch(&self, lanes: usize, wheels: usize) -> ModalScratch {
+        ModalScratch {
+            q: vec![0.0; self.modes * lanes],
+            sigma: vec![0.0; wheels * lanes],
+            beta: vec![0.0; wheels * lanes],
+            hat: vec![0.0; self.max_rows * lanes],
+            vty: vec![0.0; self.max_rank * lanes],
+            t: vec![0.0; self.max_rank * lanes],
+            coupled: vec![usize::MAX; wheels],
+        }
+    }
+
+    /// One step of `L` samples: `un` (`dofs` rows of `L` lanes) gets u₊ from the
+    /// state rows `u`, `v`, `a` (`dofs × L` each) and the road at the new point
+    /// (`elevation`, `rate`: `wheels × L`). `FMA` chooses fused multiply-adds, as in
+    /// the dense block kernel.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn step<const FMA: bool, const L: usize>(
+        &self,
+        plan: &StepPlan,
+        n: usize,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        elevation: &[f64],
+        rate: &[f64],
+        un: &mut [f64],
+        scratch: &mut ModalScratch,
+    ) {
+        let (nv, nm) = (self.vehicle_dofs, self.modes);
+        let c = plan.coefficients;
+        let step = &self.steps[n];
+        let point = n + 1;
+        let nj = step.wheels.len();
+        let nr = step.rows.len() / nm.max(1);
+        let k = nj + step.dofs.len();
+        let row = |x: &[f64], i: usize| -> [f64; L] { x[i * L..(i + 1) * L].try_into().expect("L lanes") };
+        let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
+        for (w, &j) in step.wheels.iter().enumerate() {
+            scratch.coupled[j as usize] = w;
+        }
+
+        // σ_j = φ_jᵀ·q_b with q = a1·u + a4·u̇ + a5·ü; β_j = c_j(σ_j − q_d) − k_j r_j − c_j ṙ_j.
+        if self.damped && nj > 0 {
+            for i in 0..nm {
+                let (ui, vi, ai) = (row(u, nv + i), row(v, nv + i), row(a, nv + i));
+                let q = &mut scratch.q[i * L..(i + 1) * L];
+                for s in 0..L {
+                    q[s] = fma(c.a5, ai[s], fma(c.a4, vi[s], c.a1 * ui[s]));
+                }
+            }
+        }
+        for (w, &j) in step.wheels.iter().enumerate() {
+            let j = j as usize;
+            let d = plan.wheel_dof[j].expect("coupled wheels have a DOF");
+            let (kt, ct) = (plan.tyre_stiffness[j], plan.tyre_damping[j]);
+            let (r, rd) = (row(elevation, j), row(rate, j));
+            let mut sigma = [0.0; L];
+            if self.damped {
+                let phi = &plan.contacts[point][j].mode_values;
+                for (i, &p) in phi.iter().enumerate() {
+                    let q = row(&scratch.q, i);
+                    for s in 0..L {
+                        sigma[s] = fma(p, q[s], sigma[s]);
+                    }
+                }
+            }
+            let (ud, vd, ad) = (row(u, d), row(v, d), row(a, d));
+            let beta = &mut scratch.beta[w * L..(w + 1) * L];
+            for s in 0..L {
+                let qd = fma(c.a5, ad[s], fma(c.a4, vd[s], c.a1 * ud[s]));
+                beta[s] = ct * (sigma[s] - qd) - kt * r[s] - ct * rd[s];
+            }
+            scratch.sigma[j * L..(j + 1) * L].copy_from_slice(&sigma);
+        }
+
+        // h_b = D⁻¹(p_b + c_b∘q_b) into the bridge rows; ŝ_r = ρ_rᵀ(h_b + Σ D⁻¹φ_j β_j).
+        for i in 0..nm {
+            let (ui, vi, ai) = (row(u, nv + i), row(v, nv + i), row(a, nv + i));
+            let (cu, cv, ca) = (self.mode_from_displacement[i], self.mode_from_velocity[i], self.mode_from_acceleration[i]);
+            let h = &mut un[(nv + i) * L..(nv + i + 1) * L];
+            for s in 0..L {
+                h[s] = fma(ca, ai[s], fma(cv, vi[s], cu * ui[s]));
+            }
+        }
+        for r in 0..nr {
+            let rho = &step.rows[r * nm..(r + 1) * nm];
+            let mut acc = [0.0; L];
+            for (i, &x) in rho.iter().enumerate() {
+                let h = row(un, nv + i);
+                for s in 0..L {
+                    acc[s] = fma(x, h[s], acc[s]);
+                }
+            }
+            for w in 0..nj {
+                let (x, beta) = (step.cross[r * nj + w], row(&scratch.beta, w));
+                for s in 0..L {
+                    acc[s] = fma(x, beta[s], acc[s]);
+                }
+            }
+            scratch.hat[r * L..(r + 1) * L].copy_from_slice(&acc);
+        }
+
+        // y_v = A0_vv⁻¹(M_v p_v + C_v q_v) + Σ_j z_d ω_j, ω_j = k_j r_j + c_j ṙ_j − c_j σ_j.
+        for i in 0..nv {
+            let mut acc = [0.0; L];
+            for &(col, x) in self.vehicle_rows.row(i) {
+                let col = col as usize;
+                let source = match col / nv {
+                    0 => row(u, col),
+                    1 => row(v, col - nv),
+                    _ => row(a, col - 2 * nv),
+                };
+                for s in 0..L {
+                    acc[s] = fma(x, source[s], acc[s]);
+                }
+            }
+            un[i * L..(i + 1) * L].copy_from_slice(&acc);
+        }
+        for j in 0..plan.wheels() {
+            let Some(d) = plan.wheel_dof[j] else { continue };
+            let (kt, ct) = (plan.tyre_stiffness[j], plan.tyre_damping[j]);
+            let (r, rd) = (row(elevation, j), row(rate, j));
+            let coupled = scratch.coupled[j] != usize::MAX;
+            let mut omega = [0.0; L];
+            for s in 0..L {
+                omega[s] = kt * r[s] + ct * rd[s];
+                if coupled && self.damped {
+                    omega[s] -= ct * scratch.sigma[j * L + s];
+                }
+            }
+            for &(i, z) in &self.dof_response[d] {
+                let target = &mut un[i as usize * L..(i as usize + 1) * L];
+                for s in 0..L {
+                    target[s] = fma(z, omega[s], target[s]);
+                }
+            }
+        }
+
+        // Vᵀy and t = S·Vᵀy.
+        for (w, &j) in step.wheels.iter().enumerate() {
+            let d = plan.wheel_dof[j as usize].expect("coupled wheels have a DOF");
+            let kappa = self.kappa[j as usize];
+            let (yd, hat) = (row(un, d), row(&scratch.hat, w));
+            for s in 0..L {
+                scratch.vty[w * L + s] = hat[s] - kappa * yd[s];
+            }
+        }
+        scratch.vty[nj * L..k * L].fill(0.0);
+        for &(e, r, coef) in &step.dof_terms {
+            let hat = row(&scratch.hat, r as usize);
+            let target = &mut scratch.vty[(nj + e as usize) * L..(nj + e as usize + 1) * L];
+            for s in 0..L {
+                target[s] = fma(coef, hat[s], target[s]);
+            }
+        }
+        for p in 0..k {
+            let mut acc = [0.0; L];
+            for q in 0..k {
+                let (x, y) = (step.inverse[p * k + q], row(&scratch.vty, q));
+                for s in 0..L {
+                    acc[s] = fma(x, y[s], acc[s]);
+                }
+            }
+            scratch.t[p * L..(p + 1) * L].copy_from_slice(&acc);
+        }
+
+        // x_b = h_b + Σ_j D⁻¹φ_j (β_j − t_j) + A⁻¹f;  x_v = y_v − Σ_d z_d t_d + A⁻¹f.
+        for w in 0..nj {
+            let (beta, t) = (row(&scratch.beta, w), row(&scratch.t, w));
+            let mut weight = [0.0; L];
+            for s in 0..L {
+                weight[s] = beta[s] - t[s];
+            }
+            let spread = &step.spread[w * nm..(w + 1) * nm];
+            for (i, &x) in spread.iter().enumerate() {
+                let target = &mut un[(nv + i) * L..(nv + i + 1) * L];
+                for s in 0..L {
+                    target[s] = fma(x, weight[s], target[s]);
+                }
+            }
+        }
+        for (e, &d) in step.dofs.iter().enumerate() {
+            let t = row(&scratch.t, nj + e);
+            for &(i, z) in &self.dof_response[d as usize] {
+                let target = &mut un[i as usize * L..(i as usize + 1) * L];
+                for s in 0..L {
+                    target[s] = fma(-z, t[s], target[s]);
+                }
+            }
+        }
+        for (i, &f) in step.from_loads.iter().enumerate() {
+            let target = &mut un[i * L..(i + 1) * L];
+            for s in 0..L {
+                target[s] += f;
+            }
+        }
+        for &j in &step.wheels {
+            scratch.coupled[j as usize] = usize::MAX;
+        }
+    }
+}
+
+/// Work space of [`ModalSteps::step`], sized once per block.
+#[derive(Debug, Clone)]
+pub(crate) struct ModalScratch {
+    q: Vec<f64>,
+    sigma: Vec<f64>,
+    beta: Vec<f64>,
+    hat: Vec<f64>,
+    vty: Vec<f64>,
+    t: Vec<f64>,
+    /// Position of each wheel among the step's coupled wheels (`usize::MAX`: none).
+    coupled: Vec<usize>,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
