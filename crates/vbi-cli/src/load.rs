@@ -1,7 +1,6 @@
 //! Reading a scenario (a file or a built-in example) into a ready model.
 
 use vbi::model::Model;
-use vbi::road::inputs::InputModel;
 use vbi::simulation::{Road, Simulation};
 use vbi_output::RoadFacts;
 use vbi_scenario::ScenarioSpec;
@@ -82,20 +81,10 @@ pub fn load_cell(source: Source, overrides: &[(String, toml::Value)]) -> Result<
 
 fn load_spec(source: Source, mut spec: ScenarioSpec) -> Result<Loaded, CliError> {
     spec.base_dir = source.base_dir.clone();
-    let dofs = spec.bridge.estimated_fe_dofs();
-    crate::commands::limits::check_memory(
-        &[(&format!("bridge model of about {dofs:.0} FE DOFs"), spec.bridge.estimated_build_bytes())],
-        "lower `bridge.elements_per_span`",
-    )?;
+    vbi_scenario::limits::check_bridge_memory(&spec)?;
     let model = crate::progress::spinner_while(false, "building the bridge model (eigen-solve)", || spec.build_model())
         .map_err(|e| CliError::Input(miette::Report::new(e)))?;
-    use vbi_scenario::road::RoadSettings;
-    if let RoadSettings::Random(settings) = &spec.road {
-        let road = settings.to_numerics();
-        if road.model == InputModel::Spatial {
-            check_profile_points(&spec, &model, road.grid_step, road.patch_length.unwrap_or(0.0))?;
-        }
-    }
+    vbi_scenario::limits::check_road_profile(&spec, &model, rayon::current_num_threads())?;
     let road = spec.build_road(&model).map_err(|e| CliError::Input(miette::Report::new(e)))?;
     let facts = RoadFacts::of_spec(&spec);
     Ok(Loaded { source, spec, model, road, facts })
@@ -106,39 +95,4 @@ pub fn load(arg: &str, overrides: &[(String, toml::Value)]) -> Result<Loaded, Cl
     let loaded = load_source(read_source(arg)?, overrides)?;
     loaded.spec.warnings.iter().for_each(|w| eprint!("{}", w.render_plain()));
     Ok(loaded)
-}
-
-/// Most points of one sampled road profile (`road.grid_step` over the wheels' path):
-/// 2^24, 134 MB of elevations, held once per sample being computed.
-pub const MAX_SAMPLED_PROFILE_POINTS: f64 = (1u64 << 24) as f64;
-
-/// Refuse (exit code 2, at `road.grid_step`) a spatial random road whose profile would
-/// have more than [`MAX_SAMPLED_PROFILE_POINTS`] points: `grid_step = 1e-9`, or
-/// `grid_step = 1e-4` with `free_vibration = 100` (2.2e8 points), once failed at run
-/// time with a non-finite state instead.
-fn check_profile_points(spec: &ScenarioSpec, model: &Model, grid_step: f64, patch: f64) -> Result<(), CliError> {
-    let (lo, hi) = model.wheel_path_extent()?;
-    let length = hi - lo + 4.0 * grid_step + patch;
-    let points = length / grid_step + 1.0;
-    if points.is_finite() && points <= MAX_SAMPLED_PROFILE_POINTS {
-        let threads = rayon::current_num_threads() as f64;
-        return crate::commands::limits::check_memory(
-            &[(&format!("{threads} road profiles of {points:.3e} points"), 8.0 * points * threads)],
-            "raise `road.grid_step`",
-        );
-    }
-    Err(CliError::Input(miette::Report::new(spec.error_at(
-        vbi_scenario::ErrorKind::InvalidValue,
-        "road.grid_step",
-        spec.key_span("road", "grid_step").or_else(|| spec.table_span("road")),
-        format!(
-            "`road.grid_step` = {grid_step} m gives a road profile of {points:.3e} points over the wheels' path of \
-             {length:.1} m, above the limit of {MAX_SAMPLED_PROFILE_POINTS:.3e} points"
-        ),
-        Some(format!(
-            "raise `road.grid_step` to at least {:.2e} m, or shorten the run (`motion.free_vibration`, \
-             `motion.duration`)",
-            length / (MAX_SAMPLED_PROFILE_POINTS - 1.0)
-        )),
-    ))))
 }

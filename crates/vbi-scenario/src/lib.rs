@@ -16,6 +16,7 @@
 mod document;
 mod error;
 pub mod fsread;
+pub mod limits;
 mod plausibility;
 mod raw;
 pub mod road;

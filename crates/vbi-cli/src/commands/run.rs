@@ -17,27 +17,10 @@ use crate::error::CliError;
 use crate::load::{Ready, load, overrides};
 use crate::progress;
 
-/// Work estimate: refuse runs above this many sample-steps unless VBI_MAX_SAMPLE_STEPS
-/// raises the cap.
-pub const DEFAULT_MAX_SAMPLE_STEPS: f64 = 2.0e10;
-
-/// Check the size of a Monte Carlo request before running it.
+/// Check the size of a Monte Carlo request before running it
+/// ([`vbi_scenario::limits::check_sample_steps`], `VBI_MAX_SAMPLE_STEPS`).
 pub fn check_size(samples: usize, steps: usize, dofs: usize) -> Result<(), CliError> {
-    let cap = std::env::var("VBI_MAX_SAMPLE_STEPS")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-        .unwrap_or(DEFAULT_MAX_SAMPLE_STEPS);
-    let work = samples as f64 * steps as f64;
-    if work > cap {
-        // ~3e7 sample-steps/s on two cores for the 8-DOF truck model; scale by DOFs².
-        let rate = 3.0e7 * (64.0 / (dofs * dofs).max(1) as f64);
-        return Err(CliError::input(format!(
-            "the request is {samples} samples × {steps} steps = {work:.3e} sample-steps, above the cap of {cap:.1e} \
-             (estimated {:.0} s); lower `road.samples` / raise `solver.time_step`, or set VBI_MAX_SAMPLE_STEPS",
-            work / rate
-        )));
-    }
-    Ok(())
+    Ok(vbi_scenario::limits::check_sample_steps(samples, steps, dofs)?)
 }
 
 /// Human-readable lines describing a scenario and its plan.
@@ -424,17 +407,17 @@ pub fn run(
         check_size(samples_n, steps as usize, dofs)?;
         let np = model.probes.len().max(1);
         let per_sample = crate::commands::limits::sample_bytes(np, out.is_some());
-        let envelope = 4.0 * 8.0 * steps * np as f64 * (rayon::current_num_threads() as f64 + 2.0);
-        crate::commands::limits::check_memory(
-            &[
-                ("step plan", plan_bytes),
-                (&format!("{samples_n} samples at {per_sample:.0} B"), samples_n as f64 * per_sample),
-                ("envelope and history", envelope),
-            ],
+        vbi_scenario::limits::check_study_memory(
+            plan_bytes,
+            steps,
+            samples_n,
+            per_sample,
+            np,
+            rayon::current_num_threads(),
             "lower `road.samples` (or --samples), or raise `solver.time_step`",
         )?;
     } else {
-        crate::commands::limits::check_memory(&[("step plan", plan_bytes)], "raise `solver.time_step`")?;
+        vbi_scenario::limits::check_covariance_memory(plan_bytes)?;
     }
     let mut output = match out {
         Some(dir) => {
