@@ -23,8 +23,10 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use vbi::VbiError;
 use vbi::analysis::{CovarianceResult, CovarianceSettings, MonteCarloResult, RunReport};
+use vbi::model::Model;
 use vbi::simulation::{MonteCarloOptions, Road, Simulation};
 use vbi_output::{RoadFacts, summary};
+use vbi_scenario::limits::{self, LimitError};
 use vbi_scenario::road::{AnalysisMethod, RoadSettings};
 use vbi_scenario::{ScenarioError as SpecError, ScenarioSpec, Source};
 
@@ -104,6 +106,17 @@ fn numerics_error(e: VbiError) -> PyErr {
     match e {
         VbiError::NonFinite { .. } => SimulationError::new_err(e.to_string()),
         _ => PhysicalError::new_err(e.to_string()),
+    }
+}
+
+/// A refusal of [`vbi_scenario::limits`] (the CLI's exit code 2): ScenarioError, with
+/// the key, line and column when it is tied to one key (`solver.time_step`,
+/// `road.grid_step`); PhysicalError when the estimate itself failed.
+fn limit_error(py: Python<'_>, e: LimitError, text: &str) -> PyErr {
+    match e {
+        LimitError::Scenario(e) => scenario_error(py, &e, text),
+        LimitError::Refused(message) => plain_scenario_error(py, message),
+        LimitError::Numerics(e) => numerics_error(e),
     }
 }
 
@@ -237,6 +250,18 @@ impl Scenario {
         if spec.sweep.is_empty() {
             return Ok(Vec::new());
         }
+        // As `vbi sweep`: a grid over the cell limit is refused before it is listed.
+        if let Err(e) = limits::check_sweep_cells(&spec.sweep) {
+            let err = limit_error(py, e, &self.source.text);
+            let value = err.value(py);
+            value.setattr("key", "sweep")?;
+            if let Some(span) = spec.table_span("sweep") {
+                let (line, column) = line_column(&self.source.text, span.start);
+                value.setattr("line", line)?;
+                value.setattr("column", column)?;
+            }
+            return Err(err);
+        }
         vbi_scenario::sweep_cells(&spec.sweep)
             .iter()
             .map(|cell| {
@@ -267,30 +292,99 @@ fn examples() -> Vec<&'static str> {
     vbi_scenario::source::EXAMPLES.iter().map(|(n, _)| *n).collect()
 }
 
-/// A scenario's spec, its simulation (step plan built with the GIL released) and its
-/// road facts; the static references checked as the CLI checks them.
-fn prepare(
+/// The work a scenario is prepared for, which decides the checks made before it (the
+/// CLI's, [`vbi_scenario::limits`]).
+#[derive(Clone, Copy)]
+enum Work {
+    /// Only the step plan (wheel inputs): the plan's size, as `vbi road --wheel-inputs`.
+    Plan,
+    /// A run or a Monte Carlo study of the scenario's `road.samples`, or with
+    /// `covariance` (or the scenario's `road.analysis = "covariance"`) a covariance
+    /// propagation: the plan's size, the samples × steps cap and the memory, as `vbi run`.
+    Study {
+        /// `vbi run --covariance`.
+        covariance: bool,
+    },
+}
+
+/// A scenario's spec, model and road, with every check the CLI makes before `work`
+/// passed: the memory of the bridge model and of the road profiles, the step plan's
+/// size, the static references, and for a study the samples × steps cap and the memory
+/// of the plan and the samples. Nothing large is allocated before the checks.
+fn checked_inputs(
     py: Python<'_>,
     scenario: &Scenario,
     extra: &[(String, toml::Value)],
-) -> PyResult<(ScenarioSpec, Simulation, RoadFacts)> {
+    work: Work,
+) -> PyResult<(ScenarioSpec, Model, Road)> {
+    let text = &scenario.source.text;
     let spec = scenario.parse(py, extra)?;
-    let (model, road) = py
-        .detach(|| -> Result<_, SpecError> {
-            let model = spec.build_model()?;
-            let road = spec.build_road(&model)?;
-            Ok((model, road))
-        })
-        .map_err(|e| scenario_error(py, &e, &scenario.source.text))?;
+    let threads = rayon::current_num_threads();
+    limits::check_bridge_memory(&spec).map_err(|e| limit_error(py, e, text))?;
+    let model = py.detach(|| spec.build_model()).map_err(|e| scenario_error(py, &e, text))?;
+    limits::check_road_profile(&spec, &model, threads).map_err(|e| limit_error(py, e, text))?;
+    let road = py.detach(|| spec.build_road(&model)).map_err(|e| scenario_error(py, &e, text))?;
+    limits::check_plan_size(&spec, &model).map_err(|e| limit_error(py, e, text))?;
+    let (plan_bytes, steps) = limits::plan_estimate(&model).map_err(numerics_error)?;
     // The CLI's check before any work: I = R_dm/R_sm − 1 must mean something.
     if let Some(message) =
         vbi_output::checks::static_reference_problem(&model, &vbi::analysis::probe_references(&model))
     {
         return Err(PhysicalError::new_err(message));
     }
+    if let Work::Study { covariance } = work {
+        let wants_covariance =
+            covariance || matches!(&spec.road, RoadSettings::Random(s) if s.analysis == AnalysisMethod::Covariance);
+        let checked = if wants_covariance {
+            limits::check_covariance_memory(plan_bytes)
+        } else {
+            let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
+            let probes = model.probes.len().max(1);
+            limits::check_sample_steps(spec.samples, steps as usize, dofs).and_then(|()| {
+                limits::check_study_memory(
+                    plan_bytes,
+                    steps,
+                    spec.samples,
+                    vbi::analysis::monte_carlo::sample_record_bytes(probes),
+                    probes,
+                    threads,
+                    "lower `road.samples` (or samples=), or raise `solver.time_step`",
+                )
+            })
+        };
+        checked.map_err(|e| limit_error(py, e, text))?;
+    }
+    Ok((spec, model, road))
+}
+
+/// A scenario's spec, its simulation (step plan built with the GIL released) and its
+/// road facts, after the checks of [`checked_inputs`] for `work`.
+fn prepare(
+    py: Python<'_>,
+    scenario: &Scenario,
+    extra: &[(String, toml::Value)],
+    work: Work,
+) -> PyResult<(ScenarioSpec, Simulation, RoadFacts)> {
+    let (spec, model, road) = checked_inputs(py, scenario, extra, work)?;
     let simulation = py.detach(|| Simulation::new(model, road)).map_err(numerics_error)?;
     let facts = RoadFacts::of_spec(&spec);
     Ok((spec, simulation, facts))
+}
+
+/// Make the checks `vbi.run(scenario, samples, seed)` (or with `covariance`,
+/// `vbi.covariance`) makes before any work, without building the step plan or running:
+/// what `vbi.distributed` calls before it submits tasks. Raises as `vbi.run` does.
+#[pyfunction]
+#[pyo3(signature = (scenario, samples = None, seed = None, covariance = false))]
+fn _check(
+    py: Python<'_>,
+    scenario: &Scenario,
+    samples: Option<u64>,
+    seed: Option<u64>,
+    covariance: bool,
+) -> PyResult<()> {
+    checked_inputs(py, scenario, &vbi_scenario::study_overrides(samples, seed), Work::Study { covariance })?;
+    Ok(())
 }
 
 fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
@@ -566,7 +660,7 @@ fn _run<'py>(
     // the scenario (whose warnings stay those of the file).
     let extra = vbi_scenario::study_overrides(samples, seed);
     let progress = Progress::from_arg(progress)?;
-    let (spec, simulation, facts) = prepare(py, scenario, &extra)?;
+    let (spec, simulation, facts) = prepare(py, scenario, &extra, Work::Study { covariance })?;
     let out = PyDict::new(py);
     let random = match &spec.road {
         RoadSettings::Random(settings) => Some(settings),
@@ -685,7 +779,7 @@ fn _run_part<'py>(
     seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let extra = vbi_scenario::study_overrides(Some(samples), seed);
-    let (_, simulation, _) = prepare(py, scenario, &extra)?;
+    let (_, simulation, _) = prepare(py, scenario, &extra, Work::Study { covariance: false })?;
     let n = samples as usize;
     let part = py
         .detach(|| simulation.monte_carlo_part(n, start..end, &MonteCarloOptions::default()))
@@ -712,7 +806,7 @@ fn _merge<'py>(
     seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let extra = vbi_scenario::study_overrides(Some(samples), seed);
-    let (spec, simulation, facts) = prepare(py, scenario, &extra)?;
+    let (spec, simulation, facts) = prepare(py, scenario, &extra, Work::Study { covariance: false })?;
     let n = samples as usize;
     let probes = simulation.model().probes.len();
     let points = simulation.plan().schedule.point_count();
@@ -746,6 +840,7 @@ fn _merge<'py>(
 #[pyfunction]
 fn modes<'py>(py: Python<'py>, scenario: &Scenario) -> PyResult<Bound<'py, PyDict>> {
     let spec = scenario.parse(py, &[])?;
+    limits::check_bridge_memory(&spec).map_err(|e| limit_error(py, e, &scenario.source.text))?;
     let model = py.detach(|| spec.build_model()).map_err(|e| scenario_error(py, &e, &scenario.source.text))?;
     let omega = model.bridge.angular_frequencies();
     let hz: Vec<f64> = omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
@@ -761,7 +856,7 @@ fn modes<'py>(py: Python<'py>, scenario: &Scenario) -> PyResult<Bound<'py, PyDic
 #[pyfunction]
 #[pyo3(signature = (scenario, seed = None))]
 fn wheel_inputs<'py>(py: Python<'py>, scenario: &Scenario, seed: Option<u64>) -> PyResult<Bound<'py, PyDict>> {
-    let (_, simulation, _) = prepare(py, scenario, &vbi_scenario::study_overrides(None, seed))?;
+    let (_, simulation, _) = prepare(py, scenario, &vbi_scenario::study_overrides(None, seed), Work::Plan)?;
     let plan = simulation.plan();
     let nw = plan.wheels();
     let points = plan.schedule.point_count();
@@ -839,6 +934,11 @@ fn road_profile<'py>(
             length / dx
         )));
     }
+    // As `vbi road`, the memory before generating: the elevations and their positions
+    // (8 B a point each).
+    let points = length / dx + 1.0;
+    limits::check_memory(&[("elevations", 8.0 * points), ("positions", 8.0 * points)], "lower length or raise dx")
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let profile = py
         .detach(|| {
             let mut rng = vbi::road::sample_rng(seed, 0);
@@ -864,6 +964,7 @@ fn _vbi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add_function(wrap_pyfunction!(examples, m)?)?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
+    m.add_function(wrap_pyfunction!(_check, m)?)?;
     m.add_function(wrap_pyfunction!(_run_part, m)?)?;
     m.add_function(wrap_pyfunction!(_merge, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;

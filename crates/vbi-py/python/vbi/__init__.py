@@ -10,6 +10,15 @@ engine's own float64 values (the files print them rounded to 10 significant digi
 Units are SI throughout: m, kg, N, s, rad; frequencies in rad/s unless a name ends in
 ``_hz``; deflection positive down, moment sagging positive, elevation positive up.
 
+Before any heavy work the package makes the checks the command makes
+(docs/robustness.md, "Size limits"): a scenario whose step plan would need more memory
+than ``VBI_MAX_PLAN_BYTES`` (default 4 GB; ``solver.time_step`` too small), a study
+above ``VBI_MAX_SAMPLE_STEPS`` sample-steps or above the memory available
+(``VBI_MEMORY_AVAILABLE``, else MemAvailable), a ``[sweep]`` grid of more than 10 000
+cells, or a scenario file above 16 MiB is refused with :class:`ScenarioError` (the
+command's exit code 2; ``.key`` names the key, e.g. ``solver.time_step``, when one key
+is to blame).
+
 Computation releases the GIL; Ctrl-C (KeyboardInterrupt) stops a Monte Carlo run
 within about 50 ms plus the blocks of 64 samples in flight.
 """
@@ -28,6 +37,7 @@ from ._vbi import (
     ScenarioError,
     SimulationError,
     __version__,
+    _check,
     _run,
     examples,
     modes,
@@ -161,7 +171,9 @@ def run(
             callable ``f(done, total)`` called on this thread during a Monte Carlo run.
 
     A scenario with ``road.analysis = "covariance"`` runs covariance propagation, as the
-    CLI does. Raises ScenarioError (bad input), PhysicalError (a physical check, e.g.
+    CLI does. Raises ScenarioError (bad input, including a run refused before any work
+    for its size: a step plan above ``VBI_MAX_PLAN_BYTES``, with ``.key ==
+    "solver.time_step"``, or more memory than is available), PhysicalError (a physical check, e.g.
     no static deflection at a probe), SimulationError (a failure at run time), and
     KeyboardInterrupt on Ctrl-C.
     """
@@ -175,5 +187,6 @@ def covariance(scenario: Union[Scenario, str], seed: Optional[int] = None) -> Re
     (mean/std of moment, N·m, and of contact force, N), ``maximum`` (maximum.csv: the
     law of the maximum over the run per probe and quantity — ``level`` in m or N·m,
     ``probability`` = P(max ≤ level), ``impact_factor`` at that level) and ``history``
-    of sample 0. Needs a random road with a time-domain input."""
+    of sample 0. Needs a random road with a time-domain input. Makes the size checks of
+    :func:`run` first (ScenarioError)."""
     return _result(_run(_scenario(scenario), None, seed, False, True))

@@ -13,7 +13,13 @@ Progress = Union[bool, None, Callable[[int, int], Any]]
 OverrideValue = Union[bool, int, float, str, List[Any], Dict[str, Any]]
 
 class ScenarioError(ValueError):
-    """A scenario the CLI refuses with exit code 2; str() is the CLI's diagnostic."""
+    """A scenario the CLI refuses with exit code 2; str() is the CLI's diagnostic.
+
+    Also the size limits checked before any work, as the CLI checks them: a step plan
+    above ``VBI_MAX_PLAN_BYTES`` (``key == "solver.time_step"``), a road profile of too
+    many points (``road.grid_step``), a ``[sweep]`` of more than 10 000 cells
+    (``key == "sweep"``), a study above ``VBI_MAX_SAMPLE_STEPS`` or above the memory
+    available (``VBI_MEMORY_AVAILABLE``; key None), a scenario file above 16 MiB."""
 
     key: Optional[str]
     """Dotted key path of the offending value, e.g. ``bridge.spans[1]``."""
@@ -37,7 +43,8 @@ class Scenario:
     """A validated scenario: its text, its origin and the overrides applied."""
 
     @staticmethod
-    def from_file(path: Union[str, "os.PathLike[str]"]) -> Scenario: ...
+    def from_file(path: Union[str, "os.PathLike[str]"]) -> Scenario:
+        """Read (a regular file of at most 16 MiB) and validate; ScenarioError otherwise."""
     @staticmethod
     def from_toml(text: str, origin: str = "scenario.toml", base_dir: Optional[str] = None) -> Scenario: ...
     @staticmethod
@@ -45,7 +52,9 @@ class Scenario:
     def with_overrides(self, overrides: Mapping[str, OverrideValue]) -> Scenario:
         """Dotted keys as the CLI's sweep axes ("motion.initial_speed": m/s, "road.class", …)."""
     def sweep_cells(self) -> List[Dict[str, OverrideValue]]:
-        """The [sweep] grid's cells in `vbi sweep`'s order ({dotted path: value}); [] without one."""
+        """The [sweep] grid's cells in `vbi sweep`'s order ({dotted path: value}); [] without one.
+
+        ScenarioError (key "sweep") for a grid of more than 10 000 cells."""
     @property
     def name(self) -> str: ...
     @property

@@ -6,6 +6,10 @@ parts come back as plain bytes and strings and are merged by the same block-orde
 reduction as one run, so the result equals ``vbi.run(scenario, samples=N)`` bit for bit,
 whatever the cluster, the chunk size or the order in which the tasks finish.
 
+Both functions make the checks ``vbi.run`` makes (the command's size limits) on the
+calling side before submitting any task: a study or a cell that ``vbi.run`` would
+refuse raises :class:`vbi.ScenarioError` here, with nothing sent to the cluster.
+
 Dask is optional: ``pip install vbi[dask]`` (or ``dask distributed``).
 """
 
@@ -14,7 +18,7 @@ from __future__ import annotations
 from typing import Any, Dict, List, Optional, Union
 
 from . import Result, Scenario, _result, _scenario
-from ._vbi import _merge, _run_part
+from ._vbi import _check, _merge, _run_part
 
 __all__ = ["monte_carlo", "sweep", "BLOCK"]
 
@@ -52,11 +56,16 @@ def monte_carlo(
     Returns:
         The :class:`vbi.Result` that ``vbi.run(scenario, samples=samples, seed=seed)``
         returns, bit for bit.
+
+    Raises :class:`vbi.ScenarioError` before submitting any task for a study that
+    ``vbi.run`` refuses (its step plan, samples × steps or memory over the limits).
     """
     scenario = _scenario(scenario)
     if int(samples) < 2:
         raise ValueError(f"a Monte Carlo study needs at least 2 samples, got {samples}")
     samples = int(samples)
+    # The whole study's checks, as `vbi run --sample-range` makes them, before any task.
+    _check(scenario, samples, seed)
     text, origin = scenario.effective_text, scenario.origin
     futures = [
         client.submit(_part, text, origin, samples, a, b, seed, pure=False)
@@ -78,9 +87,17 @@ def sweep(scenario: Union[Scenario, str], client: Any) -> List[Dict[str, Any]]:
     Returns one dict per cell, in the grid's order: ``{"cell": {path: value},
     "summary": summary.json of that cell}`` (each as ``vbi.run`` of the scenario with
     the cell's overrides gives it).
+
+    Raises :class:`vbi.ScenarioError` before submitting any task for a grid of more than
+    10 000 cells (``.key == "sweep"``) or a cell that ``vbi.run`` refuses (its step plan,
+    samples × steps or memory over the limits). Each cell runs as its own task, so the
+    step plans are not held together: the cap on their sum that ``vbi sweep`` adds
+    (one process holds them all) does not apply.
     """
     scenario = _scenario(scenario)
     cells = scenario.sweep_cells()
+    for cell in cells:
+        _check(scenario.with_overrides(cell))
     text, origin = scenario.effective_text, scenario.origin
     futures = [client.submit(_cell, text, origin, cell, pure=False) for cell in cells]
     return [{"cell": cell, "summary": s} for cell, s in zip(cells, client.gather(futures))]
