@@ -66,6 +66,15 @@ pub fn check(arg: &str) -> Result<(), CliError> {
         simulation.model().probes.iter().map(|p| format!("{p:.3}")).collect::<Vec<_>>().join(", ")
     );
     say!("samples:  {}", loaded.spec.samples);
+    let plan = simulation.plan();
+    let (dense, modal) = plan.kernel_costs();
+    say!(
+        "kernel:   {} (solver.kernel = {}; multiply-adds per sample-step: dense {:.0}, modal {:.0}; docs/solver.md)",
+        plan.kernel().name(),
+        simulation.model().solver.kernel.name(),
+        dense,
+        modal
+    );
     // A measured road: its grid, RMS and estimated ISO class (a note if it is too short).
     if let Some(path) = loaded.spec.profile_path() {
         let analysis = vbi_scenario::fsread::read_text_bounded(&path, vbi_scenario::fsread::PROFILE_LIMIT)

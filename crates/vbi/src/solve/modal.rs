@@ -28,7 +28,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::plan::StepPlan;
+use super::plan::{NewmarkCoefficients, StepPlan};
 use crate::error::VbiError;
 
 /// The non-zero coefficients of the rows of a small matrix: row `i` holds
@@ -364,6 +364,7 @@ impl ModalSteps {
             hat: vec![0.0; self.max_rows * lanes],
             vty: vec![0.0; self.max_rank * lanes],
             t: vec![0.0; self.max_rank * lanes],
+            weight: vec![0.0; wheels * lanes],
             coupled: vec![usize::MAX; wheels],
         }
     }
@@ -371,10 +372,11 @@ impl ModalSteps {
     /// One step of `L` samples: `un` (`dofs` rows of `L` lanes) gets u₊ from the
     /// state rows `u`, `v`, `a` (`dofs × L` each) and the road at the new point
     /// (`elevation`, `rate`: `wheels × L`). `FMA` chooses fused multiply-adds, as in
-    /// the dense block kernel.
+    /// the dense block kernel; the passes over the modes take `W` lanes at a time (`W`
+    /// divides `L`; 32 keeps a two-wheel pass's accumulators in registers).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn step<const FMA: bool, const L: usize>(
+    pub(crate) fn step<const FMA: bool, const L: usize, const W: usize>(
         &self,
         plan: &StepPlan,
         n: usize,
@@ -399,65 +401,38 @@ impl ModalSteps {
             scratch.coupled[j as usize] = w;
         }
 
-        // σ_j = φ_jᵀ·q_b with q = a1·u + a4·u̇ + a5·ü; β_j = c_j(σ_j − q_d) − k_j r_j − c_j ṙ_j.
-        if self.damped && nj > 0 {
-            for i in 0..nm {
-                let (ui, vi, ai) = (row(u, nv + i), row(v, nv + i), row(a, nv + i));
-                let q = &mut scratch.q[i * L..(i + 1) * L];
-                for s in 0..L {
-                    q[s] = fma(c.a5, ai[s], fma(c.a4, vi[s], c.a1 * ui[s]));
-                }
-            }
+        // Pass 1 over the modes: h_b = D⁻¹(p_b + c_b∘q_b) into the bridge rows of `un`,
+        // σ_j = φ_jᵀ·q_b (q = a1·u + a4·u̇ + a5·ü) and ρ_rᵀh_b.
+        let phi = |w: usize| -> &[f64] { &plan.contacts[point][step.wheels[w] as usize].mode_values };
+        match (nj, nr) {
+            (1, 1) => self.first_pass::<FMA, L, W, 1, 1>(step, phi, u, v, a, un, scratch, &c),
+            (2, 2) => self.first_pass::<FMA, L, W, 2, 2>(step, phi, u, v, a, un, scratch, &c),
+            (3, 3) => self.first_pass::<FMA, L, W, 3, 3>(step, phi, u, v, a, un, scratch, &c),
+            (4, 4) => self.first_pass::<FMA, L, W, 4, 4>(step, phi, u, v, a, un, scratch, &c),
+            _ => self.first_pass_general::<FMA, L>(step, phi, u, v, a, un, scratch, &c),
         }
+        // β_j = c_j(σ_j − q_d) − k_j r_j − c_j ṙ_j, and ŝ_r = ρ_rᵀ(h_b + Σ D⁻¹φ_j β_j).
         for (w, &j) in step.wheels.iter().enumerate() {
             let j = j as usize;
             let d = plan.wheel_dof[j].expect("coupled wheels have a DOF");
             let (kt, ct) = (plan.tyre_stiffness[j], plan.tyre_damping[j]);
             let (r, rd) = (row(elevation, j), row(rate, j));
-            let mut sigma = [0.0; L];
-            if self.damped {
-                let phi = &plan.contacts[point][j].mode_values;
-                for (i, &p) in phi.iter().enumerate() {
-                    let q = row(&scratch.q, i);
-                    for s in 0..L {
-                        sigma[s] = fma(p, q[s], sigma[s]);
-                    }
-                }
-            }
+            let sigma = row(&scratch.sigma, w);
             let (ud, vd, ad) = (row(u, d), row(v, d), row(a, d));
             let beta = &mut scratch.beta[w * L..(w + 1) * L];
             for s in 0..L {
                 let qd = fma(c.a5, ad[s], fma(c.a4, vd[s], c.a1 * ud[s]));
                 beta[s] = ct * (sigma[s] - qd) - kt * r[s] - ct * rd[s];
             }
-            scratch.sigma[j * L..(j + 1) * L].copy_from_slice(&sigma);
-        }
-
-        // h_b = D⁻¹(p_b + c_b∘q_b) into the bridge rows; ŝ_r = ρ_rᵀ(h_b + Σ D⁻¹φ_j β_j).
-        for i in 0..nm {
-            let (ui, vi, ai) = (row(u, nv + i), row(v, nv + i), row(a, nv + i));
-            let (cu, cv, ca) = (self.mode_from_displacement[i], self.mode_from_velocity[i], self.mode_from_acceleration[i]);
-            let h = &mut un[(nv + i) * L..(nv + i + 1) * L];
-            for s in 0..L {
-                h[s] = fma(ca, ai[s], fma(cv, vi[s], cu * ui[s]));
-            }
         }
         for r in 0..nr {
-            let rho = &step.rows[r * nm..(r + 1) * nm];
-            let mut acc = [0.0; L];
-            for (i, &x) in rho.iter().enumerate() {
-                let h = row(un, nv + i);
-                for s in 0..L {
-                    acc[s] = fma(x, h[s], acc[s]);
-                }
-            }
             for w in 0..nj {
-                let (x, beta) = (step.cross[r * nj + w], row(&scratch.beta, w));
+                let x = step.cross[r * nj + w];
+                let (hat, beta) = (&mut scratch.hat[r * L..(r + 1) * L], &scratch.beta[w * L..(w + 1) * L]);
                 for s in 0..L {
-                    acc[s] = fma(x, beta[s], acc[s]);
+                    hat[s] = fma(x, beta[s], hat[s]);
                 }
             }
-            scratch.hat[r * L..(r + 1) * L].copy_from_slice(&acc);
         }
 
         // y_v = A0_vv⁻¹(M_v p_v + C_v q_v) + Σ_j z_d ω_j, ω_j = k_j r_j + c_j ṙ_j − c_j σ_j.
@@ -480,12 +455,12 @@ impl ModalSteps {
             let Some(d) = plan.wheel_dof[j] else { continue };
             let (kt, ct) = (plan.tyre_stiffness[j], plan.tyre_damping[j]);
             let (r, rd) = (row(elevation, j), row(rate, j));
-            let coupled = scratch.coupled[j] != usize::MAX;
+            let coupled = scratch.coupled[j];
             let mut omega = [0.0; L];
             for s in 0..L {
                 omega[s] = kt * r[s] + ct * rd[s];
-                if coupled && self.damped {
-                    omega[s] -= ct * scratch.sigma[j * L + s];
+                if coupled != usize::MAX && self.damped {
+                    omega[s] -= ct * scratch.sigma[coupled * L + s];
                 }
             }
             for &(i, z) in &self.dof_response[d] {
@@ -524,20 +499,18 @@ impl ModalSteps {
             scratch.t[p * L..(p + 1) * L].copy_from_slice(&acc);
         }
 
-        // x_b = h_b + Σ_j D⁻¹φ_j (β_j − t_j) + A⁻¹f;  x_v = y_v − Σ_d z_d t_d + A⁻¹f.
+        // Pass 2: x_b = h_b + Σ_j D⁻¹φ_j (β_j − t_j) + A⁻¹f;  x_v = y_v − Σ_d z_d t_d + A⁻¹f.
         for w in 0..nj {
-            let (beta, t) = (row(&scratch.beta, w), row(&scratch.t, w));
-            let mut weight = [0.0; L];
             for s in 0..L {
-                weight[s] = beta[s] - t[s];
+                scratch.weight[w * L + s] = scratch.beta[w * L + s] - scratch.t[w * L + s];
             }
-            let spread = &step.spread[w * nm..(w + 1) * nm];
-            for (i, &x) in spread.iter().enumerate() {
-                let target = &mut un[(nv + i) * L..(nv + i + 1) * L];
-                for s in 0..L {
-                    target[s] = fma(x, weight[s], target[s]);
-                }
-            }
+        }
+        match nj {
+            1 => self.second_pass::<FMA, L, W, 1>(step, un, scratch),
+            2 => self.second_pass::<FMA, L, W, 2>(step, un, scratch),
+            3 => self.second_pass::<FMA, L, W, 3>(step, un, scratch),
+            4 => self.second_pass::<FMA, L, W, 4>(step, un, scratch),
+            _ => self.second_pass_general::<FMA, L>(step, un, scratch),
         }
         for (e, &d) in step.dofs.iter().enumerate() {
             let t = row(&scratch.t, nj + e);
@@ -548,7 +521,7 @@ impl ModalSteps {
                 }
             }
         }
-        for (i, &f) in step.from_loads.iter().enumerate() {
+        for (i, &f) in step.from_loads[..nv].iter().enumerate() {
             let target = &mut un[i * L..(i + 1) * L];
             for s in 0..L {
                 target[s] += f;
@@ -556,6 +529,175 @@ impl ModalSteps {
         }
         for &j in &step.wheels {
             scratch.coupled[j as usize] = usize::MAX;
+        }
+    }
+}
+
+impl ModalSteps {
+    /// Pass 1 of [`Self::step`] for `NJ` coupled wheels and `NR = NJ` bridge vectors:
+    /// one sweep over the modes, `W` lanes at a time, with every accumulator in
+    /// registers. The same operations in the same order as [`Self::first_pass_general`].
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn first_pass<'p, const FMA: bool, const L: usize, const W: usize, const NJ: usize, const NR: usize>(
+        &self,
+        step: &ModalStep,
+        phi: impl Fn(usize) -> &'p [f64],
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        un: &mut [f64],
+        scratch: &mut ModalScratch,
+        c: &NewmarkCoefficients,
+    ) {
+        let (nv, nm) = (self.vehicle_dofs, self.modes);
+        let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
+        let phis: [&[f64]; NJ] = std::array::from_fn(|w| &phi(w)[..nm]);
+        let rhos: [&[f64]; NR] = std::array::from_fn(|r| &step.rows[r * nm..(r + 1) * nm]);
+        let damped = self.damped;
+        for o in (0..L).step_by(W) {
+            let mut sigma = [[0.0; W]; NJ];
+            let mut hat = [[0.0; W]; NR];
+            for i in 0..nm {
+                let at = (nv + i) * L + o;
+                let (ui, vi, ai): (&[f64; W], &[f64; W], &[f64; W]) = (
+                    u[at..at + W].try_into().expect("W lanes"),
+                    v[at..at + W].try_into().expect("W lanes"),
+                    a[at..at + W].try_into().expect("W lanes"),
+                );
+                let (cu, cv, ca) =
+                    (self.mode_from_displacement[i], self.mode_from_velocity[i], self.mode_from_acceleration[i]);
+                let mut h = [0.0; W];
+                for s in 0..W {
+                    h[s] = fma(ca, ai[s], fma(cv, vi[s], cu * ui[s]));
+                }
+                if damped {
+                    let mut q = [0.0; W];
+                    for s in 0..W {
+                        q[s] = fma(c.a5, ai[s], fma(c.a4, vi[s], c.a1 * ui[s]));
+                    }
+                    for w in 0..NJ {
+                        let p = phis[w][i];
+                        for s in 0..W {
+                            sigma[w][s] = fma(p, q[s], sigma[w][s]);
+                        }
+                    }
+                }
+                for r in 0..NR {
+                    let x = rhos[r][i];
+                    for s in 0..W {
+                        hat[r][s] = fma(x, h[s], hat[r][s]);
+                    }
+                }
+                un[at..at + W].copy_from_slice(&h);
+            }
+            for w in 0..NJ {
+                scratch.sigma[w * L + o..w * L + o + W].copy_from_slice(&sigma[w]);
+            }
+            for r in 0..NR {
+                scratch.hat[r * L + o..r * L + o + W].copy_from_slice(&hat[r]);
+            }
+        }
+    }
+
+    /// Pass 1 of [`Self::step`] for any number of wheels and bridge vectors.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn first_pass_general<'p, const FMA: bool, const L: usize>(
+        &self,
+        step: &ModalStep,
+        phi: impl Fn(usize) -> &'p [f64],
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        un: &mut [f64],
+        scratch: &mut ModalScratch,
+        c: &NewmarkCoefficients,
+    ) {
+        let (nv, nm) = (self.vehicle_dofs, self.modes);
+        let nj = step.wheels.len();
+        let nr = step.rows.len() / nm.max(1);
+        let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
+        for i in 0..nm {
+            let at = (nv + i) * L;
+            let (cu, cv, ca) = (self.mode_from_displacement[i], self.mode_from_velocity[i], self.mode_from_acceleration[i]);
+            for s in 0..L {
+                un[at + s] = fma(ca, a[at + s], fma(cv, v[at + s], cu * u[at + s]));
+                scratch.q[i * L + s] = fma(c.a5, a[at + s], fma(c.a4, v[at + s], c.a1 * u[at + s]));
+            }
+        }
+        for w in 0..nj {
+            let sigma = &mut scratch.sigma[w * L..(w + 1) * L];
+            sigma.fill(0.0);
+            if self.damped {
+                for (i, &p) in phi(w)[..nm].iter().enumerate() {
+                    for s in 0..L {
+                        sigma[s] = fma(p, scratch.q[i * L + s], sigma[s]);
+                    }
+                }
+            }
+        }
+        for r in 0..nr {
+            let hat = &mut scratch.hat[r * L..(r + 1) * L];
+            hat.fill(0.0);
+            for (i, &x) in step.rows[r * nm..(r + 1) * nm].iter().enumerate() {
+                for s in 0..L {
+                    hat[s] = fma(x, un[(nv + i) * L + s], hat[s]);
+                }
+            }
+        }
+    }
+
+    /// Pass 2 of [`Self::step`] on the bridge rows for `NJ` coupled wheels:
+    /// `un_b += Σ_j D⁻¹φ_j·weight_j + A⁻¹f`, `W` lanes at a time. The same operations
+    /// in the same order as [`Self::second_pass_general`].
+    #[inline(always)]
+    fn second_pass<const FMA: bool, const L: usize, const W: usize, const NJ: usize>(
+        &self,
+        step: &ModalStep,
+        un: &mut [f64],
+        scratch: &ModalScratch,
+    ) {
+        let (nv, nm) = (self.vehicle_dofs, self.modes);
+        let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
+        let spreads: [&[f64]; NJ] = std::array::from_fn(|w| &step.spread[w * nm..(w + 1) * nm]);
+        for o in (0..L).step_by(W) {
+            let weights: [[f64; W]; NJ] =
+                std::array::from_fn(|w| scratch.weight[w * L + o..w * L + o + W].try_into().expect("W lanes"));
+            for i in 0..nm {
+                let at = (nv + i) * L + o;
+                let target: &mut [f64; W] = (&mut un[at..at + W]).try_into().expect("W lanes");
+                for w in 0..NJ {
+                    let x = spreads[w][i];
+                    for s in 0..W {
+                        target[s] = fma(x, weights[w][s], target[s]);
+                    }
+                }
+                let f = step.from_loads[nv + i];
+                for s in 0..W {
+                    target[s] += f;
+                }
+            }
+        }
+    }
+
+    /// Pass 2 of [`Self::step`] for any number of wheels.
+    #[inline(always)]
+    fn second_pass_general<const FMA: bool, const L: usize>(&self, step: &ModalStep, un: &mut [f64], scratch: &ModalScratch) {
+        let (nv, nm) = (self.vehicle_dofs, self.modes);
+        let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
+        for i in 0..nm {
+            let at = (nv + i) * L;
+            for w in 0..step.wheels.len() {
+                let x = step.spread[w * nm + i];
+                for s in 0..L {
+                    un[at + s] = fma(x, scratch.weight[w * L + s], un[at + s]);
+                }
+            }
+            let f = step.from_loads[nv + i];
+            for s in 0..L {
+                un[at + s] += f;
+            }
         }
     }
 }
@@ -569,6 +711,8 @@ pub(crate) struct ModalScratch {
     hat: Vec<f64>,
     vty: Vec<f64>,
     t: Vec<f64>,
+    /// β_j − t_j of the coupled wheels.
+    weight: Vec<f64>,
     /// Position of each wheel among the step's coupled wheels (`usize::MAX`: none).
     coupled: Vec<usize>,
 }

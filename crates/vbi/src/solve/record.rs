@@ -270,9 +270,9 @@ pub(crate) fn modal_candidate(
     an: &mut [f64],
 ) {
     if crate::analysis::monte_carlo::fma_kernel() {
-        modal.step::<true, 1>(plan, n, u, v, a, elevation, rate, un, scratch);
+        modal.step::<true, 1, 1>(plan, n, u, v, a, elevation, rate, un, scratch);
     } else {
-        modal.step::<false, 1>(plan, n, u, v, a, elevation, rate, un, scratch);
+        modal.step::<false, 1, 1>(plan, n, u, v, a, elevation, rate, un, scratch);
     }
     for i in 0..u.len() {
         an[i] = c.a0 * (un[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];

@@ -528,6 +528,11 @@ fn lane_sum(x: &[f64]) -> f64 {
 /// Lanes of one SIMD-friendly chunk of samples.
 const LANES: usize = 32;
 
+/// Lanes per chunk of the modal kernel's passes over the modes: its two-wheel pass
+/// keeps four accumulators, which at 16 lanes fill 16 of the 32 vector registers
+/// (32 lanes spilled them).
+const MODAL_LANES: usize = 16;
+
 /// The per-step maps rearranged for the block kernel: for each step, the row-major
 /// `dofs × (3·dofs + 2·wheels)` matrix acting on `[u; u̇; ü; r₊; ṙ₊]`, then the load
 /// column. Built once per run, shared by all blocks.
@@ -810,7 +815,7 @@ fn run_block_with<const FMA: bool>(
             let (v, rest) = rest.split_at(nd * B);
             let (a, rest) = rest.split_at(nd * B);
             let (e, r) = rest.split_at(nw * B);
-            modal.step::<FMA, B>(plan, n, u, v, a, e, &r[..nw * B], &mut un, scratch);
+            modal.step::<FMA, B, MODAL_LANES>(plan, n, u, v, a, e, &r[..nw * B], &mut un, scratch);
         } else if let Some(sparse) = &operators.sparse {
             let loads = &operators.loads[n * nd..(n + 1) * nd];
             for i in 0..nd {
