@@ -131,6 +131,10 @@ enum Command {
         /// tabulate sample-steps/s, ns per sample-step, % of peak flops and peak memory.
         #[arg(long)]
         suite: bool,
+        /// The step kernel: auto (the case's own choice, default), dense or modal
+        /// (`solver.kernel`, docs/solver.md).
+        #[arg(long, default_value = "auto")]
+        kernel: String,
     },
     /// Reproduce the paper's studies from the built-in examples: writes DIR/index.html
     /// (figures as inline SVG, PNG copies beside it; tables with CSV copies).
@@ -221,8 +225,8 @@ fn main() -> ExitCode {
                 cells,
             })
         }
-        Command::Bench { samples, repeat, time_step, scaling, case, suite } => {
-            commands::bench::bench(samples, repeat, time_step, scaling, &case, suite)
+        Command::Bench { samples, repeat, time_step, scaling, case, suite, kernel } => {
+            commands::bench::bench(samples, repeat, time_step, scaling, &case, suite, &kernel)
         }
         Command::Examples { name } => commands::info::examples(name.as_deref()),
         Command::Reproduce { out, samples, quiet } => commands::reproduce::reproduce(&out, samples, quiet),

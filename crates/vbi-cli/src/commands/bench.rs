@@ -121,6 +121,7 @@ pub fn bench(
     scaling: bool,
     case: &str,
     suite: bool,
+    kernel: &str,
 ) -> Result<(), CliError> {
     if samples == 0 || repeat == 0 {
         return Err(CliError::input("--samples and --repeat must be at least 1"));
@@ -128,7 +129,13 @@ pub fn bench(
     if let Some(dt) = time_step.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
         return Err(CliError::input(format!("--time-step must be a positive number of seconds, got {dt}")));
     }
-    let (source, overrides) = case_source(case)?;
+    if !["auto", "dense", "modal"].contains(&kernel) {
+        return Err(CliError::input(format!("--kernel {kernel:?} is not a step kernel; kernels: auto, dense, modal")));
+    }
+    let (source, mut overrides) = case_source(case)?;
+    if kernel != "auto" {
+        overrides.push(("solver.kernel".into(), toml::Value::String(kernel.into())));
+    }
     if suite {
         return suite_table(repeat);
     }

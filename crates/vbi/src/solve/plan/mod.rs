@@ -11,6 +11,11 @@ use crate::road::WheelSchedule;
 /// regular rows (measured on this machine's examples; docs/solver.md).
 const MODAL_LOOP_FACTOR: f64 = 1.5;
 
+/// `auto` takes the modal kernel only when it saves at least a fifth of the dense
+/// kernel's multiply-adds: where the two counts are close (Examples 2 and 3, 4 modes:
+/// measured 6 % apart) the dense kernel, and its results to the last bit, stay.
+const AUTO_MODAL_SHARE: f64 = 0.8;
+
 mod budget;
 mod longitudinal;
 mod rigid;
@@ -327,10 +332,11 @@ impl StepPlan {
     }
 
     /// The kernel `requested` resolves to for a model of these sizes
-    /// ([`StepKernel::Auto`]: the one with the smaller [`Self::kernel_costs_of`]).
+    /// ([`StepKernel::Auto`]: the modal kernel when its [`Self::kernel_costs_of`] count
+    /// is below [`AUTO_MODAL_SHARE`] of the dense one's).
     pub fn resolve_kernel(requested: StepKernel, costs: (f64, f64)) -> StepKernel {
         match requested {
-            StepKernel::Auto if costs.1 < costs.0 => StepKernel::Modal,
+            StepKernel::Auto if costs.1 < AUTO_MODAL_SHARE * costs.0 => StepKernel::Modal,
             StepKernel::Auto => StepKernel::Dense,
             other => other,
         }
