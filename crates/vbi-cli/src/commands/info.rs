@@ -68,12 +68,15 @@ pub fn check(arg: &str) -> Result<(), CliError> {
     say!("samples:  {}", loaded.spec.samples);
     let plan = simulation.plan();
     let (dense, modal) = plan.kernel_costs();
+    let dense_bytes = vbi::solve::StepPlan::estimated_bytes(plan.dofs(), plan.wheels(), plan.modes, plan.steps() as f64);
     say!(
-        "kernel:   {} (solver.kernel = {}; multiply-adds per sample-step: dense {:.0}, modal {:.0}; docs/solver.md)",
+        "kernel:   {} (solver.kernel = {}; multiply-adds per sample-step: dense {:.0}, modal {:.0}; a dense plan \
+         holds about {:.0} MB; docs/solver.md)",
         plan.kernel().name(),
         simulation.model().solver.kernel.name(),
         dense,
-        modal
+        modal,
+        dense_bytes / 1e6
     );
     // A measured road: its grid, RMS and estimated ISO class (a note if it is too short).
     if let Some(path) = loaded.spec.profile_path() {

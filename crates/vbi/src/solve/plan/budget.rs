@@ -80,10 +80,11 @@ impl StepPlan {
         let steps = crate::motion::raw_step_count(model.run_duration()?, model.solver.time_step);
         let (nv, nm, nw) = (model.vehicle.dof_count(), model.bridge.mode_count(), model.vehicle.wheels.len());
         let coupled = model.vehicle.wheels.iter().filter(|w| w.dof.is_some()).count();
-        let kernel = Self::resolve_kernel(model.solver.kernel, Self::kernel_costs_of(nv, nm, nw, coupled));
+        let dense = Self::estimated_bytes(nv + nm, nw, nm, steps);
+        let kernel = Self::resolve_kernel(model.solver.kernel, Self::kernel_costs_of(nv, nm, nw, coupled), dense);
         let bytes = match kernel {
             StepKernel::Modal => Self::estimated_modal_bytes(nv + nm, nw, nm, steps),
-            _ => Self::estimated_bytes(nv + nm, nw, nm, steps),
+            _ => dense,
         };
         Ok((bytes, steps))
     }

@@ -16,6 +16,12 @@ const MODAL_LOOP_FACTOR: f64 = 1.5;
 /// measured 6 % apart) the dense kernel, and its results to the last bit, stay.
 const AUTO_MODAL_SHARE: f64 = 0.8;
 
+/// `auto` also takes the modal kernel when the dense plan would hold more than this,
+/// bytes (256 MB): a long run or a long convoy, where the modal kernel is about as fast
+/// and holds a fraction of the memory (ten trucks on Example 1's span: 213 MB against
+/// 820 MB, docs/solver.md).
+const AUTO_MODAL_BYTES: f64 = 256e6;
+
 mod budget;
 mod longitudinal;
 mod rigid;
@@ -288,7 +294,8 @@ impl StepPlan {
         let base = plan.base_matrices(model);
         plan.base_blocks = base.clone();
         plan.initial_conditions(&base)?;
-        if Self::resolve_kernel(settings.kernel, plan.kernel_costs()) == StepKernel::Modal {
+        let dense_bytes = Self::estimated_bytes(nv + nm, wheels, nm, steps as f64);
+        if Self::resolve_kernel(settings.kernel, plan.kernel_costs(), dense_bytes) == StepKernel::Modal {
             plan.modal = Some(ModalSteps::new(&plan)?);
         } else {
             plan.operators.reserve_exact(steps);
@@ -331,12 +338,16 @@ impl StepPlan {
         (dense, modal)
     }
 
-    /// The kernel `requested` resolves to for a model of these sizes
-    /// ([`StepKernel::Auto`]: the modal kernel when its [`Self::kernel_costs_of`] count
-    /// is below [`AUTO_MODAL_SHARE`] of the dense one's).
-    pub fn resolve_kernel(requested: StepKernel, costs: (f64, f64)) -> StepKernel {
+    /// The kernel `requested` resolves to for a model with these [`Self::kernel_costs_of`]
+    /// counts and a dense plan of `dense_bytes` ([`Self::estimated_bytes`]).
+    /// [`StepKernel::Auto`] takes the modal kernel when its count is below
+    /// [`AUTO_MODAL_SHARE`] of the dense one's, or when the dense plan would hold more
+    /// than [`AUTO_MODAL_BYTES`].
+    pub fn resolve_kernel(requested: StepKernel, costs: (f64, f64), dense_bytes: f64) -> StepKernel {
         match requested {
-            StepKernel::Auto if costs.1 < AUTO_MODAL_SHARE * costs.0 => StepKernel::Modal,
+            StepKernel::Auto if costs.1 < AUTO_MODAL_SHARE * costs.0 || dense_bytes > AUTO_MODAL_BYTES => {
+                StepKernel::Modal
+            }
             StepKernel::Auto => StepKernel::Dense,
             other => other,
         }
