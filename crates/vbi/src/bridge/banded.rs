@@ -156,7 +156,8 @@ impl SymBanded {
                 l.data[idx] = v;
             }
         }
-        Some(BandedCholesky { l })
+        let inverse_diagonal = (0..n).map(|i| 1.0 / l.diagonal(i)).collect();
+        Some(BandedCholesky { l, inverse_diagonal })
     }
 }
 
@@ -164,6 +165,9 @@ impl SymBanded {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandedCholesky {
     l: SymBanded,
+    /// 1/L_ii: the solves multiply instead of dividing (a division's latency would set
+    /// the pace of their row-by-row recurrences).
+    inverse_diagonal: Vec<f64>,
 }
 
 impl BandedCholesky {
@@ -181,7 +185,7 @@ impl BandedCholesky {
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let (n, bw) = (self.l.n, self.l.bandwidth);
         assert_eq!(b.len(), n, "right-hand side length differs from the order");
-        let data = &self.l.data;
+        let (data, inverse_diagonal) = (&self.l.data, &self.inverse_diagonal);
         // L y = b, row by row.
         for i in 0..n {
             let row = &data[i * (bw + 1)..(i + 1) * (bw + 1)];
@@ -190,12 +194,12 @@ impl BandedCholesky {
             for j in lo..i {
                 s -= row[bw - (i - j)] * b[j];
             }
-            b[i] = s / row[bw];
+            b[i] = s * inverse_diagonal[i];
         }
         // Lᵀ x = y, by columns of Lᵀ (rows of L), last to first.
         for i in (0..n).rev() {
             let row = &data[i * (bw + 1)..(i + 1) * (bw + 1)];
-            let xi = b[i] / row[bw];
+            let xi = b[i] * inverse_diagonal[i];
             b[i] = xi;
             let lo = i.saturating_sub(bw);
             for j in lo..i {
