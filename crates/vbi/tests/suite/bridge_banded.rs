@@ -1,5 +1,5 @@
 //! The banded FE path: the banded Cholesky against nalgebra's dense one, and the banded
-//! subspace-iteration eigensolver against the dense solver (`EigenSolver::Dense`) on the
+//! eigensolver (shift-invert Lanczos, subspace iteration as its fallback) against the dense solver (`EigenSolver::Dense`) on the
 //! paper's bridges and on 10-, 20- and 100-span viaducts, plus the closed form of the
 //! first mode group of a continuous beam over equal spans.
 
@@ -44,13 +44,13 @@ fn worst_residual(bridge: &Bridge) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Compares the banded and the dense solves of `spec`. Tolerances (the brief's):
-/// frequencies 1e-10 relative; M-normalized shapes 1e-8 of their largest entry (both
-/// paths fix the sign the same way, so no sign flip is allowed); ‖ΦᵀMΦ − I‖ < 1e-9.
-/// Both solvers reach the discrete modes to ≈1e-12: the remaining differences are the
-/// rounding of two different orders of summation.
+/// Compares the banded and the dense solves of `spec`. Tolerances (issue 18's):
+/// frequencies 1e-10 relative; M-normalized shapes 1e-10 of their largest entry (both
+/// paths fix the sign the same way, so no sign flip is allowed; measured at most 1.9e-11,
+/// on soft bearings); ‖ΦᵀMΦ − I‖ < 1e-9. Both solvers reach the discrete modes to ≈1e-11: the
+/// remaining differences are the rounding of two different orders of summation.
 fn check_against_dense(name: &str, spec: &BridgeSpec) {
-    check_against_dense_within(name, spec, 1e-10, 1e-8);
+    check_against_dense_within(name, spec, 1e-10, 1e-10);
 }
 
 /// [`check_against_dense`] with explicit tolerances on frequencies (relative) and shapes
@@ -74,7 +74,14 @@ fn check_against_dense_within(name: &str, spec: &BridgeSpec, frequency_tolerance
         let e = m_orthonormality_error(bridge);
         assert!(e < 1e-9, "{name}: ‖ΦᵀMΦ − I‖ = {e:e}");
     }
-    println!("{name}: {} modes agree; ω₁ = {:.6} rad/s", wb.len(), wb[0]);
+    let worst_w = wb.iter().zip(wd).map(|(b, d)| (b - d).abs() / d).fold(0.0, f64::max);
+    let worst_shape =
+        (0..pb.ncols()).map(|c| (pb.column(c) - pd.column(c)).amax() / pd.column(c).amax()).fold(0.0, f64::max);
+    println!(
+        "{name}: {} modes agree; ω₁ = {:.6} rad/s; worst ω {worst_w:.1e}, shape {worst_shape:.1e}",
+        wb.len(),
+        wb[0]
+    );
 }
 
 /// Banded Cholesky against nalgebra's dense Cholesky on a random SPD banded matrix
@@ -200,6 +207,19 @@ fn hundred_span_viaduct_matches_closed_form() {
     println!("100 spans: ω₁ = {:.6}, ω₅₀ = {:.6} rad/s, ‖ΦᵀMΦ − I‖ = {e:.1e}, residual {r:.1e}", w[0], w[49]);
 }
 
+/// The issue's 100-span viaduct, 50 modes (n = 3901): the banded solve against the dense
+/// one (`EigenSolver::Dense`), frequencies and M-normalized shapes to 1e-10 (the issue's
+/// tolerance; measured: shapes 4.7e-11, while residuals evaluated in extended precision
+/// put the banded shapes within 1.4e-11 and the dense ones within 2.8e-11 of the exact
+/// modes of the assembled K and M). Ignored by default: the dense solve of
+/// 3901 DOFs takes about 5 minutes and 1 GB; run it with
+/// `cargo test --release -p vbi --test suite hundred_span_viaduct_matches_dense -- --ignored`.
+#[test]
+#[ignore = "the dense 3901-DOF solve takes minutes"]
+fn hundred_span_viaduct_matches_dense() {
+    check_against_dense_within("100-span viaduct", &viaduct(100, 50), 1e-10, 1e-10);
+}
+
 /// The FE static references of a banded bridge (columns of K⁻¹ from the banded factor)
 /// equal those of the dense K⁻¹ on a 10-span viaduct; tolerance 1e-10 of the largest
 /// value (two factorizations of a matrix with condition ≈ 1e7 differ by ≈ 1e-9 at
@@ -238,8 +258,8 @@ fn banded_static_flexibility_matches_dense() {
 /// the graded case where unscaled subspace vectors would lose the high modes). On the
 /// fine meshes each solver's Rayleigh quotient carries its own rounding of Kφ,
 /// ≈ ε·λ_max/λ₁ (the note on the residual in bridge/fe.rs), so frequencies are compared
-/// to 1e-10 + ε·7N⁴ (measured: 5.7e-9 at N = 300, where the bound is 1.3e-5); the
-/// shapes still to 1e-8 (measured 4e-10).
+/// to 1e-10 + ε·7N⁴ (measured: 8.5e-9 at N = 300, where the bound is 1.3e-5); the
+/// shapes still to 1e-8 (measured 3.6e-10).
 #[test]
 fn banded_matches_dense_on_soft_bearings_and_fine_mesh() {
     let mut soft = viaduct(5, 12);
