@@ -17,9 +17,11 @@ impl BridgeSpec {
     ///   flexibility, workspace); 576 MB estimated for 3002 DOFs against 568 MB peak
     ///   measured when every size was solved densely;
     /// - above, the banded solve: K, M and the factor of K (half-bandwidth 3, four
-    ///   values a row each), and about eight n × p blocks of the subspace iteration and
-    ///   its Lanczos start, p = max(2·modes, modes + 8). 100-span viaduct, 3901 DOFs, 50
-    ///   modes: 25 MB estimated, 23 MB peak measured (`vbi modes`).
+    ///   values a row each), and about eight n × p blocks, p = max(2·modes, modes + 8):
+    ///   the Lanczos basis (at most max(4·modes, modes + 100) vectors) and the blocks of
+    ///   the subspace iteration that follows it when it has not converged. 100-span
+    ///   viaduct, 3901 DOFs, 50 modes: 25 MB estimated, 16 MB peak measured (`vbi modes`,
+    ///   Lanczos converged at 128 vectors; 23 MB with the subspace iteration before).
     pub fn estimated_build_bytes(&self) -> f64 {
         let dofs = self.estimated_fe_dofs();
         if dofs <= DENSE_EIGEN_MAX_DOFS as f64 {

@@ -8,12 +8,14 @@
 //! every [`LANCZOS_CHECK_EVERY`] vectors the eigenvalues of T and the last row of its
 //! eigenvectors (one O(size²) QL sweep) give the residual estimates of the Ritz pairs,
 //! and the basis stops growing once the k wanted ones are below [`LANCZOS_TOLERANCE`].
-//! Each vector costs one banded solve and O(n·size) for the reorthogonalization. The
-//! Ritz vectors Q s are then the modes, M-orthonormal because Q is: the 100-span
-//! viaduct's 50 modes (n = 3901, frequencies as close as 0.03 %) take 128 vectors and
-//! ≈0.06 s, where the dense solve takes minutes. A single Krylov vector finds one
-//! vector per eigenvalue, which is no loss here: the modes of a beam over point
-//! supports are simple.
+//! Each vector costs one banded solve and O(n·size) for the reorthogonalization. A
+//! Rayleigh–Ritz step with K and M on the k converged Ritz vectors Q s then gives the
+//! modes: it separates close frequencies from K itself, where T carries the rounding of
+//! the solves. The 100-span viaduct's 50 modes (n = 3901, frequencies as close as
+//! 0.03 %) take 128 vectors and 0.07 s for the whole `vbi modes` process, where the
+//! dense solve takes minutes. Like ARPACK's, single-vector Lanczos finds one vector of
+//! an exactly repeated eigenvalue (a second copy only late, through rounding); the
+//! modes of a beam over point supports are simple but for special span ratios.
 //!
 //! If the basis reaches max(4k, k + 100) vectors first, its p = max(2k, k + 8) leading
 //! Ritz vectors start inverse subspace iteration with Rayleigh–Ritz (Bathe, *Finite

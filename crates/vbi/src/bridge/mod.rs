@@ -151,8 +151,8 @@ pub struct BridgeSpec {
 /// shifted subspace iteration; sorted ascending; φᵀMφ = 1; the largest nodal w (the
 /// leftmost of peaks equal within 1e-6) is positive; every kept mode's residual is
 /// checked ([`Bridge::eigen_residuals`]). Above [`DENSE_EIGEN_MAX_DOFS`] free DOFs the
-/// matrices stay banded and the kept modes come from inverse subspace iteration on the
-/// banded factor of K ([`EigenSolver`]). The static flexibility K⁻¹ is formed once at
+/// matrices stay banded and the kept modes come from shift-invert Lanczos on the banded
+/// factor of K, finished by a Rayleigh–Ritz step with K and M ([`EigenSolver`]). The static flexibility K⁻¹ is formed once at
 /// build for a dense bridge, so each static query costs O(1); a banded bridge solves
 /// for the column of K⁻¹ at each probe DOF once (O(n)), then answers in O(1).
 ///
@@ -199,8 +199,10 @@ pub enum EigenSolver {
     /// Dense M = LLᵀ reduction and symmetric QR of the whole n×n problem, polished by
     /// one subspace step: O(n³) time, O(n²) memory. The cross-check of the banded path.
     Dense,
-    /// Banded factor of K and inverse subspace iteration for the kept modes only:
-    /// O(n·(b + p)·p) per step and O(n·(b + p)) memory (b = 3, p ≈ 2·modes).
+    /// Banded factor of K and shift-invert Lanczos for the kept modes only (inverse
+    /// subspace iteration if Lanczos has not converged within max(4·modes, modes + 100)
+    /// vectors): O(n·b) per Lanczos vector plus O(n·j) to reorthogonalize the j-th,
+    /// O(n·(b + m)) memory (b = 3, m ≤ max(4·modes, modes + 100) vectors).
     Banded,
 }
 

@@ -209,10 +209,10 @@ fn hundred_span_viaduct_matches_closed_form() {
 
 /// The 100-span viaduct, 50 modes (n = 3901): the banded solve against the dense
 /// one (`EigenSolver::Dense`), frequencies and M-normalized shapes to 1e-10 (the issue's
-/// tolerance; measured: shapes 4.7e-11, while residuals evaluated in extended precision
+/// tolerance; measured: frequencies 6.1e-14, shapes 4.7e-11, while residuals evaluated in extended precision
 /// put the banded shapes within 1.4e-11 and the dense ones within 2.8e-11 of the exact
 /// modes of the assembled K and M). Ignored by default: the dense solve of
-/// 3901 DOFs takes about 5 minutes and 1 GB; run it with
+/// 3901 DOFs takes 3–5 minutes and about 1 GB; run it with
 /// `cargo test --release -p vbi --test suite hundred_span_viaduct_matches_dense -- --ignored`.
 #[test]
 #[ignore = "the dense 3901-DOF solve takes minutes"]

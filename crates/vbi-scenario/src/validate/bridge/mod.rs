@@ -22,7 +22,7 @@ const MAX_SPANS: usize = 100;
 /// Most elements per span.
 const MAX_ELEMENTS_PER_SPAN: i64 = 5000;
 /// Most free FE DOFs. The eigenproblem is solved densely up to 200 free DOFs and by the
-/// banded subspace iteration above (`vbi::bridge::EigenSolver`), whose memory grows as
+/// banded Lanczos solver above (`vbi::bridge::EigenSolver`), whose memory grows as
 /// DOFs × modes (6000 DOFs: ≈5 MB); the limit is where the banded path has been
 /// checked (the finest mesh it allows converges to the closed form, 1e-5).
 const MAX_DOFS: usize = 6000;
