@@ -407,10 +407,11 @@ fn solve_modes_banded_with_limit(
     let mut x = lanczos.ritz_vectors(p)?;
     let keep = x.ncols();
     if keep < p {
-        // An invariant subspace smaller than p (tiny models): fill with random vectors.
+        // An invariant subspace smaller than p (tiny models): fill with random vectors
+        // (not the first one of the start block: that one started the Lanczos basis).
         x = x.resize_horizontally(p, 0.0);
-        let extra = start_block(n, p - keep);
-        x.columns_mut(keep, p - keep).copy_from(&extra);
+        let extra = start_block(n, p - keep + 1);
+        x.columns_mut(keep, p - keep).copy_from(&extra.columns(1, p - keep));
     }
     m_normalize(m, &mut x);
     subspace_iteration(asm, factor, node_count, count, x)
