@@ -211,11 +211,9 @@ fn hundred_span_viaduct_matches_closed_form() {
 /// one (`EigenSolver::Dense`), frequencies and M-normalized shapes to 1e-10 (the issue's
 /// tolerance; measured: frequencies 6.1e-14, shapes 4.7e-11, while residuals evaluated in extended precision
 /// put the banded shapes within 1.4e-11 and the dense ones within 2.8e-11 of the exact
-/// modes of the assembled K and M). Ignored by default: the dense solve of
-/// 3901 DOFs takes 3–5 minutes and about 1 GB; run it with
-/// `cargo test --release -p vbi --test suite hundred_span_viaduct_matches_dense -- --ignored`.
+/// modes of the assembled K and M). The dense solve of 3901 DOFs is the slowest test of
+/// the suite: 106 s and about 1 GB on this machine, on one core while the others run.
 #[test]
-#[ignore = "the dense 3901-DOF solve takes minutes"]
 fn hundred_span_viaduct_matches_dense() {
     check_against_dense_within("100-span viaduct", &viaduct(100, 50), 1e-10, 1e-10);
 }
