@@ -10,11 +10,11 @@
 //! magnitude (round-off of either kernel accumulates over the 2000-step runs: measured
 //! up to 1.7e-12 on Example 3's vehicle DOFs); Monte Carlo statistics 1e-10 relative.
 
+use vbi::Simulation;
 use vbi::analysis::CovarianceSettings;
 use vbi::model::StepKernel;
-use vbi::solve::StepPlan;
-use vbi::Simulation;
 use vbi::simulation::MonteCarloOptions;
+use vbi::solve::StepPlan;
 use vbi_scenario::parse_scenario_with_overrides;
 
 /// The built-in examples, and the bench's 10-span viaduct with 30 modes.
@@ -70,7 +70,12 @@ fn assert_histories_agree(name: &str, dense: &Simulation, modal: &Simulation, sa
     for (p, q) in a.probes.iter().zip(&b.probes) {
         let gap = (p.max_dynamic_deflection - q.max_dynamic_deflection).abs() / p.max_dynamic_deflection.abs();
         assert!(gap < 1e-12, "{name}: R_dm differs by {gap:.2e}");
-        assert!((p.impact_factor - q.impact_factor).abs() < 1e-12, "{name}: I {} against {}", p.impact_factor, q.impact_factor);
+        assert!(
+            (p.impact_factor - q.impact_factor).abs() < 1e-12,
+            "{name}: I {} against {}",
+            p.impact_factor,
+            q.impact_factor
+        );
         worst.1 = worst.1.max(gap);
     }
     eprintln!("{name}: largest history gap {:.2e}, R_dm gap {:.2e}", worst.0, worst.1);
@@ -94,7 +99,11 @@ fn modal_kernel_reproduces_contact_slope_terms_and_moving_forces() {
     let example3 = vbi_scenario::read_source("example3").unwrap().text;
     let example1 = vbi_scenario::read_source("example1").unwrap().text;
     let cases: Vec<(&str, &str, Vec<(&str, toml::Value)>)> = vec![
-        ("example3 unilateral", &example3, vec![("vehicle.contact", "unilateral".into()), ("road.class", "poor".into())]),
+        (
+            "example3 unilateral",
+            &example3,
+            vec![("vehicle.contact", "unilateral".into()), ("road.class", "poor".into())],
+        ),
         (
             "example3 slope terms and couple",
             &example3,

@@ -23,10 +23,10 @@ mod modal;
 mod plan;
 mod record;
 
+pub use modal::ModalSteps;
 pub use plan::{
     ContactPattern, MAX_UNILATERAL_WHEELS, NewmarkCoefficients, RigidRoadStep, StepOperator, StepPlan, WheelContact,
     longitudinal_shares,
 };
-pub use modal::ModalSteps;
 pub use record::{Recorder, StepState, simulate, simulate_from, simulate_sample};
 pub(crate) use record::{gemv_add, release_wheels, step_candidate};

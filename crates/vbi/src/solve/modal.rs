@@ -26,6 +26,10 @@
 //! to round-off (tests `modal_kernel::*`: 1e-12 relative on the histories of every
 //! built-in example).
 
+// The lane loops index several same-length arrays in step (`for s in 0..L`), so that
+// each reads as its formula; they vectorize as written.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{DMatrix, DVector};
 
 use super::plan::{NewmarkCoefficients, StepPlan};
@@ -132,11 +136,17 @@ impl ModalSteps {
         let nr = (step.rows.len() / self.modes.max(1)) as f64;
         let k = nj + step.dofs.len() as f64;
         let coupled_wheels = plan.wheel_dof.iter().filter(|d| d.is_some()).count() as f64;
-        let response: f64 =
-            plan.wheel_dof.iter().flatten().map(|&d| self.dof_response[d].len() as f64).sum::<f64>();
+        let response: f64 = plan.wheel_dof.iter().flatten().map(|&d| self.dof_response[d].len() as f64).sum::<f64>();
         let dof_response: f64 = step.dofs.iter().map(|&d| self.dof_response[d as usize].len() as f64).sum();
         let sigma = if self.damped && nj > 0.0 { 5.0 * nm + 2.0 * nj * nm } else { 0.0 };
-        2.0 * (3.0 * nm + nr * nm + nr * nj + self.vehicle_rows.entries.len() as f64 + response + k * k + nj * nm + dof_response)
+        2.0 * (3.0 * nm
+            + nr * nm
+            + nr * nj
+            + self.vehicle_rows.entries.len() as f64
+            + response
+            + k * k
+            + nj * nm
+            + dof_response)
             + sigma
             + nj * 10.0
             + coupled_wheels * 4.0
@@ -186,11 +196,11 @@ impl ModalSteps {
         let dof_response: Vec<Vec<(u32, f64)>> = (0..nv)
             .map(|d| (0..nv).filter(|&i| inverse_v[(i, d)] != 0.0).map(|i| (i as u32, inverse_v[(i, d)])).collect())
             .collect();
-        let diagonal: Vec<f64> =
-            (0..nm).map(|i| stiffness[(nv + i, nv + i)] + c.a0 * mass[(nv + i, nv + i)] + c.a1 * damping[(nv + i, nv + i)]).collect();
-        let mode_coefficient = |m: f64, d: f64, i: usize| {
-            (m * mass[(nv + i, nv + i)] + d * damping[(nv + i, nv + i)]) / diagonal[i]
-        };
+        let diagonal: Vec<f64> = (0..nm)
+            .map(|i| stiffness[(nv + i, nv + i)] + c.a0 * mass[(nv + i, nv + i)] + c.a1 * damping[(nv + i, nv + i)])
+            .collect();
+        let mode_coefficient =
+            |m: f64, d: f64, i: usize| (m * mass[(nv + i, nv + i)] + d * damping[(nv + i, nv + i)]) / diagonal[i];
         let kappa: Vec<f64> = (0..nw).map(|j| plan.tyre_stiffness[j] + c.a1 * plan.tyre_damping[j]).collect();
         let mut modal = ModalSteps {
             vehicle_dofs: nv,
@@ -332,7 +342,8 @@ impl ModalSteps {
         }
         let nj = step.wheels.len();
         let k = nj + step.dofs.len();
-        let hat: Vec<f64> = (0..step.rows.len() / nm.max(1)).map(|r| dot(&step.rows[r * nm..(r + 1) * nm], &y[nv..])).collect();
+        let hat: Vec<f64> =
+            (0..step.rows.len() / nm.max(1)).map(|r| dot(&step.rows[r * nm..(r + 1) * nm], &y[nv..])).collect();
         let mut vty = vec![0.0; k];
         for (w, &j) in step.wheels.iter().enumerate() {
             let d = plan.wheel_dof[j as usize].expect("coupled wheels have a DOF");
@@ -620,7 +631,8 @@ impl ModalSteps {
         let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
         for i in 0..nm {
             let at = (nv + i) * L;
-            let (cu, cv, ca) = (self.mode_from_displacement[i], self.mode_from_velocity[i], self.mode_from_acceleration[i]);
+            let (cu, cv, ca) =
+                (self.mode_from_displacement[i], self.mode_from_velocity[i], self.mode_from_acceleration[i]);
             for s in 0..L {
                 un[at + s] = fma(ca, a[at + s], fma(cv, v[at + s], cu * u[at + s]));
                 scratch.q[i * L + s] = fma(c.a5, a[at + s], fma(c.a4, v[at + s], c.a1 * u[at + s]));
@@ -683,7 +695,12 @@ impl ModalSteps {
 
     /// Pass 2 of [`Self::step`] for any number of wheels.
     #[inline(always)]
-    fn second_pass_general<const FMA: bool, const L: usize>(&self, step: &ModalStep, un: &mut [f64], scratch: &ModalScratch) {
+    fn second_pass_general<const FMA: bool, const L: usize>(
+        &self,
+        step: &ModalStep,
+        un: &mut [f64],
+        scratch: &ModalScratch,
+    ) {
         let (nv, nm) = (self.vehicle_dofs, self.modes);
         let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
         for i in 0..nm {
