@@ -776,7 +776,7 @@ fn run_block_with<const FMA: bool>(
                 for k in 0..nm {
                     let kphi = kt * contact.mode_values[k];
                     let cphi = ct * contact.mode_values[k];
-                    let cconv = ct * plan.schedule.speed[n] * contact.mode_slopes[k];
+                    let cconv = ct * plan.schedule.wheel_velocity(n, j) * contact.mode_slopes[k];
                     let (xi, xi_dot) = (lanes(u, nv + k), lanes(v, nv + k));
                     for s in 0..B {
                         force[s] += (kphi + cconv) * xi[s] + cphi * xi_dot[s];
@@ -973,7 +973,7 @@ fn unilateral_step(
         let Some(dof) = plan.wheel_dof[j] else { continue };
         let contact = &plan.contacts[next][j];
         let (g, kt, ct) = (plan.static_loads[j], plan.tyre_stiffness[j], plan.tyre_damping[j]);
-        let speed = plan.schedule.speed[next];
+        let speed = plan.schedule.wheel_velocity(next, j);
         let (h, h_dot) = (lanes(elevation, next * nw + j), lanes(rate, next * nw + j));
         let mut force = [0.0f64; BLOCK];
         let candidate_velocity = |i: usize, s: usize| {
