@@ -243,6 +243,19 @@ pub(crate) fn step_candidate(
     gemv_add(&map.from_acceleration, a, un);
     gemv_add(&map.from_elevation, elevation, un);
     gemv_add(&map.from_elevation_rate, rate, un);
+    newmark_rates(c, u, v, a, un, vn, an);
+}
+
+/// ü₊ = a0(u₊ − u) − a2 u̇ − a3 ü and u̇₊ = u̇ + (a6 ü + a7 ü₊) from the step's u₊.
+fn newmark_rates(
+    c: &super::NewmarkCoefficients,
+    u: &[f64],
+    v: &[f64],
+    a: &[f64],
+    un: &[f64],
+    vn: &mut [f64],
+    an: &mut [f64],
+) {
     for i in 0..u.len() {
         an[i] = c.a0 * (un[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];
         // The association of the linear integrator, so that full contact is bit for bit.
@@ -274,10 +287,7 @@ pub(crate) fn modal_candidate(
     } else {
         modal.step::<false, 1, 1>(plan, n, u, v, a, elevation, rate, un, scratch);
     }
-    for i in 0..u.len() {
-        an[i] = c.a0 * (un[i] - u[i]) - c.a2 * v[i] - c.a3 * a[i];
-        vn[i] = v[i] + (c.a6 * a[i] + c.a7 * an[i]);
-    }
+    newmark_rates(c, u, v, a, un, vn, an);
 }
 
 /// Remove from the accelerations `a` at point `point` the would-be tyre forces of the
