@@ -129,10 +129,8 @@ pub fn bench(
     if let Some(dt) = time_step.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
         return Err(CliError::input(format!("--time-step must be a positive number of seconds, got {dt}")));
     }
-    if !["auto", "dense", "modal"].contains(&kernel) {
-        return Err(CliError::input(format!("--kernel {kernel:?} is not a step kernel; kernels: auto, dense, modal")));
-    }
     let (source, mut overrides) = case_source(case)?;
+    // Any other word than "auto" is checked by the scenario's own `solver.kernel` rule.
     if kernel != "auto" {
         overrides.push(("solver.kernel".into(), toml::Value::String(kernel.into())));
     }

@@ -68,8 +68,7 @@ pub fn check(arg: &str) -> Result<(), CliError> {
     say!("samples:  {}", loaded.spec.samples);
     let plan = simulation.plan();
     let (dense, modal) = plan.kernel_costs();
-    let dense_bytes =
-        vbi::solve::StepPlan::estimated_bytes(plan.dofs(), plan.wheels(), plan.modes, plan.steps() as f64);
+    let dense_bytes = plan.dense_plan_bytes();
     say!(
         "kernel:   {} (solver.kernel = {}; multiply-adds per sample-step: dense {:.0}, modal {:.0}; a dense plan \
          holds about {:.0} MB; docs/solver.md)",

@@ -165,7 +165,6 @@ impl ModalSteps {
     pub(crate) fn new(plan: &StepPlan) -> Result<Self, VbiError> {
         let nv = plan.vehicle_dofs;
         let nm = plan.modes;
-        let nd = plan.dofs();
         let nw = plan.wheels();
         let c = plan.coefficients;
         let (mass, damping, stiffness) = &plan.base_blocks;
@@ -223,7 +222,6 @@ impl ModalSteps {
             modal.max_rank = modal.max_rank.max(step.wheels.len() + step.dofs.len());
             modal.steps.push(step);
         }
-        debug_assert_eq!(nd, nv + nm);
         Ok(modal)
     }
 
@@ -317,18 +315,12 @@ impl ModalSteps {
             inverse: inverse.transpose().as_slice().to_vec(),
             from_loads: Vec::new(),
         };
-        step.from_loads = self.load_response(plan, &step, diagonal, point)?;
+        step.from_loads = self.load_response(plan, &step, diagonal, point);
         Ok(step)
     }
 
     /// A⁻¹·f at `point`, by the same Woodbury solve (y = A0⁻¹f, then the correction).
-    fn load_response(
-        &self,
-        plan: &StepPlan,
-        step: &ModalStep,
-        diagonal: &[f64],
-        point: usize,
-    ) -> Result<Vec<f64>, VbiError> {
+    fn load_response(&self, plan: &StepPlan, step: &ModalStep, diagonal: &[f64], point: usize) -> Vec<f64> {
         let (nv, nm) = (self.vehicle_dofs, self.modes);
         let f = plan.full_contact_load(point);
         let mut y = vec![0.0; nv + nm];
@@ -363,7 +355,7 @@ impl ModalSteps {
                 y[i as usize] -= z * t[nj + e];
             }
         }
-        Ok(y)
+        y
     }
 
     /// Scratch for [`ModalSteps::step`] with `lanes` samples.

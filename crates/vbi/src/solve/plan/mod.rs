@@ -294,8 +294,7 @@ impl StepPlan {
         let base = plan.base_matrices(model);
         plan.base_blocks = base.clone();
         plan.initial_conditions(&base)?;
-        let dense_bytes = Self::estimated_bytes(nv + nm, wheels, nm, steps as f64);
-        if Self::resolve_kernel(settings.kernel, plan.kernel_costs(), dense_bytes) == StepKernel::Modal {
+        if Self::resolve_kernel(settings.kernel, plan.kernel_costs(), plan.dense_plan_bytes()) == StepKernel::Modal {
             plan.modal = Some(ModalSteps::new(&plan)?);
         } else {
             plan.operators.reserve_exact(steps);
@@ -305,6 +304,11 @@ impl StepPlan {
             }
         }
         Ok(plan)
+    }
+
+    /// [`Self::estimated_bytes`] of this plan's dense kernel (whichever kernel it uses).
+    pub fn dense_plan_bytes(&self) -> f64 {
+        Self::estimated_bytes(self.dofs(), self.wheels(), self.modes, self.steps() as f64)
     }
 
     /// The kernel this plan uses: [`StepKernel::Dense`] or [`StepKernel::Modal`].
