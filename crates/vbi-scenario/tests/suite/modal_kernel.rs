@@ -179,3 +179,75 @@ fn auto_kernel_chooses_by_cost() {
     let held = plan.modal_steps().unwrap().bytes() as f64;
     assert!(estimate >= held, "estimate {estimate} B below the {held} B held");
 }
+
+/// The Monte Carlo engine's fused sweep (monte_carlo/modal_sweep.rs: pass 2, the
+/// Newmark update and the observation in one pass over the modes, the contact forces
+/// from the kernel's own sums) against two references on the viaduct, whose Poor road
+/// lifts a wheel in most samples (so the lift-off counts and times are exercised):
+/// - the separate passes, which the engine runs with a third probe (the sweep has
+///   versions for one and two probes only). The state and the probes' values are the
+///   same operations in the same order, so the deflections are the same bits; the
+///   contact forces come from another grouping of the same sums, so the smallest force
+///   agrees to round-off (1e-12 of the heavier axle's static load).
+/// - the dense kernel: every per-sample value within the Monte Carlo tolerance (1e-10
+///   relative; forces 1e-10 of the static load), the lift-off counts and first times
+///   equal, and the envelope within 1e-10 of its largest mean.
+#[test]
+fn fused_sweep_agrees_with_the_separate_passes_and_the_dense_kernel() {
+    let three_probes = VIADUCT10.replace("probes = [45.0, 165.0]", "probes = [45.0, 165.0, 255.0]");
+    assert_ne!(three_probes, VIADUCT10);
+    let fused = simulation("viaduct10", VIADUCT10, "modal", &[]);
+    let separate = simulation("viaduct10", &three_probes, "modal", &[]);
+    let dense = simulation("viaduct10", VIADUCT10, "dense", &[]);
+    let options = MonteCarloOptions::default();
+    let samples = 70; // two blocks, the second partial
+    let (f, s, d) = (
+        fused.monte_carlo(samples, &options).unwrap(),
+        separate.monte_carlo(samples, &options).unwrap(),
+        dense.monte_carlo(samples, &options).unwrap(),
+    );
+    let load = fused.plan().static_loads.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let lifted = f.per_sample.iter().filter(|x| x.lifted_off).count();
+    assert!(lifted > samples / 2, "only {lifted} of {samples} samples lift a wheel: the test would not see the counts");
+    for ((a, b), c) in f.per_sample.iter().zip(&s.per_sample).zip(&d.per_sample) {
+        let i = a.index;
+        for p in 0..2 {
+            assert_eq!(a.max_dynamic_deflection[p].to_bits(), b.max_dynamic_deflection[p].to_bits(), "sample {i}");
+            assert_eq!(a.impact_factor[p].to_bits(), b.impact_factor[p].to_bits(), "sample {i}");
+            assert_eq!(a.moment_impact_factor[p].to_bits(), b.moment_impact_factor[p].to_bits(), "sample {i}");
+            for (x, y) in [
+                (a.max_dynamic_deflection[p], c.max_dynamic_deflection[p]),
+                (a.moment_impact_factor[p], c.moment_impact_factor[p]),
+            ] {
+                assert!((x - y).abs() <= 1e-10 * x.abs(), "sample {i}: {x} against the dense {y}");
+            }
+            let (x, y) = (a.impact_factor[p], c.impact_factor[p]);
+            assert!((x - y).abs() <= 1e-10, "sample {i}: I {x} against the dense {y}");
+        }
+        let gap = (a.min_contact_force - b.min_contact_force).abs();
+        assert!(
+            gap <= 1e-12 * load,
+            "sample {i}: smallest force {} against {}",
+            a.min_contact_force,
+            b.min_contact_force
+        );
+        let gap = (a.min_contact_force - c.min_contact_force).abs();
+        assert!(
+            gap <= 1e-10 * load,
+            "sample {i}: smallest force {} against the dense {}",
+            a.min_contact_force,
+            c.min_contact_force
+        );
+        for other in [b, c] {
+            assert_eq!(a.lifted_off, other.lifted_off, "sample {i}");
+            assert_eq!(a.lift_off_points, other.lift_off_points, "sample {i}");
+            assert_eq!(a.first_lift_off_time, other.first_lift_off_time, "sample {i}");
+        }
+    }
+    for (p, (a, b)) in f.envelope_mean.iter().zip(&d.envelope_mean).enumerate() {
+        let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for (x, y) in a.iter().zip(b).chain(f.envelope_std[p].iter().zip(&d.envelope_std[p])) {
+            assert!((x - y).abs() <= 1e-10 * scale, "probe {p}: envelope {x} against the dense {y}");
+        }
+    }
+}

@@ -23,6 +23,7 @@ mod modal;
 mod plan;
 mod record;
 
+pub(crate) use modal::ModalScratch;
 pub use modal::ModalSteps;
 pub use plan::{
     ContactPattern, MAX_UNILATERAL_WHEELS, NewmarkCoefficients, RigidRoadStep, StepOperator, StepPlan, WheelContact,

@@ -86,6 +86,8 @@ pub(crate) struct ModalStep {
     inverse: Vec<f64>,
     /// A⁻¹·f: the response to the static axle loads (and the longitudinal loads), m.
     from_loads: Vec<f64>,
+    /// w_jᵀ(A⁻¹f)_b of `wheels`, N.
+    load_forces: Vec<f64>,
 }
 
 /// The modal kernel's data: the constant blocks and one [`ModalStep`] per step.
@@ -314,8 +316,11 @@ impl ModalSteps {
             dof_terms,
             inverse: inverse.transpose().as_slice().to_vec(),
             from_loads: Vec::new(),
+            load_forces: Vec::new(),
         };
         step.from_loads = self.load_response(plan, &step, diagonal, point);
+        step.load_forces =
+            (0..nj).map(|w| dot(&step.rows[w * nm..(w + 1) * nm], &step.from_loads[self.vehicle_dofs..])).collect();
         Ok(step)
     }
 
@@ -358,6 +363,71 @@ impl ModalSteps {
         y
     }
 
+    /// The bridge's mode count.
+    pub(crate) fn modes(&self) -> usize {
+        self.modes
+    }
+
+    /// The wheels coupled to the deck by step `n` (to point n + 1): those with a
+    /// vehicle DOF on the deck at point n + 1, in ascending order.
+    pub(crate) fn coupled_wheels(&self, n: usize) -> &[u32] {
+        &self.steps[n].wheels
+    }
+
+    /// D⁻¹φ_j of coupled wheel `w` (its position in [`Self::coupled_wheels`]) in step
+    /// `n`, one value per mode.
+    pub(crate) fn spread(&self, n: usize, w: usize) -> &[f64] {
+        &self.steps[n].spread[w * self.modes..(w + 1) * self.modes]
+    }
+
+    /// The bridge rows of A⁻¹·f of step `n` (the static loads' response), one per mode.
+    pub(crate) fn bridge_loads(&self, n: usize) -> &[f64] {
+        &self.steps[n].from_loads[self.vehicle_dofs..]
+    }
+
+    /// The deck's part of coupled wheel `w`'s contact force at point n + 1 after step
+    /// `n` ([`Self::step_coupling`] on `L` lanes), added to `force`, N:
+    /// Σ_i (k_t φ_i + c_t v ψ_i) ξ₊,i + c_t φ_i ξ̇₊,i = w_jᵀξ₊ − c_t σ_j,
+    /// since ξ̇₊ = a1·ξ₊ − q (q = a1·u + a4·u̇ + a5·ü of the old state, the Newmark
+    /// update) and w_j = κ_j φ_j + c_t v ψ_j. w_jᵀξ₊ comes from the step's own sums:
+    /// ŝ_j − Σ_w' (w_jᵀD⁻¹φ_w') t_w' + w_jᵀ(A⁻¹f)_b, so the force costs O(wheels) per
+    /// lane instead of O(modes).
+    #[inline(always)]
+    pub(crate) fn add_deck_force<const FMA: bool, const L: usize>(
+        &self,
+        plan: &StepPlan,
+        n: usize,
+        w: usize,
+        scratch: &ModalScratch,
+        force: &mut [f64; L],
+    ) {
+        let step = &self.steps[n];
+        let nj = step.wheels.len();
+        let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
+        let ct = plan.tyre_damping[step.wheels[w] as usize];
+        let mut deck = *lanes::<L>(&scratch.hat, w);
+        for w2 in 0..nj {
+            let (x, t) = (step.cross[w * nj + w2], lanes::<L>(&scratch.t, w2));
+            for s in 0..L {
+                deck[s] = fma(-x, t[s], deck[s]);
+            }
+        }
+        let load = step.load_forces[w];
+        if ct != 0.0 {
+            let sigma = lanes::<L>(&scratch.sigma, w);
+            for s in 0..L {
+                deck[s] = fma(-ct, sigma[s], deck[s] + load);
+            }
+        } else {
+            for s in 0..L {
+                deck[s] += load;
+            }
+        }
+        for s in 0..L {
+            force[s] += deck[s];
+        }
+    }
+
     /// Scratch for [`ModalSteps::step`] with `lanes` samples.
     pub(crate) fn scratch(&self, lanes: usize, wheels: usize) -> ModalScratch {
         ModalScratch {
@@ -391,6 +461,49 @@ impl ModalSteps {
         un: &mut [f64],
         scratch: &mut ModalScratch,
     ) {
+        self.step_coupling::<FMA, L, W>(plan, n, u, v, a, elevation, rate, un, scratch);
+        self.bridge_pass::<FMA, L, W>(n, un, scratch);
+    }
+
+    /// Pass 2 of [`Self::step`], after [`Self::step_coupling`]: the bridge rows of `un`
+    /// go from h_b to x_b = h_b + Σ_j D⁻¹φ_j (β_j − t_j) + A⁻¹f.
+    #[inline(always)]
+    pub(crate) fn bridge_pass<const FMA: bool, const L: usize, const W: usize>(
+        &self,
+        n: usize,
+        un: &mut [f64],
+        scratch: &ModalScratch,
+    ) {
+        let step = &self.steps[n];
+        match step.wheels.len() {
+            1 => self.second_pass::<FMA, L, W, 1>(step, un, scratch),
+            2 => self.second_pass::<FMA, L, W, 2>(step, un, scratch),
+            3 => self.second_pass::<FMA, L, W, 3>(step, un, scratch),
+            4 => self.second_pass::<FMA, L, W, 4>(step, un, scratch),
+            _ => self.second_pass_general::<FMA, L>(step, un, scratch),
+        }
+    }
+
+    /// [`Self::step`] but for its pass 2 over the bridge rows: `un`'s vehicle rows get
+    /// their u₊, its bridge rows h_b, and `scratch` the weights β_j − t_j of the coupled
+    /// wheels ([`ModalScratch::weight`]), so that a caller can fuse pass 2 with its own
+    /// sweep over the modes: x_b,i = h_b,i + Σ_j spread_j,i·weight_j (fused
+    /// multiply-adds in the order of [`Self::coupled_wheels`], as `FMA` says), then
+    /// + [`Self::bridge_loads`]ᵢ ([`Self::spread`]).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn step_coupling<const FMA: bool, const L: usize, const W: usize>(
+        &self,
+        plan: &StepPlan,
+        n: usize,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        elevation: &[f64],
+        rate: &[f64],
+        un: &mut [f64],
+        scratch: &mut ModalScratch,
+    ) {
         let (nv, nm) = (self.vehicle_dofs, self.modes);
         let c = plan.coefficients;
         let step = &self.steps[n];
@@ -398,7 +511,6 @@ impl ModalSteps {
         let nj = step.wheels.len();
         let nr = step.rows.len() / nm.max(1);
         let k = nj + step.dofs.len();
-        let row = |x: &[f64], i: usize| -> [f64; L] { x[i * L..(i + 1) * L].try_into().expect("L lanes") };
         let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
         for (w, &j) in step.wheels.iter().enumerate() {
             scratch.coupled[j as usize] = w;
@@ -419,9 +531,9 @@ impl ModalSteps {
             let j = j as usize;
             let d = plan.wheel_dof[j].expect("coupled wheels have a DOF");
             let (kt, ct) = (plan.tyre_stiffness[j], plan.tyre_damping[j]);
-            let (r, rd) = (row(elevation, j), row(rate, j));
-            let sigma = row(&scratch.sigma, w);
-            let (ud, vd, ad) = (row(u, d), row(v, d), row(a, d));
+            let (r, rd) = (lanes::<L>(elevation, j), lanes::<L>(rate, j));
+            let sigma = lanes::<L>(&scratch.sigma, w);
+            let (ud, vd, ad) = (lanes::<L>(u, d), lanes::<L>(v, d), lanes::<L>(a, d));
             let beta = &mut scratch.beta[w * L..(w + 1) * L];
             for s in 0..L {
                 let qd = fma(c.a5, ad[s], fma(c.a4, vd[s], c.a1 * ud[s]));
@@ -444,9 +556,9 @@ impl ModalSteps {
             for &(col, x) in self.vehicle_rows.row(i) {
                 let col = col as usize;
                 let source = match col / nv {
-                    0 => row(u, col),
-                    1 => row(v, col - nv),
-                    _ => row(a, col - 2 * nv),
+                    0 => lanes::<L>(u, col),
+                    1 => lanes::<L>(v, col - nv),
+                    _ => lanes::<L>(a, col - 2 * nv),
                 };
                 for s in 0..L {
                     acc[s] = fma(x, source[s], acc[s]);
@@ -457,7 +569,7 @@ impl ModalSteps {
         for j in 0..plan.wheels() {
             let Some(d) = plan.wheel_dof[j] else { continue };
             let (kt, ct) = (plan.tyre_stiffness[j], plan.tyre_damping[j]);
-            let (r, rd) = (row(elevation, j), row(rate, j));
+            let (r, rd) = (lanes::<L>(elevation, j), lanes::<L>(rate, j));
             let coupled = scratch.coupled[j];
             let mut omega = [0.0; L];
             for s in 0..L {
@@ -478,14 +590,14 @@ impl ModalSteps {
         for (w, &j) in step.wheels.iter().enumerate() {
             let d = plan.wheel_dof[j as usize].expect("coupled wheels have a DOF");
             let kappa = self.kappa[j as usize];
-            let (yd, hat) = (row(un, d), row(&scratch.hat, w));
+            let (yd, hat) = (lanes::<L>(un, d), lanes::<L>(&scratch.hat, w));
             for s in 0..L {
                 scratch.vty[w * L + s] = hat[s] - kappa * yd[s];
             }
         }
         scratch.vty[nj * L..k * L].fill(0.0);
         for &(e, r, coef) in &step.dof_terms {
-            let hat = row(&scratch.hat, r as usize);
+            let hat = lanes::<L>(&scratch.hat, r as usize);
             let target = &mut scratch.vty[(nj + e as usize) * L..(nj + e as usize + 1) * L];
             for s in 0..L {
                 target[s] = fma(coef, hat[s], target[s]);
@@ -494,7 +606,7 @@ impl ModalSteps {
         for p in 0..k {
             let mut acc = [0.0; L];
             for q in 0..k {
-                let (x, y) = (step.inverse[p * k + q], row(&scratch.vty, q));
+                let (x, y) = (step.inverse[p * k + q], lanes::<L>(&scratch.vty, q));
                 for s in 0..L {
                     acc[s] = fma(x, y[s], acc[s]);
                 }
@@ -502,21 +614,15 @@ impl ModalSteps {
             scratch.t[p * L..(p + 1) * L].copy_from_slice(&acc);
         }
 
-        // Pass 2: x_b = h_b + Σ_j D⁻¹φ_j (β_j − t_j) + A⁻¹f;  x_v = y_v − Σ_d z_d t_d + A⁻¹f.
+        // The weights of pass 2 (x_b = h_b + Σ_j D⁻¹φ_j (β_j − t_j) + A⁻¹f, left to the
+        // caller), and x_v = y_v − Σ_d z_d t_d + A⁻¹f.
         for w in 0..nj {
             for s in 0..L {
                 scratch.weight[w * L + s] = scratch.beta[w * L + s] - scratch.t[w * L + s];
             }
         }
-        match nj {
-            1 => self.second_pass::<FMA, L, W, 1>(step, un, scratch),
-            2 => self.second_pass::<FMA, L, W, 2>(step, un, scratch),
-            3 => self.second_pass::<FMA, L, W, 3>(step, un, scratch),
-            4 => self.second_pass::<FMA, L, W, 4>(step, un, scratch),
-            _ => self.second_pass_general::<FMA, L>(step, un, scratch),
-        }
         for (e, &d) in step.dofs.iter().enumerate() {
-            let t = row(&scratch.t, nj + e);
+            let t = lanes::<L>(&scratch.t, nj + e);
             for &(i, z) in &self.dof_response[d as usize] {
                 let target = &mut un[i as usize * L..(i as usize + 1) * L];
                 for s in 0..L {
@@ -724,6 +830,20 @@ pub(crate) struct ModalScratch {
     weight: Vec<f64>,
     /// Position of each wheel among the step's coupled wheels (`usize::MAX`: none).
     coupled: Vec<usize>,
+}
+
+impl ModalScratch {
+    /// The weight β_j − t_j of coupled wheel `w` over `lanes` lanes, as left by
+    /// [`ModalSteps::step_coupling`].
+    pub(crate) fn weight(&self, w: usize, lanes: usize) -> &[f64] {
+        &self.weight[w * lanes..(w + 1) * lanes]
+    }
+}
+
+/// Row `i` of a structure-of-arrays block of `L` lanes.
+#[inline(always)]
+fn lanes<const L: usize>(x: &[f64], i: usize) -> &[f64; L] {
+    x[i * L..(i + 1) * L].try_into().expect("L lanes")
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

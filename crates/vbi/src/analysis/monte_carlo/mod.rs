@@ -10,6 +10,7 @@
 use rayon::prelude::*;
 
 mod cost;
+mod modal_sweep;
 mod results;
 pub use cost::{flops_per_sample_step, plan_flops_per_sample_step, sample_record_bytes};
 pub use results::{
@@ -528,11 +529,6 @@ fn lane_sum(x: &[f64]) -> f64 {
 /// Lanes of one SIMD-friendly chunk of samples.
 const LANES: usize = 32;
 
-/// Lanes per chunk of the modal kernel's passes over the modes: its two-wheel pass
-/// keeps four accumulators, which at 16 lanes fill 16 of the 32 vector registers
-/// (32 lanes spilled them).
-const MODAL_LANES: usize = 16;
-
 /// The per-step maps rearranged for the block kernel: for each step, the row-major
 /// `dofs × (3·dofs + 2·wheels)` matrix acting on `[u; u̇; ü; r₊; ṙ₊]`, then the load
 /// column. Built once per run, shared by all blocks.
@@ -628,7 +624,7 @@ fn run_block_with<const FMA: bool>(
     let active = if damped_tyres { width } else { 3 * nd + nw };
 
     // Wheel inputs, [point][wheel][sample], and a stationary entry's departures.
-    let (elev, rate, departures) = inputs;
+    let (elev, rate, departures) = (inputs.elevation(), inputs.rate(), &inputs.departures);
 
     // state rows: u (nd), v (nd), a (nd), r₊ (nw), ṙ₊ (nw).
     let mut state = vec![0.0f64; width * B];
@@ -692,7 +688,7 @@ fn run_block_with<const FMA: bool>(
     if maps.is_some() {
         for s in 0..count {
             lane.gather_state(&state, s);
-            lane.gather_inputs(&elev, &rate, 0, s);
+            lane.gather_inputs(elev, rate, 0, s);
             linear_contact_forces(plan, 0, &lane.u, &lane.v, &lane.e, &lane.r, &mut lane.forces);
             let p = pattern_of(plan, &lane.forces);
             if p != 0 {
@@ -800,7 +796,7 @@ fn run_block_with<const FMA: bool>(
             }
         }
     }
-    observe_point(plan, geometry, &elev, &rate, count, 0, &state, &mut out);
+    observe_point(plan, geometry, elev, rate, count, 0, &state, &mut out);
 
     for n in 0..plan.steps() {
         let next = n + 1;
@@ -811,11 +807,19 @@ fn run_block_with<const FMA: bool>(
             state[(3 * nd + nw + j) * B..(3 * nd + nw + j + 1) * B].copy_from_slice(&rate[src..src + B]);
         }
         if let (Some(modal), Some(scratch)) = (&plan.modal, modal_scratch.as_mut()) {
-            let (u, rest) = state.split_at(nd * B);
-            let (v, rest) = rest.split_at(nd * B);
-            let (a, rest) = rest.split_at(nd * B);
-            let (e, r) = rest.split_at(nw * B);
-            modal.step::<FMA, B, MODAL_LANES>(plan, n, u, v, a, e, &r[..nw * B], &mut un, scratch);
+            let inputs = modal_sweep::ModalStepInputs {
+                plan,
+                modal,
+                geometry,
+                elevation: elev,
+                rate,
+                count,
+                n,
+                full_contact: maps.is_none(),
+            };
+            if modal_sweep::modal_step::<FMA>(&inputs, &mut state, &mut un, scratch, &mut out) {
+                continue;
+            }
         } else if let Some(sparse) = &operators.sparse {
             let loads = &operators.loads[n * nd..(n + 1) * nd];
             for i in 0..nd {
@@ -856,8 +860,8 @@ fn run_block_with<const FMA: bool>(
                 maps,
                 n,
                 &state,
-                &elev,
-                &rate,
+                elev,
+                rate,
                 &mut un,
                 &mut lane,
                 &mut lane_pattern,
@@ -880,7 +884,7 @@ fn run_block_with<const FMA: bool>(
                 *ui = *uni;
             }
         }
-        observe_point(plan, geometry, &elev, &rate, count, next, &state, &mut out);
+        observe_point(plan, geometry, elev, rate, count, next, &state, &mut out);
     }
     out.non_finite = state[..2 * nd * B].chunks(B).any(|row| row[..count].iter().any(|x| !x.is_finite()))
         || out.max_deflection.iter().any(|x| x.is_nan());
@@ -890,8 +894,9 @@ fn run_block_with<const FMA: bool>(
 /// The wheel inputs of samples `first..first + count` over the plan's points
 /// (`[point][wheel][lane]`), and each lane's departure from the equilibrium start for a
 /// stationary entry (`(δu, u̇)`, `[dof][lane]`; `None` for the equilibrium start). A
-/// run-up's inputs come first in the generated block and are dropped after it. Kept out
-/// of line so that the block kernel's loop compiles as it did without entry states.
+/// run-up's inputs come first in the generated block (and are skipped by the plan's
+/// steps). Kept out of line so that the block kernel's loop compiles as it did without
+/// entry states.
 #[inline(never)]
 fn block_inputs(
     plan: &StepPlan,
@@ -915,17 +920,37 @@ fn block_inputs(
             departure_v[i * B + lane] = dv[i];
         }
     });
-    let skip = entry.run_up_steps() * nw * B;
-    if skip > 0 {
-        elev.drain(..skip);
-        rate.drain(..skip);
-    }
-    Ok((elev, rate, random_entry.then_some((departure_u, departure_v))))
+    Ok(BlockInputs {
+        elevation: elev,
+        rate,
+        start: entry.run_up_steps() * nw * B,
+        departures: random_entry.then_some((departure_u, departure_v)),
+    })
 }
 
-/// A block's wheel inputs (elevation, rate; `[point][wheel][lane]`) and its lanes'
-/// entry departures (`(δu, u̇)`, `[dof][lane]`; `None` for the equilibrium start).
-type BlockInputs = (Vec<f64>, Vec<f64>, Option<(Vec<f64>, Vec<f64>)>);
+/// A block's wheel inputs (elevation, rate; `[point][wheel][lane]`, the run-up's
+/// points first) and its lanes' entry departures.
+struct BlockInputs {
+    elevation: Vec<f64>,
+    rate: Vec<f64>,
+    /// Where the plan's first point starts in `elevation` and `rate` (after the
+    /// run-up's points).
+    start: usize,
+    /// `(δu, u̇)`, `[dof][lane]`; `None` for the equilibrium start.
+    departures: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl BlockInputs {
+    /// Elevations at the plan's points, `[point][wheel][lane]`, m.
+    fn elevation(&self) -> &[f64] {
+        &self.elevation[self.start..]
+    }
+
+    /// Elevation rates at the plan's points, `[point][wheel][lane]`, m/s.
+    fn rate(&self) -> &[f64] {
+        &self.rate[self.start..]
+    }
+}
 
 /// Unilateral contact, step `n` of a block whose full-contact candidate is in `un`:
 /// every lane that was in flight, or whose candidate calls for a separation, is solved

@@ -1,0 +1,332 @@
+//! The modal kernel's pass over the bridge rows fused with the Newmark update and the
+//! observation of the new point (full contact only).
+//!
+//! On the modal kernel a step of a block read every mode's rows several times: its
+//! pass 2 (x_b = h_b + Σ_j D⁻¹φ_j·weight_j + A⁻¹f), the Newmark update of u, u̇, ü,
+//! the probes' deflection and moment, and each wheel's contact force (two more sweeps
+//! over the modes per wheel). Here pass 2, the update and the probes are one sweep,
+//! `SWEEP_LANES` lanes at a time with the probes' sums in registers, and the contact
+//! forces' deck terms come from the kernel's own sums in O(wheels) per lane
+//! ([`ModalSteps::add_deck_force`]).
+//!
+//! The state and the probes' values are computed by the same operations in the same
+//! order as the separate passes ([`super::run_block_with`]'s update and
+//! `observe_point`, [`ModalSteps::bridge_pass`]), so they are bit for bit theirs; the
+//! contact forces group the same sums differently and agree to round-off (test
+//! `modal_kernel::fused_sweep_agrees_with_the_separate_passes_and_the_dense_kernel`).
+
+// The lane loops index several same-length arrays in step (`for s in 0..W`), so that
+// each reads as its formula; they vectorize as written.
+#![allow(clippy::needless_range_loop)]
+
+use super::{BLOCK, BlockOutput, lane_sum, lanes};
+use crate::analysis::history::ProbeGeometry;
+use crate::solve::{ModalScratch, ModalSteps, StepPlan};
+
+/// Lanes per chunk of the fused sweep: with two wheels and two probes it keeps six sums
+/// (two weights, two deflections, two moments) in registers.
+const SWEEP_LANES: usize = 8;
+
+/// Lanes per chunk of the modal kernel's own passes over the modes
+/// ([`ModalSteps::step_coupling`], [`ModalSteps::bridge_pass`]): its two-wheel pass 1
+/// keeps four accumulators, which at 16 lanes fill 16 of the 32 vector registers (32
+/// lanes spilled them).
+const PASS_LANES: usize = 16;
+
+/// One step of a block on the modal kernel (to point `n + 1`; `state` is
+/// `[u; u̇; ü; r₊; ṙ₊]`, `BLOCK` lanes per row, with r₊ and ṙ₊ already at the new
+/// point). In full contact (`full_contact`: no unilateral tyres) with at most 4 coupled
+/// wheels and 2 probes, the whole step: `state` advanced and point `n + 1` observed
+/// into `out`; true. Otherwise the candidate u₊ into `un` for the caller's update and
+/// observation; false.
+///
+/// Its two halves (the kernel's coupling, then the sweep) are out of line, each in its
+/// own function with an AVX2 + FMA twin. On the viaduct (`vbi bench --case
+/// viaduct10-30-modes`, one thread) that measured 1.28e7 sample-steps/s, against
+/// 1.16e7 inlined into the block kernel (whose register allocation they no longer
+/// share) and 1.25e7 as one function.
+#[inline(always)]
+pub(super) fn modal_step<const FMA: bool>(
+    step: &ModalStepInputs<'_>,
+    state: &mut [f64],
+    un: &mut [f64],
+    scratch: &mut ModalScratch,
+    out: &mut BlockOutput,
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if FMA && crate::cpu::avx2_fma() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above).
+        unsafe {
+            coupling_avx2_fma(step, state, un, scratch);
+            return finish_avx2_fma(step, state, un, scratch, out);
+        }
+    }
+    coupling_out_of_line::<FMA>(step, state, un, scratch);
+    finish_out_of_line::<FMA>(step, state, un, scratch, out)
+}
+
+/// What [`modal_step`] reads.
+pub(super) struct ModalStepInputs<'a> {
+    pub plan: &'a StepPlan,
+    pub modal: &'a ModalSteps,
+    pub geometry: &'a ProbeGeometry,
+    /// Wheel inputs at the plan's points, `[point][wheel][lane]` (m, m/s).
+    pub elevation: &'a [f64],
+    pub rate: &'a [f64],
+    /// Samples in the block (≤ `BLOCK`).
+    pub count: usize,
+    /// The step (from point n to n + 1).
+    pub n: usize,
+    /// No unilateral tyres: the fused sweep may finish the step.
+    pub full_contact: bool,
+}
+
+#[inline(never)]
+fn coupling_out_of_line<const FMA: bool>(
+    step: &ModalStepInputs<'_>,
+    state: &[f64],
+    un: &mut [f64],
+    scratch: &mut ModalScratch,
+) {
+    coupling::<FMA>(step, state, un, scratch)
+}
+
+/// [`coupling`] compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+unsafe fn coupling_avx2_fma(step: &ModalStepInputs<'_>, state: &[f64], un: &mut [f64], scratch: &mut ModalScratch) {
+    coupling::<true>(step, state, un, scratch)
+}
+
+#[inline(never)]
+fn finish_out_of_line<const FMA: bool>(
+    step: &ModalStepInputs<'_>,
+    state: &mut [f64],
+    un: &mut [f64],
+    scratch: &ModalScratch,
+    out: &mut BlockOutput,
+) -> bool {
+    finish::<FMA>(step, state, un, scratch, out)
+}
+
+/// [`finish`] compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+unsafe fn finish_avx2_fma(
+    step: &ModalStepInputs<'_>,
+    state: &mut [f64],
+    un: &mut [f64],
+    scratch: &ModalScratch,
+    out: &mut BlockOutput,
+) -> bool {
+    finish::<true>(step, state, un, scratch, out)
+}
+
+/// [`ModalSteps::step_coupling`] on the block.
+#[inline(always)]
+fn coupling<const FMA: bool>(step: &ModalStepInputs<'_>, state: &[f64], un: &mut [f64], scratch: &mut ModalScratch) {
+    const B: usize = BLOCK;
+    let (plan, n) = (step.plan, step.n);
+    let (nd, nw) = (plan.dofs(), plan.wheels());
+    let (u, rest) = state.split_at(nd * B);
+    let (v, rest) = rest.split_at(nd * B);
+    let (a, rest) = rest.split_at(nd * B);
+    let (e, r) = rest.split_at(nw * B);
+    step.modal.step_coupling::<FMA, B, PASS_LANES>(plan, n, u, v, a, e, &r[..nw * B], un, scratch);
+}
+
+/// The fused sweep where it has a version (true), else pass 2 into `un` (false).
+#[inline(always)]
+fn finish<const FMA: bool>(
+    step: &ModalStepInputs<'_>,
+    state: &mut [f64],
+    un: &mut [f64],
+    scratch: &ModalScratch,
+    out: &mut BlockOutput,
+) -> bool {
+    const W: usize = SWEEP_LANES;
+    let &ModalStepInputs { plan, modal, geometry, elevation, rate, count, n, full_contact } = step;
+    if full_contact {
+        let args = Sweep { plan, modal, geometry, elevation, rate, count, n, un, scratch };
+        match (modal.coupled_wheels(n).len(), geometry.positions.len()) {
+            (0, 1) => return args.run::<FMA, W, 0, 1>(state, out),
+            (1, 1) => return args.run::<FMA, W, 1, 1>(state, out),
+            (2, 1) => return args.run::<FMA, W, 2, 1>(state, out),
+            (3, 1) => return args.run::<FMA, W, 3, 1>(state, out),
+            (4, 1) => return args.run::<FMA, W, 4, 1>(state, out),
+            (0, 2) => return args.run::<FMA, W, 0, 2>(state, out),
+            (1, 2) => return args.run::<FMA, W, 1, 2>(state, out),
+            (2, 2) => return args.run::<FMA, W, 2, 2>(state, out),
+            (3, 2) => return args.run::<FMA, W, 3, 2>(state, out),
+            (4, 2) => return args.run::<FMA, W, 4, 2>(state, out),
+            _ => {}
+        }
+    }
+    modal.bridge_pass::<FMA, BLOCK, PASS_LANES>(n, un, scratch);
+    false
+}
+
+/// The read-only inputs of one fused sweep.
+struct Sweep<'a> {
+    plan: &'a StepPlan,
+    modal: &'a ModalSteps,
+    geometry: &'a ProbeGeometry,
+    elevation: &'a [f64],
+    rate: &'a [f64],
+    count: usize,
+    n: usize,
+    un: &'a [f64],
+    scratch: &'a ModalScratch,
+}
+
+impl Sweep<'_> {
+    /// The sweep for `NJ` coupled wheels and `NP` probes, `W` lanes at a time.
+    #[inline(always)]
+    fn run<const FMA: bool, const W: usize, const NJ: usize, const NP: usize>(
+        &self,
+        state: &mut [f64],
+        out: &mut BlockOutput,
+    ) -> bool {
+        const B: usize = BLOCK;
+        let Self { plan, modal, geometry, elevation, rate, count, n, un, scratch } = *self;
+        let nd = plan.dofs();
+        let nv = plan.vehicle_dofs;
+        let nm = modal.modes();
+        let nw = plan.wheels();
+        let next = n + 1;
+        let c = plan.coefficients;
+        let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
+        let (u, rest) = state.split_at_mut(nd * B);
+        let (v, rest) = rest.split_at_mut(nd * B);
+        let a = &mut rest[..nd * B];
+
+        // The vehicle rows' Newmark update (as the separate pass).
+        for idx in 0..nv * B {
+            let an = c.a0 * (un[idx] - u[idx]) - c.a2 * v[idx] - c.a3 * a[idx];
+            v[idx] += c.a6 * a[idx] + c.a7 * an;
+            a[idx] = an;
+            u[idx] = un[idx];
+        }
+
+        // Contact forces P = G + kt (h − z) + ct (ḣ − ż), then the deck's part of the
+        // coupled wheels' in the sweep (exactly the wheels with a DOF on the deck).
+        let coupled = modal.coupled_wheels(n);
+        let mut negative = [false; B];
+        let mut w = 0;
+        for j in 0..nw {
+            let Some(dof) = plan.wheel_dof[j] else { continue };
+            let g = plan.static_loads[j];
+            let kt = plan.tyre_stiffness[j];
+            let ct = plan.tyre_damping[j];
+            let (h, h_dot) = (lanes(elevation, next * nw + j), lanes(rate, next * nw + j));
+            let (z, z_dot) = (lanes(u, dof), lanes(v, dof));
+            let mut f = [0.0f64; B];
+            for s in 0..B {
+                f[s] = g + kt * (h[s] - z[s]) + ct * (h_dot[s] - z_dot[s]);
+            }
+            if w < NJ && coupled[w] as usize == j {
+                modal.add_deck_force::<FMA, B>(plan, n, w, scratch, &mut f);
+                w += 1;
+            }
+            flag_negative(out, &f, count, &mut negative);
+        }
+
+        // Pass 2, the update and the observation, mode by mode.
+        let spreads: [&[f64]; NJ] = std::array::from_fn(|w| &modal.spread(n, w)[..nm]);
+        let deflection_rows: [&[f64]; NP] = std::array::from_fn(|p| &geometry.deflection_rows[p][..nm]);
+        let moment_rows: [&[f64]; NP] = std::array::from_fn(|p| &geometry.moment_rows[p][..nm]);
+        let loads = &modal.bridge_loads(n)[..nm];
+        let mut deflection = [[0.0f64; B]; NP];
+        let mut moment = [[0.0f64; B]; NP];
+        for o in (0..B).step_by(W) {
+            let weights: [[f64; W]; NJ] =
+                std::array::from_fn(|w| scratch.weight(w, B)[o..o + W].try_into().expect("W lanes"));
+            let mut d = [[0.0f64; W]; NP];
+            let mut m = [[0.0f64; W]; NP];
+            for i in 0..nm {
+                let at = (nv + i) * B + o;
+                let mut x: [f64; W] = un[at..at + W].try_into().expect("W lanes");
+                for w in 0..NJ {
+                    let spread = spreads[w][i];
+                    for s in 0..W {
+                        x[s] = fma(spread, weights[w][s], x[s]);
+                    }
+                }
+                let load = loads[i];
+                for s in 0..W {
+                    x[s] += load;
+                }
+                let ui: &mut [f64; W] = (&mut u[at..at + W]).try_into().expect("W lanes");
+                let vi: &mut [f64; W] = (&mut v[at..at + W]).try_into().expect("W lanes");
+                let ai: &mut [f64; W] = (&mut a[at..at + W]).try_into().expect("W lanes");
+                for s in 0..W {
+                    let an = c.a0 * (x[s] - ui[s]) - c.a2 * vi[s] - c.a3 * ai[s];
+                    vi[s] += c.a6 * ai[s] + c.a7 * an;
+                    ai[s] = an;
+                    ui[s] = x[s];
+                }
+                for p in 0..NP {
+                    let (cd, cm) = (deflection_rows[p][i], moment_rows[p][i]);
+                    for s in 0..W {
+                        d[p][s] += cd * x[s];
+                        m[p][s] += cm * x[s];
+                    }
+                }
+            }
+            for p in 0..NP {
+                deflection[p][o..o + W].copy_from_slice(&d[p]);
+                moment[p][o..o + W].copy_from_slice(&m[p]);
+            }
+        }
+
+        // The probes' extremes and the envelope's moments, as `observe_point`.
+        for p in 0..NP {
+            let (d, m) = (&deflection[p], &moment[p]);
+            let md = &mut out.max_deflection[p * B..(p + 1) * B];
+            let mx = &mut out.max_moment[p * B..(p + 1) * B];
+            let mn = &mut out.min_moment[p * B..(p + 1) * B];
+            for s in 0..B {
+                md[s] = md[s].max(d[s]);
+                mx[s] = mx[s].max(m[s]);
+                mn[s] = mn[s].min(m[s]);
+            }
+            let mean = lane_sum(&d[..count]) / count as f64;
+            let mut squares = [0.0f64; B];
+            for (q, x) in squares.iter_mut().zip(&d[..count]) {
+                *q = (x - mean) * (x - mean);
+            }
+            out.env_mean[next * NP + p] = mean;
+            out.env_m2[next * NP + p] = lane_sum(&squares[..count]);
+        }
+        for (s, &neg) in negative[..count].iter().enumerate() {
+            if neg {
+                out.lifted_points[s] += 1;
+                if out.first_lifted_point[s] == u32::MAX {
+                    out.first_lifted_point[s] = next as u32;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// One wheel's contact forces `force` at a point: lift-off and the smallest force per
+/// lane into `out`, and the lanes with a negative force into `negative`.
+#[inline(always)]
+fn flag_negative(out: &mut BlockOutput, force: &[f64; BLOCK], count: usize, negative: &mut [bool; BLOCK]) {
+    for ((lifted, f), (low, neg)) in
+        out.lifted[..count].iter_mut().zip(&force[..count]).zip(out.min_force.iter_mut().zip(negative.iter_mut()))
+    {
+        *lifted |= *f < 0.0;
+        *neg |= *f < 0.0;
+        *low = low.min(*f);
+    }
+}
