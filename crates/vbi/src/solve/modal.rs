@@ -461,8 +461,24 @@ impl ModalSteps {
         un: &mut [f64],
         scratch: &mut ModalScratch,
     ) {
-        self.step_coupling::<FMA, L, W>(plan, n, u, v, a, elevation, rate, un, scratch);
+        self.step_coupling::<FMA, L, W>(plan, n, u, v, a, elevation, rate, un, scratch, false);
         self.bridge_pass::<FMA, L, W>(n, un, scratch);
+    }
+
+    /// Step `n`'s bridge vectors ρ (the w_j of its coupled wheels, then its slope
+    /// terms), `modes` each, for a caller's fused pass 1: (their count, their values).
+    pub(crate) fn bridge_vectors(&self, n: usize) -> (usize, &[f64]) {
+        let rows = &self.steps[n].rows;
+        (rows.len() / self.modes.max(1), rows)
+    }
+
+    /// Pass 1's coefficients of u, u̇, ü of every mode in h_b = D⁻¹(M p + C q), and
+    /// whether any tyre has damping (σ_j needed).
+    pub(crate) fn first_pass_coefficients(&self) -> ([&[f64]; 3], bool) {
+        (
+            [&self.mode_from_displacement[..], &self.mode_from_velocity[..], &self.mode_from_acceleration[..]],
+            self.damped,
+        )
     }
 
     /// Pass 2 of [`Self::step`], after [`Self::step_coupling`]: the bridge rows of `un`
@@ -486,7 +502,7 @@ impl ModalSteps {
 
     /// [`Self::step`] but for its pass 2 over the bridge rows: `un`'s vehicle rows get
     /// their u₊, its bridge rows h_b, and `scratch` the weights β_j − t_j of the coupled
-    /// wheels ([`ModalScratch::weight`]), so that a caller can fuse pass 2 with its own
+    /// wheels ([`ModalScratch::sweep_parts`]), so that a caller can fuse pass 2 with its own
     /// sweep over the modes: x_b,i = h_b,i + Σ_j spread_j,i·weight_j (fused
     /// multiply-adds in the order of [`Self::coupled_wheels`], as `FMA` says), then
     /// + [`Self::bridge_loads`]ᵢ ([`Self::spread`]).
@@ -503,6 +519,7 @@ impl ModalSteps {
         rate: &[f64],
         un: &mut [f64],
         scratch: &mut ModalScratch,
+        first_pass_done: bool,
     ) {
         let (nv, nm) = (self.vehicle_dofs, self.modes);
         let c = plan.coefficients;
@@ -518,8 +535,11 @@ impl ModalSteps {
 
         // Pass 1 over the modes: h_b = D⁻¹(p_b + c_b∘q_b) into the bridge rows of `un`,
         // σ_j = φ_jᵀ·q_b (q = a1·u + a4·u̇ + a5·ü) and ρ_rᵀh_b.
+        // (`first_pass_done`: a caller's sweep over the modes did it already, with the
+        // same operations in the same order.)
         let phi = |w: usize| -> &[f64] { &plan.contacts[point][step.wheels[w] as usize].mode_values };
         match (nj, nr) {
+            _ if first_pass_done => {}
             (1, 1) => self.first_pass::<FMA, L, W, 1, 1>(step, phi, u, v, a, un, scratch, &c),
             (2, 2) => self.first_pass::<FMA, L, W, 2, 2>(step, phi, u, v, a, un, scratch, &c),
             (3, 3) => self.first_pass::<FMA, L, W, 3, 3>(step, phi, u, v, a, un, scratch, &c),
@@ -833,10 +853,11 @@ pub(crate) struct ModalScratch {
 }
 
 impl ModalScratch {
-    /// The weight β_j − t_j of coupled wheel `w` over `lanes` lanes, as left by
-    /// [`ModalSteps::step_coupling`].
-    pub(crate) fn weight(&self, w: usize, lanes: usize) -> &[f64] {
-        &self.weight[w * lanes..(w + 1) * lanes]
+    /// For a caller's sweep that fuses pass 2 of one step with pass 1 of the next:
+    /// this step's weights, and the next step's σ_j and ρ_rᵀh_b to fill
+    /// (`[wheel][lane]`, `[ρ][lane]`).
+    pub(crate) fn sweep_parts(&mut self) -> (&[f64], &mut [f64], &mut [f64]) {
+        (&self.weight, &mut self.sigma, &mut self.hat)
     }
 }
 

@@ -798,6 +798,8 @@ fn run_block_with<const FMA: bool>(
     }
     observe_point(plan, geometry, elev, rate, count, 0, &state, &mut out);
 
+    // The modal kernel: whether the last step's sweep did this step's pass 1.
+    let mut first_pass_done = false;
     for n in 0..plan.steps() {
         let next = n + 1;
         // Bring r₊ and ṙ₊ into the state block.
@@ -816,8 +818,11 @@ fn run_block_with<const FMA: bool>(
                 count,
                 n,
                 full_contact: maps.is_none(),
+                first_pass_done,
             };
-            if modal_sweep::modal_step::<FMA>(&inputs, &mut state, &mut un, scratch, &mut out) {
+            first_pass_done = false;
+            if let Some(next_done) = modal_sweep::modal_step::<FMA>(&inputs, &mut state, &mut un, scratch, &mut out) {
+                first_pass_done = next_done;
                 continue;
             }
         } else if let Some(sparse) = &operators.sparse {

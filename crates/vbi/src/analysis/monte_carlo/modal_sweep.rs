@@ -1,18 +1,21 @@
-//! The modal kernel's pass over the bridge rows fused with the Newmark update and the
-//! observation of the new point (full contact only).
+//! The modal kernel's pass over the bridge rows fused with the Newmark update, the
+//! observation of the new point and the next step's pass 1 (full contact only).
 //!
 //! On the modal kernel a step of a block read every mode's rows several times: its
-//! pass 2 (x_b = h_b + Σ_j D⁻¹φ_j·weight_j + A⁻¹f), the Newmark update of u, u̇, ü,
-//! the probes' deflection and moment, and each wheel's contact force (two more sweeps
-//! over the modes per wheel). Here pass 2, the update and the probes are one sweep,
-//! `SWEEP_LANES` lanes at a time with the probes' sums in registers, and the contact
-//! forces' deck terms come from the kernel's own sums in O(wheels) per lane
-//! ([`ModalSteps::add_deck_force`]).
+//! pass 1 (h_b, σ_j, ρ_rᵀh_b from u, u̇, ü), its pass 2 (x_b = h_b + Σ_j D⁻¹φ_j·weight_j
+//! + A⁻¹f), the Newmark update, the probes' deflection and moment, and each wheel's
+//! contact force (two more sweeps over the modes per wheel). A long bridge's block
+//! state does not fit in L1 (the 10-span viaduct with 30 modes and a truck: 56 kB of
+//! state rows), so those sweeps were bound by L2 traffic. Here pass 2, the update, the
+//! probes and the next step's pass 1 are one sweep, `SWEEP_LANES` lanes at a time with
+//! every sum in registers, and the contact forces' deck terms come from the kernel's
+//! own sums in O(wheels) per lane ([`ModalSteps::add_deck_force`]).
 //!
 //! The state and the probes' values are computed by the same operations in the same
 //! order as the separate passes ([`super::run_block_with`]'s update and
-//! `observe_point`, [`ModalSteps::bridge_pass`]), so they are bit for bit theirs; the
-//! contact forces group the same sums differently and agree to round-off (test
+//! `observe_point`, [`ModalSteps::step_coupling`]'s pass 1, [`ModalSteps::bridge_pass`]),
+//! so they are bit for bit theirs; the contact forces group the same sums differently
+//! and agree to round-off (test
 //! `modal_kernel::fused_sweep_agrees_with_the_separate_passes_and_the_dense_kernel`).
 
 // The lane loops index several same-length arrays in step (`for s in 0..W`), so that
@@ -23,8 +26,10 @@ use super::{BLOCK, BlockOutput, lane_sum, lanes};
 use crate::analysis::history::ProbeGeometry;
 use crate::solve::{ModalScratch, ModalSteps, StepPlan};
 
-/// Lanes per chunk of the fused sweep: with two wheels and two probes it keeps six sums
-/// (two weights, two deflections, two moments) in registers.
+/// Lanes per chunk of the fused sweep: with two wheels and one probe it keeps eight
+/// sums (two weights, the deflection, the moment, and the next step's two ρᵀh and two
+/// σ) in registers. On the viaduct 8 lanes measured 1.32–1.38e7 sample-steps/s, 4 lanes
+/// 1.17–1.21e7 and 16 lanes 1.16–1.27e7 (one thread, interleaved, machine shared).
 const SWEEP_LANES: usize = 8;
 
 /// Lanes per chunk of the modal kernel's own passes over the modes
@@ -37,8 +42,9 @@ const PASS_LANES: usize = 16;
 /// `[u; u̇; ü; r₊; ṙ₊]`, `BLOCK` lanes per row, with r₊ and ṙ₊ already at the new
 /// point). In full contact (`full_contact`: no unilateral tyres) with at most 4 coupled
 /// wheels and 2 probes, the whole step: `state` advanced and point `n + 1` observed
-/// into `out`; true. Otherwise the candidate u₊ into `un` for the caller's update and
-/// observation; false.
+/// into `out`, and `Some(true)` if the sweep also did the next step's pass 1 (then
+/// pass `first_pass_done` with it). Otherwise `None`: the candidate u₊ is in `un`,
+/// for the caller's update and observation.
 ///
 /// Its two halves (the kernel's coupling, then the sweep) are out of line, each in its
 /// own function with an AVX2 + FMA twin. On the viaduct (`vbi bench --case
@@ -52,7 +58,7 @@ pub(super) fn modal_step<const FMA: bool>(
     un: &mut [f64],
     scratch: &mut ModalScratch,
     out: &mut BlockOutput,
-) -> bool {
+) -> Option<bool> {
     #[cfg(target_arch = "x86_64")]
     if FMA && crate::cpu::avx2_fma() {
         // SAFETY: the CPU has AVX2 and FMA (checked just above).
@@ -79,6 +85,8 @@ pub(super) struct ModalStepInputs<'a> {
     pub n: usize,
     /// No unilateral tyres: the fused sweep may finish the step.
     pub full_contact: bool,
+    /// The previous step's sweep did this step's pass 1 (what [`modal_step`] returned).
+    pub first_pass_done: bool,
 }
 
 #[inline(never)]
@@ -107,9 +115,9 @@ fn finish_out_of_line<const FMA: bool>(
     step: &ModalStepInputs<'_>,
     state: &mut [f64],
     un: &mut [f64],
-    scratch: &ModalScratch,
+    scratch: &mut ModalScratch,
     out: &mut BlockOutput,
-) -> bool {
+) -> Option<bool> {
     finish::<FMA>(step, state, un, scratch, out)
 }
 
@@ -124,9 +132,9 @@ unsafe fn finish_avx2_fma(
     step: &ModalStepInputs<'_>,
     state: &mut [f64],
     un: &mut [f64],
-    scratch: &ModalScratch,
+    scratch: &mut ModalScratch,
     out: &mut BlockOutput,
-) -> bool {
+) -> Option<bool> {
     finish::<true>(step, state, un, scratch, out)
 }
 
@@ -140,38 +148,68 @@ fn coupling<const FMA: bool>(step: &ModalStepInputs<'_>, state: &[f64], un: &mut
     let (v, rest) = rest.split_at(nd * B);
     let (a, rest) = rest.split_at(nd * B);
     let (e, r) = rest.split_at(nw * B);
-    step.modal.step_coupling::<FMA, B, PASS_LANES>(plan, n, u, v, a, e, &r[..nw * B], un, scratch);
+    step.modal.step_coupling::<FMA, B, PASS_LANES>(
+        plan,
+        n,
+        u,
+        v,
+        a,
+        e,
+        &r[..nw * B],
+        un,
+        scratch,
+        step.first_pass_done,
+    );
 }
 
-/// The fused sweep where it has a version (true), else pass 2 into `un` (false).
+/// The fused sweep where it has a version (`Some`: whether it did the next step's
+/// pass 1), else pass 2 into `un` (`None`).
 #[inline(always)]
 fn finish<const FMA: bool>(
     step: &ModalStepInputs<'_>,
     state: &mut [f64],
     un: &mut [f64],
-    scratch: &ModalScratch,
+    scratch: &mut ModalScratch,
     out: &mut BlockOutput,
-) -> bool {
+) -> Option<bool> {
     const W: usize = SWEEP_LANES;
-    let &ModalStepInputs { plan, modal, geometry, elevation, rate, count, n, full_contact } = step;
+    let &ModalStepInputs { plan, modal, geometry, elevation, rate, count, n, full_contact, .. } = step;
     if full_contact {
-        let args = Sweep { plan, modal, geometry, elevation, rate, count, n, un, scratch };
-        match (modal.coupled_wheels(n).len(), geometry.positions.len()) {
-            (0, 1) => return args.run::<FMA, W, 0, 1>(state, out),
-            (1, 1) => return args.run::<FMA, W, 1, 1>(state, out),
-            (2, 1) => return args.run::<FMA, W, 2, 1>(state, out),
-            (3, 1) => return args.run::<FMA, W, 3, 1>(state, out),
-            (4, 1) => return args.run::<FMA, W, 4, 1>(state, out),
-            (0, 2) => return args.run::<FMA, W, 0, 2>(state, out),
-            (1, 2) => return args.run::<FMA, W, 1, 2>(state, out),
-            (2, 2) => return args.run::<FMA, W, 2, 2>(state, out),
-            (3, 2) => return args.run::<FMA, W, 3, 2>(state, out),
-            (4, 2) => return args.run::<FMA, W, 4, 2>(state, out),
-            _ => {}
+        let nj = modal.coupled_wheels(n).len();
+        // The next step's pass 1 rides along when it has as many coupled wheels and no
+        // slope terms (its bridge vectors are then its wheels').
+        let next =
+            n + 1 < plan.steps() && modal.coupled_wheels(n + 1).len() == nj && modal.bridge_vectors(n + 1).0 == nj;
+        let mut args = Sweep { plan, modal, geometry, elevation, rate, count, n, un, scratch };
+        let done = match (nj, geometry.positions.len(), next) {
+            (0, 1, false) => args.run::<FMA, W, 0, 1, false>(state, out),
+            (1, 1, false) => args.run::<FMA, W, 1, 1, false>(state, out),
+            (2, 1, false) => args.run::<FMA, W, 2, 1, false>(state, out),
+            (3, 1, false) => args.run::<FMA, W, 3, 1, false>(state, out),
+            (4, 1, false) => args.run::<FMA, W, 4, 1, false>(state, out),
+            (0, 2, false) => args.run::<FMA, W, 0, 2, false>(state, out),
+            (1, 2, false) => args.run::<FMA, W, 1, 2, false>(state, out),
+            (2, 2, false) => args.run::<FMA, W, 2, 2, false>(state, out),
+            (3, 2, false) => args.run::<FMA, W, 3, 2, false>(state, out),
+            (4, 2, false) => args.run::<FMA, W, 4, 2, false>(state, out),
+            (0, 1, true) => args.run::<FMA, W, 0, 1, true>(state, out),
+            (1, 1, true) => args.run::<FMA, W, 1, 1, true>(state, out),
+            (2, 1, true) => args.run::<FMA, W, 2, 1, true>(state, out),
+            (3, 1, true) => args.run::<FMA, W, 3, 1, true>(state, out),
+            (4, 1, true) => args.run::<FMA, W, 4, 1, true>(state, out),
+            (0, 2, true) => args.run::<FMA, W, 0, 2, true>(state, out),
+            (1, 2, true) => args.run::<FMA, W, 1, 2, true>(state, out),
+            (2, 2, true) => args.run::<FMA, W, 2, 2, true>(state, out),
+            (3, 2, true) => args.run::<FMA, W, 3, 2, true>(state, out),
+            (4, 2, true) => args.run::<FMA, W, 4, 2, true>(state, out),
+            _ => None,
+        };
+        if done.is_some() {
+            return done;
         }
     }
     modal.bridge_pass::<FMA, BLOCK, PASS_LANES>(n, un, scratch);
-    false
+    None
 }
 
 /// The read-only inputs of one fused sweep.
@@ -183,20 +221,23 @@ struct Sweep<'a> {
     rate: &'a [f64],
     count: usize,
     n: usize,
-    un: &'a [f64],
-    scratch: &'a ModalScratch,
+    un: &'a mut [f64],
+    scratch: &'a mut ModalScratch,
 }
 
 impl Sweep<'_> {
-    /// The sweep for `NJ` coupled wheels and `NP` probes, `W` lanes at a time.
+    /// The sweep for `NJ` coupled wheels and `NP` probes, `W` lanes at a time; with
+    /// `NEXT`, also pass 1 of step n + 1 (which must have `NJ` coupled wheels and
+    /// bridge vectors), as [`ModalSteps::step_coupling`] would do it. `Some(NEXT)`.
     #[inline(always)]
-    fn run<const FMA: bool, const W: usize, const NJ: usize, const NP: usize>(
-        &self,
+    fn run<const FMA: bool, const W: usize, const NJ: usize, const NP: usize, const NEXT: bool>(
+        &mut self,
         state: &mut [f64],
         out: &mut BlockOutput,
-    ) -> bool {
+    ) -> Option<bool> {
         const B: usize = BLOCK;
-        let Self { plan, modal, geometry, elevation, rate, count, n, un, scratch } = *self;
+        let Self { plan, modal, geometry, elevation, rate, count, n, .. } = *self;
+        let (un, scratch) = (&mut *self.un, &mut *self.scratch);
         let nd = plan.dofs();
         let nv = plan.vehicle_dofs;
         let nm = modal.modes();
@@ -244,13 +285,24 @@ impl Sweep<'_> {
         let deflection_rows: [&[f64]; NP] = std::array::from_fn(|p| &geometry.deflection_rows[p][..nm]);
         let moment_rows: [&[f64]; NP] = std::array::from_fn(|p| &geometry.moment_rows[p][..nm]);
         let loads = &modal.bridge_loads(n)[..nm];
+        // Step n + 1's pass 1: its wheels' mode values at point n + 2 and its ρ.
+        let next_phis: [&[f64]; NJ] = std::array::from_fn(|w| {
+            if NEXT { &plan.contacts[n + 2][modal.coupled_wheels(n + 1)[w] as usize].mode_values[..nm] } else { &[] }
+        });
+        let next_rhos: [&[f64]; NJ] =
+            std::array::from_fn(|r| if NEXT { &modal.bridge_vectors(n + 1).1[r * nm..(r + 1) * nm] } else { &[] });
+        let ([cu, cv, ca], damped) = modal.first_pass_coefficients();
+        let (cu, cv, ca) = (&cu[..nm], &cv[..nm], &ca[..nm]);
+        let (weight_all, sigma_all, hat_all) = scratch.sweep_parts();
         let mut deflection = [[0.0f64; B]; NP];
         let mut moment = [[0.0f64; B]; NP];
         for o in (0..B).step_by(W) {
             let weights: [[f64; W]; NJ] =
-                std::array::from_fn(|w| scratch.weight(w, B)[o..o + W].try_into().expect("W lanes"));
+                std::array::from_fn(|w| weight_all[w * B + o..w * B + o + W].try_into().expect("W lanes"));
             let mut d = [[0.0f64; W]; NP];
             let mut m = [[0.0f64; W]; NP];
+            let mut sigma = [[0.0f64; W]; NJ];
+            let mut hat = [[0.0f64; W]; NJ];
             for i in 0..nm {
                 let at = (nv + i) * B + o;
                 let mut x: [f64; W] = un[at..at + W].try_into().expect("W lanes");
@@ -280,10 +332,43 @@ impl Sweep<'_> {
                         m[p][s] += cm * x[s];
                     }
                 }
+                if NEXT {
+                    // Step n + 1's pass 1 on the new state, as `first_pass`: h_b into
+                    // `un`, σ_j = φ_jᵀq_b and ρ_rᵀh_b.
+                    let mut h = [0.0f64; W];
+                    for s in 0..W {
+                        h[s] = fma(ca[i], ai[s], fma(cv[i], vi[s], cu[i] * ui[s]));
+                    }
+                    if damped {
+                        let mut q = [0.0f64; W];
+                        for s in 0..W {
+                            q[s] = fma(c.a5, ai[s], fma(c.a4, vi[s], c.a1 * ui[s]));
+                        }
+                        for w in 0..NJ {
+                            let p = next_phis[w][i];
+                            for s in 0..W {
+                                sigma[w][s] = fma(p, q[s], sigma[w][s]);
+                            }
+                        }
+                    }
+                    for r in 0..NJ {
+                        let x = next_rhos[r][i];
+                        for s in 0..W {
+                            hat[r][s] = fma(x, h[s], hat[r][s]);
+                        }
+                    }
+                    un[at..at + W].copy_from_slice(&h);
+                }
             }
             for p in 0..NP {
                 deflection[p][o..o + W].copy_from_slice(&d[p]);
                 moment[p][o..o + W].copy_from_slice(&m[p]);
+            }
+            if NEXT {
+                for w in 0..NJ {
+                    sigma_all[w * B + o..w * B + o + W].copy_from_slice(&sigma[w]);
+                    hat_all[w * B + o..w * B + o + W].copy_from_slice(&hat[w]);
+                }
             }
         }
 
@@ -314,7 +399,7 @@ impl Sweep<'_> {
                 }
             }
         }
-        true
+        Some(NEXT)
     }
 }
 
