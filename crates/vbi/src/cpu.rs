@@ -22,6 +22,20 @@ pub(crate) fn avx2_fma() -> bool {
     }
 }
 
+/// Whether this CPU has AVX2, FMA, AVX-512F and AVX-512VL (x86-64, detected at run
+/// time, cached by std): the ChaCha8 refill's second twin ([`crate::road::chacha`]).
+#[inline]
+pub(crate) fn avx512_vl() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        avx2_fma() && std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// A road fill whose body (`fill_block_with`, `#[inline(always)]`) [`fill_block`]
 /// runs compiled for AVX2 and FMA where the CPU has them.
 pub(crate) trait BlockFill {

@@ -7,6 +7,7 @@
 //! (`spatial`, `nonstationary`, `stationary`) all implement that one interface, so a
 //! Monte Carlo run only swaps the generator's sample index.
 
+pub mod chacha;
 pub mod classify;
 pub mod config;
 pub mod input_moments;
@@ -19,10 +20,10 @@ pub mod state_space;
 mod time_domain;
 pub mod traffic_inputs;
 
-use rand_chacha::ChaCha8Rng;
+use rand::SeedableRng;
 
 use crate::motion::Motion;
-use rand_chacha::rand_core::SeedableRng;
+pub use chacha::ChaCha8;
 
 /// The kinematics of every step, shared by all samples of a scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -375,9 +376,11 @@ impl<P: RoadProfile> WheelInputGenerator for ProfileInputs<P> {
 ///
 /// ChaCha8 keyed by the seed, with the sample index as its stream number: streams of
 /// different samples never overlap, and a sample's numbers do not depend on how many
-/// threads run or in which order samples are evaluated.
-pub fn sample_rng(seed: u64, sample: u64) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+/// threads run or in which order samples are evaluated. vbi's own [`ChaCha8`], the
+/// same numbers as `rand_chacha::ChaCha8Rng::seed_from_u64(seed)` with
+/// `set_stream(sample)`.
+pub fn sample_rng(seed: u64, sample: u64) -> ChaCha8 {
+    let mut rng = ChaCha8::seed_from_u64(seed);
     rng.set_stream(sample);
     rng
 }

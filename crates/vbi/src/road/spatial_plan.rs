@@ -3,7 +3,7 @@
 
 use std::borrow::Cow;
 
-use rand_chacha::ChaCha8Rng;
+use super::ChaCha8;
 
 use super::profile::{GriddedProfile, OuLayout};
 use super::{PreparedInputs, WheelSchedule, sample_rng};
@@ -134,8 +134,7 @@ impl crate::cpu::BlockFill for SpatialPlan<'_> {
             return Ok(());
         };
         // The block's profiles, [grid point][lane], drawn as `read` draws them.
-        let mut rngs: Vec<ChaCha8Rng> =
-            (0..count).map(|lane| sample_rng(self.road.seed(), first + lane as u64)).collect();
+        let mut rngs: Vec<ChaCha8> = (0..count).map(|lane| sample_rng(self.road.seed(), first + lane as u64)).collect();
         let mut grid = vec![0.0; layout.points() * count];
         layout.generate_lanes(&mut grid, &mut rngs);
         let row = |k: usize| &grid[k * count..(k + 1) * count];

@@ -2,8 +2,8 @@
 //! schedule: the exact per-step transitions, the Padé states or the exact delay taps,
 //! and the block recursion that fills many samples at once.
 
+use super::ChaCha8;
 use rand::RngExt;
-use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::config::InitialState;
@@ -113,7 +113,7 @@ impl TimeDomainPlan {
     /// Run the state recursion of one sample from `rng` and hand the state at every
     /// time point to `visit(n, state)`, for any dimension (the block version below
     /// specializes dimensions 1–4 and does the same arithmetic).
-    pub(super) fn run_any(&self, rng: &mut ChaCha8Rng, mut visit: impl FnMut(usize, &[f64])) {
+    pub(super) fn run_any(&self, rng: &mut ChaCha8, mut visit: impl FnMut(usize, &[f64])) {
         let dim = self.dim;
         let mut state = vec![0.0f64; dim];
         let mut noise = vec![0.0f64; dim];
@@ -145,16 +145,12 @@ impl TimeDomainPlan {
     /// `run_any`, so the values do not depend on the block; the update runs across
     /// lanes, which vectorizes.
     #[inline(always)]
-    pub(super) fn run_block_fixed<const D: usize>(
-        &self,
-        rngs: &mut [ChaCha8Rng],
-        mut visit: impl FnMut(usize, &[f64]),
-    ) {
+    pub(super) fn run_block_fixed<const D: usize>(&self, rngs: &mut [ChaCha8], mut visit: impl FnMut(usize, &[f64])) {
         let count = rngs.len();
         let mut state = vec![0.0f64; D * count];
         let mut xi = vec![0.0f64; D * count];
         let mut next = vec![0.0f64; D * count];
-        let draw_all = |xi: &mut [f64], rngs: &mut [ChaCha8Rng]| {
+        let draw_all = |xi: &mut [f64], rngs: &mut [ChaCha8]| {
             for (lane, rng) in rngs.iter_mut().enumerate() {
                 for d in 0..D {
                     xi[d * count + lane] = rng.sample(StandardNormal);
@@ -202,7 +198,7 @@ impl TimeDomainPlan {
 
     /// The states of `rngs.len()` samples, `[component][lane]`, at every time point.
     #[inline(always)]
-    pub(super) fn run_block(&self, rngs: &mut [ChaCha8Rng], mut visit: impl FnMut(usize, &[f64])) {
+    pub(super) fn run_block(&self, rngs: &mut [ChaCha8], mut visit: impl FnMut(usize, &[f64])) {
         let count = rngs.len();
         match self.dim {
             1 => self.run_block_fixed::<1>(rngs, visit),
@@ -239,7 +235,7 @@ impl TimeDomainPlan {
     pub(super) fn fill_behind(
         &self,
         delay: &DelayTaps,
-        rng: &mut ChaCha8Rng,
+        rng: &mut ChaCha8,
         values: &mut [f64],
         stride: usize,
         lane: usize,
@@ -288,7 +284,7 @@ impl crate::cpu::BlockFill for TimeDomainPlan {
         stride: usize,
     ) -> Result<(), VbiError> {
         let wheels = self.wheels;
-        let mut rngs: Vec<ChaCha8Rng> = (0..count).map(|lane| sample_rng(self.seed, first + lane as u64)).collect();
+        let mut rngs: Vec<ChaCha8> = (0..count).map(|lane| sample_rng(self.seed, first + lane as u64)).collect();
         match &self.delay {
             None => self.run_block(&mut rngs, |n, state| {
                 for (j, &k) in self.index.iter().enumerate() {

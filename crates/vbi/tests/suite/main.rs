@@ -14,6 +14,7 @@ mod bridge_paper;
 mod bridge_sections;
 mod bridge_supports;
 mod bridge_validation;
+mod chacha_stream;
 mod covariance_bench;
 mod covariance_exact;
 mod covariance_filters;
