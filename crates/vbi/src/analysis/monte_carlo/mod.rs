@@ -479,6 +479,26 @@ unsafe fn run_block_avx2_fma(
     run_block_with::<true>(plan, operators, geometry, maps, inputs, first, count)
 }
 
+/// [`run_block_with`] compiled for AVX-512 (F and VL) as well: the native build's
+/// instruction set on this machine (32 vector registers), the same bits (Rust never
+/// contracts or reassociates, so only the explicit fused multiply-adds fuse).
+///
+/// # Safety
+/// The CPU must have AVX2, FMA, AVX-512F and AVX-512VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+unsafe fn run_block_avx512(
+    plan: &StepPlan,
+    operators: &BlockOperators,
+    geometry: &ProbeGeometry,
+    maps: Option<&ContactMaps<'_>>,
+    inputs: BlockInputs,
+    first: usize,
+    count: usize,
+) -> BlockOutput {
+    run_block_with::<true>(plan, operators, geometry, maps, inputs, first, count)
+}
+
 /// Advance samples `first..first + count` (count ≤ BLOCK) together, with the kernel
 /// this CPU runs ([`fma_kernel`]).
 fn run_block(
@@ -490,6 +510,11 @@ fn run_block(
     first: usize,
     count: usize,
 ) -> BlockOutput {
+    #[cfg(target_arch = "x86_64")]
+    if fma_kernel() && crate::cpu::avx512_vl() {
+        // SAFETY: the CPU has AVX2, FMA, AVX-512F and AVX-512VL (checked just above).
+        return unsafe { run_block_avx512(plan, operators, geometry, maps, inputs, first, count) };
+    }
     #[cfg(target_arch = "x86_64")]
     if fma_kernel() && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2 and FMA (checked just above and by fma_kernel).
