@@ -8,6 +8,9 @@
 //! for AVX2 and FMA changes only its speed (wider vectors), not its bits; the only
 //! fused multiply-adds are the explicit ones of the block kernel (`mul_add`, chosen
 //! once per process by [`crate::analysis::monte_carlo::fma_kernel`]).
+//!
+//! The block kernel and the ChaCha8 refill ([`crate::road::chacha`]) have a second
+//! twin for AVX-512 (F and VL), chosen first where the CPU has it: the same bits again.
 
 /// Whether this CPU has AVX2 and FMA (x86-64, detected at run time, cached by std).
 #[inline]

@@ -183,11 +183,9 @@ fn refill_input(key: &[u32; 8], first_block: u64, stream: u64) -> [Lanes; BLOCK_
     for (i, key_word) in key.iter().enumerate() {
         initial[4 + i] = [*key_word; REFILL_BLOCKS];
     }
-    for lane in 0..REFILL_BLOCKS {
-        let block = first_block.wrapping_add(lane as u64);
-        initial[12][lane] = block as u32;
-        initial[13][lane] = (block >> 32) as u32;
-    }
+    let block = |lane: usize| first_block.wrapping_add(lane as u64);
+    initial[12] = std::array::from_fn(|lane| block(lane) as u32);
+    initial[13] = std::array::from_fn(|lane| (block(lane) >> 32) as u32);
     initial[14] = [stream as u32; REFILL_BLOCKS];
     initial[15] = [(stream >> 32) as u32; REFILL_BLOCKS];
     initial

@@ -444,10 +444,9 @@ fn multiply_add<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 
 /// Whether this CPU runs the FMA kernel: x86-64 with AVX2 and FMA (detected at run
 /// time, once), or a build that targets FMA anyway. A portable build (no
-/// `target-cpu`) then gives the same bits as a native one (the road fills dispatch at
-/// run time too, [`crate::cpu`]); measured on this machine it is 7–10 % slower, the
-/// normal draws (`rand`, `rand_chacha`) being compiled for the baseline CPU, so
-/// `.cargo/config.toml` still builds for the host.
+/// `target-cpu`) then gives the same bits as a native one (the road fills and the
+/// ChaCha8 refill dispatch at run time too, [`crate::cpu`], [`crate::road::chacha`]),
+/// and on this machine it is the faster one (docs/monte-carlo.md §7).
 pub fn fma_kernel() -> bool {
     static FMA: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *FMA.get_or_init(|| {
