@@ -8,6 +8,9 @@
 //! for AVX2 and FMA changes only its speed (wider vectors), not its bits; the only
 //! fused multiply-adds are the explicit ones of the block kernel (`mul_add`, chosen
 //! once per process by [`crate::analysis::monte_carlo::fma_kernel`]).
+//!
+//! The block kernel and the ChaCha8 refill ([`crate::road::chacha`]) have a second
+//! twin for AVX-512 (F and VL), chosen first where the CPU has it: the same bits again.
 
 /// Whether this CPU has AVX2 and FMA (x86-64, detected at run time, cached by std).
 #[inline]
@@ -15,6 +18,20 @@ pub(crate) fn avx2_fma() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Whether this CPU has AVX2, FMA, AVX-512F and AVX-512VL (x86-64, detected at run
+/// time, cached by std): the ChaCha8 refill's second twin ([`crate::road::chacha`]).
+#[inline]
+pub(crate) fn avx512_vl() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        avx2_fma() && std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512vl")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

@@ -445,10 +445,9 @@ fn multiply_add<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 
 /// Whether this CPU runs the FMA kernel: x86-64 with AVX2 and FMA (detected at run
 /// time, once), or a build that targets FMA anyway. A portable build (no
-/// `target-cpu`) then gives the same bits as a native one (the road fills dispatch at
-/// run time too, [`crate::cpu`]); measured on this machine it is 7–10 % slower, the
-/// normal draws (`rand`, `rand_chacha`) being compiled for the baseline CPU, so
-/// `.cargo/config.toml` still builds for the host.
+/// `target-cpu`) then gives the same bits as a native one (the road fills and the
+/// ChaCha8 refill dispatch at run time too, [`crate::cpu`], [`crate::road::chacha`]),
+/// and on this machine it is the faster one (docs/monte-carlo.md §7).
 pub fn fma_kernel() -> bool {
     static FMA: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *FMA.get_or_init(|| {
@@ -480,6 +479,26 @@ unsafe fn run_block_avx2_fma(
     run_block_with::<true>(plan, operators, geometry, maps, inputs, first, count)
 }
 
+/// [`run_block_with`] compiled for AVX-512 (F and VL) as well: the native build's
+/// instruction set on this machine (32 vector registers), the same bits (Rust never
+/// contracts or reassociates, so only the explicit fused multiply-adds fuse).
+///
+/// # Safety
+/// The CPU must have AVX2, FMA, AVX-512F and AVX-512VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+unsafe fn run_block_avx512(
+    plan: &StepPlan,
+    operators: &BlockOperators,
+    geometry: &ProbeGeometry,
+    maps: Option<&ContactMaps<'_>>,
+    inputs: BlockInputs,
+    first: usize,
+    count: usize,
+) -> BlockOutput {
+    run_block_with::<true>(plan, operators, geometry, maps, inputs, first, count)
+}
+
 /// Advance samples `first..first + count` (count ≤ BLOCK) together, with the kernel
 /// this CPU runs ([`fma_kernel`]).
 fn run_block(
@@ -491,6 +510,11 @@ fn run_block(
     first: usize,
     count: usize,
 ) -> BlockOutput {
+    #[cfg(target_arch = "x86_64")]
+    if fma_kernel() && crate::cpu::avx512_vl() {
+        // SAFETY: the CPU has AVX2, FMA, AVX-512F and AVX-512VL (checked just above).
+        return unsafe { run_block_avx512(plan, operators, geometry, maps, inputs, first, count) };
+    }
     #[cfg(target_arch = "x86_64")]
     if fma_kernel() && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2 and FMA (checked just above and by fma_kernel).
