@@ -28,8 +28,10 @@ use crate::solve::{ModalScratch, ModalSteps, StepPlan};
 
 /// Lanes per chunk of the fused sweep: with two wheels and one probe it keeps eight
 /// sums (two weights, the deflection, the moment, and the next step's two ρᵀh and two
-/// σ) in registers. On the viaduct 8 lanes measured 1.32–1.38e7 sample-steps/s, 4 lanes
-/// 1.17–1.21e7 and 16 lanes 1.16–1.27e7 (one thread, interleaved, machine shared).
+/// σ) in registers. On the viaduct (one thread, interleaved) 8 lanes measured
+/// 1.32–1.38e7 sample-steps/s against 1.17–1.21e7 with 4 and 1.16–1.27e7 with 16 in
+/// the AVX2 build (machine shared), and 1.55e7 against 1.49–1.51e7 with 16 in the
+/// AVX-512 twins (quiet).
 const SWEEP_LANES: usize = 8;
 
 /// Lanes per chunk of the modal kernel's own passes over the modes
@@ -47,7 +49,7 @@ const PASS_LANES: usize = 16;
 /// for the caller's update and observation.
 ///
 /// Its two halves (the kernel's coupling, then the sweep) are out of line, each in its
-/// own function with an AVX2 + FMA twin. On the viaduct (`vbi bench --case
+/// own function with AVX2 + FMA and AVX-512 twins. On the viaduct (`vbi bench --case
 /// viaduct10-30-modes`, one thread) that measured 1.28e7 sample-steps/s, against
 /// 1.16e7 inlined into the block kernel (whose register allocation they no longer
 /// share) and 1.25e7 as one function.
@@ -59,6 +61,14 @@ pub(super) fn modal_step<const FMA: bool>(
     scratch: &mut ModalScratch,
     out: &mut BlockOutput,
 ) -> Option<bool> {
+    #[cfg(target_arch = "x86_64")]
+    if FMA && crate::cpu::avx512_vl() {
+        // SAFETY: the CPU has AVX2, FMA, AVX-512F and AVX-512VL (checked just above).
+        unsafe {
+            coupling_avx512(step, state, un, scratch);
+            return finish_avx512(step, state, un, scratch, out);
+        }
+    }
     #[cfg(target_arch = "x86_64")]
     if FMA && crate::cpu::avx2_fma() {
         // SAFETY: the CPU has AVX2 and FMA (checked just above).
@@ -110,6 +120,17 @@ unsafe fn coupling_avx2_fma(step: &ModalStepInputs<'_>, state: &[f64], un: &mut 
     coupling::<true>(step, state, un, scratch)
 }
 
+/// [`coupling`] compiled for AVX-512 (F and VL) as well (the same bits).
+///
+/// # Safety
+/// The CPU must have AVX2, FMA, AVX-512F and AVX-512VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+#[inline(never)]
+unsafe fn coupling_avx512(step: &ModalStepInputs<'_>, state: &[f64], un: &mut [f64], scratch: &mut ModalScratch) {
+    coupling::<true>(step, state, un, scratch)
+}
+
 #[inline(never)]
 fn finish_out_of_line<const FMA: bool>(
     step: &ModalStepInputs<'_>,
@@ -129,6 +150,23 @@ fn finish_out_of_line<const FMA: bool>(
 #[target_feature(enable = "avx2,fma")]
 #[inline(never)]
 unsafe fn finish_avx2_fma(
+    step: &ModalStepInputs<'_>,
+    state: &mut [f64],
+    un: &mut [f64],
+    scratch: &mut ModalScratch,
+    out: &mut BlockOutput,
+) -> Option<bool> {
+    finish::<true>(step, state, un, scratch, out)
+}
+
+/// [`finish`] compiled for AVX-512 (F and VL) as well (the same bits).
+///
+/// # Safety
+/// The CPU must have AVX2, FMA, AVX-512F and AVX-512VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+#[inline(never)]
+unsafe fn finish_avx512(
     step: &ModalStepInputs<'_>,
     state: &mut [f64],
     un: &mut [f64],
