@@ -312,6 +312,58 @@ impl<'a> Engine<'a> {
 }
 
 impl BlockOutput {
+    /// Probe `p` (of `np`) at point `n`: its deflection `d` and moment `m` per lane into
+    /// the lanes' extremes, and the envelope's mean and sum of squared deviations over
+    /// the block's `count` samples (fixed-order sums, [`lane_sum`]).
+    #[inline(always)]
+    fn record_probe(&mut self, p: usize, np: usize, n: usize, d: &[f64; BLOCK], m: &[f64; BLOCK]) {
+        const B: usize = BLOCK;
+        let count = self.count;
+        let md = &mut self.max_deflection[p * B..(p + 1) * B];
+        let mx = &mut self.max_moment[p * B..(p + 1) * B];
+        let mn = &mut self.min_moment[p * B..(p + 1) * B];
+        for s in 0..B {
+            md[s] = md[s].max(d[s]);
+            mx[s] = mx[s].max(m[s]);
+            mn[s] = mn[s].min(m[s]);
+        }
+        let mean = lane_sum(&d[..count]) / count as f64;
+        let mut squares = [0.0f64; B];
+        for (q, x) in squares.iter_mut().zip(&d[..count]) {
+            *q = (x - mean) * (x - mean);
+        }
+        self.env_mean[n * np + p] = mean;
+        self.env_m2[n * np + p] = lane_sum(&squares[..count]);
+    }
+
+    /// One wheel's contact force per lane at a point (N): lift-off and the smallest
+    /// force into the lanes' records, and the lanes with a negative force into
+    /// `negative`.
+    #[inline(always)]
+    fn record_force(&mut self, force: &[f64; BLOCK], negative: &mut [bool; BLOCK]) {
+        let count = self.count;
+        for ((lifted, f), (low, neg)) in
+            self.lifted[..count].iter_mut().zip(&force[..count]).zip(self.min_force.iter_mut().zip(negative.iter_mut()))
+        {
+            *lifted |= *f < 0.0;
+            *neg |= *f < 0.0;
+            *low = low.min(*f);
+        }
+    }
+
+    /// The lanes with a negative force at point `n` (`negative`, after every wheel's
+    /// [`Self::record_force`]): their count of such points and the first one.
+    #[inline(always)]
+    fn record_lift_offs(&mut self, n: usize, negative: &[bool; BLOCK]) {
+        for (s, &neg) in negative[..self.count].iter().enumerate() {
+            if neg {
+                self.lifted_points[s] += 1;
+                if self.first_lifted_point[s] == u32::MAX {
+                    self.first_lifted_point[s] = n as u32;
+                }
+            }
+        }
+    }
     /// The block's per-sample results.
     /// The block's per-sample results; `times` are the plan's time points, s.
     fn samples(&self, references: &[StaticReference], times: &[f64]) -> Vec<SampleResult> {
@@ -738,7 +790,6 @@ fn run_block_with<const FMA: bool>(
         geometry: &ProbeGeometry,
         elev: &[f64],
         rate: &[f64],
-        count: usize,
         n: usize,
         state: &[f64],
         out: &mut BlockOutput,
@@ -762,21 +813,7 @@ fn run_block_with<const FMA: bool>(
                     m[s] += cm * xi[s];
                 }
             }
-            let md = &mut out.max_deflection[p * B..(p + 1) * B];
-            let mx = &mut out.max_moment[p * B..(p + 1) * B];
-            let mn = &mut out.min_moment[p * B..(p + 1) * B];
-            for s in 0..B {
-                md[s] = md[s].max(d[s]);
-                mx[s] = mx[s].max(m[s]);
-                mn[s] = mn[s].min(m[s]);
-            }
-            let mean = lane_sum(&d[..count]) / count as f64;
-            let mut squares = [0.0f64; B];
-            for (q, x) in squares.iter_mut().zip(&d[..count]) {
-                *q = (x - mean) * (x - mean);
-            }
-            out.env_mean[n * np + p] = mean;
-            out.env_m2[n * np + p] = lane_sum(&squares[..count]);
+            out.record_probe(p, np, n, &d, &m);
         }
         // Contact forces: P = G + kt (h − z) + ct (ḣ − ż).
         let mut negative = [false; B];
@@ -803,24 +840,11 @@ fn run_block_with<const FMA: bool>(
                     }
                 }
             }
-            for ((lifted, f), (low, neg)) in
-                out.lifted[..count].iter_mut().zip(&force[..count]).zip(out.min_force.iter_mut().zip(&mut negative))
-            {
-                *lifted |= *f < 0.0;
-                *neg |= *f < 0.0;
-                *low = low.min(*f);
-            }
+            out.record_force(&force, &mut negative);
         }
-        for (s, &neg) in negative[..count].iter().enumerate() {
-            if neg {
-                out.lifted_points[s] += 1;
-                if out.first_lifted_point[s] == u32::MAX {
-                    out.first_lifted_point[s] = n as u32;
-                }
-            }
-        }
+        out.record_lift_offs(n, &negative);
     }
-    observe_point(plan, geometry, elev, rate, count, 0, &state, &mut out);
+    observe_point(plan, geometry, elev, rate, 0, &state, &mut out);
 
     // The modal kernel: whether the last step's sweep did this step's pass 1.
     let mut first_pass_done = false;
@@ -839,7 +863,6 @@ fn run_block_with<const FMA: bool>(
                 geometry,
                 elevation: elev,
                 rate,
-                count,
                 n,
                 full_contact: maps.is_none(),
                 first_pass_done,
@@ -913,7 +936,7 @@ fn run_block_with<const FMA: bool>(
                 *ui = *uni;
             }
         }
-        observe_point(plan, geometry, elev, rate, count, next, &state, &mut out);
+        observe_point(plan, geometry, elev, rate, next, &state, &mut out);
     }
     out.non_finite = state[..2 * nd * B].chunks(B).any(|row| row[..count].iter().any(|x| !x.is_finite()))
         || out.max_deflection.iter().any(|x| x.is_nan());

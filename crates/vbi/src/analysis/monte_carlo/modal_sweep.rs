@@ -2,8 +2,8 @@
 //! observation of the new point and the next step's pass 1 (full contact only).
 //!
 //! On the modal kernel a step of a block read every mode's rows several times: its
-//! pass 1 (h_b, σ_j, ρ_rᵀh_b from u, u̇, ü), its pass 2 (x_b = h_b + Σ_j D⁻¹φ_j·weight_j
-//! + A⁻¹f), the Newmark update, the probes' deflection and moment, and each wheel's
+//! pass 1 (h_b, σ_j, ρ_rᵀh_b from u, u̇, ü), its pass 2
+//! (x_b = h_b + Σ_j D⁻¹φ_j·weight_j + A⁻¹f), the Newmark update, the probes' deflection and moment, and each wheel's
 //! contact force (two more sweeps over the modes per wheel). A long bridge's block
 //! state does not fit in L1 (the 10-span viaduct with 30 modes and a truck: 56 kB of
 //! state rows), so those sweeps were bound by L2 traffic. Here pass 2, the update, the
@@ -22,7 +22,7 @@
 // each reads as its formula; they vectorize as written.
 #![allow(clippy::needless_range_loop)]
 
-use super::{BLOCK, BlockOutput, lane_sum, lanes};
+use super::{BLOCK, BlockOutput, lanes};
 use crate::analysis::history::ProbeGeometry;
 use crate::solve::{ModalScratch, ModalSteps, StepPlan};
 
@@ -89,8 +89,6 @@ pub(super) struct ModalStepInputs<'a> {
     /// Wheel inputs at the plan's points, `[point][wheel][lane]` (m, m/s).
     pub elevation: &'a [f64],
     pub rate: &'a [f64],
-    /// Samples in the block (≤ `BLOCK`).
-    pub count: usize,
     /// The step (from point n to n + 1).
     pub n: usize,
     /// No unilateral tyres: the fused sweep may finish the step.
@@ -211,14 +209,14 @@ fn finish<const FMA: bool>(
     out: &mut BlockOutput,
 ) -> Option<bool> {
     const W: usize = SWEEP_LANES;
-    let &ModalStepInputs { plan, modal, geometry, elevation, rate, count, n, full_contact, .. } = step;
+    let &ModalStepInputs { plan, modal, geometry, elevation, rate, n, full_contact, .. } = step;
     if full_contact {
         let nj = modal.coupled_wheels(n).len();
         // The next step's pass 1 rides along when it has as many coupled wheels and no
         // slope terms (its bridge vectors are then its wheels').
         let next =
             n + 1 < plan.steps() && modal.coupled_wheels(n + 1).len() == nj && modal.bridge_vectors(n + 1).0 == nj;
-        let mut args = Sweep { plan, modal, geometry, elevation, rate, count, n, un, scratch };
+        let mut args = Sweep { plan, modal, geometry, elevation, rate, n, un, scratch };
         let done = match (nj, geometry.positions.len(), next) {
             (0, 1, false) => args.run::<FMA, W, 0, 1, false>(state, out),
             (1, 1, false) => args.run::<FMA, W, 1, 1, false>(state, out),
@@ -257,7 +255,6 @@ struct Sweep<'a> {
     geometry: &'a ProbeGeometry,
     elevation: &'a [f64],
     rate: &'a [f64],
-    count: usize,
     n: usize,
     un: &'a mut [f64],
     scratch: &'a mut ModalScratch,
@@ -274,7 +271,7 @@ impl Sweep<'_> {
         out: &mut BlockOutput,
     ) -> Option<bool> {
         const B: usize = BLOCK;
-        let Self { plan, modal, geometry, elevation, rate, count, n, .. } = *self;
+        let Self { plan, modal, geometry, elevation, rate, n, .. } = *self;
         let (un, scratch) = (&mut *self.un, &mut *self.scratch);
         let nd = plan.dofs();
         let nv = plan.vehicle_dofs;
@@ -315,7 +312,7 @@ impl Sweep<'_> {
                 modal.add_deck_force::<FMA, B>(plan, n, w, scratch, &mut f);
                 w += 1;
             }
-            flag_negative(out, &f, count, &mut negative);
+            out.record_force(&f, &mut negative);
         }
 
         // Pass 2, the update and the observation, mode by mode.
@@ -412,44 +409,9 @@ impl Sweep<'_> {
 
         // The probes' extremes and the envelope's moments, as `observe_point`.
         for p in 0..NP {
-            let (d, m) = (&deflection[p], &moment[p]);
-            let md = &mut out.max_deflection[p * B..(p + 1) * B];
-            let mx = &mut out.max_moment[p * B..(p + 1) * B];
-            let mn = &mut out.min_moment[p * B..(p + 1) * B];
-            for s in 0..B {
-                md[s] = md[s].max(d[s]);
-                mx[s] = mx[s].max(m[s]);
-                mn[s] = mn[s].min(m[s]);
-            }
-            let mean = lane_sum(&d[..count]) / count as f64;
-            let mut squares = [0.0f64; B];
-            for (q, x) in squares.iter_mut().zip(&d[..count]) {
-                *q = (x - mean) * (x - mean);
-            }
-            out.env_mean[next * NP + p] = mean;
-            out.env_m2[next * NP + p] = lane_sum(&squares[..count]);
+            out.record_probe(p, NP, next, &deflection[p], &moment[p]);
         }
-        for (s, &neg) in negative[..count].iter().enumerate() {
-            if neg {
-                out.lifted_points[s] += 1;
-                if out.first_lifted_point[s] == u32::MAX {
-                    out.first_lifted_point[s] = next as u32;
-                }
-            }
-        }
+        out.record_lift_offs(next, &negative);
         Some(NEXT)
-    }
-}
-
-/// One wheel's contact forces `force` at a point: lift-off and the smallest force per
-/// lane into `out`, and the lanes with a negative force into `negative`.
-#[inline(always)]
-fn flag_negative(out: &mut BlockOutput, force: &[f64; BLOCK], count: usize, negative: &mut [bool; BLOCK]) {
-    for ((lifted, f), (low, neg)) in
-        out.lifted[..count].iter_mut().zip(&force[..count]).zip(out.min_force.iter_mut().zip(negative.iter_mut()))
-    {
-        *lifted |= *f < 0.0;
-        *neg |= *f < 0.0;
-        *low = low.min(*f);
     }
 }
