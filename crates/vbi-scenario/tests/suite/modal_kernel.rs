@@ -192,13 +192,23 @@ fn auto_kernel_chooses_by_cost() {
 /// - the dense kernel: every per-sample value within the Monte Carlo tolerance (1e-10
 ///   relative; forces 1e-10 of the static load), the lift-off counts and first times
 ///   equal, and the envelope within 1e-10 of its largest mean.
+///
+/// Twice: with the truck's undamped tyres (its defaults), and with tyre damping
+/// (ctf = ctr = 3 kN·s/m), which brings in the σ_j terms of the forces and of pass 1.
 #[test]
 fn fused_sweep_agrees_with_the_separate_passes_and_the_dense_kernel() {
+    check_fused_sweep(&[]);
+    check_fused_sweep(&[("vehicle.parameters.ctf", 3.0e3.into()), ("vehicle.parameters.ctr", 3.0e3.into())]);
+}
+
+fn check_fused_sweep(extra: &[(&str, toml::Value)]) {
     let three_probes = VIADUCT10.replace("probes = [45.0, 165.0]", "probes = [45.0, 165.0, 255.0]");
     assert_ne!(three_probes, VIADUCT10);
-    let fused = simulation("viaduct10", VIADUCT10, "modal", &[]);
-    let separate = simulation("viaduct10", &three_probes, "modal", &[]);
-    let dense = simulation("viaduct10", VIADUCT10, "dense", &[]);
+    let fused = simulation("viaduct10", VIADUCT10, "modal", extra);
+    let separate = simulation("viaduct10", &three_probes, "modal", extra);
+    let dense = simulation("viaduct10", VIADUCT10, "dense", extra);
+    let damped = fused.plan().tyre_damping.iter().any(|&c| c != 0.0);
+    assert_eq!(damped, !extra.is_empty(), "the overrides give the tyres damping");
     let options = MonteCarloOptions::default();
     let samples = 70; // two blocks, the second partial
     let (f, s, d) = (

@@ -326,8 +326,6 @@ impl Sweep<'_> {
         });
         let next_rhos: [&[f64]; NJ] =
             std::array::from_fn(|r| if NEXT { &modal.bridge_vectors(n + 1).1[r * nm..(r + 1) * nm] } else { &[] });
-        let ([cu, cv, ca], damped) = modal.first_pass_coefficients();
-        let (cu, cv, ca) = (&cu[..nm], &cv[..nm], &ca[..nm]);
         let (weight_all, sigma_all, hat_all) = scratch.sweep_parts();
         let mut deflection = [[0.0f64; B]; NP];
         let mut moment = [[0.0f64; B]; NP];
@@ -370,28 +368,15 @@ impl Sweep<'_> {
                 if NEXT {
                     // Step n + 1's pass 1 on the new state, as `first_pass`: h_b into
                     // `un`, σ_j = φ_jᵀq_b and ρ_rᵀh_b.
-                    let mut h = [0.0f64; W];
-                    for s in 0..W {
-                        h[s] = fma(ca[i], ai[s], fma(cv[i], vi[s], cu[i] * ui[s]));
-                    }
-                    if damped {
-                        let mut q = [0.0f64; W];
-                        for s in 0..W {
-                            q[s] = fma(c.a5, ai[s], fma(c.a4, vi[s], c.a1 * ui[s]));
-                        }
-                        for w in 0..NJ {
-                            let p = next_phis[w][i];
-                            for s in 0..W {
-                                sigma[w][s] = fma(p, q[s], sigma[w][s]);
-                            }
-                        }
-                    }
-                    for r in 0..NJ {
-                        let x = next_rhos[r][i];
-                        for s in 0..W {
-                            hat[r][s] = fma(x, h[s], hat[r][s]);
-                        }
-                    }
+                    let h = modal.first_pass_mode::<FMA, W, NJ, NJ>(
+                        i,
+                        &c,
+                        (ui, vi, ai),
+                        std::array::from_fn(|w| next_phis[w][i]),
+                        std::array::from_fn(|r| next_rhos[r][i]),
+                        &mut sigma,
+                        &mut hat,
+                    );
                     un[at..at + W].copy_from_slice(&h);
                 }
             }
