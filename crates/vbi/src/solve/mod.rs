@@ -23,8 +23,8 @@ mod modal;
 mod plan;
 mod record;
 
-pub(crate) use modal::ModalScratch;
 pub use modal::ModalSteps;
+pub(crate) use modal::{ModalScratch, first_pass_mode};
 pub use plan::{
     ContactPattern, MAX_UNILATERAL_WHEELS, NewmarkCoefficients, RigidRoadStep, StepOperator, StepPlan, WheelContact,
     longitudinal_shares,

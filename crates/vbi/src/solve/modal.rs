@@ -472,6 +472,15 @@ impl ModalSteps {
         (rows.len() / self.modes.max(1), rows)
     }
 
+    /// Pass 1's coefficients of u, u̇, ü of every mode in h_b = D⁻¹(M p + C q), and
+    /// whether any tyre has damping (σ_j needed): the inputs of [`first_pass_mode`].
+    pub(crate) fn first_pass_coefficients(&self) -> ([&[f64]; 3], bool) {
+        (
+            [&self.mode_from_displacement[..], &self.mode_from_velocity[..], &self.mode_from_acceleration[..]],
+            self.damped,
+        )
+    }
+
     /// Pass 2 of [`Self::step`], after [`Self::step_coupling`]: the bridge rows of `un`
     /// go from h_b to x_b = h_b + Σ_j D⁻¹φ_j (β_j − t_j) + A⁻¹f.
     #[inline(always)]
@@ -673,6 +682,7 @@ impl ModalSteps {
         let (nv, nm) = (self.vehicle_dofs, self.modes);
         let phis: [&[f64]; NJ] = std::array::from_fn(|w| &phi(w)[..nm]);
         let rhos: [&[f64]; NR] = std::array::from_fn(|r| &step.rows[r * nm..(r + 1) * nm]);
+        let damped = self.damped;
         for o in (0..L).step_by(W) {
             let mut sigma = [[0.0; W]; NJ];
             let mut hat = [[0.0; W]; NR];
@@ -683,8 +693,9 @@ impl ModalSteps {
                     v[at..at + W].try_into().expect("W lanes"),
                     a[at..at + W].try_into().expect("W lanes"),
                 );
-                let h = self.first_pass_mode::<FMA, W, NJ, NR>(
-                    i,
+                let h = first_pass_mode::<FMA, W, NJ, NR>(
+                    (self.mode_from_displacement[i], self.mode_from_velocity[i], self.mode_from_acceleration[i]),
+                    damped,
                     c,
                     (ui, vi, ai),
                     std::array::from_fn(|w| phis[w][i]),
@@ -701,49 +712,6 @@ impl ModalSteps {
                 scratch.hat[r * L + o..r * L + o + W].copy_from_slice(&hat[r]);
             }
         }
-    }
-
-    /// Pass 1 at mode `i` on `W` lanes of its u, u̇, ü (`state`): h = D⁻¹(M p + C q) of
-    /// the mode, returned; φ_j,i·q (q = a1·u + a4·u̇ + a5·ü) added to `sigma[w]` when a
-    /// tyre has damping, and ρ_r,i·h to `hat[r]` (`phi`, `rho`: the wheels' mode values
-    /// and the bridge vectors at mode i). Shared by [`Self::first_pass`] and the Monte
-    /// Carlo sweep that does the next step's pass 1, so that the two are the same bits.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn first_pass_mode<const FMA: bool, const W: usize, const NJ: usize, const NR: usize>(
-        &self,
-        i: usize,
-        c: &NewmarkCoefficients,
-        state: (&[f64; W], &[f64; W], &[f64; W]),
-        phi: [f64; NJ],
-        rho: [f64; NR],
-        sigma: &mut [[f64; W]; NJ],
-        hat: &mut [[f64; W]; NR],
-    ) -> [f64; W] {
-        let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
-        let (ui, vi, ai) = state;
-        let (cu, cv, ca) = (self.mode_from_displacement[i], self.mode_from_velocity[i], self.mode_from_acceleration[i]);
-        let mut h = [0.0; W];
-        for s in 0..W {
-            h[s] = fma(ca, ai[s], fma(cv, vi[s], cu * ui[s]));
-        }
-        if self.damped {
-            let mut q = [0.0; W];
-            for s in 0..W {
-                q[s] = fma(c.a5, ai[s], fma(c.a4, vi[s], c.a1 * ui[s]));
-            }
-            for w in 0..NJ {
-                for s in 0..W {
-                    sigma[w][s] = fma(phi[w], q[s], sigma[w][s]);
-                }
-            }
-        }
-        for r in 0..NR {
-            for s in 0..W {
-                hat[r][s] = fma(rho[r], h[s], hat[r][s]);
-            }
-        }
-        h
     }
 
     /// Pass 1 of [`Self::step`] for any number of wheels and bridge vectors.
@@ -852,6 +820,51 @@ impl ModalSteps {
             }
         }
     }
+}
+
+/// Pass 1 at one mode on `W` lanes of its u, u̇, ü (`state`): h = D⁻¹(M p + C q) of
+/// the mode (`coefficients`: those of u, u̇, ü in h, [`ModalSteps::first_pass_coefficients`]),
+/// returned; φ_j·q (q = a1·u + a4·u̇ + a5·ü) added to `sigma[w]` when a tyre has
+/// damping (`damped`), and ρ_r·h to `hat[r]` (`phi`, `rho`: the wheels' mode values
+/// and the bridge vectors at the mode). Shared by [`ModalSteps::first_pass`] and the
+/// Monte Carlo sweep that does the next step's pass 1, so that the two are the same
+/// bits. The caller hoists the coefficients' and `damped`'s loads out of its loops.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn first_pass_mode<const FMA: bool, const W: usize, const NJ: usize, const NR: usize>(
+    coefficients: (f64, f64, f64),
+    damped: bool,
+    c: &NewmarkCoefficients,
+    state: (&[f64; W], &[f64; W], &[f64; W]),
+    phi: [f64; NJ],
+    rho: [f64; NR],
+    sigma: &mut [[f64; W]; NJ],
+    hat: &mut [[f64; W]; NR],
+) -> [f64; W] {
+    let fma = |x: f64, y: f64, z: f64| if FMA { x.mul_add(y, z) } else { x * y + z };
+    let (ui, vi, ai) = state;
+    let (cu, cv, ca) = coefficients;
+    let mut h = [0.0; W];
+    for s in 0..W {
+        h[s] = fma(ca, ai[s], fma(cv, vi[s], cu * ui[s]));
+    }
+    if damped {
+        let mut q = [0.0; W];
+        for s in 0..W {
+            q[s] = fma(c.a5, ai[s], fma(c.a4, vi[s], c.a1 * ui[s]));
+        }
+        for w in 0..NJ {
+            for s in 0..W {
+                sigma[w][s] = fma(phi[w], q[s], sigma[w][s]);
+            }
+        }
+    }
+    for r in 0..NR {
+        for s in 0..W {
+            hat[r][s] = fma(rho[r], h[s], hat[r][s]);
+        }
+    }
+    h
 }
 
 /// Work space of [`ModalSteps::step`], sized once per block.

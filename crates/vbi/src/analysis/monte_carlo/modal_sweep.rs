@@ -24,7 +24,7 @@
 
 use super::{BLOCK, BlockOutput, lanes};
 use crate::analysis::history::ProbeGeometry;
-use crate::solve::{ModalScratch, ModalSteps, StepPlan};
+use crate::solve::{ModalScratch, ModalSteps, StepPlan, first_pass_mode};
 
 /// Lanes per chunk of the fused sweep: with two wheels and one probe it keeps eight
 /// sums (two weights, the deflection, the moment, and the next step's two ρᵀh and two
@@ -326,6 +326,8 @@ impl Sweep<'_> {
         });
         let next_rhos: [&[f64]; NJ] =
             std::array::from_fn(|r| if NEXT { &modal.bridge_vectors(n + 1).1[r * nm..(r + 1) * nm] } else { &[] });
+        let ([cu, cv, ca], damped) = modal.first_pass_coefficients();
+        let (cu, cv, ca) = (&cu[..nm], &cv[..nm], &ca[..nm]);
         let (weight_all, sigma_all, hat_all) = scratch.sweep_parts();
         let mut deflection = [[0.0f64; B]; NP];
         let mut moment = [[0.0f64; B]; NP];
@@ -368,8 +370,9 @@ impl Sweep<'_> {
                 if NEXT {
                     // Step n + 1's pass 1 on the new state, as `first_pass`: h_b into
                     // `un`, σ_j = φ_jᵀq_b and ρ_rᵀh_b.
-                    let h = modal.first_pass_mode::<FMA, W, NJ, NJ>(
-                        i,
+                    let h = first_pass_mode::<FMA, W, NJ, NJ>(
+                        (cu[i], cv[i], ca[i]),
+                        damped,
                         &c,
                         (ui, vi, ai),
                         std::array::from_fn(|w| next_phis[w][i]),
