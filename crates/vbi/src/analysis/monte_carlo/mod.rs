@@ -578,6 +578,32 @@ fn run_block(
     run_block_with::<false>(plan, operators, geometry, maps, inputs, first, count)
 }
 
+/// Wheel `j`'s contact force at point `n` without the deck's motion, per lane of a
+/// block (N): G + k_t (h − z) + c_t (ḣ − ż), from the wheel inputs (`[point][wheel][lane]`)
+/// and its vehicle DOF's rows of `u`, `u̇`. `None` for a wheel without a DOF (a moving
+/// force). Shared by `observe_point` and the modal sweep, so the two are the same bits.
+#[inline(always)]
+fn tyre_force(
+    plan: &StepPlan,
+    elevation: &[f64],
+    rate: &[f64],
+    u: &[f64],
+    v: &[f64],
+    n: usize,
+    j: usize,
+) -> Option<[f64; BLOCK]> {
+    let dof = plan.wheel_dof[j]?;
+    let nw = plan.wheels();
+    let (g, kt, ct) = (plan.static_loads[j], plan.tyre_stiffness[j], plan.tyre_damping[j]);
+    let (h, h_dot) = (lanes(elevation, n * nw + j), lanes(rate, n * nw + j));
+    let (z, z_dot) = (lanes(u, dof), lanes(v, dof));
+    let mut force = [0.0f64; BLOCK];
+    for s in 0..BLOCK {
+        force[s] = g + kt * (h[s] - z[s]) + ct * (h_dot[s] - z_dot[s]);
+    }
+    Some(force)
+}
+
 /// Row `i` of a structure-of-arrays block (its `BLOCK` lanes).
 #[inline(always)]
 fn lanes(x: &[f64], i: usize) -> &[f64; BLOCK] {
@@ -818,17 +844,9 @@ fn run_block_with<const FMA: bool>(
         // Contact forces: P = G + kt (h − z) + ct (ḣ − ż).
         let mut negative = [false; B];
         for j in 0..nw {
-            let Some(dof) = plan.wheel_dof[j] else { continue };
+            let Some(mut force) = tyre_force(plan, elev, rate, u, v, n, j) else { continue };
             let contact = &plan.contacts[n][j];
-            let g = plan.static_loads[j];
-            let kt = plan.tyre_stiffness[j];
-            let ct = plan.tyre_damping[j];
-            let (h, h_dot) = (lanes(elev, n * nw + j), lanes(rate, n * nw + j));
-            let (z, z_dot) = (lanes(u, dof), lanes(v, dof));
-            let mut force = [0.0f64; B];
-            for s in 0..B {
-                force[s] = g + kt * (h[s] - z[s]) + ct * (h_dot[s] - z_dot[s]);
-            }
+            let (kt, ct) = (plan.tyre_stiffness[j], plan.tyre_damping[j]);
             if contact.on_deck {
                 for k in 0..nm {
                     let kphi = kt * contact.mode_values[k];

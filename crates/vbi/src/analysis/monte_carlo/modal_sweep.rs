@@ -22,7 +22,7 @@
 // each reads as its formula; they vectorize as written.
 #![allow(clippy::needless_range_loop)]
 
-use super::{BLOCK, BlockOutput, lanes};
+use super::{BLOCK, BlockOutput, tyre_force};
 use crate::analysis::history::ProbeGeometry;
 use crate::solve::{ModalScratch, ModalSteps, StepPlan, first_pass_mode};
 
@@ -209,14 +209,14 @@ fn finish<const FMA: bool>(
     out: &mut BlockOutput,
 ) -> Option<bool> {
     const W: usize = SWEEP_LANES;
-    let &ModalStepInputs { plan, modal, geometry, elevation, rate, n, full_contact, .. } = step;
+    let &ModalStepInputs { plan, modal, geometry, n, full_contact, .. } = step;
     if full_contact {
         let nj = modal.coupled_wheels(n).len();
         // The next step's pass 1 rides along when it has as many coupled wheels and no
         // slope terms (its bridge vectors are then its wheels').
         let next =
             n + 1 < plan.steps() && modal.coupled_wheels(n + 1).len() == nj && modal.bridge_vectors(n + 1).0 == nj;
-        let mut args = Sweep { plan, modal, geometry, elevation, rate, n, un, scratch };
+        let mut args = Sweep { step, un, scratch };
         let done = match (nj, geometry.positions.len(), next) {
             (0, 1, false) => args.run::<FMA, W, 0, 1, false>(state, out),
             (1, 1, false) => args.run::<FMA, W, 1, 1, false>(state, out),
@@ -248,14 +248,9 @@ fn finish<const FMA: bool>(
     None
 }
 
-/// The read-only inputs of one fused sweep.
+/// One fused sweep: the step's inputs and the work space it writes.
 struct Sweep<'a> {
-    plan: &'a StepPlan,
-    modal: &'a ModalSteps,
-    geometry: &'a ProbeGeometry,
-    elevation: &'a [f64],
-    rate: &'a [f64],
-    n: usize,
+    step: &'a ModalStepInputs<'a>,
     un: &'a mut [f64],
     scratch: &'a mut ModalScratch,
 }
@@ -271,7 +266,7 @@ impl Sweep<'_> {
         out: &mut BlockOutput,
     ) -> Option<bool> {
         const B: usize = BLOCK;
-        let Self { plan, modal, geometry, elevation, rate, n, .. } = *self;
+        let &ModalStepInputs { plan, modal, geometry, elevation, rate, n, .. } = self.step;
         let (un, scratch) = (&mut *self.un, &mut *self.scratch);
         let nd = plan.dofs();
         let nv = plan.vehicle_dofs;
@@ -298,16 +293,7 @@ impl Sweep<'_> {
         let mut negative = [false; B];
         let mut w = 0;
         for j in 0..nw {
-            let Some(dof) = plan.wheel_dof[j] else { continue };
-            let g = plan.static_loads[j];
-            let kt = plan.tyre_stiffness[j];
-            let ct = plan.tyre_damping[j];
-            let (h, h_dot) = (lanes(elevation, next * nw + j), lanes(rate, next * nw + j));
-            let (z, z_dot) = (lanes(u, dof), lanes(v, dof));
-            let mut f = [0.0f64; B];
-            for s in 0..B {
-                f[s] = g + kt * (h[s] - z[s]) + ct * (h_dot[s] - z_dot[s]);
-            }
+            let Some(mut f) = tyre_force(plan, elevation, rate, u, v, next, j) else { continue };
             if w < NJ && coupled[w] as usize == j {
                 modal.add_deck_force::<FMA, B>(plan, n, w, scratch, &mut f);
                 w += 1;
