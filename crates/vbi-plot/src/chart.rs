@@ -18,6 +18,12 @@ pub enum LineStyle {
     DashedMarkers,
     /// A dotted line with a marker at each point.
     DottedMarkers,
+    /// A hollow marker at each point, no line: values outside the model's validity, drawn so
+    /// that they never read as ordinary points (name them so in the label).
+    HollowMarkers,
+    /// A dashed line with a hollow marker at each point (an invalid curve; see
+    /// [`LineStyle::HollowMarkers`]).
+    DashedHollowMarkers,
 }
 
 impl LineStyle {
@@ -25,8 +31,18 @@ impl LineStyle {
     pub fn has_markers(self) -> bool {
         matches!(
             self,
-            LineStyle::Markers | LineStyle::LineMarkers | LineStyle::DashedMarkers | LineStyle::DottedMarkers
+            LineStyle::Markers
+                | LineStyle::LineMarkers
+                | LineStyle::DashedMarkers
+                | LineStyle::DottedMarkers
+                | LineStyle::HollowMarkers
+                | LineStyle::DashedHollowMarkers
         )
+    }
+
+    /// True for the styles that mark values outside the model's validity (hollow markers).
+    pub fn is_hollow(self) -> bool {
+        matches!(self, LineStyle::HollowMarkers | LineStyle::DashedHollowMarkers)
     }
 
     /// The same kind of marks with a dash pattern: `dash` 0 keeps the style, 1 dashes it, 2 dots it
@@ -35,6 +51,7 @@ impl LineStyle {
         let markers = self.has_markers();
         match (dash % 3, markers) {
             (0, _) => self,
+            (_, true) if self.is_hollow() => LineStyle::DashedHollowMarkers,
             (1, false) => LineStyle::Dashed,
             (1, true) => LineStyle::DashedMarkers,
             (_, false) => LineStyle::Dotted,
@@ -213,6 +230,40 @@ impl Chart {
     pub fn with_x_categories(mut self, categories: Vec<String>) -> Self {
         self.x_categories = categories;
         self
+    }
+
+    /// The chart's data as RFC 4180 CSV, one row per point: `series` (the legend text, or
+    /// "series N" / "band N" for unlabelled ones), `x`, `y` (a series' value), `lower` and
+    /// `upper` (a band's edges), and `valid`: false for the points of series drawn with
+    /// hollow markers ([`LineStyle::is_hollow`], values outside the model's validity), true
+    /// for every other point. Values are in the units of the axis labels; a non-finite value
+    /// is written as an empty field.
+    pub fn to_csv(&self) -> String {
+        fn value(v: f64) -> String {
+            if v.is_finite() { format!("{v}") } else { String::new() }
+        }
+        fn quoted(text: &str) -> String {
+            if text.contains([',', '"', '\n', '\r']) {
+                format!("\"{}\"", text.replace('"', "\"\""))
+            } else {
+                text.to_string()
+            }
+        }
+        let mut out = String::from("series,x,y,lower,upper,valid\n");
+        for (n, s) in self.series.iter().enumerate() {
+            let name = if s.label.is_empty() { format!("series {}", n + 1) } else { s.label.clone() };
+            let valid = !s.style.is_hollow();
+            for (x, y) in s.x.iter().zip(&s.y) {
+                out.push_str(&format!("{},{},{},,,{valid}\n", quoted(&name), value(*x), value(*y)));
+            }
+        }
+        for (n, b) in self.bands.iter().enumerate() {
+            let name = if b.label.is_empty() { format!("band {}", n + 1) } else { b.label.clone() };
+            for ((x, lower), upper) in b.x.iter().zip(&b.lower).zip(&b.upper) {
+                out.push_str(&format!("{},{},,{},{},true\n", quoted(&name), value(*x), value(*lower), value(*upper)));
+            }
+        }
+        out
     }
 
     /// True when no series or band has a single finite point.

@@ -22,6 +22,7 @@ mod render;
 mod report;
 mod table;
 mod ticks;
+mod tidy;
 
 pub use chart::{Band, Chart, LineStyle, PALETTE, Series, curve_look, palette_color};
 pub use error::PlotError;
@@ -30,3 +31,4 @@ pub use render::{render_grid_png, render_grid_svg, render_png, render_svg};
 pub use report::{Figure, Report, Section, render_html, write_report};
 pub use table::{INVALID_MARK, INVALID_NOTE, Table};
 pub use ticks::{format_number, nice_ticks};
+pub use tidy::tidy_numbers;

@@ -191,7 +191,7 @@ pub fn render_html(report: &Report) -> String {
     }
 
     // A caption that starts with its own number ("Table 2: …", "Fig. 6(a): …", the paper's)
-    // keeps it; the others are numbered through the report, with an S (Figure S1, Table S1)
+    // keeps it; the others are numbered through the report, with an S (Fig. S1, Table S1)
     // when some captions carry numbers of their own, so that the two never read alike.
     let named = report.sections.iter().any(|s| {
         s.figures.iter().any(|f| own_number(&f.caption).is_some())
@@ -202,19 +202,23 @@ pub fn render_html(report: &Report) -> String {
     for (i, s) in report.sections.iter().enumerate() {
         out.push_str(&format!("<section id=\"section-{}\">\n<h2>{}</h2>\n", i + 1, escape(&s.heading)));
         for p in &s.paragraphs {
-            out.push_str(&format!("<p>{p}</p>\n"));
+            out.push_str(&format!("<p>{}</p>\n", crate::tidy_numbers(p)));
         }
         for f in &s.figures {
             let (label, caption) = match own_number(&f.caption) {
                 Some((label, rest)) => (format!("{label}."), capitalized(rest)),
                 None => {
                     figure_number += 1;
-                    (format!("Figure {series}{figure_number}."), f.caption.clone())
+                    (format!("Fig. {series}{figure_number}."), f.caption.clone())
                 }
             };
             out.push_str(&format!("<figure id=\"{}\">\n<div class=\"plot\">\n", escape(&f.id)));
             out.push_str(&inline_svg(&f.svg, &f.caption));
-            out.push_str(&format!("\n</div>\n<figcaption><strong>{}</strong> {}", escape(&label), escape(&caption)));
+            out.push_str(&format!(
+                "\n</div>\n<figcaption><strong>{}</strong> {}",
+                escape(&label),
+                escape(&crate::tidy_numbers(&caption))
+            ));
             if !f.png_file.is_empty() {
                 out.push_str(&format!(" <a class=\"file\" href=\"{}\">PNG</a>", escape(&href(&f.png_file))));
             }

@@ -32,7 +32,7 @@ impl Table {
     pub fn to_csv(&self) -> String {
         let mut out = String::new();
         for row in std::iter::once(&self.header).chain(&self.rows) {
-            let cells: Vec<String> = row.iter().map(|c| csv_cell(c)).collect();
+            let cells: Vec<String> = row.iter().map(|c| csv_cell(&crate::tidy_numbers(c))).collect();
             out.push_str(&cells.join(","));
             out.push('\n');
         }
@@ -112,13 +112,22 @@ pub const INVALID_NOTE: &str = "More than 5 % of this cell's samples lift a whee
 /// Cell text for HTML: escaped, with no line break inside "a ± b" or around the en dash of a
 /// range "a–b" (so a cell breaks only between its parts, e.g. before "(0.110–0.279)").
 fn cell_text(cell: &str) -> String {
-    let text = escape(cell)
+    let text = escape(&crate::tidy_numbers(cell))
         .replace(" ± ", "\u{a0}±\u{a0}")
         .replace(&format!(" {INVALID_MARK}"), &format!("\u{a0}{INVALID_MARK}"));
+    // An interval "[a, b]" never breaks inside its brackets.
     let mut out = String::with_capacity(text.len());
+    let mut bracket = 0usize;
     for c in text.chars() {
+        match c {
+            '[' => bracket += 1,
+            ']' => bracket = bracket.saturating_sub(1),
+            _ => {}
+        }
         if c == '–' {
             out.push_str("\u{2060}–\u{2060}");
+        } else if c == ' ' && bracket > 0 {
+            out.push('\u{a0}');
         } else {
             out.push(c);
         }

@@ -14,6 +14,7 @@ mod maximum_outputs;
 mod output_transaction;
 mod progress;
 mod reproduce_report;
+mod speed_trend_entry;
 mod split_merge;
 mod sweep_parts;
 mod traffic_outputs;

@@ -118,9 +118,10 @@ fn reproduce_writes_a_complete_self_contained_report() {
                 assert!(paper > 0.0 && paper < 1.0, "paper value {paper}");
             }
             for col in [4, 7] {
-                // "yes (p05–p95)" / "no (p05–p95)": the paper's single realization against
-                // the spread of our single samples, not the interval of the mean.
-                assert!(f[col].starts_with("yes (") || f[col].starts_with("no ("), "{t}: {}", f[col]);
+                // "reproduced (p05–p95)", "modelling-choice (…)": the class of the paper's
+                // single realization against the spread of our single samples.
+                let class = f[col].split(" (").next().unwrap();
+                assert!(CLASSES.contains(&class), "{t}: {}", f[col]);
                 assert!(f[col].contains('–'), "{t}: {}", f[col]);
             }
         }
@@ -130,7 +131,9 @@ fn reproduce_writes_a_complete_self_contained_report() {
 
     // Issue 11: the new tables and section, and no agreement claim untied to numbers.
     for id in [
-        "findings",
+        "comparisons",
+        "fig12_phase",
+        "deceleration",
         "tables24_trends",
         "tables24_contrast",
         "table5_trends",
@@ -142,7 +145,10 @@ fn reproduce_writes_a_complete_self_contained_report() {
         assert!(dir.join(format!("{id}.csv")).is_file(), "{id}.csv missing");
     }
     assert!(html.contains("Beyond the paper — the vehicle&#39;s state at entry"), "entry-state section missing");
-    check_findings(&dir);
+    check_comparisons(&dir);
+    check_conclusions(&html);
+    check_figure_validity(&dir);
+    check_phase_split(&dir);
     check_load_transfer(&dir);
     check_entry_state(&dir);
     check_claims(&html);
@@ -154,24 +160,31 @@ fn reproduce_writes_a_complete_self_contained_report() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Issue 15: the report said the trend with acceleration matched the paper while its own
-/// Table 4 fell with a at v0 = 5 m/s. A trend judged "matches" has, at every level of the
-/// other parameters, no significant sign opposite to the paper's at that level.
+/// The five classes of a comparison with the paper (issue 27).
+const CLASSES: [&str; 5] = ["reproduced", "paper-error", "modelling-choice", "unexplained", "unresolved"];
+
+/// Issue 27: trends are compared by value, with the ratio of the slopes and its interval,
+/// and the speed trends are computed under both entry states.
 fn check_trend_levels(dir: &std::path::Path) {
     for file in ["tables24_trends.csv", "table5_trends.csv"] {
         let text = std::fs::read_to_string(dir.join(file)).unwrap();
         for r in text.lines().skip(1).map(split_csv) {
-            // "at v0 = 5, 10, 15: +−+ (paper +++)"
-            let last = &r[6];
-            let (_, signs) = last.rsplit_once(": ").unwrap();
-            let (ours, paper) = signs.split_once(" (paper ").unwrap();
-            let paper = paper.trim_end_matches(')');
-            let against =
-                ours.chars().zip(paper.chars()).any(|(o, p)| (o == '+' && p == '−') || (o == '−' && p == '+'));
-            if r[5] == "matches" {
-                assert!(!against, "{file}: a trend judged to match with a level against the paper: {r:?}");
-            }
+            assert_eq!(r.len(), 9, "{file}: {r:?}");
+            assert!(CLASSES.contains(&r[6].as_str()), "{file}: {r:?}");
+            assert!(
+                r[3].contains("ratio to the paper's") || r[4].trim_start_matches(['+', '-']) == "0.0000",
+                "{file}: {r:?}"
+            );
+            let chance: f64 = r[5].parse().unwrap();
+            assert!((0.0..=1.0).contains(&chance), "{file}: {r:?}");
         }
+    }
+    let text = std::fs::read_to_string(dir.join("tables24_trends.csv")).unwrap();
+    let speed: Vec<Vec<String>> =
+        text.lines().skip(1).map(split_csv).filter(|r| r[0].starts_with("I against v0")).collect();
+    assert_eq!(speed.len(), 6, "three tables × two time-domain models");
+    for r in &speed {
+        assert!(r[7].contains("equilibrium entry: ") && r[7].contains("ratio"), "{r:?}");
     }
 }
 
@@ -275,19 +288,162 @@ fn check_traffic(dir: &std::path::Path, html: &str, ids: &HashSet<String>) {
     }
 }
 
-/// The overview's list of comparisons: every verdict is one of three words.
-fn check_findings(dir: &std::path::Path) {
-    let text = std::fs::read_to_string(dir.join("findings.csv")).unwrap();
+/// Issue 27: every comparison with the paper is in comparisons.csv with columns
+/// comparison, class, ours, paper, rule, and one of the five classes; the paper errors
+/// cite the model notes.
+fn check_comparisons(dir: &std::path::Path) {
+    let text = std::fs::read_to_string(dir.join("comparisons.csv")).unwrap();
+    assert!(text.starts_with("comparison,class,ours,paper,rule\n"), "{}", &text[..80.min(text.len())]);
     let rows: Vec<Vec<String>> = text.lines().skip(1).map(split_csv).collect();
-    assert!(rows.len() >= 20, "{} findings", rows.len());
+    assert!(rows.len() >= 60, "{} comparisons", rows.len());
     for r in &rows {
-        assert_eq!(r.len(), 3, "{r:?}");
-        assert!(["matches", "fails", "not resolved"].contains(&r[2].as_str()), "{r:?}");
-        assert!(r[1].chars().any(|c| c.is_ascii_digit()), "a finding without a number: {r:?}");
+        assert_eq!(r.len(), 5, "{r:?}");
+        assert!(CLASSES.contains(&r[1].as_str()), "{r:?}");
+        assert!(r[2].chars().any(|c| c.is_ascii_digit()), "a comparison without our number: {r:?}");
+        assert!(!r[4].is_empty(), "a comparison without its rule: {r:?}");
+        if r[1] == "paper-error" {
+            assert!(r[4].contains("model notes §"), "a paper error without its section: {r:?}");
+        }
     }
-    // The trend with acceleration of Table 4 and the rise-time effect are judged.
-    assert!(rows.iter().any(|r| r[0].starts_with("I against a, Table 4")), "Table 4 trend with a");
-    assert!(rows.iter().any(|r| r[0] == "Fig. 12 at 2/5 L, non-stationary, I against rise time"));
+    for wanted in [
+        "I against a, Table 4",
+        "I against v0, Table 4",
+        "Fig. 12 at 2/5 L, non-stationary inputs: I against the rise time",
+        "Example 1, maximum mid-span deflection",
+    ] {
+        assert!(rows.iter().any(|r| r[0].starts_with(wanted)), "no comparison {wanted}");
+    }
+    // The tables' class columns agree with comparisons.csv, row by row.
+    for (table, name) in [("table2.csv", "Table 2"), ("table4.csv", "Table 4")] {
+        let text = std::fs::read_to_string(dir.join(table)).unwrap();
+        for row in text.lines().skip(1).map(split_csv) {
+            for (col, model) in [(4usize, "stationary"), (7, "non-stationary")] {
+                let key = format!("{name}, v0 = {} m/s, a = {} m/s², {model} inputs", row[0], row[1]);
+                let found = rows.iter().find(|r| r[0].starts_with(&key)).unwrap_or_else(|| panic!("{key}"));
+                assert!(
+                    row[col].starts_with(&found[1]),
+                    "{key}: table says {}, comparisons.csv {}",
+                    row[col],
+                    found[1]
+                );
+            }
+        }
+    }
+}
+
+/// Issue 27: the report opens with its conclusions: at most 8 computed sentences on the
+/// rise time, the braking position, the deceleration, the acceleration, the speed, the
+/// road class, the entry state and contact, and the design codes, each with numbers.
+fn check_conclusions(html: &str) {
+    let start = html.find("What braking and acceleration do to this bridge</h2>").expect("conclusions section");
+    let first_section = html.find("<section").unwrap();
+    assert!(
+        start > first_section && start < html[first_section..].find("</section>").unwrap() + first_section,
+        "the conclusions come first"
+    );
+    let body = &html[start..start + html[start..].find("</section>").unwrap()];
+    let items: Vec<&str> = body.split("<li>").skip(1).map(|x| x.split("</li>").next().unwrap()).collect();
+    assert!(!items.is_empty() && items.len() <= 8, "{} conclusions", items.len());
+    for topic in [
+        "Rise time",
+        "Braking position",
+        "Deceleration",
+        "Acceleration",
+        "Speed",
+        "Road class",
+        "Entry state and contact",
+        "Design codes",
+    ] {
+        let item = items
+            .iter()
+            .find(|i| i.contains(&format!("<b>{topic}:</b>")))
+            .unwrap_or_else(|| panic!("no conclusion on {topic}"));
+        assert!(item.chars().filter(char::is_ascii_digit).count() >= 4, "{topic}: {item}");
+        assert!(
+            item.contains("Fig. ") || item.contains("Table") || item.contains("table"),
+            "{topic} names no figure or table: {item}"
+        );
+    }
+}
+
+/// Issue 27: every figure has a CSV copy of its data with a `valid` column, and no
+/// figure draws a value outside the model's validity (†) as an ordinary point: each
+/// linear-contact value marked † in Fig. 10's and Fig. 12's tables is drawn only as an
+/// invalid point (valid = false, a hollow marker), and no valid point of its curve.
+fn check_figure_validity(dir: &std::path::Path) {
+    for id in ["fig2ab", "fig5", "fig6a", "fig6b", "fig7", "fig9a", "fig10", "fig12"] {
+        let text = std::fs::read_to_string(dir.join(format!("{id}.csv"))).unwrap();
+        assert!(text.starts_with("series,x,y,lower,upper,valid\n"), "{id}.csv");
+        for r in text.lines().skip(1).map(split_csv) {
+            assert!(r[5] == "true" || r[5] == "false", "{id}: {r:?}");
+            if r[0].contains("linear contact") && r[0].contains("invalid") && !r[2].is_empty() {
+                assert_eq!(r[5], "false", "{id}: an invalid value drawn as valid: {r:?}");
+            }
+            if r[5] == "false" {
+                assert!(r[0].contains("invalid"), "{id}: an unnamed invalid series: {r:?}");
+            }
+        }
+    }
+    // (figure, table, x column, the table's columns that the figure draws as invalid
+    // points, the figure's series names for them)
+    let fig12_series = ["non-stationary, rise 0.6 s", "non-stationary, rise 0.3 s", "non-stationary, rise 0.0 s"];
+    for (figure, table, columns, names) in [
+        ("fig12", "fig12_table", vec![2usize, 4, 6], fig12_series.to_vec()),
+        ("fig10", "fig10_table", vec![1usize, 2, 3], vec!["stationary", "non-stationary", "spatial"]),
+    ] {
+        let points: Vec<Vec<String>> = std::fs::read_to_string(dir.join(format!("{figure}.csv")))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(split_csv)
+            .collect();
+        let text = std::fs::read_to_string(dir.join(format!("{table}.csv"))).unwrap();
+        for row in text.lines().skip(1).map(split_csv) {
+            let x: f64 = row[0].parse().unwrap();
+            for (col, name) in columns.iter().zip(&names) {
+                let cell = &row[*col];
+                // The primary (unilateral) value never carries the mark.
+                let primary = cell.split(" (linear").next().unwrap();
+                assert!(!primary.contains('\u{2020}'), "{table}: a † primary value {cell}");
+                let Some(linear) = cell.split("(linear ").nth(1) else { continue };
+                if !linear.contains('\u{2020}') {
+                    continue;
+                }
+                let value: f64 = linear.split_whitespace().next().unwrap().parse().unwrap();
+                let at_x =
+                    |r: &Vec<String>| r[1].parse::<f64>().is_ok_and(|v| (v - x).abs() < 1e-9) && !r[2].is_empty();
+                let drawn: Vec<&Vec<String>> = points
+                    .iter()
+                    .filter(|r| {
+                        r[0].starts_with(&format!("{name}:"))
+                            && r[0].contains("linear contact")
+                            && at_x(r)
+                            && (r[2].parse::<f64>().unwrap() - value).abs() < 6e-4
+                    })
+                    .collect();
+                assert!(!drawn.is_empty(), "{figure}: the invalid value {value} of {name} at {x} is not drawn");
+                assert!(drawn.iter().all(|r| r[5] == "false"), "{figure}: {name} at {x}: {drawn:?}");
+            }
+        }
+    }
+}
+
+/// Issue 27: Fig. 12's phase split. For each braking position and rise time, the share of
+/// samples that peak after the stop is a percentage, and I up to the stop is never larger
+/// than I over the whole run (each sample's run to the stop is the first part of its run).
+fn check_phase_split(dir: &std::path::Path) {
+    let phase: Vec<Vec<String>> =
+        std::fs::read_to_string(dir.join("fig12_phase.csv")).unwrap().lines().skip(1).map(split_csv).collect();
+    assert_eq!(phase.len(), 33, "11 braking positions × 3 rise times");
+    let mean = |cell: &str| cell.split_whitespace().next().unwrap().parse::<f64>().unwrap();
+    let mut stopping = 0;
+    for p in &phase {
+        let Ok(share) = p[2].trim_end_matches(" %").parse::<f64>() else { continue };
+        stopping += 1;
+        assert!((0.0..=100.0).contains(&share), "{p:?}");
+        assert!(mean(&p[5]) <= mean(&p[6]) + 1e-9, "I up to the stop above the whole run's: {p:?}");
+    }
+    assert!(stopping > 0, "no braking cell stops");
 }
 
 /// Load transfer on against off: the three rise times with the paper's two values.

@@ -146,7 +146,7 @@ fn draw_data<'a, DB: DrawingBackend + 'a>(ctx: &mut Axes<'a, DB>, prep: &Prepare
                 ctx.draw_series(s.segments.iter().map(|seg| PathElement::new(seg.clone(), line)))
                     .map_err(render_err)?;
             }
-            LineStyle::Dashed | LineStyle::DashedMarkers => {
+            LineStyle::Dashed | LineStyle::DashedMarkers | LineStyle::DashedHollowMarkers => {
                 for seg in &s.segments {
                     ctx.draw_series(DashedLineSeries::new(seg.iter().copied(), 10 * ki, 6 * ki, line))
                         .map_err(render_err)?;
@@ -158,9 +158,13 @@ fn draw_data<'a, DB: DrawingBackend + 'a>(ctx: &mut Axes<'a, DB>, prep: &Prepare
                         .map_err(render_err)?;
                 }
             }
-            LineStyle::Markers => {}
+            LineStyle::Markers | LineStyle::HollowMarkers => {}
         }
-        if s.style.has_markers() {
+        if s.style.is_hollow() {
+            let ring = s.color.stroke_width(2 * k);
+            ctx.draw_series(s.markers.iter().map(|&p| Circle::new(p, 4 * ki, WHITE.filled()))).map_err(render_err)?;
+            ctx.draw_series(s.markers.iter().map(|&p| Circle::new(p, 4 * ki, ring))).map_err(render_err)?;
+        } else if s.style.has_markers() {
             let fill = s.color.filled();
             ctx.draw_series(s.markers.iter().map(|&p| Circle::new(p, 4 * ki, fill))).map_err(render_err)?;
         }

@@ -279,16 +279,20 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
                     LineStyle::Dashed => vec![(0.0, 10.0), (16.0, 26.0)],
                     LineStyle::Dotted => (0..6).map(|j| (j as f64 * 5.5, j as f64 * 5.5 + 2.0)).collect(),
                     // The marker sits in the middle: a dash on each side, apart from it.
-                    LineStyle::DashedMarkers => vec![(0.0, 6.0), (22.0, 28.0)],
+                    LineStyle::DashedMarkers | LineStyle::DashedHollowMarkers => vec![(0.0, 6.0), (22.0, 28.0)],
                     LineStyle::DottedMarkers => vec![(0.0, 2.0), (4.5, 6.5), (21.5, 23.5), (26.0, 28.0)],
-                    LineStyle::Markers => Vec::new(),
+                    LineStyle::Markers | LineStyle::HollowMarkers => Vec::new(),
                 };
                 for (a, b) in pieces {
                     area.draw(&line(color, a, b)).map_err(render_err)?;
                 }
-                if style.has_markers() {
-                    area.draw(&Circle::new(px(x + KEY / 2.0, y), (MARKER_RADIUS * kf) as i32, color.filled()))
-                        .map_err(render_err)?;
+                let centre = px(x + KEY / 2.0, y);
+                let radius = (MARKER_RADIUS * kf) as i32;
+                if style.is_hollow() {
+                    area.draw(&Circle::new(centre, radius, WHITE.filled())).map_err(render_err)?;
+                    area.draw(&Circle::new(centre, radius, color.stroke_width(2 * k))).map_err(render_err)?;
+                } else if style.has_markers() {
+                    area.draw(&Circle::new(centre, radius, color.filled())).map_err(render_err)?;
                 }
             }
         }

@@ -69,7 +69,7 @@ fn every_figure_and_table_is_there_with_its_file_link() {
     }
     assert!(html.contains("href=\"deflection.png\"") && html.contains("href=\"forces.png\""), "PNG links");
     assert!(html.contains("href=\"impact_factors.csv\"") && html.contains("href=\"modes.csv\""), "CSV links");
-    assert!(html.contains("Figure 2.") && html.contains("Table 2."), "numbering through the report");
+    assert!(html.contains("Fig. 2.") && html.contains("Table 2."), "numbering through the report");
     // Table of contents links to each section.
     assert!(html.contains("href=\"#section-1\"") && html.contains("href=\"#section-2\""));
     assert!(html.contains("id=\"section-1\"") && html.contains("id=\"section-2\""));
@@ -158,7 +158,7 @@ fn issue_15_paper_numbers_are_labels_and_the_rest_are_numbered_apart() {
     let html = render_html(&report);
     for wanted in [
         "<strong>Fig. 6(a).</strong> The paper&#39;s figure",
-        "<strong>Figure S1.</strong> A figure of our own",
+        "<strong>Fig. S1.</strong> A figure of our own",
         "<strong>Table S1.</strong> Overview of the findings",
         "<strong>Table 2.</strong> Impact factor",
         // "Table 3 (…) under …" does not give itself a number: no ": " after it.

@@ -32,7 +32,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                         ("vehicle.entry_state", s(entry)),
                     ]),
                 )?;
-                lift.add(&c.mc, &format!("v0 = {v0} m/s, {label}, {entry} entry"));
+                lift.add(&c, &format!("v0 = {v0} m/s, {label} inputs, {entry} entry"));
                 stats.push(c.mc.probes[0].impact_factor);
                 shown.push(c.ci(0));
             }
@@ -83,6 +83,12 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     } else {
         format!("the difference is significant in {significant} of {} cases, positive in {positive}", z.len())
     };
+    study.conclude(
+        super::conclusions::Topic::EntryState,
+        format!(
+            "<b>Entry state and contact:</b> a truck that enters in its random steady state gives {r_lo:.2}–{r_hi:.2}× the mean I of one that starts in equilibrium at the entry (Example 1, constant speed, Poor road, {z_lo:+.1} to {z_hi:+.1} combined SE; table “entry state”)"
+        ),
+    );
     let mut slopes = Vec::new();
     for (k, label) in ["non-stationary", "spatial"].iter().enumerate() {
         let x: Vec<f64> = growth[k].iter().map(|g| g.0).collect();
@@ -100,7 +106,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     Ok(Section {
         heading: "Beyond the paper — the vehicle's state at entry".into(),
         paragraphs: vec![
-            "By default, like the paper's zero initial conditions, the vehicle enters the bridge at rest in static equilibrium (<code>vehicle.entry_state = \"equilibrium\"</code>), as if it had driven onto the rough road from a smooth one. A truck that has been driving on the same road arrives already bouncing and pitching: with <code>entry_state = \"stationary\"</code> its state at t = 0 is drawn from its random steady state of driving at the initial speed on the rough road, jointly with the road (a Lyapunov-conditional draw for the time-domain Padé inputs, a run-up for the spatial road). Example 1 at constant speed (a = 0), Poor road.".into(),
+            "A truck that has been driving on the rough road arrives at the bridge already bouncing and pitching. On a random road vbi therefore starts it, by default, in its random steady state of driving at the initial speed on that road (<code>vehicle.entry_state = \"stationary\"</code>), jointly with the road: a Lyapunov-conditional draw for the time-domain Padé inputs, a run-up for the spatial road. The paper's zero initial conditions correspond to a start at rest in static equilibrium at the entry (<code>entry_state = \"equilibrium\"</code>), as if the truck had driven onto the rough road from a smooth one. Example 1 at constant speed (a = 0), Poor road.".into(),
             format!(
                 "<b>Measured:</b> {direction}: stationary − equilibrium is {z_lo:+.1} to {z_hi:+.1} combined SE, and the stationary-entry mean is {r_lo:.2}–{r_hi:.2}× the equilibrium one. {}.",
                 slopes.join("; ")

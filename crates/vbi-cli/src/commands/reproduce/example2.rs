@@ -40,8 +40,10 @@ pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result
         let mut means = Vec::new();
         let mut lo = Vec::new();
         let mut hi = Vec::new();
+        let mut linear = Vec::new();
         for (i, v) in speeds.iter().enumerate() {
             let c = study.cell("example2", ov(&[("road.input", s(input)), ("motion.initial_speed", f(*v))]))?;
+            linear.push(linear_point(*v, &c, 1));
             let st = c.mc.probes[1].impact_factor;
             means.push(st.mean);
             lo.push(st.mean - 1.96 * st.sem);
@@ -62,6 +64,7 @@ pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result
             style: LineStyle::Solid,
             color: Some(k),
         });
+        series.extend(invalid_linear_points(name, &linear, k));
     }
     chart.series = series;
     let fig10 = figure(out, "fig10", "Fig. 10: Example 2, impact factor of the central span against speed", &chart)?;
@@ -78,25 +81,40 @@ pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result
     let worst = omega.iter().zip(PAPER_EXAMPLE2_OMEGA).map(|(w, p)| ((w - p) / p).abs()).fold(0.0, f64::max);
     let shown = omega.iter().map(|w| format!("{w:.2}")).collect::<Vec<_>>().join(", ");
     // The paper prints one decimal: within 0.5 % is agreement to its precision.
-    let v = if worst <= 0.005 { Verdict::Matches } else { Verdict::Fails };
+    let v = if worst <= 0.005 { Class::Reproduced } else { Class::Unexplained };
     study.find(
+        "Example 2, ω1–ω4 (rad/s)",
         v,
-        format!(
-            "Example 2 frequencies: ours {shown} rad/s against the paper's 38.9, 47.6, 75.3, 152.1 (largest difference {:.2} %, criterion 0.5 %)",
-            100.0 * worst
-        ),
+        format!("{shown} (largest difference {:.2} %)", 100.0 * worst),
+        "38.9, 47.6, 75.3, 152.1".into(),
+        "within 0.5 % (the paper prints one decimal)",
     );
     // The paper's single-realization maximum deflections of the first span (x = 10 m).
     let mut said = Vec::new();
     for (cell, label, paper) in [(&cells[0], "stationary", 0.96), (&cells[1], "non-stationary", 1.25)] {
         let st = &cell.mc.probes[0].max_dynamic_deflection;
         let (lo, hi) = (st.p05 * 1e3, st.p95 * 1e3);
-        let v = if lo <= paper && paper <= hi { Verdict::Matches } else { Verdict::Fails };
+        // Inside our spread is reproduced; outside, the paper's deflections are ~10× below
+        // what its own parameters imply (model notes §7, shown for Example 1 in Fig. 5).
+        // Several times ours is the scale error of Example 1's deflections (model notes §7).
+        let times = st.mean * 1e3 / paper;
+        let v = if lo <= paper && paper <= hi {
+            Class::Reproduced
+        } else if times > 3.0 {
+            Class::PaperError
+        } else {
+            Class::Unexplained
+        };
         study.find(
+            &format!("Fig. 9(a), {label}: maximum deflection at x = 10 m (mm)"),
             v,
-            format!(
-                "Fig. 9(a), {label}, maximum deflection at x = 10 m: the paper's {paper:.2} mm against our p05–p95 {lo:.2}–{hi:.2} mm"
-            ),
+            format!("p05–p95 {lo:.2}–{hi:.2}, mean {times:.1}× the paper's"),
+            format!("{paper:.2}"),
+            if v == Class::PaperError {
+                "value: inside our p05–p95; a mean more than 3× the paper's is the scale of model notes §7 (its printed deflections are about 10× below what its stated bridge and vehicle imply)"
+            } else {
+                super::verdict::VALUE_RULE
+            },
         );
         said.push(format!(
             "{label}: the paper's {paper:.2} mm against our p05–p95 {lo:.2}–{hi:.2} mm, <b>{}</b>",

@@ -184,8 +184,6 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             format!("{:+.1} %", 100.0 * rel(c.p95, m.p95)),
             with_interval(m.p99, &m.intervals.p99),
             format!("{:.3}", c.p99),
-            format!("{:.2}", cell.mc_seconds),
-            format!("{:.1}", cell.cov_seconds * 1e3),
         ]);
     }
     let t = table(
@@ -193,7 +191,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         Table {
             id: "maximum_fractiles".into(),
             caption: format!(
-                "Example 1, Average road, mid-span: fractiles of I from {SAMPLES} Monte Carlo samples with their 95 % distribution-free intervals (order statistics), against the covariance-derived law (rice-markov; Padé order {SPATIAL_PADE_ORDER} for the spatial road's rear wheel), and the wall time of each on this machine"
+                "Example 1, Average road, mid-span: fractiles of I from {SAMPLES} Monte Carlo samples with their 95 % distribution-free intervals (order statistics), against the covariance-derived law (rice-markov; Padé order {SPATIAL_PADE_ORDER} for the spatial road's rear wheel; the wall times are in the text, since they change from run to run)"
             ),
             header: vec![
                 "motion".into(),
@@ -205,8 +203,6 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 "p95 difference".into(),
                 "p99, Monte Carlo".into(),
                 "p99, covariance".into(),
-                "Monte Carlo (s)".into(),
-                "covariance (ms)".into(),
             ],
             rows,
         },

@@ -20,6 +20,7 @@ use crate::load::{Ready, load_source, read_source};
 use crate::progress;
 use vbi_output::OutputDir;
 
+mod conclusions;
 mod contact;
 mod entry;
 mod example1;
@@ -32,8 +33,9 @@ mod tables;
 mod traffic;
 mod verdict;
 mod wheel_inputs;
+mod words;
 
-use verdict::{Finding, Verdict};
+use verdict::{Class, Finding};
 
 /// Default Monte Carlo samples per table cell.
 pub const DEFAULT_SAMPLES: usize = 400;
@@ -93,10 +95,27 @@ fn s(x: &str) -> toml::Value {
 }
 
 /// One Monte Carlo cell: results plus sample 0's history.
+///
+/// On a random road the cell's primary result is the one with **unilateral tyres**
+/// (`vehicle.contact = "unilateral"`): a wheel whose contact force would go negative
+/// leaves the deck and flies until it lands, so the result is valid whatever the
+/// roughness. Unilateral contact equals linear contact in every sample in which no wheel
+/// lifts off (the two models differ only through the separation), so the cell first runs
+/// the linear, always-in-contact model, the paper's, and reruns with unilateral tyres
+/// only when some sample lifted a wheel (same seed, same road samples). The linear result
+/// is then kept beside it for the comparison with the paper.
 struct Cell {
     loaded: Ready,
+    /// The primary result: unilateral contact where a wheel lifts off, else the linear
+    /// result (which then equals it).
     mc: MonteCarloResult,
+    /// Sample 0's run, of the primary model.
     first: RunReport,
+    /// The linear-contact (the paper's model) result, when some of its samples lifted a
+    /// wheel off the deck and so differ from the primary ones.
+    linear: Option<MonteCarloResult>,
+    /// The linear-contact scenario of such a cell (for the exact covariance, which is linear).
+    linear_ready: Option<Ready>,
 }
 
 struct Study {
@@ -104,51 +123,149 @@ struct Study {
     bar: ProgressBar,
     cells_run: usize,
     sample_steps: f64,
-    /// Every computed comparison with the paper, for the overview.
+    /// Every computed comparison with the paper, for the overview and comparisons.csv.
     findings: Vec<Finding>,
-    /// The linear-contact cells in which a wheel lifted off (for the unilateral section).
+    /// The cells in which a wheel lifted off under linear contact (for the contact section).
     lift_cells: Vec<LiftCell>,
+    /// Random-road cells run, and how many of them had lift-off under linear contact.
+    random_cells: usize,
+    /// The computed conclusions, keyed by topic, for the section at the top.
+    conclusions: Vec<(conclusions::Topic, String)>,
+    /// Tables 2–4's speed trends (non-stationary inputs) from each entry state.
+    speed_trends: Vec<SpeedTrend>,
 }
 
-/// A cell with lift-off, as it was run.
+/// The slope of mean I against v0 of one of Tables 2–4 (non-stationary inputs, pooled
+/// over a), from the steady-state entry and from an equilibrium start, each against the
+/// paper's.
+struct SpeedTrend {
+    table: String,
+    steady: verdict::TrendComparison,
+    equilibrium: verdict::TrendComparison,
+}
+
+/// Where a braking cell's maximum deflection occurs: during braking (up to the stop) or
+/// after the stop, over its samples.
+#[derive(Debug, Clone)]
+struct PhaseSplit {
+    /// Samples whose maximum comes after the stop.
+    after_stop: usize,
+    samples: usize,
+    /// I of the samples whose maximum comes during braking, and after the stop.
+    during: Option<SummaryStats>,
+    after: Option<SummaryStats>,
+    /// I over the braking phase alone (every sample's maximum up to the stop).
+    braking_only: SummaryStats,
+}
+
+/// A cell with lift-off under linear contact, as it was run.
 #[derive(Clone)]
 struct LiftCell {
-    example: String,
-    overrides: Overrides,
-    /// Share of samples with lift-off.
+    /// Share of samples with lift-off (linear contact).
     share: f64,
-    /// "example1: road.class = poor, …".
+    /// The cell in words: "Example 1, Poor road, v0 = 10 m/s, a = 4 m/s², non-stationary inputs".
     label: String,
-    /// Its impact factor statistics at the first probe.
-    impact_factor: SummaryStats,
+    /// Its impact factor statistics at the first probe: linear contact, then unilateral.
+    linear: SummaryStats,
+    unilateral: SummaryStats,
+    /// Mean time in flight of the wheel that flies longest, s (unilateral contact).
+    flight: f64,
 }
 
 impl Study {
     /// Records a computed comparison with the paper.
-    fn find(&mut self, verdict: Verdict, text: String) {
-        self.findings.push(Finding { verdict, text });
+    fn find(&mut self, comparison: &str, class: Class, ours: String, paper: String, rule: &str) {
+        self.findings.push(Finding { comparison: comparison.to_string(), class, ours, paper, rule: rule.to_string() });
+    }
+
+    /// Records one computed conclusion for the section at the top.
+    fn conclude(&mut self, topic: conclusions::Topic, sentence: String) {
+        self.conclusions.push((topic, sentence));
     }
 
     fn cell(&mut self, example: &str, overrides: Overrides) -> Result<Cell, CliError> {
         let mut all = overrides;
         all.push(("road.samples".into(), toml::Value::Integer(self.samples as i64)));
+        let explicit_contact = all.iter().any(|(k, _)| k == "vehicle.contact");
         let loaded = load_source(read_source(example)?, &all)?.simulation(true)?;
         let first = loaded.simulation.run(0)?;
         let mc = loaded.simulation.monte_carlo(self.samples, &MonteCarloOptions::default())?;
         self.cells_run += 1;
+        self.random_cells += 1;
         self.sample_steps += (self.samples * loaded.simulation.plan().steps()) as f64;
         self.bar.inc(1);
-        if mc.lift_off_samples > 0 && loaded.simulation.model().contact == vbi::model::ContactModel::Linear {
-            let shown: Vec<String> = all[..all.len() - 1].iter().map(|(k, v)| format!("{k} = {v}")).collect();
-            self.lift_cells.push(LiftCell {
-                example: example.to_string(),
-                overrides: all[..all.len() - 1].to_vec(),
-                share: mc.lift_off_samples as f64 / mc.samples as f64,
-                label: format!("{example}: {}", shown.join(", ")),
-                impact_factor: mc.probes[0].impact_factor,
-            });
+        let linear_contact = loaded.simulation.model().contact == vbi::model::ContactModel::Linear;
+        if !(mc.lift_off_samples > 0 && linear_contact && !explicit_contact) {
+            return Ok(Cell { loaded, mc, first, linear: None, linear_ready: None });
         }
-        Ok(Cell { loaded, mc, first })
+        let linear = mc;
+        let linear_ready = loaded;
+        let mut unilateral = all.clone();
+        unilateral.push(("vehicle.contact".into(), s("unilateral")));
+        let loaded = load_source(read_source(example)?, &unilateral)?.simulation(true)?;
+        let first = loaded.simulation.run(0)?;
+        let mc = loaded.simulation.monte_carlo(self.samples, &MonteCarloOptions::default())?;
+        self.cells_run += 1;
+        self.sample_steps += (self.samples * loaded.simulation.plan().steps()) as f64;
+        let separations = vbi_output::summary::separation_summary(&mc);
+        self.lift_cells.push(LiftCell {
+            share: linear.lift_off_samples as f64 / linear.samples as f64,
+            label: words::cell_label(example, &all[..all.len() - 1]),
+            linear: linear.probes[0].impact_factor,
+            unilateral: mc.probes[0].impact_factor,
+            flight: separations.wheels.iter().map(|w| w.mean_time_off).fold(0.0, f64::max),
+        });
+        Ok(Cell { loaded, mc, first, linear: Some(linear), linear_ready: Some(linear_ready) })
+    }
+
+    /// Where the maximum of a braking cell occurs: the cell is rerun to the stop only
+    /// (`motion.duration` = the stop time, with the cell's contact model, same seed and
+    /// samples, so each sample's run to the stop is the first part of its whole run), and
+    /// a sample whose whole-run R_dm exceeds its R_dm up to the stop peaks after the stop.
+    /// `None` when the vehicle does not stop during the run.
+    fn phase_split(
+        &mut self,
+        example: &str,
+        overrides: &Overrides,
+        cell: &Cell,
+    ) -> Result<Option<PhaseSplit>, CliError> {
+        let model = cell.loaded.simulation.model();
+        let Some(stop) = model.motion.stop_time() else { return Ok(None) };
+        let dt = cell.loaded.simulation.plan().coefficients.dt;
+        let mut truncated = overrides.clone();
+        truncated.push(("road.samples".into(), toml::Value::Integer(self.samples as i64)));
+        truncated.push(("motion.duration".into(), toml::Value::Float(stop + dt)));
+        if cell.linear.is_some() {
+            truncated.push(("vehicle.contact".into(), s("unilateral")));
+        }
+        let loaded = load_source(read_source(example)?, &truncated)?.simulation(true)?;
+        let braking = loaded.simulation.monte_carlo(self.samples, &MonteCarloOptions::default())?;
+        self.cells_run += 1;
+        self.sample_steps += (self.samples * loaded.simulation.plan().steps()) as f64;
+        let (mut during, mut after) = (Vec::new(), Vec::new());
+        for (whole, part) in cell.mc.per_sample.iter().zip(&braking.per_sample) {
+            let (r_whole, r_part) = (whole.max_dynamic_deflection[0], part.max_dynamic_deflection[0]);
+            // The run to the stop is a prefix of the whole run: its maximum cannot be larger.
+            if r_part > r_whole * (1.0 + 1e-12) + 1e-15 {
+                return Err(CliError::runtime(format!(
+                    "phase split of {example}: sample {} peaks higher up to the stop ({r_part:e} m) than over the whole run ({r_whole:e} m)",
+                    whole.index
+                )));
+            }
+            if r_whole > r_part * (1.0 + 1e-12) {
+                after.push(whole.impact_factor[0]);
+            } else {
+                during.push(whole.impact_factor[0]);
+            }
+        }
+        let of = |v: &[f64]| (v.len() >= 2).then(|| SummaryStats::of(v));
+        Ok(Some(PhaseSplit {
+            after_stop: after.len(),
+            samples: cell.mc.per_sample.len(),
+            during: of(&during),
+            after: of(&after),
+            braking_only: braking.probes[0].impact_factor,
+        }))
     }
 
     fn deterministic(&mut self, example: &str, overrides: Overrides) -> Result<(Ready, RunReport), CliError> {
@@ -181,22 +298,72 @@ fn marked(text: String, invalid: bool) -> String {
 }
 
 impl Cell {
-    /// Whether this cell is outside the model's validity (lift-off in more than 5 % of its samples).
-    fn invalid(&self) -> bool {
-        outside_validity(self.mc.lift_off_samples, self.mc.samples, self.loaded.simulation.model().contact)
+    /// Whether the cell's linear-contact result (the paper's model) is outside its validity:
+    /// lift-off in more than 5 % of its samples. The primary result never is.
+    fn linear_invalid(&self) -> bool {
+        self.linear
+            .as_ref()
+            .is_some_and(|l| outside_validity(l.lift_off_samples, l.samples, vbi::model::ContactModel::Linear))
     }
 
-    /// [`ci`] of the impact factor at `probe`, marked when the cell is outside the model's validity.
+    /// The linear-contact result: the kept one where it differs, else the primary (equal).
+    fn linear_result(&self) -> &MonteCarloResult {
+        self.linear.as_ref().unwrap_or(&self.mc)
+    }
+
+    /// [`ci`] of the primary impact factor at `probe`; where the linear-contact mean
+    /// differs, it follows, marked † when the linear model is outside its validity:
+    /// "0.305 ± 0.031 (linear 0.290 †)".
     fn ci(&self, probe: usize) -> String {
-        marked(ci(&self.mc.probes[probe].impact_factor), self.invalid())
+        let primary = ci(&self.mc.probes[probe].impact_factor);
+        match &self.linear {
+            Some(l) => format!(
+                "{primary} (linear {})",
+                marked(format!("{:.3}", l.probes[probe].impact_factor.mean), self.linear_invalid())
+            ),
+            None => primary,
+        }
     }
 }
 
-/// Our interval, the paper's value, and whether it falls inside the p05–p95 of our single
-/// samples (the paper's values are single realizations): three table cells.
-fn against_paper(cell: &Cell, paper: f64) -> [String; 3] {
-    let st = &cell.mc.probes[0].impact_factor;
-    [cell.ci(0), format!("{paper:.3}"), verdict::value_cell(st, paper)]
+/// The class of the paper's value `paper` against a cell's primary result, with the
+/// linear-contact result (the paper's model) as the alternative where it differs:
+/// (class, our numbers, rule).
+fn classify_cell_value(cell: &Cell, probe: usize, paper: f64) -> (Class, String, String) {
+    let primary = &cell.mc.probes[probe].impact_factor;
+    match &cell.linear {
+        Some(linear) => verdict::classify_value(
+            primary,
+            paper,
+            &[verdict::Alternative {
+                choice: "linear contact (the paper's model)",
+                result: &linear.probes[probe].impact_factor,
+            }],
+            None,
+        ),
+        None => verdict::classify_value(primary, paper, &[], None),
+    }
+}
+
+/// The linear-contact means of a curve's cells where the paper's linear model is
+/// outside its validity, as hollow markers named so in the legend (NaN elsewhere); `None`
+/// when every point is valid. `points` holds (x, linear mean, linear invalid).
+fn invalid_linear_points(name: &str, points: &[(f64, f64, bool)], color: usize) -> Option<Series> {
+    if !points.iter().any(|p| p.2) {
+        return None;
+    }
+    Some(Series {
+        label: format!("{name}: linear contact, > 5 % of samples lift off (invalid)"),
+        x: points.iter().map(|p| p.0).collect(),
+        y: points.iter().map(|p| if p.2 { p.1 } else { f64::NAN }).collect(),
+        style: LineStyle::HollowMarkers,
+        color: Some(color),
+    })
+}
+
+/// (x, the cell's linear-contact mean I at `probe`, whether that is invalid).
+fn linear_point(x: f64, cell: &Cell, probe: usize) -> (f64, f64, bool) {
+    (x, cell.linear_result().probes[probe].impact_factor.mean, cell.linear_invalid())
 }
 
 fn mm(v: &[f64]) -> Vec<f64> {
@@ -209,6 +376,7 @@ fn figure(out: &mut OutputDir, id: &str, caption: &str, chart: &Chart) -> Result
     let png_file = format!("{id}.png");
     out.write(&png_file, &png)?;
     out.write(&format!("{id}.svg"), svg.as_bytes())?;
+    out.write(&format!("{id}.csv"), chart.to_csv().as_bytes())?;
     Ok(Figure { id: id.to_string(), caption: caption.to_string(), svg, png_file })
 }
 
@@ -220,6 +388,10 @@ fn table(out: &mut OutputDir, t: Table) -> Result<Table, CliError> {
 /// Deflection vs front-axle position: sample 0 and the ensemble mean ± std, with the
 /// static deflection under the axle loads at the same positions (the crawl response
 /// behind R_sm; the cells share the vehicle and the bridge, so it is drawn once).
+///
+/// So that two models' spreads never mix into a colour the legend does not have, the
+/// first cell's mean ± std is drawn as two dashed edge lines without a fill, and the
+/// last cell's as a shaded band with its mean dashed, on top.
 fn deflection_chart(title: &str, cells: &[(&str, &Cell)], probe: usize) -> Chart {
     let mut chart = Chart::new(title, "front-axle position (m)", "mid-span deflection, down (mm)");
     if let Some((_, cell)) = cells.first()
@@ -233,25 +405,44 @@ fn deflection_chart(title: &str, cells: &[(&str, &Cell)], probe: usize) -> Chart
             color: Some(6),
         });
     }
+    let last = cells.len().saturating_sub(1);
     for (k, (label, cell)) in cells.iter().enumerate() {
         let h = &cell.first.history;
         let env_mean = mm(&cell.mc.envelope_mean[probe]);
         let env_std = mm(&cell.mc.envelope_std[probe]);
-        // The band has no entry of its own: it shows as the swatch behind its mean's key.
-        chart.bands.push(Band {
-            label: String::new(),
-            x: cell.mc.front_position.clone(),
-            lower: env_mean.iter().zip(&env_std).map(|(m, s)| m - s).collect(),
-            upper: env_mean.iter().zip(&env_std).map(|(m, s)| m + s).collect(),
-            color: Some(k),
-        });
-        chart.series.push(Series {
-            label: format!("{label}: mean ± std, {} samples", cell.mc.samples),
-            x: cell.mc.front_position.clone(),
-            y: env_mean,
-            style: LineStyle::Dashed,
-            color: Some(k),
-        });
+        let lower: Vec<f64> = env_mean.iter().zip(&env_std).map(|(m, s)| m - s).collect();
+        let upper: Vec<f64> = env_mean.iter().zip(&env_std).map(|(m, s)| m + s).collect();
+        if k == last {
+            // The band has no entry of its own: it shows as the swatch behind its mean's key.
+            chart.bands.push(Band {
+                label: String::new(),
+                x: cell.mc.front_position.clone(),
+                lower,
+                upper,
+                color: Some(k),
+            });
+            chart.series.push(Series {
+                label: format!("{label}: mean (dashed) ± std (shaded), {} samples", cell.mc.samples),
+                x: cell.mc.front_position.clone(),
+                y: env_mean,
+                style: LineStyle::Dashed,
+                color: Some(k),
+            });
+        } else {
+            for (edge, y) in [(true, upper), (false, lower)] {
+                chart.series.push(Series {
+                    label: if edge {
+                        format!("{label}: mean ± std (dashed edges), {} samples", cell.mc.samples)
+                    } else {
+                        String::new()
+                    },
+                    x: cell.mc.front_position.clone(),
+                    y,
+                    style: LineStyle::Dashed,
+                    color: Some(k),
+                });
+            }
+        }
         chart.series.push(Series {
             label: format!("{label}: one sample"),
             x: h.front_position.clone(),
@@ -278,9 +469,11 @@ fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> Option<f64> {
     Some(ys[j - 1] + t * (ys[j.min(n - 1)] - ys[j - 1]))
 }
 
-/// The exact mean and covariance of a cell's model and road.
+/// The exact mean and covariance of a cell's model and road (linear contact: compare with
+/// [`Cell::linear_result`]).
 fn covariance_of(cell: &Cell) -> Result<vbi::analysis::CovarianceResult, CliError> {
-    let vbi_scenario::RoadSettings::Random(settings) = &cell.loaded.spec.road else {
+    let ready = cell.linear_ready.as_ref().unwrap_or(&cell.loaded);
+    let vbi_scenario::RoadSettings::Random(settings) = &ready.spec.road else {
         return Err(CliError::runtime("covariance needs a random road"));
     };
     let cs = vbi::analysis::CovarianceSettings {
@@ -288,7 +481,7 @@ fn covariance_of(cell: &Cell) -> Result<vbi::analysis::CovarianceResult, CliErro
         pade_order: 1,
         ..Default::default()
     };
-    Ok(cell.loaded.simulation.covariance(&cs)?)
+    Ok(ready.simulation.covariance(&cs)?)
 }
 
 /// Counts the samples in which a wheel lifted off, over the cells of a table.
@@ -300,22 +493,25 @@ struct LiftOffTally {
 }
 
 impl LiftOffTally {
-    fn add(&mut self, mc: &MonteCarloResult, cell: &str) {
-        self.samples += mc.samples;
-        self.lifted += mc.lift_off_samples;
-        let share = mc.lift_off_samples as f64 / mc.samples as f64;
+    /// Adds a cell's linear-contact lift-off count.
+    fn add(&mut self, cell: &Cell, label: &str) {
+        let linear = cell.linear_result();
+        self.samples += linear.samples;
+        self.lifted += linear.lift_off_samples;
+        let share = linear.lift_off_samples as f64 / linear.samples as f64;
         if share > self.worst.0 {
-            self.worst = (share, cell.to_string());
+            self.worst = (share, label.to_string());
         }
     }
 
     /// One sentence for the report.
     fn sentence(&self) -> String {
         if self.lifted == 0 {
-            return "No wheel lifted off in any sample: the linear contact model holds throughout.".into();
+            return "No wheel lifted off in any sample: linear and unilateral contact give the same values here."
+                .into();
         }
         format!(
-            "<b>Lift-off:</b> a wheel's contact force went negative in {} of {} samples ({:.1} %; worst cell: {:.0} % at {}). The linear, always-in-contact model is invalid in those samples (model notes §4); their impact factors are kept in the statistics, as the paper's model would give them, but should be read with that caveat. A cell in which more than 5 % of the samples lift off is marked † in the tables: outside the model's validity.",
+            "<b>Lift-off:</b> under the paper's always-in-contact model a wheel's contact force went negative in {} of {} samples ({:.1} %; worst cell: {:.0} % at {}). Those cells are run with unilateral tyres (a wheel that would pull the deck leaves it and flies), which is the value shown first; the paper's linear-contact mean follows in brackets, marked † where more than 5 % of its samples lift off, outside that model's validity.",
             self.lifted,
             self.samples,
             100.0 * self.lifted as f64 / self.samples as f64,
@@ -334,8 +530,17 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
     }
     let mut out = OutputDir::create(out_dir)?;
     let bar = progress::bar(317 + traffic::CELLS, quiet, "reproduce");
-    let mut study =
-        Study { samples, bar, cells_run: 0, sample_steps: 0.0, findings: Vec::new(), lift_cells: Vec::new() };
+    let mut study = Study {
+        samples,
+        bar,
+        cells_run: 0,
+        sample_steps: 0.0,
+        findings: Vec::new(),
+        lift_cells: Vec::new(),
+        random_cells: 0,
+        conclusions: Vec::new(),
+        speed_trends: Vec::new(),
+    };
     let mut sections = Vec::new();
     sections.push(wheel_inputs::wheel_input_section(&mut out, &mut study)?);
     sections.push(example1::fig5_section(&mut out, &mut study)?);
@@ -352,8 +557,10 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
     sections.push(contact::section(&mut out, &mut study)?);
     sections.push(traffic::section(&mut out, &mut study)?);
     study.bar.finish_and_clear();
+    sections.push(overview::comparisons_section(&mut out, &study)?);
     let elapsed = started.elapsed().as_secs_f64();
-    sections.insert(0, overview::overview_section(&mut out, &study, elapsed)?);
+    sections.insert(0, overview::overview_section(&study, elapsed));
+    sections.insert(0, conclusions::section(&study.conclusions, samples));
     let report = Report {
         title: "vbi — reproducing Yin, Fang, Cai & Deng (2010)".into(),
         subtitle: format!(

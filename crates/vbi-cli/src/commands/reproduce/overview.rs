@@ -1,60 +1,86 @@
-//! The report's overview: every computed comparison with the paper, counted.
+//! The report's account of its comparisons with the paper: the classes counted at the
+//! top, and every comparison in `comparisons.csv` (the last section's table).
 
 use super::*;
 
-pub(super) fn overview_section(out: &mut OutputDir, study: &Study, elapsed: f64) -> Result<Section, CliError> {
-    let of = |v: Verdict| study.findings.iter().filter(|f| f.verdict == v).collect::<Vec<_>>();
-    let (yes, no, open) = (of(Verdict::Matches), of(Verdict::Fails), of(Verdict::Unresolved));
-    // "topic: numbers"
-    let split = |f: &Finding| match f.text.split_once(": ") {
-        Some((topic, numbers)) => (topic.to_string(), numbers.to_string()),
-        None => (f.text.clone(), String::new()),
-    };
-    let names = |list: &[&Finding]| list.iter().map(|f| split(f).0).collect::<Vec<_>>().join("; ");
+/// The section after the conclusions: how the paper is reproduced, counted by class,
+/// with the comparisons that are not reproduced named by class.
+pub(super) fn overview_section(study: &Study, elapsed: f64) -> Section {
+    let of = |c: Class| study.findings.iter().filter(|f| f.class == c).collect::<Vec<_>>();
+    let counts: Vec<String> = Class::ALL
+        .iter()
+        .map(|c| (c, of(*c).len()))
+        .filter(|(_, n)| *n > 0)
+        .map(|(c, n)| format!("{n} {}", c.word()))
+        .collect();
+    let mut paragraphs = vec![
+        "Each study below stands beside the paper's figure or table number. Every random result is a Monte Carlo mean over independent road samples, with a 95 % confidence interval, shown as mean ± its half-width 1.96 SE (SE: the standard error of the mean). <b>Contact:</b> every random-road cell runs with unilateral tyres (a wheel that would pull the deck leaves it); where no wheel lifts off this equals the paper's always-in-contact model, and where one does the paper's linear-contact value follows in brackets, marked † when more than 5 % of its samples lift off. <b>Entry:</b> on random roads the truck enters in its random steady state unless a study says otherwise.".into(),
+        format!(
+            "<b>How we compare with the paper</b> (every comparison in the last section's table, and in <a class=\"file\" href=\"comparisons.csv\">comparisons.csv</a>): its numbers are single, unstated realizations, so a value of the paper is <i>reproduced</i> when it lies inside the p05–p95 spread of our single samples, and a trend when the ratio of our slope to the paper's has an interval, widened by the spread of a slope through one realization per cell, that contains 1 (and ours excludes 0). A comparison that is not reproduced is a <i>modelling-choice</i> when another choice the paper leaves open (the entry state, linear contact, load transfer) reproduces it, a <i>paper-error</i> when the model notes show the paper wrong there, <i>unresolved</i> when our own interval is too wide to tell, and <i>unexplained</i> otherwise. Of {} comparisons at {} samples per cell: {}.",
+            study.findings.len(),
+            study.samples,
+            counts.join(", ")
+        ),
+    ];
+    for class in [Class::ModellingChoice, Class::PaperError, Class::Unexplained, Class::Unresolved] {
+        let list = of(class);
+        if list.is_empty() {
+            continue;
+        }
+        let names: Vec<String> = list.iter().take(8).map(|f| f.comparison.clone()).collect();
+        let more = if list.len() > names.len() {
+            format!(" and {} more (last section)", list.len() - names.len())
+        } else {
+            String::new()
+        };
+        paragraphs.push(format!("<b>{}</b> ({}): {}{more}.", class.word(), list.len(), names.join("; ")));
+    }
+    paragraphs.push("Example 3's geometry is a documented stand-in (the paper's Fig. 11 is not available), so its numbers are comparable in trend only. Absolute deflections are compared through impact factors, which are dimensionless (model notes §7).".into());
+    paragraphs.push(format!(
+        "Run time {elapsed:.1} s, {} Monte Carlo runs of {} samples, {:.2e} sample-steps in all.",
+        study.cells_run, study.samples, study.sample_steps
+    ));
+    Section {
+        heading: "How this report compares with the paper".into(),
+        paragraphs,
+        figures: Vec::new(),
+        tables: Vec::new(),
+    }
+}
+
+/// The last section: every comparison with the paper, the table behind `comparisons.csv`
+/// (columns `comparison, class, ours, paper, rule`).
+pub(super) fn comparisons_section(out: &mut OutputDir, study: &Study) -> Result<Section, CliError> {
     let mut rows = Vec::new();
-    for v in [Verdict::Fails, Verdict::Unresolved, Verdict::Matches] {
-        for f in study.findings.iter().filter(|f| f.verdict == v) {
-            let (topic, numbers) = split(f);
-            rows.push(vec![topic, numbers, v.word().to_string()]);
+    for class in Class::ALL {
+        for f in study.findings.iter().filter(|f| f.class == class) {
+            rows.push(vec![
+                f.comparison.clone(),
+                class.word().to_string(),
+                f.ours.clone(),
+                f.paper.clone(),
+                f.rule.clone(),
+            ]);
         }
     }
     let t = table(
         out,
         Table {
-            id: "findings".into(),
+            id: "comparisons".into(),
             caption: format!(
-                "Every comparison with the paper in this report, computed from {} samples per cell: failures first",
+                "Every comparison with the paper in this report, computed from {} samples per cell, by class",
                 study.samples
             ),
-            header: vec!["comparison".into(), "our numbers against the paper's".into(), "verdict".into()],
+            header: vec!["comparison".into(), "class".into(), "ours".into(), "paper".into(), "rule".into()],
             rows,
         },
     )?;
-    let mut paragraphs = vec![
-        "Each study below stands beside the paper's figure or table number. Every random result is a Monte Carlo mean over independent road samples, with a 95 % confidence interval, shown as mean ± its half-width 1.96 SE (SE: the standard error of the mean). <b>How we compare with the paper:</b> its numbers are single, unstated realizations, so a value of the paper is reproduced when it lies inside the p05–p95 spread of our single samples (not inside the interval of the mean). A trend is reproduced when the least-squares slope of our cell means against the parameter has a 95 % interval (from the cells' standard errors) that excludes 0 and has the sign of the same slope through the paper's values, and no level of the other parameters shows a significant slope of the sign opposite to the paper's at that level; an interval containing 0 is \"not resolved\". Every \"matches\" or \"fails\" in this report is computed so.".into(),
-        "<b>Three wheel-input models share one road PSD</b> (model notes §6): <i>stationary</i> (the paper's baseline: the speed in the input filter frozen at v<sub>0</sub>), <i>non-stationary</i> (the paper's covariance-equivalent Eq. 20 with the rear wheel through the Padé form of Eq. 24, with the corrected scaling), and <i>spatial</i> (our exact model: one road profile in space, sampled under every wheel). The truck carries load transfer (the inertial forces at each mass's height pitch the body: braking moves load to the front axle), on by default.".into(),
-        format!(
-            "<b>Computed against the paper</b> ({} comparisons, listed in the table below): {} match, {} fail, {} not resolved at {} samples per cell.",
-            study.findings.len(),
-            yes.len(),
-            no.len(),
-            open.len(),
-            study.samples
-        ),
-    ];
-    if !yes.is_empty() {
-        paragraphs.push(format!("<b>What matches the paper:</b> {}.", names(&yes)));
-    }
-    if !no.is_empty() {
-        paragraphs.push(format!("<b>What does not:</b> {}.", names(&no)));
-    }
-    if !open.is_empty() {
-        paragraphs.push(format!("<b>Not resolved at {} samples:</b> {}.", study.samples, names(&open)));
-    }
-    paragraphs.push("Example 3's geometry is a documented stand-in (the paper's Fig. 11 is not available), so its numbers are comparable in trend only. Absolute deflections are compared through impact factors, which are dimensionless (model notes §7).".into());
-    paragraphs.push(format!(
-        "Run time {elapsed:.1} s, {} Monte Carlo cells of {} samples, {:.2e} sample-steps in all.",
-        study.cells_run, study.samples, study.sample_steps
-    ));
-    Ok(Section { heading: "What this report shows".into(), paragraphs, figures: Vec::new(), tables: vec![t] })
+    Ok(Section {
+        heading: "Every comparison with the paper".into(),
+        paragraphs: vec![
+            "The classes and their rules are those of the section “How this report compares with the paper”.".into(),
+        ],
+        figures: Vec::new(),
+        tables: vec![t],
+    })
 }

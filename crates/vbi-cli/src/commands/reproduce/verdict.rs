@@ -1,43 +1,223 @@
-//! Computed comparisons with the paper: every "matches" or "does not match" in the
-//! report comes from here.
+//! Computed comparisons with the paper: every class a row of the report carries comes
+//! from here, and every row of `comparisons.csv`.
 //!
-//! - A *trend* is the least-squares slope of the cell means against the parameter, with
-//!   a 95 % interval from the cells' standard errors (the cells are independent
-//!   estimates). It matches the paper only when the interval excludes 0 and has the sign
-//!   of the same least-squares slope through the paper's values.
-//! - A *value* of the paper is a single realization, so it is compared with the spread of
-//!   single samples: it matches when it lies inside our p05–p95, not inside the 95 %
-//!   interval of the mean.
+//! The paper's numbers are single, unstated realizations, so each is compared with the
+//! spread a single realization has, not with the interval of our mean:
+//! - A **value** is [`Class::Reproduced`] when it lies inside the p05–p95 of our single
+//!   samples ([`VALUE_RULE`]).
+//! - A **trend** is the least-squares slope b of our cell means against the parameter,
+//!   with its SE from the cells' SEs. The paper's slope p comes from one realization per
+//!   cell, so it scatters about the true slope with the SE `s₁` that a slope through
+//!   single samples has (the cells' sample standard deviations in place of their SEs).
+//!   The two agree when |b − p| ≤ 1.96·√(SE_b² + s₁²); the ratio b/p is reported with the
+//!   interval (b ± 1.96·√(SE_b² + s₁²))/p ([`TREND_RULE`]). Agreement counts as reproduced
+//!   only when our own interval excludes 0; otherwise the comparison is
+//!   [`Class::Unresolved`].
+//! - A comparison that is not reproduced is [`Class::ModellingChoice`] when the same
+//!   rule is met under another choice the paper leaves open (the entry state, the contact
+//!   model, …), named with both numbers; [`Class::PaperError`] when the model notes show
+//!   the paper wrong there, with the section; [`Class::Unexplained`] otherwise.
 
 use vbi::analysis::SummaryStats;
 
-/// The outcome of one comparison.
+/// The rule for a value, as `comparisons.csv` states it.
+pub const VALUE_RULE: &str = "value: the paper's single realization inside the p05–p95 of our single samples";
+
+/// The rule for a trend, as `comparisons.csv` states it.
+pub const TREND_RULE: &str = "trend: |b − p| ≤ 1.96·√(SE_b² + s1²), s1 the SE of a slope through single realizations, and our interval excludes 0";
+
+/// The class of one comparison with the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
-    /// Shown by the numbers.
-    Matches,
-    /// Contradicted by the numbers.
-    Fails,
-    /// Neither, at this sample count (the interval contains 0).
+pub enum Class {
+    /// Our numbers reproduce the paper's, under the rule of the comparison.
+    Reproduced,
+    /// The paper is wrong there; the model notes' section shows it.
+    PaperError,
+    /// It differs because of a choice the paper leaves open; another choice reproduces it.
+    ModellingChoice,
+    /// It differs, and no choice we know of explains it.
+    Unexplained,
+    /// Not resolved at this sample size.
     Unresolved,
 }
 
-impl Verdict {
-    /// The word a table cell shows.
+impl Class {
+    /// The word a table cell and `comparisons.csv` show.
     pub fn word(self) -> &'static str {
         match self {
-            Verdict::Matches => "matches",
-            Verdict::Fails => "fails",
-            Verdict::Unresolved => "not resolved",
+            Class::Reproduced => "reproduced",
+            Class::PaperError => "paper-error",
+            Class::ModellingChoice => "modelling-choice",
+            Class::Unexplained => "unexplained",
+            Class::Unresolved => "unresolved",
+        }
+    }
+
+    /// Every class, in the order the overview lists them.
+    pub const ALL: [Class; 5] =
+        [Class::Reproduced, Class::ModellingChoice, Class::PaperError, Class::Unexplained, Class::Unresolved];
+}
+
+/// One computed comparison with the paper: a row of `comparisons.csv`.
+#[derive(Debug, Clone)]
+pub struct Finding {
+    /// What is compared: "Table 4, I against v0, non-stationary".
+    pub comparison: String,
+    pub class: Class,
+    /// Our number with its interval, and under another choice where that decides the class.
+    pub ours: String,
+    /// The paper's number.
+    pub paper: String,
+    /// The rule applied, and for a paper error or a modelling choice, the reason.
+    pub rule: String,
+}
+
+/// Another modelling choice's numbers for the same comparison: its name ("equilibrium
+/// entry") and its statistics.
+pub struct Alternative<'a, T> {
+    pub choice: &'a str,
+    pub result: T,
+}
+
+/// Whether `paper` lies inside the p05–p95 of `st`.
+pub fn inside(st: &SummaryStats, paper: f64) -> bool {
+    st.p05 <= paper && paper <= st.p95
+}
+
+/// The class of a single-realization value of the paper against our single samples `st`,
+/// with the text of our numbers; `alternatives` are tried in order when ours do not
+/// reproduce it, and `paper_error` (the model notes' section and why) decides next.
+pub fn classify_value(
+    st: &SummaryStats,
+    paper: f64,
+    alternatives: &[Alternative<&SummaryStats>],
+    paper_error: Option<&str>,
+) -> (Class, String, String) {
+    let ours = format!("{:.3} ± {:.3} (p05–p95 {:.3}–{:.3})", st.mean, 1.96 * st.sem, st.p05, st.p95);
+    if inside(st, paper) {
+        return (Class::Reproduced, ours, VALUE_RULE.to_string());
+    }
+    for alt in alternatives {
+        if inside(alt.result, paper) {
+            return (
+                Class::ModellingChoice,
+                format!("{ours}; {}: p05–p95 {:.3}–{:.3}", alt.choice, alt.result.p05, alt.result.p95),
+                format!("{VALUE_RULE}; met with the {}", alt.choice),
+            );
+        }
+    }
+    if let Some(reason) = paper_error {
+        return (Class::PaperError, ours, format!("{VALUE_RULE}; {reason}"));
+    }
+    (Class::Unexplained, ours, VALUE_RULE.to_string())
+}
+
+/// A trend of ours against the paper's: our slope b (with its SE from the cell means),
+/// the SE s₁ of a slope through single realizations, and the paper's slope p.
+#[derive(Debug, Clone, Copy)]
+pub struct TrendComparison {
+    pub ours: Slope,
+    pub single: f64,
+    pub paper: f64,
+}
+
+impl TrendComparison {
+    /// The trend of `cells` (means, SEs and standard deviations) against `x`, and the
+    /// paper's values `paper` at the same `x`.
+    pub fn of(x: &[f64], cells: &[&SummaryStats], paper: &[f64]) -> Self {
+        let ours = slope_of(x, cells);
+        let std: Vec<f64> = cells.iter().map(|c| c.std).collect();
+        let single = slope(x, &vec![0.0; x.len()], &std).se;
+        TrendComparison { ours, single, paper: paper_slope(x, paper) }
+    }
+
+    /// √(SE_b² + s₁²): the spread of b − p.
+    pub fn combined(&self) -> f64 {
+        self.ours.se.hypot(self.single)
+    }
+
+    /// |b − p| ≤ 1.96 combined.
+    pub fn consistent(&self) -> bool {
+        (self.ours.value - self.paper).abs() <= 1.96 * self.combined()
+    }
+
+    /// The ratio b/p and its interval (b ± 1.96 combined)/p, ordered; NaN for p = 0.
+    pub fn ratio(&self) -> (f64, f64, f64) {
+        let p = self.paper;
+        if p == 0.0 {
+            return (f64::NAN, f64::NAN, f64::NAN);
+        }
+        let (a, b) = ((self.ours.value - 1.96 * self.combined()) / p, (self.ours.value + 1.96 * self.combined()) / p);
+        (self.ours.value / p, a.min(b), a.max(b))
+    }
+
+    /// The probability that a slope through one realization per cell comes out at least
+    /// as far from 0 as the paper's, on the paper's side (normal law about b with SD s₁).
+    pub fn chance_of_paper_slope(&self) -> f64 {
+        let z = (self.paper - self.ours.value) / self.single;
+        if self.paper >= 0.0 { 1.0 - normal_cdf(z) } else { normal_cdf(z) }
+    }
+
+    /// "b = +0.012 [+0.004, +0.020], ratio to the paper's 0.73 [0.10, 1.36]".
+    pub fn show(&self) -> String {
+        let (r, lo, hi) = self.ratio();
+        if r.is_finite() {
+            format!("{}; ratio to the paper's {r:.2} [{lo:.2}, {hi:.2}]", self.ours.show())
+        } else {
+            self.ours.show()
         }
     }
 }
 
-/// One computed statement for the overview.
-pub struct Finding {
-    pub verdict: Verdict,
-    /// A clause with its numbers, e.g. "Table 4, I against a: −0.016 [−0.020, −0.012] per m/s² (paper +0.019)".
-    pub text: String,
+/// The class of a trend, with the text of our numbers and the rule; `alternatives` are
+/// the same trend under other choices, tried in order.
+pub fn classify_trend(
+    t: &TrendComparison,
+    alternatives: &[Alternative<TrendComparison>],
+    paper_error: Option<&str>,
+) -> (Class, String, String) {
+    let ours = t.show();
+    if t.consistent() {
+        return if t.ours.significant_sign().is_some() {
+            (Class::Reproduced, ours, TREND_RULE.to_string())
+        } else {
+            (
+                Class::Unresolved,
+                ours,
+                format!("{TREND_RULE}: |b − p| is within the spread, but our interval contains 0"),
+            )
+        };
+    }
+    for alt in alternatives {
+        if alt.result.consistent() {
+            return (
+                Class::ModellingChoice,
+                format!("{ours}; with the {}: {}", alt.choice, alt.result.show()),
+                format!("{TREND_RULE}; met with the {}", alt.choice),
+            );
+        }
+    }
+    if let Some(reason) = paper_error {
+        return (Class::PaperError, ours, format!("{TREND_RULE}; {reason}"));
+    }
+    if 1.96 * t.ours.se > 0.5 * (t.ours.value - t.paper).abs() {
+        return (
+            Class::Unresolved,
+            ours,
+            format!("{TREND_RULE}: not met, but our own interval is wider than half the gap"),
+        );
+    }
+    (Class::Unexplained, ours, TREND_RULE.to_string())
+}
+
+/// The standard normal distribution function (Abramowitz & Stegun 7.1.26 erfc, |error| < 1.5e-7).
+pub fn normal_cdf(z: f64) -> f64 {
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly =
+        t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erfc = poly * (-x * x).exp();
+    if z >= 0.0 { 1.0 - 0.5 * erfc } else { 0.5 * erfc }
 }
 
 /// A least-squares slope with its standard error.
@@ -95,51 +275,15 @@ pub fn paper_slope(x: &[f64], y: &[f64]) -> f64 {
     slope(x, y, &vec![0.0; x.len()]).value
 }
 
-/// Whether our slope shows the paper's trend.
-pub fn trend(ours: &Slope, paper: f64) -> Verdict {
-    match ours.significant_sign() {
-        None => Verdict::Unresolved,
-        Some(sign) if sign * paper > 0.0 => Verdict::Matches,
-        Some(_) => Verdict::Fails,
-    }
-}
-
-/// Whether our slopes show the paper's trend, pooled and at every level of the other
-/// parameters: `levels` holds (name, our slope at that level, the paper's slope there). A
-/// pooled match fails when some level's slope is significant with the sign opposite to the
-/// paper's at that level; the names of those levels are returned.
-pub fn trend_at_every_level(pooled: &Slope, paper: f64, levels: &[(String, Slope, f64)]) -> (Verdict, Vec<String>) {
-    let opposite: Vec<String> = levels
-        .iter()
-        .filter(|(_, ours, p)| ours.significant_sign().is_some_and(|s| s * p < 0.0))
-        .map(|(name, ..)| name.clone())
-        .collect();
-    let v = match trend(pooled, paper) {
-        Verdict::Matches if !opposite.is_empty() => Verdict::Fails,
-        v => v,
-    };
-    (v, opposite)
-}
-
-/// Whether a paper's single-realization value lies inside the p05–p95 of our single samples.
-pub fn value(st: &SummaryStats, paper: f64) -> Verdict {
-    if st.p05 <= paper && paper <= st.p95 { Verdict::Matches } else { Verdict::Fails }
-}
-
-/// "yes (0.093–0.553)" / "no (…)": the value test for a table cell.
+/// "yes (0.093–0.553)" / "no (…)": whether the paper's value lies inside our p05–p95.
 pub fn value_cell(st: &SummaryStats, paper: f64) -> String {
-    let word = if value(st, paper) == Verdict::Matches { "yes" } else { "no" };
+    let word = if inside(st, paper) { "yes" } else { "no" };
     format!("{word} ({:.3}–{:.3})", st.p05, st.p95)
 }
 
 /// A difference of two independent means: (difference, combined SE).
 pub fn difference(x: &SummaryStats, y: &SummaryStats) -> (f64, f64) {
     (x.mean - y.mean, x.sem.hypot(y.sem))
-}
-
-/// "3 of 9" style counts of the verdicts in `v`.
-pub fn count(v: &[Verdict], which: Verdict) -> usize {
-    v.iter().filter(|&&x| x == which).count()
 }
 
 #[cfg(test)]
@@ -152,41 +296,57 @@ mod tests {
         assert!((s.value - 1.0).abs() < 1e-12);
         // Var b = (1 + 0 + 1)·0.01 / 2² = 0.005
         assert!((s.se - 0.005f64.sqrt()).abs() < 1e-12);
-        assert_eq!(trend(&s, 0.5), Verdict::Matches);
-        assert_eq!(trend(&s, -0.5), Verdict::Fails);
-        let flat = slope(&[0.0, 1.0, 2.0], &[1.0, 1.01, 1.0], &[0.1, 0.1, 0.1]);
-        assert_eq!(trend(&flat, 0.5), Verdict::Unresolved);
     }
 
-    /// Issue 15: the report said the trend with acceleration matched the paper while its own
-    /// Table 4 fell with a at v0 = 5 m/s (0.236 / 0.200 / 0.171 against the paper's 0.079 /
-    /// 0.113 / 0.187): the pooled slope over the three speeds had the paper's sign. With the
-    /// other two speeds rising steeply, the pooled slope still matches, and the verdict fails.
+    /// Statistics of n samples split evenly between mean ± std (sample std ≈ std, p05 and
+    /// p95 at mean ∓ std).
+    fn cell(mean: f64, std: f64, n: usize) -> SummaryStats {
+        let values: Vec<f64> = (0..n).map(|i| if i % 2 == 0 { mean - std } else { mean + std }).collect();
+        SummaryStats::of(&values)
+    }
+
+    /// Issue 27's reference numbers (Example 1, class C, non-stationary inputs, 4000 samples
+    /// per cell, pooled over a = 2, 4, 6): the slope of mean I against v0 is −0.0091 from
+    /// an equilibrium start and +0.0085 from the steady state, against the paper's +0.0165;
+    /// one realization per cell shows a slope as large as the paper's with probability 0.02
+    /// from equilibrium and 0.44 from the steady state. Cells with std 0.16 over v0 = 5, 10,
+    /// 15 (three each) give s₁ = 0.16/√150 = 0.0131; the probabilities follow to ±0.02.
     #[test]
-    fn issue_15_a_trend_against_the_paper_at_one_level_fails() {
-        let a = [2.0, 4.0, 6.0];
-        let se = [0.004; 3];
-        let ours = [
-            ("v0 = 5 m/s", [0.236, 0.200, 0.171], [0.079, 0.113, 0.187]),
-            ("v0 = 10 m/s", [0.15, 0.30, 0.45], [0.145, 0.177, 0.215]),
-            ("v0 = 15 m/s", [0.20, 0.35, 0.50], [0.228, 0.245, 0.303]),
-        ];
-        let (mut x, mut y, mut e, mut p) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let mut levels = Vec::new();
-        for (name, mean, paper) in ours {
-            levels.push((name.to_string(), slope(&a, &mean, &se), paper_slope(&a, &paper)));
-            x.extend(a);
-            y.extend(mean);
-            e.extend(se);
-            p.extend(paper);
-        }
-        let pooled = slope(&x, &y, &e);
-        assert_eq!(trend(&pooled, paper_slope(&x, &p)), Verdict::Matches, "the pooled slope alone matches");
-        let (v, against) = trend_at_every_level(&pooled, paper_slope(&x, &p), &levels);
-        assert_eq!(v, Verdict::Fails);
-        assert_eq!(against, ["v0 = 5 m/s"]);
-        // Without the contrary level the trend matches.
-        let (v, against) = trend_at_every_level(&pooled, paper_slope(&x, &p), &levels[1..]);
-        assert_eq!((v, against.len()), (Verdict::Matches, 0));
+    fn issue_27_speed_trend_by_value_and_entry_state() {
+        let v0 = [5.0, 5.0, 5.0, 10.0, 10.0, 10.0, 15.0, 15.0, 15.0];
+        let make = |slope: f64| -> Vec<SummaryStats> {
+            v0.iter().map(|v| cell(0.3 + slope * (v - 10.0), 0.16, 4000)).collect()
+        };
+        let paper: Vec<f64> = v0.iter().map(|v| 0.3 + 0.0165 * (v - 10.0)).collect();
+        let equilibrium = make(-0.0091);
+        let steady = make(0.0085);
+        let t_eq = TrendComparison::of(&v0, &equilibrium.iter().collect::<Vec<_>>(), &paper);
+        let t_st = TrendComparison::of(&v0, &steady.iter().collect::<Vec<_>>(), &paper);
+        assert!((t_eq.single / (0.16 / 150f64.sqrt()) - 1.0).abs() < 1e-3, "{}", t_eq.single);
+        assert!(!t_eq.consistent(), "equilibrium: {}", t_eq.show());
+        assert!(t_st.consistent(), "steady state: {}", t_st.show());
+        assert!((t_eq.chance_of_paper_slope() - 0.02).abs() < 0.02, "{}", t_eq.chance_of_paper_slope());
+        assert!((t_st.chance_of_paper_slope() - 0.27).abs() < 0.2, "{}", t_st.chance_of_paper_slope());
+        let alternative = [Alternative { choice: "steady-state entry", result: t_st }];
+        let (class, ours, _) = classify_trend(&t_eq, &alternative, None);
+        assert_eq!(class, Class::ModellingChoice, "{ours}");
+        assert_eq!(classify_trend(&t_st, &[], None).0, Class::Reproduced);
+        assert_eq!(classify_trend(&t_eq, &[], Some("model notes §7")).0, Class::PaperError);
+        assert_eq!(classify_trend(&t_eq, &[], None).0, Class::Unexplained);
+        let (r, lo, hi) = t_st.ratio();
+        assert!(lo < 1.0 && 1.0 < hi && (r - 0.0085 / 0.0165).abs() < 1e-9);
+    }
+
+    /// A value is reproduced inside the p05–p95, a modelling choice when only an
+    /// alternative's p05–p95 holds it, unexplained otherwise.
+    #[test]
+    fn values_are_classed_by_the_spread_of_single_samples() {
+        let ours = cell(0.2, 0.05, 400);
+        let other = cell(0.5, 0.05, 400);
+        assert_eq!(classify_value(&ours, 0.22, &[], None).0, Class::Reproduced);
+        let alt = [Alternative { choice: "linear contact", result: &other }];
+        assert_eq!(classify_value(&ours, 0.5, &alt, None).0, Class::ModellingChoice);
+        assert_eq!(classify_value(&ours, 0.9, &alt, None).0, Class::Unexplained);
+        assert!((normal_cdf(1.959_964) - 0.975).abs() < 1e-6 && (normal_cdf(-1.0) - 0.158_655).abs() < 1e-6);
     }
 }

@@ -96,13 +96,19 @@ pub(super) fn wheel_input_section(out: &mut OutputDir, study: &mut Study) -> Res
             (hi - lo) / hi
         })
         .fold(0.0, f64::max);
-    let verdict = if flat < 0.01 { Verdict::Matches } else { Verdict::Fails };
+    let class = if flat < 0.01 { Class::Reproduced } else { Class::Unexplained };
     measured.push(format!(
-        "Stationary model (Fig. 3): σ(t) of both wheels varies by at most {:.2} % of its largest value over the run, so the envelope is constant as in the paper's Fig. 3 (criterion: under 1 %): <b>{}</b>.",
+        "Stationary model (Fig. 3): σ(t) of both wheels varies by at most {:.2} % of its largest value over the run (the paper's Fig. 3 shows a constant envelope; criterion: under 1 %): <b>{}</b>.",
         100.0 * flat,
-        verdict.word()
+        class.word()
     ));
-    study.find(verdict, format!("Fig. 3, stationary inputs: constant envelope (σ(t) varies by {:.2} %)", 100.0 * flat));
+    study.find(
+        "Fig. 3, stationary inputs: a constant envelope",
+        class,
+        format!("σ(t) varies by {:.2} % over the run", 100.0 * flat),
+        "constant".into(),
+        "under 1 % of its largest value",
+    );
     if let Some((_, times, sigma)) = envelopes.iter().find(|(id, ..)| *id == "fig2cd") {
         // Decelerating from 20 m/s at −4 m/s²: stops at 5 s.
         let front = &sigma[0];
@@ -110,7 +116,9 @@ pub(super) fn wheel_input_section(out: &mut OutputDir, study: &mut Study) -> Res
         let largest_drop = front[..=stop].windows(2).map(|w| w[0] - w[1]).fold(0.0, f64::max);
         let after = front[stop..].iter().fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
         let frozen = (after.1 - after.0) / after.1;
-        let verdict = if largest_drop <= 1e-6 * front[stop] { Verdict::Fails } else { Verdict::Matches };
+        // The paper reads its Fig. 2(c, d) as an amplitude that shrinks with the speed; the
+        // exact σ(t) never decreases (model notes §6): where it does not, the paper errs.
+        let class = if largest_drop <= 1e-6 * front[stop] { Class::PaperError } else { Class::Unexplained };
         measured.push(format!(
             "Non-stationary model, Fig. 2(c, d): the paper reads the amplitude as shrinking with the speed. The exact front-wheel σ(t) grows from {:.2} mm at t = 0 to {:.2} mm at the stop while the speed falls from 20 m/s to 0; its largest decrease between two steps is {:.1e} mm. After the stop σ stays within {:.2} % of {:.2} mm: it freezes. The paper's reading: <b>{}</b>. In distance travelled, the front-wheel variance obeys dV/ds = −4π n<sub>c</sub> V + b² whatever the speed (model notes §6): it depends on how far the wheel has gone, not on how fast; what changes with speed is how quickly the input varies in time. The front-wheel model is therefore exactly the spatial road sampled at s(t); only the rear wheel's first-order Padé delay differs.",
             1e3 * front[0],
@@ -118,14 +126,14 @@ pub(super) fn wheel_input_section(out: &mut OutputDir, study: &mut Study) -> Res
             1e3 * largest_drop,
             100.0 * frozen,
             1e3 * front[stop],
-            verdict.word()
+            if class == Class::PaperError { "not borne out (paper-error)" } else { "borne out" }
         ));
         study.find(
-            verdict,
-            format!(
-                "Fig. 2(c, d): the paper's amplitude shrinking with speed (the exact front-wheel σ never decreases while braking: largest step decrease {:.1e} mm)",
-                1e3 * largest_drop
-            ),
+            "Fig. 2(c, d): the non-stationary amplitude shrinking with speed while braking",
+            class,
+            format!("the exact front-wheel σ never decreases: largest step decrease {:.1e} mm", 1e3 * largest_drop),
+            "shrinks with speed".into(),
+            "σ(t) must decrease somewhere while the speed falls; model notes §6: dV/ds = −4π n_c V + b² depends on the distance, not the speed",
         );
     }
     let mut paragraphs = vec![
