@@ -309,24 +309,26 @@ mod tests {
     /// per cell, pooled over a = 2, 4, 6): the slope of mean I against v0 is −0.0091 from
     /// an equilibrium start and +0.0085 from the steady state, against the paper's +0.0165;
     /// one realization per cell shows a slope as large as the paper's with probability 0.02
-    /// from equilibrium and 0.44 from the steady state. Cells with std 0.16 over v0 = 5, 10,
-    /// 15 (three each) give s₁ = 0.16/√150 = 0.0131; the probabilities follow to ±0.02.
+    /// from equilibrium (0.44 from the steady state, against another slope). Cells with
+    /// std 0.15 over v0 = 5, 10, 15 (three each) give s₁ = 0.15/√150 = 0.0122, so from
+    /// equilibrium z = (0.0165 + 0.0091)/0.0122 = 2.09 and the chance is 0.018 (the issue's
+    /// 0.02 to ±0.01); from the steady state z = 0.65 and the chance is 0.26 (±0.02).
     #[test]
     fn issue_27_speed_trend_by_value_and_entry_state() {
         let v0 = [5.0, 5.0, 5.0, 10.0, 10.0, 10.0, 15.0, 15.0, 15.0];
         let make = |slope: f64| -> Vec<SummaryStats> {
-            v0.iter().map(|v| cell(0.3 + slope * (v - 10.0), 0.16, 4000)).collect()
+            v0.iter().map(|v| cell(0.3 + slope * (v - 10.0), 0.15, 4000)).collect()
         };
         let paper: Vec<f64> = v0.iter().map(|v| 0.3 + 0.0165 * (v - 10.0)).collect();
         let equilibrium = make(-0.0091);
         let steady = make(0.0085);
         let t_eq = TrendComparison::of(&v0, &equilibrium.iter().collect::<Vec<_>>(), &paper);
         let t_st = TrendComparison::of(&v0, &steady.iter().collect::<Vec<_>>(), &paper);
-        assert!((t_eq.single / (0.16 / 150f64.sqrt()) - 1.0).abs() < 1e-3, "{}", t_eq.single);
+        assert!((t_eq.single / (0.15 / 150f64.sqrt()) - 1.0).abs() < 1e-3, "{}", t_eq.single);
         assert!(!t_eq.consistent(), "equilibrium: {}", t_eq.show());
         assert!(t_st.consistent(), "steady state: {}", t_st.show());
-        assert!((t_eq.chance_of_paper_slope() - 0.02).abs() < 0.02, "{}", t_eq.chance_of_paper_slope());
-        assert!((t_st.chance_of_paper_slope() - 0.27).abs() < 0.2, "{}", t_st.chance_of_paper_slope());
+        assert!((t_eq.chance_of_paper_slope() - 0.02).abs() < 0.01, "{}", t_eq.chance_of_paper_slope());
+        assert!((t_st.chance_of_paper_slope() - 0.26).abs() < 0.02, "{}", t_st.chance_of_paper_slope());
         let alternative = [Alternative { choice: "steady-state entry", result: t_st }];
         let (class, ours, _) = classify_trend(&t_eq, &alternative, None);
         assert_eq!(class, Class::ModellingChoice, "{ours}");
