@@ -162,9 +162,11 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
         figures.push(figure(out, id, caption, &chart)?);
         let (st, non) = (&cells[0].mc.probes[0].impact_factor, &cells[1].mc.probes[0].impact_factor);
         let _ = (st, non);
+        let mut classes = Vec::new();
         for (m, (label, p)) in [("stationary", paper[0]), ("non-stationary", paper[1])].into_iter().enumerate() {
             let (v, ours, rule) = super::classify_cell_value(&cells[m], 0, p);
             values.push(v);
+            classes.push(v);
             study.find(
                 &format!("{}, {label} inputs: I at mid-span", super::words::figure_label(id)),
                 v,
@@ -182,11 +184,11 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
             rows.push(vec![
                 super::words::figure_label(id),
                 format!("{a}"),
-                class.to_string(),
+                words::road_class(class),
                 label.to_string(),
                 cell.ci(0),
                 format!("{p:.3}"),
-                verdict::value_cell(st, p),
+                format!("{} ({:.3}–{:.3})", classes[m].word(), st.p05, st.p95),
                 format!("{:.3}", cell.first.probes[0].impact_factor),
                 format!("{:.2} ± {:.2}", r.mean * 1e3, 1.96 * r.sem * 1e3),
                 paper_r.map(|d| format!("{d:.2}")).unwrap_or_else(|| "not given".into()),
@@ -198,7 +200,7 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
         out,
         Table {
             id: "fig67_table".into(),
-            caption: "Figs. 6–7: impact factor at mid-span, Monte Carlo mean ± 95 % half-width, the paper's single-realization value and whether it lies inside the p05–p95 of our single samples (in brackets), and the sample drawn in the figure; the maximum mid-span deflection R_dm beside the paper's (which gives it for the non-stationary inputs of Figs. 6(a) and 7; its deflections are about 10× smaller than its stated bridge and truck imply, model notes §7)"
+            caption: "Figs. 6–7: impact factor at mid-span, Monte Carlo mean ± 95 % half-width, the paper's single-realization value and the comparison's class (reproduced when it lies inside the p05–p95 of our single samples, shown in brackets), and the sample drawn in the figure; the maximum mid-span deflection R_dm beside the paper's (which gives it for the non-stationary inputs of Figs. 6(a) and 7; its deflections are about 10× smaller than its stated bridge and truck imply, model notes §7)"
                 .into(),
             header: vec![
                 "figure".into(),
@@ -207,7 +209,7 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
                 "input".into(),
                 "I".into(),
                 "paper I".into(),
-                "paper inside p05–p95?".into(),
+                "class (our p05–p95)".into(),
                 "I, sample 0".into(),
                 "R_dm (mm)".into(),
                 "paper R_dm (mm)".into(),

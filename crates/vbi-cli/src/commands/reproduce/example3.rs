@@ -219,14 +219,17 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             phases[m].push(column_phases);
             let label = if *input == "stationary" { "stationary" } else { "non-stationary" };
             header.push(format!("{label}, rise {rise:.1} s"));
-            chart.bands.push(Band {
-                // Unlabelled: the legend names the curves; the caption says what the shading is.
-                label: String::new(),
-                x: fractions.clone(),
-                lower: lo,
-                upper: hi,
-                color: Some(k / 2),
-            });
+            if *input == "nonstationary" {
+                // Unlabelled: the legend names the curves; the caption says what the shading
+                // is. Only the non-stationary means are shaded, so that fewer bands overlap.
+                chart.bands.push(Band {
+                    label: String::new(),
+                    x: fractions.clone(),
+                    lower: lo,
+                    upper: hi,
+                    color: Some(k / 2),
+                });
+            }
             chart.series.push(Series {
                 label: format!("{label}, rise {rise:.1} s"),
                 x: fractions.clone(),
@@ -243,7 +246,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     let fig12 = figure(
         out,
         "fig12",
-        "Fig. 12: Example 3, impact factor against braking position, load transfer on; lines: Monte Carlo means, shaded: their 95 % intervals",
+        "Fig. 12: Example 3, impact factor against braking position, load transfer on, unilateral tyres; lines: Monte Carlo means (dashed: stationary inputs), shaded: the 95 % intervals of the non-stationary means; hollow markers: the paper's linear-contact model where more than 5 % of its samples lift a wheel off (outside its validity)",
         &chart,
     )?;
     let t12 = table(

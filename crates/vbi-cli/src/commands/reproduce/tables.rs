@@ -546,6 +546,8 @@ pub(super) fn scaling_section(out: &mut OutputDir, study: &mut Study, iso: &[[Ce
                         ("road.class", s("average")),
                         ("road.input", s(input)),
                         ("road.convention", s("paper")),
+                        // The same entry as the ISO cells of Table 3 beside them.
+                        ("vehicle.entry_state", s("stationary")),
                     ]),
                 )?;
                 paper_rms = cell.loaded.facts.rms.unwrap_or(f64::NAN);
