@@ -84,7 +84,7 @@ pub(super) fn trend_row(
         let alternative_text = if alternatives.is_empty() {
             "—".to_string()
         } else {
-            alternatives.iter().map(|a| format!("{}: {}", a.choice, a.result.show())).collect::<Vec<_>>().join("; ")
+            alternatives.iter().map(|a| format!("{}: {}", a.choice, a.result.brief())).collect::<Vec<_>>().join("; ")
         };
         rows.push(vec![
             format!("{what} ({unit})"),

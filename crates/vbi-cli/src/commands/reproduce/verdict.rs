@@ -158,6 +158,16 @@ impl TrendComparison {
         if self.paper >= 0.0 { 1.0 - normal_cdf(z) } else { normal_cdf(z) }
     }
 
+    /// "+0.012, ratio 0.73 [0.10, 1.36]": the slope and its ratio to the paper's, briefly.
+    pub fn brief(&self) -> String {
+        let (r, lo, hi) = self.ratio();
+        if r.is_finite() {
+            format!("{:+.3}, ratio {r:.2} [{lo:.2}, {hi:.2}]", self.ours.value)
+        } else {
+            format!("{:+.3}", self.ours.value)
+        }
+    }
+
     /// "b = +0.012 [+0.004, +0.020], ratio to the paper's 0.73 [0.10, 1.36]".
     pub fn show(&self) -> String {
         let (r, lo, hi) = self.ratio();
