@@ -237,6 +237,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
                 mc_time,
                 mc_time / cov_time
             ),
+            "This section checks a method, not the physics: the covariance propagation is linear, so both it and its Monte Carlo reference run the linear, always-in-contact model.".into(),
             "Why p05 is poorer: a low level is exceeded unless the process stays below it across the whole peak of the mean, which needs the correlation of the process over that window; a hazard built from one instant's moments does not hold it. Narrow-band responses whose crossings come in clumps are the other known weakness (docs/covariance.md).".into(),
         ],
         figures,
