@@ -42,8 +42,15 @@ impl CliError {
 }
 
 impl From<std::io::Error> for CliError {
+    /// `InvalidInput` is what the output transaction says of a path the user gave that it
+    /// refuses (a link or a special file as the lock file): bad input, exit 2. Any other
+    /// I/O error is a failure at run time, exit 1.
     fn from(e: std::io::Error) -> Self {
-        Self::Runtime(format!("I/O error: {e}"))
+        if e.kind() == std::io::ErrorKind::InvalidInput {
+            Self::input(format!("output directory: {e}"))
+        } else {
+            Self::Runtime(format!("I/O error: {e}"))
+        }
     }
 }
 

@@ -150,17 +150,41 @@ pub struct DirLock {
 
 impl DirLock {
     /// Take the lock, waiting (with one line on stderr) while another process holds it.
+    ///
+    /// The lock file is opened without following a symbolic link (`O_NOFOLLOW`) and must
+    /// be a regular file: a link planted as `DIR/.vbi-lock` would never name the locked
+    /// file (so the loop below would spin), and through a dangling link `O_CREAT` would
+    /// create its target anywhere (issue 29). Either is refused with
+    /// [`io::ErrorKind::InvalidInput`], naming the path: bad input, not a failure.
     pub fn acquire(dir: &Path) -> io::Result<Self> {
+        use std::os::unix::fs::OpenOptionsExt;
         let path = dir.join(LOCK_FILE);
+        let refuse = |what: &str| {
+            io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "`{}` is {what}, not vbi's lock file: vbi neither locks nor creates files through it; remove it and run again",
+                    path.display()
+                ),
+            )
+        };
         let mut said = false;
         loop {
-            let file = OpenOptions::new()
+            let file = match OpenOptions::new()
                 .read(true)
                 .write(true)
                 .create(true)
                 .truncate(false)
+                .custom_flags(libc::O_NOFOLLOW | libc::O_CLOEXEC | libc::O_NONBLOCK)
                 .open(&path)
-                .map_err(|e| at(&path, "cannot create the lock file", e))?;
+            {
+                Ok(f) => f,
+                Err(e) if e.raw_os_error() == Some(libc::ELOOP) => return Err(refuse("a symbolic link")),
+                Err(e) => return Err(at(&path, "cannot create the lock file", e)),
+            };
+            if !file.metadata()?.is_file() {
+                return Err(refuse("not a regular file"));
+            }
             match file.try_lock() {
                 Ok(()) => {}
                 Err(fs::TryLockError::WouldBlock) => {

@@ -172,3 +172,38 @@ fn plot_verifies_the_manifest() {
     assert!(stderr(&r).contains("not listed"), "{}", stderr(&r));
     assert!(!d.join("deflection_history.svg").exists() && d.join("deflection_envelope.svg").exists());
 }
+
+/// Issue 29, item 1: a symbolic link planted as `DIR/.vbi-lock` made every run into DIR
+/// spin for ever at 100 % CPU (the link never names the locked file), and through a
+/// dangling link vbi created the link's target anywhere. Now the run refuses the link with
+/// exit 2, naming it, before it publishes anything, and creates nothing through it.
+#[test]
+fn issue_29_a_symlink_as_the_lock_file_is_refused_not_followed() {
+    let dir = TempDir::new("lock-link");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let target = dir.join("created-through-the-link");
+    std::os::unix::fs::symlink(&target, out.join(".vbi-lock")).unwrap();
+    let mut child = vbi()
+        .args(["run", "example1_smooth", "--quiet", "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // A watchdog: the old build never returned.
+    let started = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            panic!("vbi hangs on a symlinked lock file");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_code(&o, 2);
+    let err = stderr(&o);
+    assert!(err.contains(".vbi-lock") && err.contains("symbolic link"), "{err}");
+    assert!(!target.exists(), "vbi created a file through the link");
+    assert!(!out.join("summary.json").exists(), "nothing is published");
+}
