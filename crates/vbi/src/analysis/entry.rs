@@ -31,7 +31,7 @@ use rand_distr::StandardNormal;
 use crate::error::VbiError;
 use crate::model::{EntryState, Model};
 use crate::road::inputs::lower_cholesky;
-use crate::road::{EntryRoad, PreparedInputs, WheelInputGenerator, WheelSchedule, sample_rng};
+use crate::road::{DelayLine, EntryRoad, MarkovRoad, PreparedInputs, WheelInputGenerator, WheelSchedule, sample_rng};
 use crate::solve::{NewmarkCoefficients, RigidRoadStep, StepPlan};
 
 /// The run-up lasts until what is left of the equilibrium start in the covariance of
@@ -95,6 +95,9 @@ struct RunUp {
     /// Equilibrium displacement per unit r (vehicle rows), `nv × nw`.
     equilibrium: Vec<f64>,
     c: NewmarkCoefficients,
+    /// The law the run-up starts from: the stationary law on the road's delay line
+    /// conditioned on the wheel inputs it fixes (`None`: equilibrium).
+    start: Option<WindowLaw>,
 }
 
 /// One sample's wheel inputs over the plan's points (elevation m, rate m/s;
@@ -118,13 +121,8 @@ impl Entry {
         }
         let kind = match generator.stationary_entry(&plan.schedule)? {
             EntryRoad::Deterministic => EntryKind::Equilibrium,
-            EntryRoad::Markov { transition, noise, output, seed } => {
-                let step = plan.rigid_road_step(model)?;
-                let d = transition.len().isqrt();
-                let joint = stationary_joint(&step, &plan.coefficients, &transition, &noise, &output, d)?;
-                EntryKind::Conditional(Conditional::new(plan, &joint, &output, d, seed)?)
-            }
-            EntryRoad::RunUp => EntryKind::RunUp(RunUp::new(model, plan)?),
+            EntryRoad::Markov(law) => EntryKind::Conditional(Conditional::of_road(model, plan, &law)?),
+            EntryRoad::RunUp { delay_line } => EntryKind::RunUp(RunUp::new(model, plan, delay_line.as_ref())?),
         };
         Ok(Entry { kind })
     }
@@ -211,26 +209,13 @@ impl Entry {
                 let n2 = 2 * c.nv;
                 let (mut xi, mut y) = (vec![0.0; n2], vec![0.0; n2]);
                 for lane in 0..count {
-                    let mut rng = sample_rng(c.seed ^ ENTRY_STREAM_KEY, first + lane as u64);
-                    for x in xi.iter_mut() {
-                        *x = rng.sample(StandardNormal);
-                    }
-                    for i in 0..n2 {
-                        let mut s = 0.0;
-                        for j in 0..c.nw {
-                            s += c.mean[i * c.nw + j] * elevation[j * stride + lane];
-                        }
-                        for k in 0..=i {
-                            s += c.factor[i * n2 + k] * xi[k];
-                        }
-                        y[i] = s;
-                    }
+                    c.draw(&elevation[lane..], stride, first + lane as u64, &mut xi, &mut y);
                     visit(lane, &y[..c.nv], &y[c.nv..]);
                 }
                 true
             }
             EntryKind::RunUp(r) => {
-                r.integrate(elevation, rate, count, stride, &mut visit);
+                r.integrate(elevation, rate, count, stride, first, &mut visit);
                 true
             }
         }
@@ -238,6 +223,35 @@ impl Entry {
 }
 
 impl Conditional {
+    /// The stationary law of the vehicle on a rigid road jointly with the filter `law`,
+    /// conditioned on the wheel inputs.
+    fn of_road(model: &Model, plan: &StepPlan, law: &MarkovRoad) -> Result<Self, VbiError> {
+        let step = plan.rigid_road_step(model)?;
+        let d = law.transition.len().isqrt();
+        let joint = stationary_joint(&step, &plan.coefficients, &law.transition, &law.noise, &law.output, d)?;
+        Conditional::new(plan, &joint, &law.output, d, law.seed)
+    }
+
+    /// Draw the departure `y = (δu, u̇)` (`2nv`) of sample `sample` given its wheel
+    /// inputs `elevation[j·stride]` (wheel j), with `xi` (`2nv`) as scratch.
+    fn draw(&self, elevation: &[f64], stride: usize, sample: u64, xi: &mut [f64], y: &mut [f64]) {
+        let n2 = 2 * self.nv;
+        let mut rng = sample_rng(self.seed ^ ENTRY_STREAM_KEY, sample);
+        for x in xi.iter_mut() {
+            *x = rng.sample(StandardNormal);
+        }
+        for i in 0..n2 {
+            let mut s = 0.0;
+            for j in 0..self.nw {
+                s += self.mean[i * self.nw + j] * elevation[j * stride];
+            }
+            for k in 0..=i {
+                s += self.factor[i * n2 + k] * xi[k];
+            }
+            y[i] = s;
+        }
+    }
+
     /// From the joint stationary covariance of [u, u̇, ü, x] (`3nv + d` square).
     fn new(plan: &StepPlan, joint: &DMatrix<f64>, output: &[f64], d: usize, seed: u64) -> Result<Self, VbiError> {
         let nv = plan.vehicle_dofs;
@@ -374,14 +388,19 @@ pub fn stationary_joint(
 }
 
 impl RunUp {
-    fn new(model: &Model, plan: &StepPlan) -> Result<Self, VbiError> {
+    fn new(model: &Model, plan: &StepPlan, delay_line: Option<&DelayLine>) -> Result<Self, VbiError> {
         let step = plan.rigid_road_step(model)?;
         let nv = step.dofs;
         let nw = step.wheels;
         let decay = slowest_decay_rate(model)?;
         let dt = plan.coefficients.dt;
-        let duration = -RUN_UP_TOLERANCE.ln() / (2.0 * decay);
-        let steps_f = (duration / dt).ceil();
+        let start = delay_line.map(|line| WindowLaw::new(plan, &step, line)).transpose()?;
+        // From the delay line's law, the run-up only has to cover the inputs it is
+        // conditioned on; from equilibrium, it lasts until the start is forgotten.
+        let steps_f = match &start {
+            Some(law) => law.window as f64,
+            None => (-RUN_UP_TOLERANCE.ln() / (2.0 * decay) / dt).ceil(),
+        };
         if !(steps_f.is_finite() && steps_f <= MAX_RUN_UP_STEPS as f64) {
             return Err(VbiError::TooLarge(format!(
                 "the run-up of a stationary entry needs {steps_f:.3e} steps of {dt} s (the slowest vehicle \
@@ -391,7 +410,7 @@ impl RunUp {
         let steps = steps_f.max(1.0) as usize;
         let main = &plan.schedule;
         let v0 = main.speed[0];
-        let start = main.front_position[0];
+        let entry_position = main.front_position[0];
         let points = steps + main.point_count();
         let mut schedule = WheelSchedule {
             time_step: dt,
@@ -406,7 +425,7 @@ impl RunUp {
         for n in 0..steps {
             let back = (steps - n) as f64 * dt;
             schedule.times.push(-back);
-            schedule.front_position.push(start - v0 * back);
+            schedule.front_position.push(entry_position - v0 * back);
             schedule.speed.push(v0);
             schedule.acceleration.push(0.0);
         }
@@ -418,7 +437,7 @@ impl RunUp {
             .flat_map(|i| (0..nw).map(move |j| (i, j)))
             .map(|(i, j)| plan.initial_from_elevation[i * nw + j])
             .collect();
-        Ok(Self { schedule, steps, step, equilibrium, c: plan.coefficients })
+        Ok(Self { schedule, steps, step, equilibrium, c: plan.coefficients, start })
     }
 
     /// Integrate `count` lanes from equilibrium at the run-up's first point to the
@@ -429,6 +448,7 @@ impl RunUp {
         rate: &[f64],
         count: usize,
         stride: usize,
+        first: u64,
         visit: &mut impl FnMut(usize, &[f64], &[f64]),
     ) {
         let nv = self.step.dofs;
@@ -449,6 +469,16 @@ impl RunUp {
                     x += self.equilibrium[i * nw + j] * at(elevation, 0, j, lane);
                 }
                 u[i * lanes + lane] = x;
+            }
+        }
+        if let Some(law) = &self.start {
+            let (mut xi, mut y) = (vec![0.0; 2 * nv], vec![0.0; 2 * nv]);
+            for lane in 0..lanes {
+                law.draw(&elevation[lane..], stride, first + lane as u64, &mut xi, &mut y);
+                for i in 0..nv {
+                    u[i * lanes + lane] += y[i];
+                    v[i * lanes + lane] = y[nv + i];
+                }
             }
         }
         let accelerate = |u: &[f64], v: &[f64], n: usize, a: &mut [f64]| {
@@ -511,6 +541,120 @@ impl RunUp {
                 dv[i] = v[i * lanes + lane];
             }
             visit(lane, &du, &dv);
+        }
+    }
+}
+
+/// The stationary law of the vehicle's (δu, u̇) on a rigid road jointly with a road
+/// [`DelayLine`], conditioned on the wheel inputs that the delay line's state fixes:
+/// the front wheel's input at the first point, and each trailing wheel's inputs over
+/// the points until it reaches where the front wheel was (the road between the axles).
+#[derive(Debug, Clone)]
+struct WindowLaw {
+    nv: usize,
+    /// Wheels in the input layout.
+    wheels: usize,
+    seed: u64,
+    /// Points the observed inputs span (the run-up is at least this long, so that they
+    /// are all at the constant speed v0).
+    window: usize,
+    /// The observed inputs, `(point, wheel)`.
+    observed: Vec<(usize, usize)>,
+    /// E[(δu, u̇) | z] = mean·z, `2nv × observed` row-major.
+    mean: Vec<f64>,
+    /// Lower Cholesky factor of the conditional covariance, `2nv × 2nv`.
+    factor: Vec<f64>,
+}
+
+impl WindowLaw {
+    fn new(plan: &StepPlan, step: &RigidRoadStep, line: &DelayLine) -> Result<Self, VbiError> {
+        let nv = plan.vehicle_dofs;
+        let nw = plan.wheels();
+        let n2 = 2 * nv;
+        let d = line.dimension;
+        let mut transition = vec![0.0; d * d];
+        transition[0] = line.front_transition;
+        for i in 1..d {
+            transition[i * d + i - 1] = 1.0;
+        }
+        let mut noise = vec![0.0; d * d];
+        noise[0] = line.front_noise;
+        let joint = stationary_joint(step, &plan.coefficients, &transition, &noise, &line.output, d)?;
+        // Wheel j's input n points on is H_j shifted n states along the line, for as
+        // long as it reads states that are already in it (n ≤ its first nonzero state).
+        let mut observed = Vec::new();
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        for j in 0..nw {
+            let h = &line.output[j * d..(j + 1) * d];
+            let first = h.iter().position(|&w| w != 0.0).unwrap_or(0);
+            for n in 0..=first {
+                let mut row = vec![0.0; d];
+                row[..d - n].copy_from_slice(&h[n..]);
+                if n == 0 || !rows.contains(&row) {
+                    observed.push((n, j));
+                    rows.push(row);
+                }
+            }
+        }
+        let window = observed.iter().map(|&(n, _)| n + 1).max().unwrap_or(1);
+        let nz = rows.len();
+        let o = DMatrix::from_fn(nz, d, |k, m| rows[k][m]);
+        let x0 = 3 * nv;
+        let syy = DMatrix::from_fn(n2, n2, |i, k| joint[(i, k)]);
+        let syx = DMatrix::from_fn(n2, d, |i, m| joint[(i, x0 + m)]);
+        let sxx = DMatrix::from_fn(d, d, |m, l| joint[(x0 + m, x0 + l)]);
+        let syz = &syx * o.transpose();
+        let szz = &o * &sxx * o.transpose();
+        let szz_inverse = szz
+            .pseudo_inverse(1e-12 * sxx.amax())
+            .map_err(|e| VbiError::Road(format!("the road inputs' stationary covariance: {e}")))?;
+        let gain = &syz * &szz_inverse;
+        let conditional = &syy - &gain * syz.transpose();
+        // Departure: δu = u − E_v·r(0), r(0) the observed inputs at point 0.
+        let mut mean = gain;
+        for (k, &(n, j)) in observed.iter().enumerate() {
+            if n == 0 {
+                for i in 0..nv {
+                    mean[(i, k)] -= plan.initial_from_elevation[i * nw + j];
+                }
+            }
+        }
+        let conditional_rows: Vec<f64> = (0..n2)
+            .flat_map(|i| (0..n2).map(move |k| (i, k)))
+            .map(|(i, k)| 0.5 * (conditional[(i, k)] + conditional[(k, i)]))
+            .collect();
+        let mut factor = vec![0.0; n2 * n2];
+        lower_cholesky(&conditional_rows, n2, &mut factor);
+        if mean.iter().chain(factor.iter()).any(|v| !v.is_finite()) {
+            return Err(VbiError::Road("the stationary entry law is not finite".into()));
+        }
+        let mean = (0..n2).flat_map(|i| (0..nz).map(move |k| (i, k))).map(|(i, k)| mean[(i, k)]).collect();
+        Ok(Self { nv, wheels: nw, seed: line.seed, window, observed, mean, factor })
+    }
+
+    /// Draw `y = (δu, u̇)` (`2nv`) of sample `sample` from its inputs `elevation`
+    /// (`[point][wheel]` with `stride` lanes, from this sample's lane), with `xi`
+    /// (`2nv`) as scratch.
+    fn draw(&self, elevation: &[f64], stride: usize, sample: u64, xi: &mut [f64], y: &mut [f64]) {
+        let n2 = 2 * self.nv;
+        let mut rng = sample_rng(self.seed ^ ENTRY_STREAM_KEY, sample);
+        for x in xi.iter_mut() {
+            *x = rng.sample(StandardNormal);
+        }
+        let nz = self.observed.len();
+        for i in 0..n2 {
+            let mut s = 0.0;
+            for k in 0..=i {
+                s += self.factor[i * n2 + k] * xi[k];
+            }
+            y[i] = s;
+        }
+        let wheels = self.wheels;
+        for (k, &(n, j)) in self.observed.iter().enumerate() {
+            let z = elevation[(n * wheels + j) * stride];
+            for i in 0..n2 {
+                y[i] += self.mean[i * nz + k] * z;
+            }
         }
     }
 }

@@ -29,7 +29,9 @@ use std::borrow::Cow;
 
 use super::profile::{GriddedProfile, OuLayout, harmonic_profile, moving_average};
 use super::spectrum::{RoadSpectrum, SpectrumShape};
-use super::{EntryRoad, PreparedInputs, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng};
+use super::{
+    DelayLine, EntryRoad, MarkovRoad, PreparedInputs, Unprepared, WheelInputGenerator, WheelSchedule, sample_rng,
+};
 use crate::error::{Subsystem, VbiError};
 
 pub use super::config::{DEFAULT_GRID_STEP, InitialState, InputModel, TrailingWheels};
@@ -184,6 +186,66 @@ impl RandomRoad {
         Ok((space, index))
     }
 
+    /// The filter of the time-domain models with Padé trailing wheels over one step
+    /// v0·dt of `schedule`.
+    fn pade_entry_filter(&self, schedule: &WheelSchedule) -> Result<MarkovRoad, VbiError> {
+        let (space, index) = self.state_space(schedule)?;
+        let d = space.dimension();
+        let ds = schedule.speed.first().copied().unwrap_or(0.0) * schedule.time_step;
+        let (mut transition, mut noise) = (vec![0.0; d * d], vec![0.0; d * d]);
+        space.transition(ds, &mut transition, &mut noise);
+        let mut output = vec![0.0; index.len() * d];
+        for (j, &k) in index.iter().enumerate() {
+            output[j * d + k] += 1.0;
+            if k > 0 {
+                output[j * d] -= 1.0;
+            }
+        }
+        Ok(MarkovRoad { transition, noise, output, seed: self.seed })
+    }
+
+    /// The road as a delay line at the time steps of constant speed v0 on `schedule`
+    /// (see [`DelayLine`]); `None` where the road is not that process (the power-law
+    /// spectrum and the tyre patch of the spatial model), or where the delay line would
+    /// be longer than `max_dimension` states.
+    pub fn delay_line(&self, schedule: &WheelSchedule, max_dimension: usize) -> Option<DelayLine> {
+        if self.model == InputModel::Spatial
+            && (matches!(self.spectrum.shape, SpectrumShape::PowerLaw { .. }) || self.patch_length.is_some())
+        {
+            return None;
+        }
+        let ds = schedule.speed.first().copied().unwrap_or(0.0) * schedule.time_step;
+        let (rate, gain) = (self.spectrum.filter_rate(), self.spectrum.filter_gain());
+        if !(ds > 0.0 && rate > 0.0 && gain > 0.0) {
+            return None;
+        }
+        let lags: Vec<f64> = schedule.wheel_offsets.iter().map(|&l| l.max(0.0) / ds).collect();
+        let longest = lags.iter().copied().fold(0.0, f64::max);
+        let dimension = longest.ceil() as usize + 1;
+        if !longest.is_finite() || dimension > max_dimension {
+            return None;
+        }
+        let front_transition = (-rate * ds).exp();
+        let variance = gain * gain / (2.0 * rate);
+        let front_noise = variance * (1.0 - front_transition * front_transition);
+        let mut output = vec![0.0; lags.len() * dimension];
+        for (j, &lag) in lags.iter().enumerate() {
+            // A lag within 1e-9 of a whole number of steps is that number: the
+            // interpolation weight is 0 or 1, not a rounding error's worth of the
+            // neighbour (which would make two observed inputs almost the same).
+            let whole = lag.round();
+            let lag = if (lag - whole).abs() < 1e-9 { whole } else { lag };
+            let steps = lag.floor();
+            let weight = lag - steps;
+            let k = steps as usize;
+            output[j * dimension + k] += 1.0 - weight;
+            if weight > 0.0 {
+                output[j * dimension + k + 1] += weight;
+            }
+        }
+        Some(DelayLine { front_transition, front_noise, dimension, output, seed: self.seed })
+    }
+
     pub(super) fn time_domain(
         &self,
         schedule: &WheelSchedule,
@@ -331,6 +393,11 @@ impl RandomRoad {
     }
 }
 
+/// Most states of the [`DelayLine`] a stationary entry conditions on (the longest
+/// wheel offset over v0·dt, plus one); beyond it (a long vehicle at a crawl) the run-up
+/// starts from equilibrium and lasts until the start is forgotten.
+pub const MAX_DELAY_LINE: usize = 400;
+
 impl WheelInputGenerator for RandomRoad {
     /// Fills the inputs of sample `sample`; an error for an invalid road or schedule,
     /// buffers of the wrong length, or a profile too long to build.
@@ -410,24 +477,12 @@ impl WheelInputGenerator for RandomRoad {
         }
         match self.model {
             InputModel::Smooth => Ok(EntryRoad::Deterministic),
-            InputModel::Spatial => Ok(EntryRoad::RunUp),
+            InputModel::Spatial => Ok(EntryRoad::RunUp { delay_line: self.delay_line(schedule, MAX_DELAY_LINE) }),
             InputModel::Nonstationary | InputModel::Stationary => {
                 if self.trailing == TrailingWheels::Exact && schedule.wheel_offsets.iter().any(|&d| d > 0.0) {
-                    return Ok(EntryRoad::RunUp);
+                    return Ok(EntryRoad::RunUp { delay_line: self.delay_line(schedule, MAX_DELAY_LINE) });
                 }
-                let (space, index) = self.state_space(schedule)?;
-                let d = space.dimension();
-                let ds = schedule.speed.first().copied().unwrap_or(0.0) * schedule.time_step;
-                let (mut transition, mut noise) = (vec![0.0; d * d], vec![0.0; d * d]);
-                space.transition(ds, &mut transition, &mut noise);
-                let mut output = vec![0.0; index.len() * d];
-                for (j, &k) in index.iter().enumerate() {
-                    output[j * d + k] += 1.0;
-                    if k > 0 {
-                        output[j * d] -= 1.0;
-                    }
-                }
-                Ok(EntryRoad::Markov { transition, noise, output, seed: self.seed })
+                Ok(EntryRoad::Markov(self.pade_entry_filter(schedule)?))
             }
         }
     }

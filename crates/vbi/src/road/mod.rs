@@ -217,21 +217,54 @@ pub enum EntryRoad {
     /// A deterministic road: the stationary state of a vehicle at constant speed on it
     /// is taken as the equilibrium start.
     Deterministic,
-    /// A finite filter `x₊ = F·x + ε` over one step at the initial speed, whose state at
-    /// t = 0 the wheel inputs determine: r = H·x.
-    Markov {
-        /// F, `d × d` row-major.
-        transition: Vec<f64>,
-        /// Cov(ε) = Q, `d × d` row-major, m².
-        noise: Vec<f64>,
-        /// H, `wheels × d` row-major.
-        output: Vec<f64>,
-        /// The road's seed.
-        seed: u64,
-    },
+    /// A finite filter whose state at t = 0 the wheel inputs determine: the vehicle's
+    /// entry law is the filter's joint stationary law, exactly.
+    Markov(MarkovRoad),
     /// No finite state (the spatial profile, exact trailing wheels): the vehicle makes
     /// a run-up on the road before t = 0.
-    RunUp,
+    RunUp {
+        /// The road as seen at the time steps of constant speed v0 (`None`: it is not
+        /// such a process, e.g. the power-law spectrum or the tyre patch). The run-up
+        /// then starts from its stationary law conditioned on the wheel inputs that
+        /// law fixes, instead of from equilibrium.
+        delay_line: Option<DelayLine>,
+    },
+}
+
+/// The road as the wheels of a vehicle at constant speed v0 see it at steps of dt:
+/// the front wheel's input is the Ornstein–Uhlenbeck process in the distance
+/// travelled, exactly discretized over v0·dt (`f₊ = φ·f + ε`, Var ε =
+/// `front_noise`), and a wheel l behind reads the front wheel's input l/(v0·dt) steps
+/// earlier, interpolated linearly between the two nearest steps. Its state is the
+/// front wheel's last `dimension` inputs `x = [f_n, f_{n−1}, …]` (a delay line), and
+/// wheel j's input is `H_j·x`. Exact for the time-domain models with
+/// `trailing = "exact"`, and for the spatial profile where the wheels sit on its grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DelayLine {
+    /// φ = exp(−Ω_c·v0·dt).
+    pub front_transition: f64,
+    /// Var ε = σ²·(1 − φ²), m².
+    pub front_noise: f64,
+    /// Number of states: one more than the longest delay in steps, rounded up.
+    pub dimension: usize,
+    /// H, `wheels × dimension` row-major.
+    pub output: Vec<f64>,
+    /// The road's seed.
+    pub seed: u64,
+}
+
+/// A road filter `x₊ = F·x + ε` over one step at the initial speed, with wheel inputs
+/// r = H·x.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarkovRoad {
+    /// F, `d × d` row-major.
+    pub transition: Vec<f64>,
+    /// Cov(ε) = Q, `d × d` row-major, m².
+    pub noise: Vec<f64>,
+    /// H, `wheels × d` row-major.
+    pub output: Vec<f64>,
+    /// The road's seed.
+    pub seed: u64,
 }
 
 /// Wheel inputs prepared for one schedule (see [`WheelInputGenerator::prepare`]).
