@@ -14,9 +14,30 @@
 //!     conditional law given its own r(0), from a stream of its own (seed, sample), so
 //!     the road values are those of an equilibrium start.
 //!   - For the spatial input, and the exact trailing wheels, the road has no finite
-//!     state: the vehicle makes a **run-up** on the same random road, at constant
-//!     speed v0 on a rigid road, starting from equilibrium, before t = 0. Its length T
-//!     makes the covariance of the vehicle state at t = 0 stationary to
+//!     Markov state in the wheel inputs at t = 0: the vehicle makes a short **run-up**
+//!     on the same random road, at constant speed v0 on a rigid road, before t = 0,
+//!     and starts it from the stationary law of the road's **delay line**
+//!     ([`crate::road::DelayLine`]): at steps of v0·dt the front wheel's input is the
+//!     exactly discretized OU process, and a wheel l behind reads it l/(v0·dt) steps
+//!     earlier (linear interpolation between the two nearest steps), so the state
+//!     `[f_n, f_{n−1}, …]` of the front wheel's last ⌈l/(v0·dt)⌉ + 1 inputs is Markov.
+//!     The joint law of the vehicle and that state is the same discrete Lyapunov
+//!     solution as above ([`stationary_joint`]); each sample draws its vehicle state
+//!     from it conditioned on the inputs the state fixes — the front wheel's input at
+//!     the run-up's first point and each trailing wheel's inputs until it reaches the
+//!     front wheel's starting point (the road between the axles, which the generated
+//!     profile contains) — and the run-up then drives over exactly that stretch, one
+//!     wheelbase (0.42 s, 84 steps for the paper's truck at 10 m/s). The law is exact
+//!     for `trailing = "exact"` at constant speed, and for the spatial profile up to
+//!     where the wheels fall between its grid points and how its slope gives the rate.
+//!     Measured on Example 1 (truck, class C, 10 m/s; `entry_state.rs`): mean I at
+//!     20 000 samples within 0.03 (spatial) and 0.08 (exact trailing) combined SE of the
+//!     long run-up below, the entry covariance within 2.9 SE per entry (4000 samples),
+//!     at 1.2× the CPU time of an equilibrium start (was 11×).
+//!   - Where the road is not such a process (the spatial power-law spectrum, the tyre
+//!     patch) or the delay line would exceed [`crate::road::inputs::MAX_DELAY_LINE`]
+//!     states (a long vehicle at a crawl), the run-up starts from equilibrium and lasts
+//!     until the covariance of the vehicle state at t = 0 is stationary to
 //!     [`RUN_UP_TOLERANCE`]: the departure of the start from the stationary law decays
 //!     as e^{−decay·t} in amplitude, so its covariance as e^{−2·decay·t}, and
 //!     T = ln(1/tolerance)/(2·decay) with decay the smallest −Re λ of the vehicle on a
@@ -34,8 +55,9 @@ use crate::road::inputs::lower_cholesky;
 use crate::road::{DelayLine, EntryRoad, MarkovRoad, PreparedInputs, WheelInputGenerator, WheelSchedule, sample_rng};
 use crate::solve::{NewmarkCoefficients, RigidRoadStep, StepPlan};
 
-/// The run-up lasts until what is left of the equilibrium start in the covariance of
-/// the vehicle state is this fraction of it: e^{−2·decay·T} = 1e-3.
+/// A run-up from equilibrium (no delay line) lasts until what is left of the
+/// equilibrium start in the covariance of the vehicle state is this fraction of it:
+/// e^{−2·decay·T} = 1e-3.
 pub const RUN_UP_TOLERANCE: f64 = 1e-3;
 
 /// Most time steps of a run-up.
@@ -66,7 +88,7 @@ pub struct Entry {
 enum EntryKind {
     Equilibrium,
     Conditional(Conditional),
-    RunUp(RunUp),
+    RunUp(Box<RunUp>),
 }
 
 /// The stationary law conditioned on the wheel inputs at t = 0.
@@ -122,7 +144,9 @@ impl Entry {
         let kind = match generator.stationary_entry(&plan.schedule)? {
             EntryRoad::Deterministic => EntryKind::Equilibrium,
             EntryRoad::Markov(law) => EntryKind::Conditional(Conditional::of_road(model, plan, &law)?),
-            EntryRoad::RunUp { delay_line } => EntryKind::RunUp(RunUp::new(model, plan, delay_line.as_ref())?),
+            EntryRoad::RunUp { delay_line } => {
+                EntryKind::RunUp(Box::new(RunUp::new(model, plan, delay_line.as_ref())?))
+            }
         };
         Ok(Entry { kind })
     }
@@ -240,15 +264,15 @@ impl Conditional {
         for x in xi.iter_mut() {
             *x = rng.sample(StandardNormal);
         }
-        for i in 0..n2 {
+        for (i, out) in y.iter_mut().enumerate().take(n2) {
             let mut s = 0.0;
             for j in 0..self.nw {
                 s += self.mean[i * self.nw + j] * elevation[j * stride];
             }
-            for k in 0..=i {
-                s += self.factor[i * n2 + k] * xi[k];
+            for (k, x) in xi.iter().enumerate().take(i + 1) {
+                s += self.factor[i * n2 + k] * x;
             }
-            y[i] = s;
+            *out = s;
         }
     }
 
@@ -642,18 +666,18 @@ impl WindowLaw {
             *x = rng.sample(StandardNormal);
         }
         let nz = self.observed.len();
-        for i in 0..n2 {
+        for (i, out) in y.iter_mut().enumerate().take(n2) {
             let mut s = 0.0;
-            for k in 0..=i {
-                s += self.factor[i * n2 + k] * xi[k];
+            for (k, x) in xi.iter().enumerate().take(i + 1) {
+                s += self.factor[i * n2 + k] * x;
             }
-            y[i] = s;
+            *out = s;
         }
         let wheels = self.wheels;
         for (k, &(n, j)) in self.observed.iter().enumerate() {
             let z = elevation[(n * wheels + j) * stride];
-            for i in 0..n2 {
-                y[i] += self.mean[i * nz + k] * z;
+            for (i, out) in y.iter_mut().enumerate().take(n2) {
+                *out += self.mean[i * nz + k] * z;
             }
         }
     }

@@ -6,14 +6,15 @@
 use crate::common;
 
 use common::*;
+use vbi::VbiError;
 use vbi::analysis::covariance::{CovarianceSettings, propagate_covariance};
-use vbi::analysis::{Entry, probe_references, run_monte_carlo, wheel_inputs};
+use vbi::analysis::{Entry, MonteCarloResult, probe_references, run_monte_carlo};
 use vbi::bridge::{Bridge, paper};
 use vbi::model::{EntryState, LongitudinalForces, Model};
 use vbi::motion::{Motion, RunLength, SpeedLaw};
-use vbi::road::WheelInputGenerator;
-use vbi::road::inputs::{InputModel, RandomRoad};
+use vbi::road::inputs::{InputModel, RandomRoad, TrailingWheels};
 use vbi::road::spectrum::{RoadClass, RoadSpectrum};
+use vbi::road::{EntryRoad, PreparedInputs, WheelInputGenerator, WheelSchedule};
 use vbi::solve::StepPlan;
 
 fn example1(vehicle_name: &str, motion: Motion, entry: EntryState) -> Model {
@@ -28,15 +29,52 @@ fn poor(model: InputModel, seed: u64) -> RandomRoad {
     RandomRoad::new(RoadSpectrum::iso_class(RoadClass::C), model, seed)
 }
 
-/// The vehicle's (u, u̇) at t = 0 of `samples` samples.
-fn initial_states(m: &Model, road: &RandomRoad, samples: usize) -> Vec<Vec<f64>> {
+/// The spatial road with exact trailing wheels, and the time-domain road with
+/// `trailing = "exact"`: the two roads whose stationary entry makes a run-up.
+fn run_up_roads(seed: u64) -> [(&'static str, RandomRoad); 2] {
+    let mut exact = poor(InputModel::Nonstationary, seed);
+    exact.trailing = TrailingWheels::Exact;
+    [("spatial", poor(InputModel::Spatial, seed)), ("nonstationary, trailing exact", exact)]
+}
+
+/// The road of `.0` whose stationary entry is the long run-up from equilibrium
+/// (T = ln(1000)/(2·decay), 36 s for the truck): the method before the delay-line start,
+/// kept as its fallback, and the reference of the delay-line start.
+struct LongRunUp<'a>(&'a RandomRoad);
+
+impl WheelInputGenerator for LongRunUp<'_> {
+    fn generate(&self, schedule: &WheelSchedule, sample: u64, e: &mut [f64], r: &mut [f64]) -> Result<(), VbiError> {
+        self.0.generate(schedule, sample, e, r)
+    }
+    fn is_random(&self) -> bool {
+        self.0.is_random()
+    }
+    fn prepare<'a>(&'a self, schedule: &'a WheelSchedule) -> Result<Box<dyn PreparedInputs + 'a>, VbiError> {
+        self.0.prepare(schedule)
+    }
+    fn description(&self) -> String {
+        self.0.description()
+    }
+    fn stationary_entry(&self, _: &WheelSchedule) -> Result<EntryRoad, VbiError> {
+        Ok(EntryRoad::RunUp { delay_line: None })
+    }
+}
+
+/// The vehicle's (u, u̇) at t = 0 of `samples` samples (the equilibrium state on the
+/// road for an equilibrium start).
+fn initial_states(m: &Model, road: &dyn WheelInputGenerator, samples: usize) -> Vec<Vec<f64>> {
     let plan = StepPlan::new(m).unwrap();
     let nv = plan.vehicle_dofs;
     let nw = plan.wheels();
+    let entry = Entry::new(m, &plan, road).unwrap();
+    let prepared = road.prepare(entry.input_schedule(&plan)).unwrap();
     (0..samples as u64)
         .map(|i| {
-            let (e, _, departure) = wheel_inputs(m, &plan, road, i).unwrap();
-            let d = departure.expect("a stationary entry departs from equilibrium");
+            let (e, _, departure) = entry.sample(&plan, prepared.as_ref(), i).unwrap();
+            let d = departure.unwrap_or(vbi::analysis::entry::EntryDeparture {
+                displacement: vec![0.0; nv],
+                velocity: vec![0.0; nv],
+            });
             let mut y = vec![0.0; 2 * nv];
             for k in 0..nv {
                 let equilibrium: f64 = (0..nw).map(|j| plan.initial_from_elevation[k * nw + j] * e[j]).sum();
@@ -116,10 +154,115 @@ fn spatial_run_up_reaches_the_stationary_law() {
     assert!(z < 3.0 && beyond == 0, "{z} SE");
 }
 
-/// Mean and SE of the impact factor at the probe.
-fn mean_impact(m: &Model, road: &RandomRoad, samples: usize) -> (f64, f64) {
+/// Largest two-sample z of the covariance entries of `a` against `b`:
+/// |ĉ_a − ĉ_b| / √(SE_a² + SE_b²), SE² = (ĉ_ii ĉ_jj + ĉ_ij²)/N (a Gaussian sample
+/// covariance), and how many entries (i ≥ j) exceed 3.
+fn two_sample_covariance_z(a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, usize) {
+    let covariance = |states: &[Vec<f64>]| {
+        let n = states.len() as f64;
+        let dim = states[0].len();
+        let mean: Vec<f64> = (0..dim).map(|k| states.iter().map(|s| s[k]).sum::<f64>() / n).collect();
+        let mut c = vec![0.0; dim * dim];
+        for i in 0..dim {
+            for j in 0..dim {
+                c[i * dim + j] = states.iter().map(|s| (s[i] - mean[i]) * (s[j] - mean[j])).sum::<f64>() / (n - 1.0);
+            }
+        }
+        c
+    };
+    let dim = a[0].len();
+    let (ca, cb) = (covariance(a), covariance(b));
+    let se2 =
+        |c: &[f64], n: usize, i: usize, j: usize| (c[i * dim + i] * c[j * dim + j] + c[i * dim + j].powi(2)) / n as f64;
+    let (mut worst, mut beyond) = (0.0f64, 0);
+    for i in 0..dim {
+        for j in 0..=i {
+            let se = (se2(&ca, a.len(), i, j) + se2(&cb, b.len(), i, j)).sqrt();
+            if se > 0.0 {
+                let z = (ca[i * dim + j] - cb[i * dim + j]).abs() / se;
+                worst = worst.max(z);
+                beyond += usize::from(z > 3.0);
+            }
+        }
+    }
+    (worst, beyond)
+}
+
+/// Reference: the long run-up from equilibrium (36 s, 360 m at 10 m/s for the truck,
+/// [`LongRunUp`]), which leaves 1e-3 of the equilibrium start in the covariance. The
+/// delay-line start (its law conditioned on the road between the axles, then one
+/// wheelbase of run-up) gives the same covariance of the truck's (u, u̇) at t = 0:
+/// 4000 samples of each, two-sample z per entry of the 10 × 10 covariance (55
+/// entries), spatial and exact-trailing time-domain roads. Tolerance as in
+/// `stationary_entry_draws_follow_the_lyapunov_law`: at most 2 entries beyond 3 SE, none
+/// beyond 4 SE. The equilibrium start fails the same check by far (its velocities are
+/// zero), which shows the check can fail.
+#[test]
+fn delay_line_start_gives_the_entry_covariance_of_the_long_run_up() {
+    const N: usize = 4000;
+    let m = example1("truck-5dof", constant(10.0), EntryState::Stationary);
+    let mut at_equilibrium = m.clone();
+    at_equilibrium.entry = EntryState::Equilibrium;
+    for (name, road) in run_up_roads(17) {
+        let plan = StepPlan::new(&m).unwrap();
+        let entry = Entry::new(&m, &plan, &road).unwrap();
+        assert!(entry.run_up_length() < 5.0, "{name}: a run-up of one wheelbase, not {} m", entry.run_up_length());
+        let delay_line = initial_states(&m, &road, N);
+        let long = initial_states(&m, &LongRunUp(&road), N);
+        let equilibrium = initial_states(&at_equilibrium, &road, N);
+        let (z, beyond) = two_sample_covariance_z(&delay_line, &long);
+        let (z_equilibrium, _) = two_sample_covariance_z(&equilibrium, &long);
+        println!(
+            "{name}: entry covariance, delay-line start ({:.2} m run-up) vs 36 s run-up, {N} samples each: worst \
+             {z:.2} SE, {beyond} of 55 beyond 3 SE; equilibrium start: worst {z_equilibrium:.1} SE",
+            entry.run_up_length()
+        );
+        assert!(z < 4.0 && beyond <= 2, "{name}: worst {z} SE, {beyond} beyond 3 SE");
+        assert!(z_equilibrium > 10.0, "{name}: the equilibrium start should fail ({z_equilibrium} SE)");
+    }
+}
+
+/// Reference: the long run-up from equilibrium ([`LongRunUp`], the method the delay-line
+/// start replaces). Mean I (deflection at mid-span) at constant 10 m/s, class C, 20 000
+/// samples each: the delay-line start within 1 combined SE of it (the issue's
+/// tolerance), on the spatial road and with exact trailing wheels (measured: −0.03 and
+/// −0.08 SE; the two studies' samples are independent: the profile is generated from
+/// the far end of the run-up). The equilibrium start
+/// at the entry is tens of SE away, which shows the check can fail. About 20 s in
+/// release.
+#[test]
+fn delay_line_start_gives_the_mean_impact_of_the_long_run_up() {
+    const N: usize = 20_000;
+    let m = example1("truck-5dof", constant(10.0), EntryState::Stationary);
+    let mut at_equilibrium = m.clone();
+    at_equilibrium.entry = EntryState::Equilibrium;
+    for (name, road) in run_up_roads(29) {
+        let delay_line = mean_impact(&m, &road, N);
+        let long = mean_impact(&m, &LongRunUp(&road), N);
+        let equilibrium = mean_impact(&at_equilibrium, &road, N);
+        let se = (delay_line.1.powi(2) + long.1.powi(2)).sqrt();
+        let z = (delay_line.0 - long.0) / se;
+        let z_equilibrium = (equilibrium.0 - long.0) / (equilibrium.1.powi(2) + long.1.powi(2)).sqrt();
+        println!(
+            "{name}: mean I, {N} samples: delay-line start {:.4} ± {:.4}, 36 s run-up {:.4} ± {:.4} ({z:+.2} combined \
+             SE); equilibrium start {:.4} \
+             ({z_equilibrium:+.1} SE)",
+            delay_line.0, delay_line.1, long.0, long.1, equilibrium.0
+        );
+        assert!(z.abs() < 1.0, "{name}: {z} SE");
+        assert!(z_equilibrium.abs() > 5.0, "{name}: the entry state should matter ({z_equilibrium} SE)");
+    }
+}
+
+/// The Monte Carlo study of `m` on `road`.
+fn study(m: &Model, road: &dyn WheelInputGenerator, samples: usize) -> MonteCarloResult {
     let plan = StepPlan::new(m).unwrap();
-    let mc = run_monte_carlo(m, &plan, &probe_references(m), road, samples, &|_| {}).unwrap();
+    run_monte_carlo(m, &plan, &probe_references(m), road, samples, &|_| {}).unwrap()
+}
+
+/// Mean and SE of the impact factor at the probe.
+fn mean_impact(m: &Model, road: &dyn WheelInputGenerator, samples: usize) -> (f64, f64) {
+    let mc = study(m, road, samples);
     (mc.probes[0].impact_factor.mean, mc.probes[0].impact_factor.sem)
 }
 
@@ -127,13 +270,16 @@ fn mean_impact(m: &Model, road: &RandomRoad, samples: usize) -> (f64, f64) {
 /// its stationary state when it reaches the bridge (30 s at 10 m/s, against a slowest
 /// decay of ≈ 0.4 1/s). The mean impact factor at constant speed from a stationary
 /// entry at the bridge equals it within 3 combined SE (2000 samples each), for the
-/// time-domain inputs (Lyapunov draws) and for spatial (run-up); an equilibrium start
+/// time-domain inputs (Lyapunov draws), for spatial and for the time-domain inputs with
+/// `trailing = "exact"` (delay-line start and run-up); an equilibrium start
 /// at the entry differs by many SE, which shows the test can fail.
 #[test]
 fn stationary_entry_equals_an_equilibrium_start_far_up_the_approach() {
     const N: usize = 2000;
-    for input in [InputModel::Nonstationary, InputModel::Spatial] {
-        let road = poor(input, 3);
+    let mut exact = poor(InputModel::Nonstationary, 3);
+    exact.trailing = TrailingWheels::Exact;
+    for road in [poor(InputModel::Nonstationary, 3), poor(InputModel::Spatial, 3), exact] {
+        let input = format!("{:?}, trailing {:?}", road.model, road.trailing);
         let stationary = mean_impact(&example1("truck-5dof", constant(10.0), EntryState::Stationary), &road, N);
         let far = Motion { start: -300.0, initial_speed: 10.0, law: SpeedLaw::Constant };
         let approach = mean_impact(&example1("truck-5dof", far, EntryState::Equilibrium), &road, N);
@@ -142,12 +288,12 @@ fn stationary_entry_equals_an_equilibrium_start_far_up_the_approach() {
         let z = (stationary.0 - approach.0) / se;
         let z_entry = (at_entry.0 - approach.0) / (at_entry.1.powi(2) + approach.1.powi(2)).sqrt();
         println!(
-            "{input:?}: mean I stationary entry {:.4} ± {:.4}, equilibrium at −300 m {:.4} ± {:.4} ({z:+.2} SE); \
+            "{input}: mean I stationary entry {:.4} ± {:.4}, equilibrium at −300 m {:.4} ± {:.4} ({z:+.2} SE); \
              equilibrium at the entry {:.4} ({z_entry:+.1} SE)",
             stationary.0, stationary.1, approach.0, approach.1, at_entry.0
         );
-        assert!(z.abs() < 3.0, "{input:?}: {z} SE");
-        assert!(z_entry.abs() > 5.0, "{input:?}: the entry state should matter ({z_entry} SE)");
+        assert!(z.abs() < 3.0, "{input}: {z} SE");
+        assert!(z_entry.abs() > 5.0, "{input}: the entry state should matter ({z_entry} SE)");
     }
 }
 
