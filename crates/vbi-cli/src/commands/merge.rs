@@ -316,6 +316,7 @@ fn check_coverage(parts: &mut [PartDir], total: usize) -> Result<(), CliError> {
 /// `vbi merge PART_DIR... --out DIR`.
 pub fn merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<(), CliError> {
     crate::commands::notes::check_out_dir(out)?;
+    check_out_is_not_a_part(dirs, out)?;
     let mut parts = dirs.iter().map(|d| read_part_dir(d)).collect::<Result<Vec<_>, _>>()?;
     check_same_study(&parts)?;
     let total_key = parts[0].kind.total_key();
@@ -325,6 +326,40 @@ pub fn merge(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<(), CliError> 
         PartKind::MonteCarlo => merge_monte_carlo(&parts, total, out, quiet),
         PartKind::Sweep => merge_sweep(&parts, total, out),
     }
+}
+
+/// Issue 29: `vbi merge p0 p1 --out p0` replaced part p0 by the merged study, so the parts
+/// could not be merged again. `--out` must be neither a part's directory nor inside one,
+/// compared as canonical paths so that `./p0`, `p0/.` and a link to p0 are the same.
+fn check_out_is_not_a_part(dirs: &[PathBuf], out: &Path) -> Result<(), CliError> {
+    // `out` may not exist yet: canonicalize its nearest existing ancestor.
+    let mut existing = out.to_path_buf();
+    let mut rest = Vec::new();
+    while !existing.exists() {
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_owned());
+                existing = if parent.as_os_str().is_empty() { PathBuf::from(".") } else { parent.to_path_buf() };
+            }
+            _ => break,
+        }
+    }
+    let Ok(mut out_real) = existing.canonicalize() else { return Ok(()) };
+    for name in rest.iter().rev() {
+        out_real.push(name);
+    }
+    for dir in dirs {
+        let Ok(part) = dir.canonicalize() else { continue };
+        if out_real.starts_with(&part) {
+            return Err(CliError::input(format!(
+                "--out `{}` is {} the part `{}`: merging into a part would replace it; choose another directory",
+                out.display(),
+                if out_real == part { "the same directory as" } else { "inside" },
+                dir.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The scenario the parts ran, as the first part's manifest records it.

@@ -174,3 +174,25 @@ fn copy_dir(from: &Path, to: &Path) {
         std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
     }
 }
+
+/// Issue 29, item 4: `vbi merge p0 p1 --out p0` silently replaced part p0 by the merged
+/// study, so the parts could not be merged again. `--out` equal to a part (also spelled
+/// `p0/.`) or inside one is bad input (exit 2), and the part is untouched.
+#[test]
+fn issue_29_merge_refuses_to_write_into_a_part() {
+    let dir = TempDir::new("merge-into-part");
+    let p0 = part(dir.path(), "p0", "example1", "128", "0..64", &[]);
+    let p1 = part(dir.path(), "p1", "example1", "128", "64..128", &[]);
+    let before: Vec<Vec<u8>> =
+        ["part.json", "manifest.json"].iter().map(|f| std::fs::read(p0.join(f)).unwrap()).collect();
+    for out in [p0.clone(), p0.join("."), p0.join("merged")] {
+        let o = run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(&out).arg("--quiet"));
+        assert_code(&o, 2);
+        assert!(stderr(&o).contains("part"), "{}", stderr(&o));
+    }
+    let after: Vec<Vec<u8>> =
+        ["part.json", "manifest.json"].iter().map(|f| std::fs::read(p0.join(f)).unwrap()).collect();
+    assert_eq!(before, after, "part p0 changed");
+    let merged = dir.join("merged");
+    assert_code(&run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(&merged).arg("--quiet")), 0);
+}
