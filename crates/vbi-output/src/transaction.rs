@@ -456,6 +456,68 @@ fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// Open a file of an input directory for reading: without following a symbolic link
+/// (`O_NOFOLLOW`), without blocking on a FIFO or a device (`O_NONBLOCK`), and only if it
+/// is a regular file (issue 29: merge hung on a FIFO part file and followed a link to
+/// `/etc/shadow`). Refusals are [`io::ErrorKind::InvalidInput`].
+pub fn open_regular_no_follow(path: &Path) -> io::Result<File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    let file = match OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK | libc::O_CLOEXEC)
+        .open(path)
+    {
+        Ok(f) => f,
+        Err(e) if e.raw_os_error() == Some(libc::ELOOP) => {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "it is a symbolic link, which vbi does not follow here",
+            ));
+        }
+        Err(e) => return Err(e),
+    };
+    if !file.metadata()?.is_file() {
+        return Err(io::Error::new(io::ErrorKind::InvalidInput, "it is not a regular file"));
+    }
+    Ok(file)
+}
+
+/// At most `limit` bytes of a regular file opened by [`open_regular_no_follow`]; a longer
+/// file is refused ([`io::ErrorKind::InvalidData`]) after reading `limit + 1` bytes.
+pub fn read_regular_no_follow(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+    let file = open_regular_no_follow(path)?;
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1)).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(io::Error::new(io::ErrorKind::InvalidData, format!("it is longer than the {limit} bytes allowed")));
+    }
+    Ok(bytes)
+}
+
+/// SHA-256 (hex) and length of a regular file of at most `limit` bytes, opened by
+/// [`open_regular_no_follow`] and read in blocks, never more than `limit + 1` bytes.
+pub fn sha256_regular_file(path: &Path, limit: u64) -> io::Result<(String, u64)> {
+    let mut f = open_regular_no_follow(path)?.take(limit.saturating_add(1));
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    let mut len = 0u64;
+    loop {
+        let n = f.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        len += n as u64;
+        hasher.update(&buf[..n]);
+    }
+    if len > limit {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("it is longer than the {limit} bytes its manifest gives"),
+        ));
+    }
+    Ok((hex(&hasher.finalize()), len))
+}
+
 /// SHA-256 (hex) and length of a file, read in blocks.
 pub fn sha256_file(path: &Path) -> io::Result<(String, u64)> {
     let mut f = File::open(path)?;

@@ -19,7 +19,7 @@ use vbi_output::part::{self, PART_ENVELOPE, PART_META, PART_SAMPLES};
 use vbi_output::sweep_part::{
     SWEEP_PART_CSV, SWEEP_PART_FORMAT, SWEEP_PART_FORMAT_VERSION, SWEEP_PART_MD, SWEEP_PART_META,
 };
-use vbi_output::transaction::{sha256_file, sha256_hex};
+use vbi_output::transaction::{sha256_hex, sha256_regular_file};
 use vbi_scenario::fsread::read_bounded;
 
 use crate::console::{say, say_raw};
@@ -147,7 +147,7 @@ fn describe(dir: &Path) -> String {
 }
 
 fn read_json(path: &Path, dir: &Path, what: &str) -> Result<Value, CliError> {
-    let bytes = read_bounded(path, META_LIMIT).map_err(|e| {
+    let bytes = vbi_output::transaction::read_regular_no_follow(path, META_LIMIT).map_err(|e| {
         CliError::input(format!("{}: cannot read its {what} ({e}); is it a complete part directory?", describe(dir)))
     })?;
     serde_json::from_slice(&bytes)
@@ -192,7 +192,12 @@ fn read_part_dir(dir: &Path) -> Result<PartDir, CliError> {
             )));
         }
         let path = dir.join(name);
-        let (hash, len) = sha256_file(&path).map_err(|e| {
+        // Read no more than the manifest says the file holds (issue 29: a FIFO or a link
+        // to /dev/zero hung merge; a link to another file made a hash oracle).
+        let Some(declared) = manifest["file_bytes"][*name].as_u64() else {
+            return Err(CliError::input(format!("{}: its manifest gives no length for `{name}`", describe(dir))));
+        };
+        let (hash, len) = sha256_regular_file(&path, declared).map_err(|e| {
             CliError::input(format!(
                 "{}: `{name}` is missing or unreadable ({e}): the part is incomplete",
                 describe(dir)

@@ -196,3 +196,47 @@ fn issue_29_merge_refuses_to_write_into_a_part() {
     let merged = dir.join("merged");
     assert_code(&run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(&merged).arg("--quiet")), 0);
 }
+
+/// Issue 29, items 5 and 6: a part file that is a FIFO hung `vbi merge` for ever, and a
+/// listed file that is a symbolic link (to a file with the same bytes: a hash oracle on
+/// any readable file) merged with exit 0. Both are bad input now, and quickly.
+#[test]
+fn issue_29_merge_refuses_special_and_linked_part_files() {
+    let dir = TempDir::new("merge-special");
+    let p0 = part(dir.path(), "p0", "example1", "128", "0..64", &[]);
+    let p1 = part(dir.path(), "p1", "example1", "128", "64..128", &[]);
+    // A link to a copy with the very same bytes: the hash matches, the link is refused.
+    let copy = dir.join("copy.csv");
+    std::fs::copy(p1.join("part_samples.csv"), &copy).unwrap();
+    std::fs::remove_file(p1.join("part_samples.csv")).unwrap();
+    std::os::unix::fs::symlink(&copy, p1.join("part_samples.csv")).unwrap();
+    let o = run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(dir.join("m1")).arg("--quiet"));
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("symbolic link"), "{}", stderr(&o));
+    // A FIFO in place of a listed file: refused without waiting for a writer.
+    std::fs::remove_file(p1.join("part_samples.csv")).unwrap();
+    let fifo = std::ffi::CString::new(p1.join("part_samples.csv").to_str().unwrap()).unwrap();
+    assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o644) }, 0);
+    let mut child = vbi()
+        .arg("merge")
+        .arg(&p0)
+        .arg(&p1)
+        .arg("--out")
+        .arg(dir.join("m2"))
+        .arg("--quiet")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > std::time::Duration::from_secs(60) {
+            let _ = child.kill();
+            panic!("vbi merge hangs on a FIFO part file");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    assert!(!dir.join("m1").join("summary.json").exists() && !dir.join("m2").join("summary.json").exists());
+}
