@@ -9,17 +9,20 @@
 //! 2. Files are written into the staging directory.
 //! 3. [`OutputDir::publish`] takes the directory's exclusive advisory lock
 //!    (`DIR/.vbi-lock`; a second run that wants it **waits**, saying so on stderr),
-//!    removes the earlier `manifest.json`, then every vbi-owned file of the earlier run
-//!    (the files its manifest lists and the names vbi writes, [`KNOWN_OUTPUTS`]), renames
-//!    the new files in, and renames the new `manifest.json` in last. The lock file is
-//!    removed before the lock is released, so a finished directory holds exactly the
-//!    listed files and the manifest.
+//!    moves the earlier `manifest.json` aside into the staging directory, then every
+//!    vbi-owned file of the earlier run (the files its manifest lists with their recorded
+//!    SHA-256, and the names vbi writes, [`KNOWN_OUTPUTS`], [`NUMBERED_FIGURES`]), moves
+//!    the new files in, and the new `manifest.json` last. If any step fails, the new files
+//!    go back and the earlier ones return, their manifest last: a failure leaves the
+//!    earlier complete result. The lock file is removed before the lock is released, so a
+//!    finished directory holds exactly the listed files and the manifest.
 //!
 //! A run killed at any point leaves either a complete directory (its `manifest.json`
-//! vouches by SHA-256 for every file it lists) or no `manifest.json`, and at most a
-//! `.vbi-partial-*` directory that the next run into `DIR` removes. SIGINT, SIGTERM and
-//! SIGHUP remove the staging directory before the process exits (after a publish in
-//! progress has finished).
+//! vouches by SHA-256 for every file it lists) or no `manifest.json` and its earlier
+//! files in a `.vbi-partial-*` directory, which the next run into `DIR` moves back (the
+//! earlier result is complete again) and removes. SIGINT, SIGTERM and SIGHUP remove the
+//! staging directory before the process exits (after a publish in progress has
+//! finished).
 
 use std::collections::BTreeSet;
 use std::fs::{self, File, OpenOptions};
@@ -60,13 +63,32 @@ pub const KNOWN_OUTPUTS: &[&str] = &[
     "contact_forces.png",
     "deflection_envelope.svg",
     "deflection_envelope.png",
+    "vehicle_position.svg",
+    "vehicle_position.png",
+    "maximum.csv",
+    "part.json",
+    "part_samples.csv",
+    "part_envelope.bin",
+    "sweep_part.json",
+    "sweep_part.csv",
+    "sweep_part.md",
 ];
 
-/// Whether `name` is a figure of `vbi plot` with a numbered stem (`sweep_impact_factor_<k>`).
-fn is_numbered_figure(name: &str) -> bool {
+/// Stems of the figures of `vbi plot` that carry a probe's number (`sweep_impact_factor_<k>`,
+/// `impact_factor_histogram_<k>`).
+pub const NUMBERED_FIGURES: &[&str] = &["sweep_impact_factor_", "impact_factor_histogram_"];
+
+/// Whether `name` is a figure of `vbi plot` with a numbered stem ([`NUMBERED_FIGURES`]).
+pub fn is_numbered_figure(name: &str) -> bool {
     let Some(stem) = name.strip_suffix(".svg").or_else(|| name.strip_suffix(".png")) else { return false };
-    stem.strip_prefix("sweep_impact_factor_").is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+    NUMBERED_FIGURES
+        .iter()
+        .any(|prefix| stem.strip_prefix(prefix).is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit())))
 }
+
+/// Where a publish puts the earlier run's files while it moves the new ones in, inside
+/// the staging directory (so on the same filesystem): a failure moves them back.
+const PREVIOUS_DIR: &str = ".previous";
 
 /// A name that may be listed in a manifest: one plain, visible file name in the
 /// directory (no separator, no `..`, not hidden).
@@ -236,11 +258,34 @@ fn remove_debris(dir: &Path, keep: &Path) -> io::Result<usize> {
             Err(e) if e.kind() == io::ErrorKind::NotFound => true,
             Err(_) => false,
         };
-        if dead && fs::remove_dir_all(entry.path()).is_ok() {
-            removed += 1;
+        if dead {
+            restore_previous(dir, &entry.path().join(PREVIOUS_DIR));
+            if fs::remove_dir_all(entry.path()).is_ok() {
+                removed += 1;
+            }
         }
     }
     Ok(removed)
+}
+
+/// A run killed while it published leaves the earlier run's files in its staging
+/// directory's `.previous`. When `dir` has no manifest (the kill came before the new one
+/// was in), they are moved back, the manifest last, so the directory holds the earlier
+/// complete result again; otherwise (the new result is complete) they are left to go
+/// with the debris.
+fn restore_previous(dir: &Path, previous: &Path) {
+    let earlier_manifest = previous.join(MANIFEST);
+    if dir.join(MANIFEST).exists() || !earlier_manifest.is_file() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(previous) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        if name != MANIFEST {
+            let _ = fs::rename(entry.path(), dir.join(&name));
+        }
+    }
+    let _ = fs::rename(&earlier_manifest, dir.join(MANIFEST));
 }
 
 /// Collects a run's files and publishes them together.
@@ -329,7 +374,17 @@ impl OutputDir {
     /// earlier run's files go, the new files come in, and `manifest.json` (file list,
     /// SHA-256 of every file, scenario text and hash, vbi version, seed, and the
     /// provenance of [`Self::set_provenance`]) comes last.
-    pub fn publish(mut self, scenario_text: Option<&str>, seed: Option<u64>) -> io::Result<()> {
+    pub fn publish(self, scenario_text: Option<&str>, seed: Option<u64>) -> io::Result<()> {
+        self.publish_failing_at(scenario_text, seed, None)
+    }
+
+    /// [`Self::publish`], with a test's injected failure at step `fail_at` of the swap.
+    fn publish_failing_at(
+        mut self,
+        scenario_text: Option<&str>,
+        seed: Option<u64>,
+        fail_at: Option<usize>,
+    ) -> io::Result<()> {
         let mut file_sha256 = serde_json::Map::new();
         let mut file_bytes = serde_json::Map::new();
         for name in &self.files {
@@ -360,34 +415,109 @@ impl OutputDir {
 
         let _publishing = PUBLISHING.lock().unwrap_or_else(|e| e.into_inner());
         let _lock = DirLock::acquire(&self.target)?;
-        // The earlier manifest goes first: a directory without one is incomplete, so a
-        // kill between two renames never leaves a manifest vouching for a mixture.
-        let old_manifest = self.target.join(MANIFEST);
-        let earlier = earlier_files(&old_manifest);
-        remove_if_present(&old_manifest)?;
-        let new: BTreeSet<&str> = self.files.iter().map(String::as_str).collect();
-        let mut stale: BTreeSet<String> = earlier.into_iter().collect();
-        stale.extend(KNOWN_OUTPUTS.iter().map(|s| s.to_string()));
-        for entry in fs::read_dir(&self.target)? {
-            let name = entry?.file_name().to_string_lossy().into_owned();
-            if is_numbered_figure(&name) {
-                stale.insert(name);
-            }
-        }
-        for name in stale.iter().filter(|n| !new.contains(n.as_str())) {
-            remove_if_present(&self.target.join(name))?;
-        }
-        for name in &self.files {
-            fs::rename(self.staging.join(name), self.target.join(name))
-                .map_err(|e| at(&self.target.join(name), "cannot publish", e))?;
-        }
-        fs::rename(&staged_manifest, &old_manifest).map_err(|e| at(&old_manifest, "cannot publish", e))?;
+        self.swap_in(&staged_manifest, fail_at)?;
         if let Ok(d) = File::open(&self.target) {
             let _ = d.sync_all();
         }
         self.published = true;
         self.remove_staging();
         Ok(())
+    }
+
+    /// Under the lock: move the earlier run's files aside into the staging directory
+    /// (its manifest first), move the new files in, and the new manifest last. When any
+    /// step fails, what was moved in goes back to the staging directory and the earlier
+    /// files come back (their manifest last), so a failure leaves the earlier complete
+    /// result, and success the new one (issue 29: a removal that failed mid-way had
+    /// already deleted the earlier manifest and files).
+    ///
+    /// The earlier files are those its manifest lists and that still have the SHA-256
+    /// it records (so a manifest copied or planted into `DIR` cannot make vbi delete
+    /// files it did not write), and the names vbi writes ([`KNOWN_OUTPUTS`],
+    /// [`NUMBERED_FIGURES`]). A directory (or anything but a file or a link) where one of
+    /// them, or a new file, would go is refused before anything moves.
+    ///
+    /// `fail_at`: a test's injected failure at step k (0 = the first move).
+    fn swap_in(&self, staged_manifest: &Path, fail_at: Option<usize>) -> io::Result<()> {
+        let target = &self.target;
+        let old_manifest = target.join(MANIFEST);
+        let new: BTreeSet<&str> = self.files.iter().map(String::as_str).collect();
+        let mut earlier: BTreeSet<String> = authentic_earlier_files(&old_manifest, target).into_iter().collect();
+        earlier.extend(KNOWN_OUTPUTS.iter().map(|s| s.to_string()));
+        for entry in fs::read_dir(target)? {
+            let name = entry?.file_name().to_string_lossy().into_owned();
+            if is_numbered_figure(&name) {
+                earlier.insert(name);
+            }
+        }
+        earlier.remove(MANIFEST);
+        for name in earlier.iter().map(String::as_str).chain(new.iter().copied()).chain([MANIFEST]) {
+            let path = target.join(name);
+            if let Ok(m) = fs::symlink_metadata(&path)
+                && !(m.is_file() || m.file_type().is_symlink())
+            {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    format!(
+                        "`{}` is not a file, and vbi writes or replaces its own file `{name}` there: move it away and run again",
+                        path.display()
+                    ),
+                ));
+            }
+        }
+        let aside = self.staging.join(PREVIOUS_DIR);
+        fs::create_dir_all(&aside).map_err(|e| at(&aside, "cannot create", e))?;
+        let present = |path: &Path| fs::symlink_metadata(path).is_ok();
+        let mut moved: Vec<&str> = Vec::new();
+        let mut placed: Vec<&str> = Vec::new();
+        let mut step = 0usize;
+        let mut act = |from: &Path, to: &Path| -> io::Result<()> {
+            let k = step;
+            step += 1;
+            if fail_at == Some(k) {
+                return Err(io::Error::other(format!("injected failure at step {k}")));
+            }
+            fs::rename(from, to).map_err(|e| at(to, "cannot publish", e))
+        };
+        let mut result = Ok(());
+        // The earlier manifest first: a directory without one is incomplete, so a kill
+        // between two renames never leaves a manifest vouching for a mixture.
+        // And any file where a new one goes (a rollback must give it back).
+        let aside_set: BTreeSet<&str> = earlier.iter().map(String::as_str).chain(new.iter().copied()).collect();
+        let aside_names = std::iter::once(MANIFEST).chain(aside_set.iter().copied());
+        for name in aside_names {
+            if !present(&target.join(name)) {
+                continue;
+            }
+            if let Err(e) = act(&target.join(name), &aside.join(name)) {
+                result = Err(e);
+                break;
+            }
+            moved.push(name);
+        }
+        if result.is_ok() {
+            for name in self.files.iter().map(String::as_str) {
+                if let Err(e) = act(&self.staging.join(name), &target.join(name)) {
+                    result = Err(e);
+                    break;
+                }
+                placed.push(name);
+            }
+        }
+        if result.is_ok() {
+            match act(staged_manifest, &old_manifest) {
+                Ok(()) => return Ok(()),
+                Err(e) => result = Err(e),
+            }
+        }
+        // Roll back: the new files out, then the earlier ones in, their manifest last.
+        for name in placed.iter().rev() {
+            let _ = fs::rename(target.join(name), self.staging.join(name));
+        }
+        for name in moved.iter().rev() {
+            let _ = fs::rename(aside.join(name), target.join(name));
+        }
+        result
     }
 
     fn remove_staging(&self) {
@@ -407,22 +537,25 @@ impl Drop for OutputDir {
     }
 }
 
-fn remove_if_present(path: &Path) -> io::Result<()> {
-    match fs::remove_file(path) {
-        Err(e) if e.kind() != io::ErrorKind::NotFound => Err(at(path, "cannot remove", e)),
-        _ => Ok(()),
-    }
-}
-
-/// The files the manifest at `path` lists (plain names only); empty when there is no
-/// readable manifest.
-fn earlier_files(path: &Path) -> Vec<String> {
-    let Ok(bytes) = vbi_scenario::fsread::read_bounded(path, MANIFEST_LIMIT) else { return Vec::new() };
+/// The files the manifest at `path` lists (plain names only) that are regular files in
+/// `dir` with the SHA-256 and length it records: the files that run wrote, unchanged.
+/// Empty when there is no readable manifest.
+fn authentic_earlier_files(path: &Path, dir: &Path) -> Vec<String> {
+    let Ok(bytes) = read_regular_no_follow(path, MANIFEST_LIMIT) else { return Vec::new() };
     let Ok(v) = serde_json::from_slice::<serde_json::Value>(&bytes) else { return Vec::new() };
-    v["files"]
-        .as_array()
-        .map(|a| a.iter().filter_map(|f| f.as_str()).filter(|n| is_plain_name(n)).map(str::to_string).collect())
-        .unwrap_or_default()
+    let Some(files) = v["files"].as_array() else { return Vec::new() };
+    files
+        .iter()
+        .filter_map(|f| f.as_str())
+        .filter(|n| is_plain_name(n))
+        .filter(|n| {
+            let (Some(hash), Some(len)) = (v["file_sha256"][*n].as_str(), v["file_bytes"][*n].as_u64()) else {
+                return false;
+            };
+            sha256_regular_file(&dir.join(n), len).is_ok_and(|(h, l)| h == hash && l == len)
+        })
+        .map(str::to_string)
+        .collect()
 }
 
 /// Write `bytes` to `path` through a temporary file in the same directory and a rename.
@@ -544,6 +677,79 @@ mod tests {
     fn sha256_matches_fips_vectors() {
         assert_eq!(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
         assert_eq!(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+    }
+
+    /// The directory's visible files and their bytes.
+    fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+        let mut out: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
+            .map(|e| (e.file_name().to_string_lossy().into_owned(), fs::read(e.path()).unwrap_or_default()))
+            .collect();
+        out.sort();
+        out
+    }
+
+    fn staged(dir: &Path, files: &[(&str, &str)]) -> OutputDir {
+        let mut out = OutputDir::create(dir).unwrap();
+        for (name, text) in files {
+            out.write(name, text.as_bytes()).unwrap();
+        }
+        out
+    }
+
+    /// Issue 29, item 2: a publish that failed mid-way (a removal refused) had already
+    /// deleted the earlier manifest and files. A failure injected at every step of the swap
+    /// leaves the earlier complete result byte for byte; without one the new result is
+    /// published; a user's file is never lost, and an unlisted stale vbi file goes.
+    #[test]
+    fn issue_29_a_failure_at_any_step_of_publishing_keeps_the_earlier_result() {
+        let dir = std::env::temp_dir().join(format!("vbi-swap-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        staged(&dir, &[("summary.json", "old summary"), ("history.csv", "old history"), ("covariance.csv", "old cov")])
+            .publish(Some("scenario"), Some(1))
+            .unwrap();
+        fs::write(dir.join("notes.txt"), "mine").unwrap();
+        let earlier = snapshot(&dir);
+        let new = [("summary.json", "new summary"), ("history.csv", "new history"), ("samples.csv", "new samples")];
+        // 4 earlier entries (manifest + 3) move aside, 3 new files and the manifest move in.
+        let steps = 8;
+        for k in 0..steps {
+            let err = staged(&dir, &new).publish_failing_at(Some("scenario"), Some(2), Some(k)).unwrap_err();
+            assert!(err.to_string().contains(&format!("step {k}")), "{err}");
+            assert_eq!(snapshot(&dir), earlier, "after a failure at step {k}");
+        }
+        staged(&dir, &new).publish(Some("scenario"), Some(2)).unwrap();
+        let now: Vec<String> = snapshot(&dir).into_iter().map(|(n, _)| n).collect();
+        assert_eq!(now, ["history.csv", "manifest.json", "notes.txt", "samples.csv", "summary.json"]);
+        assert_eq!(fs::read_to_string(dir.join("summary.json")).unwrap(), "new summary");
+        assert!(staged(&dir, &new).publish_failing_at(None, None, Some(steps)).is_ok(), "there are {steps} steps");
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    /// Issue 29: a directory named like one of vbi's files (`DIR/index.html`) made the
+    /// removal fail after the manifest was gone. It is refused before anything moves. A
+    /// planted manifest that lists the user's files (with wrong hashes) deletes nothing.
+    #[test]
+    fn issue_29_a_directory_in_the_way_or_a_planted_manifest_changes_nothing() {
+        let dir = std::env::temp_dir().join(format!("vbi-swap-dir-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        staged(&dir, &[("summary.json", "old")]).publish(None, None).unwrap();
+        fs::create_dir_all(dir.join("index.html")).unwrap();
+        let earlier = snapshot(&dir);
+        let err = staged(&dir, &[("summary.json", "new"), ("index.html", "page")]).publish(None, None).unwrap_err();
+        assert_eq!(err.kind(), io::ErrorKind::InvalidInput, "{err}");
+        assert!(err.to_string().contains("index.html"), "{err}");
+        assert_eq!(snapshot(&dir), earlier);
+        fs::remove_dir_all(dir.join("index.html")).unwrap();
+        fs::write(dir.join("thesis.tex"), "my thesis").unwrap();
+        let planted =
+            json!({"files": ["thesis.tex"], "file_sha256": {"thesis.tex": "00"}, "file_bytes": {"thesis.tex": 9}});
+        fs::write(dir.join(MANIFEST), planted.to_string()).unwrap();
+        staged(&dir, &[("summary.json", "new")]).publish(None, None).unwrap();
+        assert_eq!(fs::read_to_string(dir.join("thesis.tex")).unwrap(), "my thesis");
+        let _ = fs::remove_dir_all(&dir);
     }
 
     /// The lock excludes a second holder until it is released, and the lock file is gone
