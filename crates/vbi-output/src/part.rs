@@ -106,7 +106,9 @@ pub fn part_envelope_bytes(part: &MonteCarloPart) -> Vec<u8> {
 
 /// The size part_envelope.bin must have, bytes.
 pub fn part_envelope_len(range: &std::ops::Range<usize>, probes: usize, points: usize) -> u64 {
-    (range.len().div_ceil(BLOCK) * (16 + 16 * probes * points)) as u64
+    // Saturating: a forged size gives a limit no file meets, never an overflow.
+    let per_block = (probes as u64).saturating_mul(points as u64).saturating_mul(16).saturating_add(16);
+    (range.len().div_ceil(BLOCK) as u64).saturating_mul(per_block)
 }
 
 /// Rebuild a part from its files' contents (already checked against their manifest).

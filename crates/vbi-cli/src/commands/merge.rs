@@ -422,10 +422,22 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
         )));
     }
     let probes = loaded.model.probes.len();
-    let points = parts[0].meta["points"].as_u64().unwrap_or(0) as usize;
+    // The time points the parts claim, checked against their scenario's before any size
+    // is computed from them (issue 29: a forged `points` of 2^60 overflowed the size
+    // arithmetic and merge panicked).
+    let ready = loaded.simulation(quiet)?;
+    let points = ready.simulation.plan().schedule.point_count();
+    if parts[0].meta["points"].as_u64() != Some(points as u64) {
+        return Err(CliError::input(format!(
+            "the parts hold {} time points, and their scenario runs {points}: they were written by another build",
+            parts[0].meta["points"]
+        )));
+    }
     let mut read = Vec::with_capacity(parts.len());
     for p in parts {
-        let limit = p.range.len() as u64 * (LINE_BYTES_PER_PROBE * probes as u64 + LINE_BYTES_FIXED) + 4096;
+        let limit = (p.range.len() as u64)
+            .saturating_mul(LINE_BYTES_PER_PROBE * probes as u64 + LINE_BYTES_FIXED)
+            .saturating_add(4096);
         let csv = read_bounded(&p.dir.join(PART_SAMPLES), limit)
             .map_err(|e| CliError::input(format!("{}: {PART_SAMPLES}: {e}", describe(&p.dir))))?;
         let csv = String::from_utf8(csv)
@@ -440,13 +452,6 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
     // Everything is checked: only now is the output directory made.
     let mut output = OutputDir::create(out)?;
     output.set_provenance(Value::Object(given), Some(effective));
-    let ready = loaded.simulation(quiet)?;
-    if ready.simulation.plan().schedule.point_count() != points {
-        return Err(CliError::input(format!(
-            "the parts hold {points} time points, and their scenario runs {}: they were written by another build",
-            ready.simulation.plan().schedule.point_count()
-        )));
-    }
     say!("merging {} parts of a {samples}-sample study", read.len());
     let mc = ready.simulation.merge_parts(read).map_err(|e| CliError::input(format!("vbi merge: {e}")))?;
     let first_sample = crate::progress::spinner_while(quiet, "running sample 0", || ready.simulation.run(0))?;
@@ -457,8 +462,9 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
 /// Read a sweep part's table file, bounded by the size `cells` rows of `probes` probes
 /// can have.
 fn read_sweep_table(p: &PartDir, name: &str, probes: usize) -> Result<String, CliError> {
-    let limit =
-        SWEEP_HEADER_BYTES + p.range.len() as u64 * (SWEEP_ROW_BYTES_FIXED + SWEEP_ROW_BYTES_PER_PROBE * probes as u64);
+    let limit = SWEEP_HEADER_BYTES.saturating_add(
+        (p.range.len() as u64).saturating_mul(SWEEP_ROW_BYTES_FIXED + SWEEP_ROW_BYTES_PER_PROBE * probes as u64),
+    );
     let bytes = read_bounded(&p.dir.join(name), limit)
         .map_err(|e| CliError::input(format!("{}: {name}: {e}", describe(&p.dir))))?;
     String::from_utf8(bytes).map_err(|_| CliError::input(format!("{}: {name} is not UTF-8 text", describe(&p.dir))))

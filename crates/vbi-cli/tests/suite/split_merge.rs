@@ -240,3 +240,28 @@ fn issue_29_merge_refuses_special_and_linked_part_files() {
     assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
     assert!(!dir.join("m1").join("summary.json").exists() && !dir.join("m2").join("summary.json").exists());
 }
+
+/// Issue 29, item 8: a forged part.json with `"points": 2^60` and resealed hashes made the
+/// size arithmetic wrap, and merge panicked ("capacity overflow", exit 101). The points
+/// are checked against the scenario's before any size is computed: exit 2.
+#[test]
+fn issue_29_a_forged_point_count_is_bad_input_not_a_panic() {
+    let dir = TempDir::new("merge-forged-points");
+    let p0 = part(dir.path(), "p0", "example1", "128", "0..64", &[]);
+    let p1 = part(dir.path(), "p1", "example1", "128", "64..128", &[]);
+    for p in [&p0, &p1] {
+        let mut meta = json(&p.join("part.json"));
+        meta["points"] = serde_json::json!(1u64 << 60);
+        let text = serde_json::to_string_pretty(&meta).unwrap();
+        std::fs::write(p.join("part.json"), &text).unwrap();
+        let bytes = text.as_bytes();
+        let mut manifest = json(&p.join("manifest.json"));
+        let hash = vbi_output::transaction::sha256_hex(&text);
+        manifest["file_sha256"]["part.json"] = serde_json::json!(hash);
+        manifest["file_bytes"]["part.json"] = serde_json::json!(bytes.len());
+        std::fs::write(p.join("manifest.json"), serde_json::to_vec_pretty(&manifest).unwrap()).unwrap();
+    }
+    let o = run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(dir.join("m")).arg("--quiet"));
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("time points"), "{}", stderr(&o));
+}
