@@ -120,28 +120,92 @@ fn limit_error(py: Python<'_>, e: LimitError, text: &str) -> PyErr {
     }
 }
 
-/// Python value → TOML value (bool, int, float, str, list/tuple, dict).
-fn to_toml(value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+/// ScenarioError for an override's value, with `.key` set to the override's key.
+fn override_error(py: Python<'_>, key: &str, message: String) -> PyErr {
+    let err = plain_scenario_error(py, message);
+    let _ = err.value(py).setattr("key", key);
+    err
+}
+
+/// Deepest nesting of lists and dicts an override value may have (a scenario's deepest
+/// value, a list of tables of lists, is 3 deep).
+const MAX_OVERRIDE_DEPTH: usize = 32;
+
+/// Most items (scalars, lists and dicts, counted together) in all of one call's
+/// override values.
+const MAX_OVERRIDE_ITEMS: usize = 1_000_000;
+
+/// Python value → TOML value (bool, int, float, str, list/tuple, dict), as deep as
+/// [`MAX_OVERRIDE_DEPTH`] and with at most [`MAX_OVERRIDE_ITEMS`] items in all, and with
+/// strings no longer than the CLI's scenario file limit; anything else raises ScenarioError
+/// naming the key (issue 29: a self-referential
+/// list, or one 8 000 deep, crashed the interpreter; a 300 MB string took 5 GB).
+fn to_toml(value: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
+    let mut items = 0usize;
+    to_toml_within(value, key, 0, &mut items)
+}
+
+fn to_toml_within(value: &Bound<'_, PyAny>, key: &str, depth: usize, items: &mut usize) -> PyResult<toml::Value> {
+    *items += 1;
+    if *items > MAX_OVERRIDE_ITEMS {
+        return Err(override_error(
+            value.py(),
+            key,
+            format!("override `{key}`: more than {MAX_OVERRIDE_ITEMS} items in the values of one call"),
+        ));
+    }
+    if depth > MAX_OVERRIDE_DEPTH {
+        return Err(override_error(
+            value.py(),
+            key,
+            format!(
+                "override `{key}`: lists or dicts nested deeper than {MAX_OVERRIDE_DEPTH} (a scenario value is at most 3 deep; \
+             is the value self-referential?)"
+            ),
+        ));
+    }
     if value.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(value.extract()?));
     }
     if value.is_instance_of::<PyInt>() {
-        return Ok(toml::Value::Integer(value.extract()?));
+        return value.extract::<i64>().map(toml::Value::Integer).map_err(|_| {
+            override_error(
+                value.py(),
+                key,
+                format!(
+                    "override `{key}`: the integer {} is outside the range a scenario holds (−2^63 … 2^63 − 1)",
+                    value.repr().map(|r| r.to_string()).unwrap_or_default()
+                ),
+            )
+        });
     }
     if value.is_instance_of::<PyFloat>() {
         return Ok(toml::Value::Float(value.extract()?));
     }
     if value.is_instance_of::<PyString>() {
-        return Ok(toml::Value::String(value.extract()?));
+        let text: String = value.extract()?;
+        if text.len() as u64 > vbi_scenario::fsread::SCENARIO_LIMIT {
+            return Err(override_error(
+                value.py(),
+                key,
+                format!(
+                    "override `{key}`: a string of {} bytes, above the scenario limit of {} bytes",
+                    text.len(),
+                    vbi_scenario::fsread::SCENARIO_LIMIT
+                ),
+            ));
+        }
+        return Ok(toml::Value::String(text));
     }
     if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
-        let items: Vec<toml::Value> = value.try_iter()?.map(|v| to_toml(&v?)).collect::<PyResult<_>>()?;
+        let items: Vec<toml::Value> =
+            value.try_iter()?.map(|v| to_toml_within(&v?, key, depth + 1, items)).collect::<PyResult<_>>()?;
         return Ok(toml::Value::Array(items));
     }
     if let Ok(dict) = value.cast::<PyDict>() {
         let mut table = toml::map::Map::new();
         for (k, v) in dict.iter() {
-            table.insert(k.extract::<String>()?, to_toml(&v)?);
+            table.insert(k.extract::<String>()?, to_toml_within(&v, key, depth + 1, items)?);
         }
         return Ok(toml::Value::Table(table));
     }
@@ -149,7 +213,11 @@ fn to_toml(value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     if let Ok(x) = value.extract::<f64>() {
         return Ok(toml::Value::Float(x));
     }
-    Err(PyValueError::new_err(format!("override value {} is not a bool, int, float, str, list or dict", value.repr()?)))
+    Err(override_error(
+        value.py(),
+        key,
+        format!("override `{key}`: the value {} is not a bool, int, float, str, list or dict", value.repr()?),
+    ))
 }
 
 /// A validated scenario: its text, where it came from, and the overrides applied to it.
@@ -193,6 +261,17 @@ impl Scenario {
     #[staticmethod]
     #[pyo3(signature = (text, origin = "scenario.toml", base_dir = None))]
     fn from_toml(py: Python<'_>, text: String, origin: &str, base_dir: Option<PathBuf>) -> PyResult<Scenario> {
+        // The CLI's limit on scenario files (issue 29: a 300 MB text took 5 GB).
+        if text.len() as u64 > vbi_scenario::fsread::SCENARIO_LIMIT {
+            return Err(plain_scenario_error(
+                py,
+                format!(
+                    "{origin}: the scenario text is {} bytes, above the limit of {} bytes for a scenario",
+                    text.len(),
+                    vbi_scenario::fsread::SCENARIO_LIMIT
+                ),
+            ));
+        }
         let source =
             Source { origin: origin.to_string(), text, base_dir: base_dir.unwrap_or_else(|| PathBuf::from(".")) };
         Scenario::checked(py, source, Vec::new())
@@ -213,7 +292,9 @@ impl Scenario {
     fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyDict>) -> PyResult<Scenario> {
         let mut all = self.overrides.clone();
         for (k, v) in overrides.iter() {
-            all.push((k.extract::<String>()?, to_toml(&v)?));
+            let key = k.extract::<String>()?;
+            let value = to_toml(&v, &key)?;
+            all.push((key, value));
         }
         Scenario::checked(py, self.source.clone(), all)
     }

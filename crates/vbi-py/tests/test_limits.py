@@ -213,3 +213,33 @@ def test_distributed_refuses_before_submitting(tmp_path):
     with pytest.raises(vbi.ScenarioError) as caught:
         vd.sweep(vbi.Scenario.from_toml(grid), NoCluster())
     assert caught.value.key == "solver.time_step"
+
+
+def test_issue_29_hostile_override_values_raise_scenario_error_not_a_crash():
+    """Issue 29: a self-referential list, a list 8 000 deep or a dict 100 000 deep as an
+    override value killed the interpreter (SIGSEGV in the conversion to TOML); a huge
+    integer raised a bare OverflowError. Each now raises ScenarioError naming its key."""
+    scenario = vbi.Scenario.example("example1")
+    looped = [1.0]
+    looped.append(looped)
+    deep_list: list = [1.0]
+    for _ in range(8_000):
+        deep_list = [deep_list]
+    deep_dict: dict = {"x": 1.0}
+    for _ in range(100_000):
+        deep_dict = {"x": deep_dict}
+    for value in [looped, deep_list, deep_dict, 2**70]:
+        with pytest.raises(vbi.ScenarioError) as info:
+            scenario.with_overrides({"output.probes": value})
+        assert info.value.key == "output.probes", info.value
+        assert isinstance(info.value, ValueError)
+
+
+def test_issue_29_from_toml_has_the_cli_size_limit():
+    """Issue 29: Scenario.from_toml had no size cap (a 300 MB name peaked at 5 GB RSS with a
+    1 GB exception message); the CLI caps scenario files at 16 MiB. Refused unparsed,
+    with a short message."""
+    text = EXAMPLE1.read_text().replace('name = "example1"', 'name = "' + "x" * (17 << 20) + '"')
+    with pytest.raises(vbi.ScenarioError) as info:
+        vbi.Scenario.from_toml(text)
+    assert "limit" in str(info.value) and len(str(info.value)) < 1000
