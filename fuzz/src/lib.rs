@@ -87,12 +87,7 @@ pub fn exercise(text: &str) -> Outcome {
             return Outcome::BuildRefused;
         }
     };
-    let duration = match vbi::motion::run_duration(
-        &model.motion,
-        model.bridge.length(),
-        model.vehicle.wheelbase(),
-        &model.run_length,
-    ) {
+    let duration = match model.run_duration() {
         Ok(d) => d,
         Err(_) => return Outcome::PlanRefused,
     };

@@ -81,6 +81,7 @@ fn header(name: &str, simulation: &Simulation, road: &RoadFacts) -> serde_json::
             "time_step": plan.coefficients.dt,
             "steps": plan.steps(),
             "duration": plan.schedule.times.last(),
+            "hold_after_stop": hold_json(model),
             "beta": plan.coefficients.beta,
             "gamma": plan.coefficients.gamma,
         }),
@@ -98,6 +99,24 @@ fn header(name: &str, simulation: &Simulation, road: &RoadFacts) -> serde_json::
     );
     m.insert("seed".into(), json!(road.seed));
     m
+}
+
+/// summary.json `run.hold_after_stop`: the hold after a stop on the deck, s
+/// (`seconds`), what chose it (`source`: "given", or the default rule's "bridge mode 1"
+/// or "vehicle's slowest mode"), the periods the rule compared (s; null for a given
+/// hold) and whether this run ended by it (`ends_run`: a vehicle stopped on the deck
+/// and no `duration` was set). Null if the hold cannot be resolved.
+fn hold_json(model: &vbi::model::Model) -> Value {
+    match model.hold_after_stop() {
+        Ok(hold) => json!({
+            "seconds": hold.seconds,
+            "source": hold.source.name(),
+            "bridge_period": hold.bridge_period,
+            "vehicle_period": hold.vehicle_period,
+            "ends_run": model.ends_after_stop(),
+        }),
+        Err(_) => Value::Null,
+    }
 }
 
 /// summary.json `static_reference` of one vehicle: R_sm is the largest static response

@@ -63,7 +63,9 @@ pub struct ScenarioSpec {
     pub gravity: f64,
     /// The speed law (`[motion]`).
     pub motion: Motion,
-    /// End-of-run rules (`motion.free_vibration`, `hold_after_stop`, `duration`).
+    /// End-of-run rules (`motion.free_vibration`, `hold_after_stop`, `duration`); an
+    /// absent `hold_after_stop` is `None`, the default rule that the model resolves
+    /// ([`vbi::model::Model::hold_after_stop`]).
     pub run_length: RunLength,
     /// Newmark settings (`[solver]`).
     pub solver: SolverSettings,
@@ -90,8 +92,16 @@ pub struct ScenarioSpec {
     /// Load transfer, slope terms, brake split (`[vehicle]`) and the deck's surface
     /// offset (`bridge.surface_offset`).
     pub longitudinal: vbi::model::LongitudinalForces,
-    /// The vehicle's state at t = 0 (`vehicle.entry_state`, default equilibrium).
+    /// The vehicle's state at t = 0 (`vehicle.entry_state`). Default
+    /// ([`default_entry`]): stationary for one vehicle with DOFs moving onto a random
+    /// road that starts stationary; equilibrium otherwise (a smooth road, a measured
+    /// profile, `road.initial = "zero"`, a moving force, a vehicle at rest,
+    /// `[[vehicles]]`). [`Self::build_model`] also falls back to equilibrium when the
+    /// default stationary state does not exist (an undamped vehicle).
     pub entry: vbi::model::EntryState,
+    /// `vehicle.entry_state` was given (not the default): a stationary request that
+    /// cannot be met is then an error, not a fall-back.
+    pub entry_explicit: bool,
     /// Tyre contact (`vehicle.contact`, default linear).
     pub contact: vbi::model::ContactModel,
     /// Several vehicles (`[[vehicles]]`, convoys expanded), vehicle 1 first; empty for
@@ -262,7 +272,13 @@ fn parse_inner(
     let analysis_span = raw.road.as_ref().and_then(|r| r.get_ref().analysis.as_ref().map(|a| a.span()));
     let road = validate::road::validate(&ctx, raw.road, &mut warnings)?;
     check_lanes_for_covariance(&ctx, &traffic, &road.road, analysis_span)?;
-    validate::vehicle::check_entry(&ctx, vehicle.entry, vehicle.entry_span.clone(), &road.road)?;
+    let entry_explicit = vehicle.entry_span.is_some();
+    let entry = if entry_explicit {
+        validate::vehicle::check_entry(&ctx, vehicle.entry, vehicle.entry_span.clone(), &road.road)?;
+        vehicle.entry
+    } else {
+        default_entry(&vehicle.spec, &motion, &road.road, !traffic.is_empty())
+    };
     validate::vehicle::check_contact(&ctx, vehicle.contact, vehicle.contact_span.clone(), &road.road)?;
     let longitudinal = vbi::model::LongitudinalForces { surface_offset: bridge.surface_offset, ..vehicle.longitudinal };
 
@@ -288,12 +304,36 @@ fn parse_inner(
         vehicle_model: vehicle.model.to_string(),
         vehicle_parameters: vehicle.parameters,
         longitudinal,
-        entry: vehicle.entry,
+        entry,
+        entry_explicit,
         contact: vehicle.contact,
         traffic,
         warnings: warnings.0,
         table_spans,
     })
+}
+
+/// The entry state when `vehicle.entry_state` is not given (model notes §5b): a vehicle
+/// that reaches the bridge over a random road arrives in its stationary random state, so
+/// "stationary" for one vehicle with DOFs (not a moving force), moving at t = 0, on a
+/// random road whose initial state is stationary. Otherwise "equilibrium": a smooth road
+/// (its stationary state is rest), a measured profile (it contains its own approach: no
+/// stationary law), `road.initial = "zero"` (the road itself starts at rest), a moving
+/// force or a vehicle at rest (nothing to set), and `[[vehicles]]` (not available).
+pub fn default_entry(
+    vehicle: &VehicleSpec,
+    motion: &Motion,
+    road: &RoadSettings,
+    several_vehicles: bool,
+) -> vbi::model::EntryState {
+    use vbi::model::EntryState;
+    let stationary_road = matches!(road, RoadSettings::Random(r) if r.road.initial != road::InitialState::Zero);
+    let has_dofs = vehicle.kind() != vbi::vehicle::VehicleKind::MovingForce;
+    if stationary_road && has_dofs && !several_vehicles && motion.initial_speed > 0.0 {
+        EntryState::Stationary
+    } else {
+        EntryState::Equilibrium
+    }
 }
 
 /// The single-vehicle form (`[vehicle]` + `[motion]`) and `[[vehicles]]` (+ `[run]`)
@@ -566,9 +606,7 @@ impl ScenarioSpec {
         if !self.traffic.is_empty() {
             return self.build_traffic_model(bridge);
         }
-        vbi::motion::run_duration(&self.motion, bridge.length(), vehicle.wheelbase(), &self.run_length)
-            .map_err(|e| self.numerics_error("motion", e))?;
-        Ok(Model {
+        let model = Model {
             bridge,
             vehicle,
             motion: self.motion,
@@ -580,7 +618,19 @@ impl ScenarioSpec {
             entry: self.entry,
             contact: self.contact,
             traffic: None,
-        })
+        };
+        model.run_duration().map_err(|e| self.numerics_error("motion", e))?;
+        // The default stationary entry needs a vehicle whose response decays on a rigid
+        // road; without one (an undamped vehicle) the default is equilibrium. A given
+        // "stationary" keeps its error (at the run).
+        let mut model = model;
+        if !self.entry_explicit
+            && model.entry == vbi::model::EntryState::Stationary
+            && vbi::analysis::entry::slowest_decay_rate(&model).is_err()
+        {
+            model.entry = vbi::model::EntryState::Equilibrium;
+        }
+        Ok(model)
     }
 
     /// [`Self::build_model`] for `[[vehicles]]`: every vehicle built from its model

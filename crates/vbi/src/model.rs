@@ -2,7 +2,7 @@
 
 use crate::bridge::Bridge;
 use crate::error::VbiError;
-use crate::motion::{Motion, RunLength};
+use crate::motion::{Hold, Motion, RunLength};
 use crate::road::WheelSchedule;
 use crate::traffic::Traffic;
 use crate::vehicle::VehicleModel;
@@ -195,13 +195,50 @@ impl Model {
         self.traffic.as_ref().map_or(1, |t| t.vehicles.len())
     }
 
-    /// Total simulated time, s ([`crate::motion::run_duration`] of the motion over this
-    /// deck and wheelbase, under the end-of-run rules).
-    pub fn run_duration(&self) -> Result<f64, VbiError> {
-        if let Some(traffic) = &self.traffic {
-            return traffic.run_duration(self.bridge.length(), &self.run_length);
+    /// The hold after a stop on the deck ([`RunLength::hold`]): the given
+    /// `run_length.hold_after_stop`, or the default rule
+    /// ([`crate::motion::default_hold_after_stop`]) from the bridge's first angular
+    /// frequency and the vehicle's modes on a rigid road (with traffic, of every
+    /// vehicle: the combined vehicle's slowest mode).
+    pub fn hold_after_stop(&self) -> Result<Hold, VbiError> {
+        let bridge_omega = self.bridge.angular_frequencies().first().copied().unwrap_or(f64::NAN);
+        match self.run_length.hold_after_stop {
+            Some(_) => self.run_length.hold(bridge_omega, &[]),
+            None => self.run_length.hold(bridge_omega, &self.vehicle.natural_frequencies_on_rigid_road()),
         }
-        crate::motion::run_duration(&self.motion, self.bridge.length(), self.vehicle.wheelbase(), &self.run_length)
+    }
+
+    /// Whether the run ends by the hold after a stop (a vehicle comes to rest with its
+    /// last axle on the deck or before it; [`crate::motion::stops_on_deck`]), rather than
+    /// when the vehicles have left or at `duration`.
+    pub fn ends_after_stop(&self) -> bool {
+        if self.run_length.duration.is_some() {
+            return false;
+        }
+        let length = self.bridge.length();
+        match &self.traffic {
+            Some(traffic) => {
+                traffic.vehicles.iter().any(|v| crate::motion::stops_on_deck(&v.motion, length, v.vehicle.wheelbase()))
+            }
+            None => crate::motion::stops_on_deck(&self.motion, length, self.vehicle.wheelbase()),
+        }
+    }
+
+    /// Total simulated time, s ([`crate::motion::run_duration`] of the motion over this
+    /// deck and wheelbase, under the end-of-run rules, with the hold after a stop of
+    /// [`Self::hold_after_stop`]).
+    pub fn run_duration(&self) -> Result<f64, VbiError> {
+        let hold = self.hold_after_stop()?.seconds;
+        if let Some(traffic) = &self.traffic {
+            return traffic.run_duration(self.bridge.length(), &self.run_length, hold);
+        }
+        crate::motion::run_duration(
+            &self.motion,
+            self.bridge.length(),
+            self.vehicle.wheelbase(),
+            &self.run_length,
+            hold,
+        )
     }
 
     /// Number of time steps of the run ([`crate::motion::step_count`] of

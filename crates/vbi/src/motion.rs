@@ -358,33 +358,143 @@ impl Motion {
 }
 
 /// End-of-run rules (model notes §5).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunLength {
     /// Extra free-vibration time after the last axle leaves the deck, s (default 0).
     pub free_vibration: f64,
-    /// If the vehicle stops on the deck, the run ends this long after the stop, s
-    /// (default 2).
-    pub hold_after_stop: f64,
+    /// If the vehicle stops on the deck, the run ends this long after the stop, s.
+    /// `None` (the default): the default rule, [`default_hold_after_stop`], which needs
+    /// the bridge's first mode and the vehicle's modes, so that
+    /// [`crate::model::Model::hold_after_stop`] resolves it. `Some(t)`: exactly `t`.
+    pub hold_after_stop: Option<f64>,
     /// Overrides both rules: total simulated time, s.
     pub duration: Option<f64>,
 }
 
-impl Default for RunLength {
-    fn default() -> Self {
-        Self { free_vibration: 0.0, hold_after_stop: 2.0, duration: None }
+/// Periods of the bridge's first mode in the default hold after a stop
+/// ([`default_hold_after_stop`]).
+pub const HOLD_BRIDGE_PERIODS: f64 = 5.0;
+
+/// Periods of the vehicle's slowest mode (on a rigid road) in the default hold after a
+/// stop ([`default_hold_after_stop`]).
+pub const HOLD_VEHICLE_PERIODS: f64 = 3.0;
+
+/// Which period set the hold after a stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HoldSource {
+    /// Given by the user (`motion.hold_after_stop`, `run.hold_after_stop`).
+    Given,
+    /// The default rule, set by [`HOLD_BRIDGE_PERIODS`] periods of the bridge's first mode.
+    BridgeMode,
+    /// The default rule, set by [`HOLD_VEHICLE_PERIODS`] periods of the vehicle's slowest
+    /// mode on a rigid road.
+    VehicleMode,
+}
+
+impl HoldSource {
+    /// Name in summaries: "given", "bridge mode 1", "vehicle's slowest mode".
+    pub fn name(self) -> &'static str {
+        match self {
+            HoldSource::Given => "given",
+            HoldSource::BridgeMode => "bridge mode 1",
+            HoldSource::VehicleMode => "vehicle's slowest mode",
+        }
     }
 }
 
+/// The hold after a stop on the deck, and how it was chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hold {
+    /// The hold, s.
+    pub seconds: f64,
+    /// What set it.
+    pub source: HoldSource,
+    /// Period of the bridge's first mode, s (`None` for a given hold).
+    pub bridge_period: Option<f64>,
+    /// Period of the vehicle's slowest mode on a rigid road, s (`None` for a given hold
+    /// or a vehicle without DOFs).
+    pub vehicle_period: Option<f64>,
+}
+
+/// The default hold after a stop on the deck, s: the longer of
+/// [`HOLD_BRIDGE_PERIODS`] (5) periods of the bridge's first mode and
+/// [`HOLD_VEHICLE_PERIODS`] (3) periods of the vehicle's slowest mode standing on a
+/// rigid road. `bridge_omega` is the first angular frequency of the bridge, rad/s
+/// (> 0); `vehicle_omegas` the vehicle's undamped angular frequencies on a rigid road,
+/// rad/s ([`crate::vehicle::VehicleModel::natural_frequencies_on_rigid_road`]; empty
+/// for a moving force; values ≤ 0 or not finite are ignored).
+///
+/// Why: once the vehicle is at rest no new input enters, and what is left is the free
+/// vibration of the coupled system, started by the release of the braking moment as a
+/// step (model notes §5a). Its extremes come within a few periods of the slowest modes
+/// involved. On Example 3 (sharp braking, 21 runs: rise times 0, 0.3, 0.6 s, a smooth
+/// road and six rough roads, each held 16 s) the last extreme of any output — the
+/// probe's deflection and moment, the deck acceleration, shear, every support reaction
+/// and contact force — came 1.63 s after the stop (a far support's reaction; the
+/// deflection's 0.785 s), that is 3.5 periods of bridge mode 1 (0.463 s) or 2.1 of
+/// the truck's slowest mode (0.789 s). The rule gives 2.37 s there, so a 45 % margin.
+/// Holding until the free response has decayed to 1 % of its peak would take
+/// ln(100)/(ζω) — 17 s for that bridge mode at ζ = 0.02, about 48 s for the truck's
+/// slowest transient, forever for an undamped vehicle — and the peaks are long past
+/// by then.
+pub fn default_hold_after_stop(bridge_omega: f64, vehicle_omegas: &[f64]) -> Result<Hold, VbiError> {
+    if !(bridge_omega.is_finite() && bridge_omega > 0.0) {
+        return Err(VbiError::invalid(
+            Subsystem::Motion,
+            "first angular frequency of the bridge (for the default hold_after_stop)",
+            "finite and > 0 (rad/s)",
+            bridge_omega,
+        ));
+    }
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let bridge_period = two_pi / bridge_omega;
+    let slowest = vehicle_omegas.iter().copied().filter(|w| w.is_finite() && *w > 0.0).min_by(f64::total_cmp);
+    let vehicle_period = slowest.map(|w| two_pi / w);
+    let by_bridge = HOLD_BRIDGE_PERIODS * bridge_period;
+    let (seconds, source) = match vehicle_period {
+        Some(t) if HOLD_VEHICLE_PERIODS * t > by_bridge => (HOLD_VEHICLE_PERIODS * t, HoldSource::VehicleMode),
+        _ => (by_bridge, HoldSource::BridgeMode),
+    };
+    Ok(Hold { seconds, source, bridge_period: Some(bridge_period), vehicle_period })
+}
+
+impl RunLength {
+    /// The hold after a stop: the given `hold_after_stop`, or else the default rule
+    /// ([`default_hold_after_stop`] of `bridge_omega`, rad/s, and `vehicle_omegas`).
+    pub fn hold(&self, bridge_omega: f64, vehicle_omegas: &[f64]) -> Result<Hold, VbiError> {
+        match self.hold_after_stop {
+            Some(seconds) => Ok(Hold { seconds, source: HoldSource::Given, bridge_period: None, vehicle_period: None }),
+            None => default_hold_after_stop(bridge_omega, vehicle_omegas),
+        }
+    }
+}
+
+/// Whether the run of `motion` ends by the hold after a stop: the vehicle comes to rest
+/// with its front axle at or before `deck_length + wheelbase` (m), its last axle still on
+/// the deck or before it.
+pub fn stops_on_deck(motion: &Motion, deck_length: f64, wheelbase: f64) -> bool {
+    motion.stop_time().is_some_and(|stop| motion.at(stop).position <= deck_length + wheelbase)
+}
+
 /// Total simulated time, s: until the last axle (`wheelbase` m behind the front)
-/// leaves a deck of length `deck_length`, plus free vibration; or `hold_after_stop`
-/// after a stop; or `duration`. An error if the run would never end.
+/// leaves a deck of length `deck_length`, plus free vibration; or the hold after a
+/// stop; or `duration`. An error if the run would never end.
 ///
 /// The last axle has left the deck when the front axle reaches
 /// `deck_length + wheelbase`. If the vehicle comes to rest with its front axle at or
 /// before that point (its last axle still on the deck, or before it) the run ends
-/// `hold_after_stop` after the stop. The motion and the rules are validated first
-/// (`deck_length` > 0, `wheelbase` ≥ 0, times ≥ 0, `duration` > 0, all finite).
-pub fn run_duration(motion: &Motion, deck_length: f64, wheelbase: f64, rules: &RunLength) -> Result<f64, VbiError> {
+/// `rules.hold_after_stop` after the stop, or `default_hold` (s) after it when that is
+/// `None` (the default rule needs the bridge and the vehicle:
+/// [`crate::model::Model::run_duration`] passes [`default_hold_after_stop`]). The motion
+/// and the rules are validated first (`deck_length` > 0, `wheelbase` ≥ 0, times ≥ 0,
+/// `duration` > 0, all finite).
+pub fn run_duration(
+    motion: &Motion,
+    deck_length: f64,
+    wheelbase: f64,
+    rules: &RunLength,
+    default_hold: f64,
+) -> Result<f64, VbiError> {
     motion.validate()?;
     if !(deck_length.is_finite() && deck_length > 0.0) {
         return Err(VbiError::invalid(Subsystem::Motion, "deck length", "finite and > 0 (m)", deck_length));
@@ -392,7 +502,8 @@ pub fn run_duration(motion: &Motion, deck_length: f64, wheelbase: f64, rules: &R
     if !(wheelbase.is_finite() && wheelbase >= 0.0) {
         return Err(VbiError::invalid(Subsystem::Motion, "wheelbase", "finite and ≥ 0 (m)", wheelbase));
     }
-    for (name, value) in [("free_vibration", rules.free_vibration), ("hold_after_stop", rules.hold_after_stop)] {
+    let hold = rules.hold_after_stop.unwrap_or(default_hold);
+    for (name, value) in [("free_vibration", rules.free_vibration), ("hold_after_stop", hold)] {
         if !(value.is_finite() && value >= 0.0) {
             return Err(VbiError::invalid(Subsystem::Motion, name, "finite and ≥ 0 (s)", value));
         }
@@ -405,7 +516,7 @@ pub fn run_duration(motion: &Motion, deck_length: f64, wheelbase: f64, rules: &R
     }
     let exit_position = deck_length + wheelbase;
     let total = match motion.stop_time() {
-        Some(stop) if motion.at(stop).position <= exit_position => stop + rules.hold_after_stop,
+        Some(stop) if motion.at(stop).position <= exit_position => stop + hold,
         _ => match motion.time_at_position(exit_position) {
             Some(exit) => exit + rules.free_vibration,
             None => {

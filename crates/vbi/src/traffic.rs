@@ -194,12 +194,13 @@ impl Traffic {
     /// Total simulated time, s: the longest of the vehicles' own run durations
     /// ([`crate::motion::run_duration`] in each one's travel coordinate: until its
     /// last axle has left the deck, plus free vibration, or `hold_after_stop` after it
-    /// stops on the deck), or `rules.duration`.
-    pub fn run_duration(&self, deck_length: f64, rules: &RunLength) -> Result<f64, VbiError> {
+    /// stops on the deck; `default_hold` s when `rules.hold_after_stop` is `None`), or
+    /// `rules.duration`.
+    pub fn run_duration(&self, deck_length: f64, rules: &RunLength, default_hold: f64) -> Result<f64, VbiError> {
         self.validate()?;
         let mut longest: f64 = 0.0;
         for v in &self.vehicles {
-            let own = crate::motion::run_duration(&v.motion, deck_length, v.vehicle.wheelbase(), rules)
+            let own = crate::motion::run_duration(&v.motion, deck_length, v.vehicle.wheelbase(), rules, default_hold)
                 .map_err(|e| VbiError::Motion(format!("vehicle `{}`: {e}", v.name)))?;
             longest = longest.max(own);
         }

@@ -117,6 +117,9 @@ pub fn describe(loaded: &Ready) -> Vec<String> {
         ),
         format!("road:     {}", loaded.facts.description),
     ];
+    if let Some(line) = hold_line(model) {
+        lines.insert(lines.len() - 1, line);
+    }
     if let Some(rms) = loaded.facts.rms {
         let mut line = format!("          RMS roughness {:.3} mm of the spectrum named", rms * 1e3);
         if let Some((c, other)) = &loaded.facts.rms_other_convention {
@@ -140,10 +143,41 @@ pub fn describe(loaded: &Ready) -> Vec<String> {
         }
     }
     match &model.traffic {
-        None => lines.extend(longitudinal_lines(model, plan)),
+        None => {
+            let start = lines.len();
+            lines.extend(longitudinal_lines(model, plan));
+            if !loaded.spec.entry_explicit
+                && let Some(line) = lines[start..].iter_mut().find(|l| l.starts_with("entry:"))
+            {
+                line.push_str("; the default for this road and vehicle (vehicle.entry_state not given)");
+            }
+        }
         Some(traffic) => lines.extend(traffic_lines(model, traffic, plan)),
     }
     lines
+}
+
+/// The hold after a stop on the deck and how it was chosen, when the run ends by it
+/// (`hold:` line of `vbi check` and `vbi run`); `None` when no vehicle stops on the deck
+/// or `duration` is set.
+fn hold_line(model: &vbi::model::Model) -> Option<String> {
+    if !model.ends_after_stop() {
+        return None;
+    }
+    let hold = model.hold_after_stop().ok()?;
+    let why = match hold.source {
+        vbi::motion::HoldSource::Given => "given (hold_after_stop)".to_string(),
+        source => format!(
+            "default: the longer of {} periods of bridge mode 1 ({:.3} s each) and {} of the vehicle's slowest mode \
+             on a rigid road ({}); set by the {}",
+            vbi::motion::HOLD_BRIDGE_PERIODS,
+            hold.bridge_period.unwrap_or(f64::NAN),
+            vbi::motion::HOLD_VEHICLE_PERIODS,
+            hold.vehicle_period.map_or("none: no vehicle DOFs".to_string(), |t| format!("{t:.3} s each")),
+            source.name()
+        ),
+    };
+    Some(format!("hold:     the run ends {:.3} s after the stop on the deck; {why}", hold.seconds))
 }
 
 /// Every vehicle of a `[[vehicles]]` scenario: its model, lane, direction, axle loads,

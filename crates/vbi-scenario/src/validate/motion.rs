@@ -199,7 +199,8 @@ pub(crate) fn motion_along(ctx: &Ctx, raw: Option<S<RawMotion>>, travel: Travel)
     };
 
     let free_vibration = ctx.num_or("motion.free_vibration", raw.free_vibration.as_ref(), 0.0, &TIME)?;
-    let hold_after_stop = ctx.num_or("motion.hold_after_stop", raw.hold_after_stop.as_ref(), 2.0, &TIME)?;
+    // Absent: the default rule (vbi::motion::default_hold_after_stop), resolved by the model.
+    let hold_after_stop = ctx.opt_num("motion.hold_after_stop", raw.hold_after_stop.as_ref(), &TIME)?;
     let duration = ctx.opt_num("motion.duration", raw.duration.as_ref(), &DURATION)?;
 
     let moves = initial_speed > 0.0 || acceleration.is_some_and(|a| a > 0.0);

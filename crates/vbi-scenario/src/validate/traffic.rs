@@ -81,8 +81,9 @@ pub(crate) fn validate(
     let run = run.map(S::into_inner);
     let free_vibration =
         ctx.num_or("run.free_vibration", run.as_ref().and_then(|r| r.free_vibration.as_ref()), 0.0, &TIME)?;
+    // Absent: the default rule (vbi::motion::default_hold_after_stop), resolved by the model.
     let hold_after_stop =
-        ctx.num_or("run.hold_after_stop", run.as_ref().and_then(|r| r.hold_after_stop.as_ref()), 2.0, &TIME)?;
+        ctx.opt_num("run.hold_after_stop", run.as_ref().and_then(|r| r.hold_after_stop.as_ref()), &TIME)?;
     let duration_raw = run.as_ref().and_then(|r| r.duration.clone());
     let duration = ctx.opt_num("run.duration", duration_raw.as_ref(), &DURATION)?;
     let run_length = RunLength { free_vibration, hold_after_stop, duration };

@@ -87,7 +87,8 @@ fn defaults_are_applied() {
     assert_eq!(spec.motion.start, 0.0);
     assert_eq!(spec.motion.initial_speed, 10.0);
     assert_eq!(spec.motion.law, SpeedLaw::Constant);
-    assert_eq!(spec.run_length, RunLength { free_vibration: 0.0, hold_after_stop: 2.0, duration: None });
+    // No hold_after_stop: the default rule, resolved by the model (issue 27; 2 s before).
+    assert_eq!(spec.run_length, RunLength { free_vibration: 0.0, hold_after_stop: None, duration: None });
     // Solver, probes, road.
     assert_eq!((spec.solver.time_step, spec.solver.beta, spec.solver.gamma), (0.005, 0.25, 0.5));
     assert_eq!(spec.probes, vec![15.0], "mid-span");
@@ -289,7 +290,10 @@ fn motion_laws() {
     // A parked vehicle is fine with a duration.
     let parked = MINIMAL.replace("initial_speed = 10.0", "initial_speed = 0.0\nduration = 3.0\nfree_vibration = 1.0");
     let spec = parse_ok(&parked, "");
-    assert_eq!(spec.run_length, RunLength { free_vibration: 1.0, hold_after_stop: 2.0, duration: Some(3.0) });
+    assert_eq!(spec.run_length, RunLength { free_vibration: 1.0, hold_after_stop: None, duration: Some(3.0) });
+    // A given hold is kept as given.
+    let held = MINIMAL.replace("initial_speed = 10.0", "initial_speed = 10.0\nhold_after_stop = 2.0");
+    assert_eq!(parse_ok(&held, "").run_length.hold_after_stop, Some(2.0));
 }
 
 #[test]

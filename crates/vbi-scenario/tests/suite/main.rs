@@ -5,8 +5,10 @@
 
 mod bad;
 mod build;
+mod entry_default;
 mod examples;
 mod good;
+mod hold_after_stop;
 mod modal_kernel;
 mod proptest_scenarios;
 mod robust;

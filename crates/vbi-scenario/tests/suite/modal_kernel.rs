@@ -29,9 +29,12 @@ fn scenarios() -> Vec<(String, String)> {
 
 /// The bench's 10-span viaduct (crates/vbi-cli/src/commands/bench.rs), 100 m shorter
 /// run: the truck crosses 4 spans only (`run_length`-independent: the deck is 300 m).
+/// Equilibrium entry, as the tolerances below were measured (the kernels' agreement is
+/// the point, not the entry; a stationary entry, the default on this road since issue
+/// 27, gives sample 31 a moment I of −0.0082 whose 1.3e-12 gap is 1.5e-10 relative).
 const VIADUCT10: &str = "name = \"viaduct10\"\n[bridge]\nspans = [30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0, 30.0]\n\
 flexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\nmodes = 30\nelements_per_span = 20\n\
-damping = { ratio = 0.02, kind = \"rayleigh\" }\n[vehicle]\nmodel = \"truck-5dof\"\n[motion]\ninitial_speed = 25.0\n\
+damping = { ratio = 0.02, kind = \"rayleigh\" }\n[vehicle]\nmodel = \"truck-5dof\"\nentry_state = \"equilibrium\"\n[motion]\ninitial_speed = 25.0\n\
 [output]\nprobes = [45.0, 165.0]\n[road]\nclass = \"poor\"\ninput = \"spatial\"\n";
 
 fn simulation(name: &str, text: &str, kernel: &str, extra: &[(&str, toml::Value)]) -> Simulation {

@@ -57,7 +57,7 @@ fn structured_errors_print_the_former_messages() {
 #[test]
 fn run_length_errors_carry_their_values() {
     let parked = Motion { start: 0.0, initial_speed: 0.0, law: SpeedLaw::Constant };
-    let error = run_duration(&parked, 32.0, 4.2, &RunLength::default()).unwrap_err();
+    let error = run_duration(&parked, 32.0, 4.2, &RunLength::default(), 2.0).unwrap_err();
     assert_eq!(
         error,
         VbiError::RunNeverEnds {
@@ -74,7 +74,7 @@ fn run_length_errors_carry_their_values() {
         )
     );
     let past = Motion { start: 100.0, initial_speed: 10.0, law: SpeedLaw::Constant };
-    let error = run_duration(&past, 32.0, 4.2, &RunLength::default()).unwrap_err();
+    let error = run_duration(&past, 32.0, 4.2, &RunLength::default(), 2.0).unwrap_err();
     assert_eq!(error, VbiError::ZeroLengthRun { deck_length: 32.0 });
     assert_eq!(
         error.to_string(),
