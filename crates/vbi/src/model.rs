@@ -228,7 +228,13 @@ impl Model {
     /// deck and wheelbase, under the end-of-run rules, with the hold after a stop of
     /// [`Self::hold_after_stop`]).
     pub fn run_duration(&self) -> Result<f64, VbiError> {
-        let hold = self.hold_after_stop()?.seconds;
+        // The default rule is resolved only when a stop on the deck ends the run (it
+        // needs the vehicle's modes); otherwise the hold is not used.
+        let hold = match self.run_length.hold_after_stop {
+            Some(given) => given,
+            None if self.ends_after_stop() => self.hold_after_stop()?.seconds,
+            None => 0.0,
+        };
         if let Some(traffic) = &self.traffic {
             return traffic.run_duration(self.bridge.length(), &self.run_length, hold);
         }

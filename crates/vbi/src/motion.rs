@@ -427,12 +427,12 @@ pub struct Hold {
 /// Why: once the vehicle is at rest no new input enters, and what is left is the free
 /// vibration of the coupled system, started by the release of the braking moment as a
 /// step (model notes §5a). Its extremes come within a few periods of the slowest modes
-/// involved. On Example 3 (sharp braking, 21 runs: rise times 0, 0.3, 0.6 s, a smooth
-/// road and six rough roads, each held 16 s) the last extreme of any output — the
-/// probe's deflection and moment, the deck acceleration, shear, every support reaction
-/// and contact force — came 1.63 s after the stop (a far support's reaction; the
-/// deflection's 0.785 s), that is 3.5 periods of bridge mode 1 (0.463 s) or 2.1 of
-/// the truck's slowest mode (0.789 s). The rule gives 2.37 s there, so a 45 % margin.
+/// involved. On Example 3 (braking, 21 runs: rise times 0, 0.3, 0.6 s, a smooth road
+/// and six rough roads, equilibrium entry, each held 16 s) the last extreme of any
+/// output — the probe's deflection and moment, the deck acceleration, shear, every
+/// support reaction and contact force — came 1.63 s after the stop (a far support's
+/// reaction; the deflection's 0.785 s), that is 3.5 periods of bridge mode 1 (0.463 s)
+/// or 2.1 of the truck's slowest mode (0.789 s). The rule gives 2.37 s there, so a 45 % margin.
 /// Holding until the free response has decayed to 1 % of its peak would take
 /// ln(100)/(ζω) — 17 s for that bridge mode at ζ = 0.02, about 48 s for the truck's
 /// slowest transient, forever for an undamped vehicle — and the peaks are long past
