@@ -130,6 +130,13 @@ pub fn bench(
         return Err(CliError::input(format!("--time-step must be a positive number of seconds, got {dt}")));
     }
     let (source, mut overrides) = case_source(case)?;
+    // The bench times the Monte Carlo engine from an equilibrium start at the entry, so
+    // that its figures compare with earlier ones (issue 36); a random road's default
+    // steady-state entry adds its own, measured cost (docs/vehicle.md §4). Several
+    // vehicles always start in equilibrium.
+    if case != "example4" {
+        overrides.push(("vehicle.entry_state".into(), toml::Value::String("equilibrium".into())));
+    }
     // Any other word than "auto" is checked by the scenario's own `solver.kernel` rule.
     if kernel != "auto" {
         overrides.push(("solver.kernel".into(), toml::Value::String(kernel.into())));
