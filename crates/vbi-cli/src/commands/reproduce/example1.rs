@@ -117,7 +117,7 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
     ] {
         let mut cells = Vec::new();
         for input in ["stationary", "nonstationary"] {
-            cells.push(study.cell(
+            cells.push(study.cell_with_history(
                 "example1",
                 ov(&[
                     ("motion.initial_speed", f(10.0)),
@@ -189,7 +189,7 @@ pub(super) fn fig67_section(out: &mut OutputDir, study: &mut Study) -> Result<(S
                 cell.ci(0),
                 format!("{p:.3}"),
                 format!("{} ({:.3}–{:.3})", classes[m].word(), st.p05, st.p95),
-                format!("{:.3}", cell.first.probes[0].impact_factor),
+                cell.first.as_ref().map(|r| format!("{:.3}", r.probes[0].impact_factor)).unwrap_or_default(),
                 format!("{:.2} ± {:.2}", r.mean * 1e3, 1.96 * r.sem * 1e3),
                 paper_r.map(|d| format!("{d:.2}")).unwrap_or_else(|| "not given".into()),
             ]);

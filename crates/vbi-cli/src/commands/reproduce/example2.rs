@@ -6,7 +6,7 @@ use super::*;
 pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result<Section, CliError> {
     let mut cells = Vec::new();
     for input in ["stationary", "nonstationary"] {
-        cells.push(study.cell("example2", ov(&[("road.input", s(input))]))?);
+        cells.push(study.cell_with_history("example2", ov(&[("road.input", s(input))]))?);
     }
     let fig9a = figure(
         out,
@@ -41,8 +41,9 @@ pub(super) fn example2_section(out: &mut OutputDir, study: &mut Study) -> Result
         let mut lo = Vec::new();
         let mut hi = Vec::new();
         let mut linear = Vec::new();
-        for (i, v) in speeds.iter().enumerate() {
-            let c = study.cell("example2", ov(&[("road.input", s(input)), ("motion.initial_speed", f(*v))]))?;
+        let jobs = speeds.iter().map(|v| ov(&[("road.input", s(input)), ("motion.initial_speed", f(*v))])).collect();
+        let column = study.cells("example2", jobs)?;
+        for ((i, v), c) in speeds.iter().enumerate().zip(column) {
             linear.push(linear_point(*v, &c, 1));
             let st = c.mc.probes[1].impact_factor;
             means.push(st.mean);

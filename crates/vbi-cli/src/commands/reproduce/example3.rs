@@ -177,17 +177,18 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             let mut column = Vec::new();
             let mut column_invalid = Vec::new();
             let mut linear = Vec::new();
-            let mut column_phases = Vec::new();
-            for (i, fr) in fractions.iter().enumerate() {
-                let overrides = braking(input, *fr, rise);
-                let c = study.cell("example3", overrides.clone())?;
+            let column_phases: Vec<Option<PhaseSplit>>;
+            let overrides: Vec<_> = fractions.iter().map(|fr| braking(input, *fr, rise)).collect();
+            let column_cells = study.cells("example3", overrides.clone())?;
+            // The phase table shows the non-stationary inputs only.
+            if *input == "nonstationary" {
+                let jobs: Vec<_> = overrides.iter().cloned().zip(&column_cells).collect();
+                column_phases = study.phase_splits("example3", &jobs)?;
+            } else {
+                column_phases = vec![None; fractions.len()];
+            }
+            for ((i, fr), c) in fractions.iter().enumerate().zip(column_cells) {
                 linear.push(linear_point(*fr, &c, 0));
-                // The phase table shows the non-stationary inputs only.
-                column_phases.push(if *input == "nonstationary" {
-                    study.phase_split("example3", &overrides, &c)?
-                } else {
-                    None
-                });
                 cells_total += 1;
                 if c.loaded.simulation.model().longitudinal.load_transfer {
                     with_transfer += 1;
@@ -520,29 +521,24 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     let mut grid5: Vec<Table5Cell> = Vec::new();
     for (v0, paper_non, paper_stat) in PAPER_TABLE5 {
         for (ci_idx, class) in classes.iter().enumerate() {
-            let mut cells = Vec::new();
-            for input in ["stationary", "nonstationary", "spatial"] {
-                cells.push(study.cell(
-                    "example3",
-                    ov(&[("road.input", s(input)), ("road.class", s(class)), ("motion.initial_speed", f(v0))]),
-                )?);
-            }
+            let mut jobs: Vec<_> = ["stationary", "nonstationary", "spatial"]
+                .iter()
+                .map(|input| ov(&[("road.input", s(input)), ("road.class", s(class)), ("motion.initial_speed", f(v0))]))
+                .collect();
             // The paper's own model: its zero (equilibrium) start, no load transfer (its
             // printed Eq. 3), linear contact.
-            let mut paper_model = Vec::new();
             for input in ["stationary", "nonstationary"] {
-                paper_model.push(study.cell(
-                    "example3",
-                    ov(&[
-                        ("road.input", s(input)),
-                        ("road.class", s(class)),
-                        ("motion.initial_speed", f(v0)),
-                        ("vehicle.entry_state", s("equilibrium")),
-                        ("vehicle.load_transfer", toml::Value::Boolean(false)),
-                        ("vehicle.contact", s("linear")),
-                    ]),
-                )?);
+                jobs.push(ov(&[
+                    ("road.input", s(input)),
+                    ("road.class", s(class)),
+                    ("motion.initial_speed", f(v0)),
+                    ("vehicle.entry_state", s("equilibrium")),
+                    ("vehicle.load_transfer", toml::Value::Boolean(false)),
+                    ("vehicle.contact", s("linear")),
+                ]));
             }
+            let mut cells = study.cells("example3", jobs)?;
+            let paper_model = cells.split_off(3);
             for c in &cells {
                 cells_total += 1;
                 if c.loaded.simulation.model().longitudinal.load_transfer {

@@ -109,8 +109,9 @@ struct Cell {
     /// The primary result: unilateral contact where a wheel lifts off, else the linear
     /// result (which then equals it).
     mc: MonteCarloResult,
-    /// Sample 0's run, of the primary model.
-    first: RunReport,
+    /// Sample 0's run with its history, of the primary model (only for the cells whose
+    /// figures draw it: [`Study::cell_with_history`]).
+    first: Option<RunReport>,
     /// The linear-contact (the paper's model) result, when some of its samples lifted a
     /// wheel off the deck and so differ from the primary ones.
     linear: Option<MonteCarloResult>,
@@ -133,6 +134,8 @@ struct Study {
     conclusions: Vec<(conclusions::Topic, String)>,
     /// Tables 2–4's speed trends (non-stationary inputs) from each entry state.
     speed_trends: Vec<SpeedTrend>,
+    /// Each section's heading and the time from the start when it was done, s.
+    section_times: Vec<(String, f64)>,
 }
 
 /// The slope of mean I against v0 of one of Tables 2–4 (non-stationary inputs, pooled
@@ -156,6 +159,93 @@ struct PhaseSplit {
     after: Option<SummaryStats>,
     /// I over the braking phase alone (every sample's maximum up to the stop).
     braking_only: SummaryStats,
+    /// Sample-steps of the run to the stop.
+    sample_steps: f64,
+}
+
+/// Where the maximum of a braking cell occurs: the cell is rerun to the stop only
+/// (`motion.duration` = the stop time, with the cell's contact model, same seed and
+/// samples, so each sample's run to the stop is the first part of its whole run), and
+/// a sample whose whole-run R_dm exceeds its R_dm up to the stop peaks after the stop.
+/// `None` when the vehicle does not stop during the run.
+fn phase_split(
+    samples: usize,
+    example: &str,
+    overrides: &Overrides,
+    cell: &Cell,
+) -> Result<Option<PhaseSplit>, CliError> {
+    let model = cell.loaded.simulation.model();
+    let Some(stop) = model.motion.stop_time() else { return Ok(None) };
+    let dt = cell.loaded.simulation.plan().coefficients.dt;
+    let mut truncated = overrides.clone();
+    truncated.push(("road.samples".into(), toml::Value::Integer(samples as i64)));
+    truncated.push(("motion.duration".into(), toml::Value::Float(stop + dt)));
+    if cell.linear.is_some() {
+        truncated.push(("vehicle.contact".into(), s("unilateral")));
+    }
+    let loaded = load_source(read_source(example)?, &truncated)?.simulation(true)?;
+    let braking = loaded.simulation.monte_carlo(samples, &MonteCarloOptions::default())?;
+    let (mut during, mut after) = (Vec::new(), Vec::new());
+    for (whole, part) in cell.mc.per_sample.iter().zip(&braking.per_sample) {
+        let (r_whole, r_part) = (whole.max_dynamic_deflection[0], part.max_dynamic_deflection[0]);
+        // The run to the stop is a prefix of the whole run: its maximum cannot be larger.
+        if r_part > r_whole * (1.0 + 1e-12) + 1e-15 {
+            return Err(CliError::runtime(format!(
+                "phase split of {example}: sample {} peaks higher up to the stop ({r_part:e} m) than over the whole run ({r_whole:e} m)",
+                whole.index
+            )));
+        }
+        if r_whole > r_part * (1.0 + 1e-12) {
+            after.push(whole.impact_factor[0]);
+        } else {
+            during.push(whole.impact_factor[0]);
+        }
+    }
+    let of = |v: &[f64]| (v.len() >= 2).then(|| SummaryStats::of(v));
+    Ok(Some(PhaseSplit {
+        after_stop: after.len(),
+        samples: cell.mc.per_sample.len(),
+        during: of(&during),
+        after: of(&after),
+        braking_only: braking.probes[0].impact_factor,
+        sample_steps: (samples * loaded.simulation.plan().steps()) as f64,
+    }))
+}
+
+/// A cell as computed, before the study counts it.
+struct ComputedCell {
+    cell: Cell,
+    /// Monte Carlo runs it took (2 when it was rerun with unilateral tyres).
+    runs: usize,
+    sample_steps: f64,
+    /// The overrides it was run with (for its label).
+    overrides: Overrides,
+}
+
+/// One random-road cell of `example` with `overrides` and `samples` samples: the linear
+/// model, then unilateral tyres when a sample lifted a wheel (see [`Cell`]). Pure: the
+/// study counts it ([`Study::record`]).
+fn compute_cell(samples: usize, example: &str, overrides: Overrides, history: bool) -> Result<ComputedCell, CliError> {
+    let mut all = overrides.clone();
+    all.push(("road.samples".into(), toml::Value::Integer(samples as i64)));
+    let explicit_contact = all.iter().any(|(k, _)| k == "vehicle.contact");
+    let loaded = load_source(read_source(example)?, &all)?.simulation(true)?;
+    let first = if history { Some(loaded.simulation.run(0)?) } else { None };
+    let mc = loaded.simulation.monte_carlo(samples, &MonteCarloOptions::default())?;
+    let mut sample_steps = (samples * loaded.simulation.plan().steps()) as f64;
+    let linear_contact = loaded.simulation.model().contact == vbi::model::ContactModel::Linear;
+    if !(mc.lift_off_samples > 0 && linear_contact && !explicit_contact) {
+        let cell = Cell { loaded, mc, first, linear: None, linear_ready: None };
+        return Ok(ComputedCell { cell, runs: 1, sample_steps, overrides });
+    }
+    let mut unilateral = all;
+    unilateral.push(("vehicle.contact".into(), s("unilateral")));
+    let uni = load_source(read_source(example)?, &unilateral)?.simulation(true)?;
+    let first = if history { Some(uni.simulation.run(0)?) } else { None };
+    let uni_mc = uni.simulation.monte_carlo(samples, &MonteCarloOptions::default())?;
+    sample_steps += (samples * uni.simulation.plan().steps()) as f64;
+    let cell = Cell { loaded: uni, mc: uni_mc, first, linear: Some(mc), linear_ready: Some(loaded) };
+    Ok(ComputedCell { cell, runs: 2, sample_steps, overrides })
 }
 
 /// A cell with lift-off under linear contact, as it was run.
@@ -184,88 +274,69 @@ impl Study {
     }
 
     fn cell(&mut self, example: &str, overrides: Overrides) -> Result<Cell, CliError> {
-        let mut all = overrides;
-        all.push(("road.samples".into(), toml::Value::Integer(self.samples as i64)));
-        let explicit_contact = all.iter().any(|(k, _)| k == "vehicle.contact");
-        let loaded = load_source(read_source(example)?, &all)?.simulation(true)?;
-        let first = loaded.simulation.run(0)?;
-        let mc = loaded.simulation.monte_carlo(self.samples, &MonteCarloOptions::default())?;
-        self.cells_run += 1;
-        self.random_cells += 1;
-        self.sample_steps += (self.samples * loaded.simulation.plan().steps()) as f64;
-        self.bar.inc(1);
-        let linear_contact = loaded.simulation.model().contact == vbi::model::ContactModel::Linear;
-        if !(mc.lift_off_samples > 0 && linear_contact && !explicit_contact) {
-            return Ok(Cell { loaded, mc, first, linear: None, linear_ready: None });
-        }
-        let linear = mc;
-        let linear_ready = loaded;
-        let mut unilateral = all.clone();
-        unilateral.push(("vehicle.contact".into(), s("unilateral")));
-        let loaded = load_source(read_source(example)?, &unilateral)?.simulation(true)?;
-        let first = loaded.simulation.run(0)?;
-        let mc = loaded.simulation.monte_carlo(self.samples, &MonteCarloOptions::default())?;
-        self.cells_run += 1;
-        self.sample_steps += (self.samples * loaded.simulation.plan().steps()) as f64;
-        let separations = vbi_output::summary::separation_summary(&mc);
-        self.lift_cells.push(LiftCell {
-            share: linear.lift_off_samples as f64 / linear.samples as f64,
-            label: words::cell_label(example, &all[..all.len() - 1]),
-            linear: linear.probes[0].impact_factor,
-            unilateral: mc.probes[0].impact_factor,
-            flight: separations.wheels.iter().map(|w| w.mean_time_off).fold(0.0, f64::max),
-        });
-        Ok(Cell { loaded, mc, first, linear: Some(linear), linear_ready: Some(linear_ready) })
+        self.cells(example, vec![overrides]).map(|mut v| v.remove(0))
     }
 
-    /// Where the maximum of a braking cell occurs: the cell is rerun to the stop only
-    /// (`motion.duration` = the stop time, with the cell's contact model, same seed and
-    /// samples, so each sample's run to the stop is the first part of its whole run), and
-    /// a sample whose whole-run R_dm exceeds its R_dm up to the stop peaks after the stop.
-    /// `None` when the vehicle does not stop during the run.
-    fn phase_split(
+    /// [`Self::cell`] with sample 0's history, for a figure that draws it.
+    fn cell_with_history(&mut self, example: &str, overrides: Overrides) -> Result<Cell, CliError> {
+        let computed = compute_cell(self.samples, example, overrides, true)?;
+        Ok(self.record(example, computed))
+    }
+
+    /// Several cells of one example, computed two at a time: each cell's serial set-up
+    /// (the scenario, the modes, the step plan, the static reference) overlaps the other's
+    /// Monte Carlo, on a 2-core machine. Every cell's numbers are those of [`Self::cell`]
+    /// (a Monte Carlo result does not depend on the threads); the cells come back, and are
+    /// counted, in the order given.
+    fn cells(&mut self, example: &str, overrides: Vec<Overrides>) -> Result<Vec<Cell>, CliError> {
+        use rayon::prelude::*;
+        let samples = self.samples;
+        let computed: Vec<ComputedCell> = overrides
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|o| compute_cell(samples, example, o, false))
+            .collect::<Result<_, _>>()?;
+        Ok(computed.into_iter().map(|c| self.record(example, c)).collect())
+    }
+
+    /// Counts a computed cell and notes its lift-off.
+    fn record(&mut self, example: &str, computed: ComputedCell) -> Cell {
+        let ComputedCell { cell, runs, sample_steps, overrides } = computed;
+        self.cells_run += runs;
+        self.random_cells += 1;
+        self.sample_steps += sample_steps;
+        self.bar.inc(1);
+        if let Some(linear) = &cell.linear {
+            let separations = vbi_output::summary::separation_summary(&cell.mc);
+            self.lift_cells.push(LiftCell {
+                share: linear.lift_off_samples as f64 / linear.samples as f64,
+                label: words::cell_label(example, &overrides),
+                linear: linear.probes[0].impact_factor,
+                unilateral: cell.mc.probes[0].impact_factor,
+                flight: separations.wheels.iter().map(|w| w.mean_time_off).fold(0.0, f64::max),
+            });
+        }
+        cell
+    }
+
+    /// [`phase_split`] of each braking cell, two at a time (each one Monte Carlo run).
+    fn phase_splits(
         &mut self,
         example: &str,
-        overrides: &Overrides,
-        cell: &Cell,
-    ) -> Result<Option<PhaseSplit>, CliError> {
-        let model = cell.loaded.simulation.model();
-        let Some(stop) = model.motion.stop_time() else { return Ok(None) };
-        let dt = cell.loaded.simulation.plan().coefficients.dt;
-        let mut truncated = overrides.clone();
-        truncated.push(("road.samples".into(), toml::Value::Integer(self.samples as i64)));
-        truncated.push(("motion.duration".into(), toml::Value::Float(stop + dt)));
-        if cell.linear.is_some() {
-            truncated.push(("vehicle.contact".into(), s("unilateral")));
+        jobs: &[(Overrides, &Cell)],
+    ) -> Result<Vec<Option<PhaseSplit>>, CliError> {
+        use rayon::prelude::*;
+        let samples = self.samples;
+        let splits: Vec<Option<PhaseSplit>> = jobs
+            .par_iter()
+            .with_max_len(1)
+            .map(|(o, c)| phase_split(samples, example, o, c))
+            .collect::<Result<_, _>>()?;
+        for split in splits.iter().flatten() {
+            self.cells_run += 1;
+            self.sample_steps += split.sample_steps;
         }
-        let loaded = load_source(read_source(example)?, &truncated)?.simulation(true)?;
-        let braking = loaded.simulation.monte_carlo(self.samples, &MonteCarloOptions::default())?;
-        self.cells_run += 1;
-        self.sample_steps += (self.samples * loaded.simulation.plan().steps()) as f64;
-        let (mut during, mut after) = (Vec::new(), Vec::new());
-        for (whole, part) in cell.mc.per_sample.iter().zip(&braking.per_sample) {
-            let (r_whole, r_part) = (whole.max_dynamic_deflection[0], part.max_dynamic_deflection[0]);
-            // The run to the stop is a prefix of the whole run: its maximum cannot be larger.
-            if r_part > r_whole * (1.0 + 1e-12) + 1e-15 {
-                return Err(CliError::runtime(format!(
-                    "phase split of {example}: sample {} peaks higher up to the stop ({r_part:e} m) than over the whole run ({r_whole:e} m)",
-                    whole.index
-                )));
-            }
-            if r_whole > r_part * (1.0 + 1e-12) {
-                after.push(whole.impact_factor[0]);
-            } else {
-                during.push(whole.impact_factor[0]);
-            }
-        }
-        let of = |v: &[f64]| (v.len() >= 2).then(|| SummaryStats::of(v));
-        Ok(Some(PhaseSplit {
-            after_stop: after.len(),
-            samples: cell.mc.per_sample.len(),
-            during: of(&during),
-            after: of(&after),
-            braking_only: braking.probes[0].impact_factor,
-        }))
+        Ok(splits)
     }
 
     fn deterministic(&mut self, example: &str, overrides: Overrides) -> Result<(Ready, RunReport), CliError> {
@@ -395,11 +466,12 @@ fn table(out: &mut OutputDir, t: Table) -> Result<Table, CliError> {
 fn deflection_chart(title: &str, cells: &[(&str, &Cell)], probe: usize) -> Chart {
     let mut chart = Chart::new(title, "front-axle position (m)", "mid-span deflection, down (mm)");
     if let Some((_, cell)) = cells.first()
-        && let Some(crawl) = cell.first.history.static_deflection.get(probe)
+        && let Some(first) = &cell.first
+        && let Some(crawl) = first.history.static_deflection.get(probe)
     {
         chart.series.push(Series {
             label: "static (crawl), the axle loads at the same positions".to_string(),
-            x: cell.first.history.front_position.clone(),
+            x: first.history.front_position.clone(),
             y: mm(crawl),
             style: LineStyle::Dotted,
             color: Some(6),
@@ -407,7 +479,8 @@ fn deflection_chart(title: &str, cells: &[(&str, &Cell)], probe: usize) -> Chart
     }
     let last = cells.len().saturating_sub(1);
     for (k, (label, cell)) in cells.iter().enumerate() {
-        let h = &cell.first.history;
+        let Some(first) = &cell.first else { continue };
+        let h = &first.history;
         let env_mean = mm(&cell.mc.envelope_mean[probe]);
         let env_std = mm(&cell.mc.envelope_std[probe]);
         let lower: Vec<f64> = env_mean.iter().zip(&env_std).map(|(m, s)| m - s).collect();
@@ -540,22 +613,59 @@ pub fn reproduce(out_dir: &Path, samples: Option<usize>, quiet: bool) -> Result<
         random_cells: 0,
         conclusions: Vec::new(),
         speed_trends: Vec::new(),
+        section_times: Vec::new(),
     };
     let mut sections = Vec::new();
     sections.push(wheel_inputs::wheel_input_section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(example1::fig5_section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     let (fig67, _) = example1::fig67_section(&mut out, &mut study)?;
     sections.push(fig67);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     let (tables, table3_cells) = tables::tables_2_4_section(&mut out, &mut study)?;
     sections.push(tables);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(tables::scaling_section(&mut out, &mut study, &table3_cells)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(rear_wheel::rear_wheel_section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(example2::example2_section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(example3::section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(entry::section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(maximum::section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(contact::section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     sections.push(traffic::section(&mut out, &mut study)?);
+    study
+        .section_times
+        .push((sections.last().map(|s| s.heading.clone()).unwrap_or_default(), started.elapsed().as_secs_f64()));
     study.bar.finish_and_clear();
     sections.push(overview::comparisons_section(&mut out, &study)?);
     let elapsed = started.elapsed().as_secs_f64();

@@ -36,9 +36,28 @@ pub(super) fn overview_section(study: &Study, elapsed: f64) -> Section {
         paragraphs.push(format!("<b>{}</b> ({}): {}{more}.", class.word(), list.len(), names.join("; ")));
     }
     paragraphs.push("Example 3's geometry is a documented stand-in (the paper's Fig. 11 is not available), so its numbers are comparable in trend only. Absolute deflections are compared through impact factors, which are dimensionless (model notes §7).".into());
+    let mut previous = 0.0;
+    let per_section: Vec<String> = study
+        .section_times
+        .iter()
+        .map(|(heading, done)| {
+            let took = done - previous;
+            previous = *done;
+            // "Tables 2–4 — Example 1, …" → "Tables 2–4"; "Beyond the paper — several vehicles" → "several vehicles".
+            let short = match heading.split_once(" — ") {
+                Some(("Beyond the paper", rest)) => rest,
+                Some((first, _)) => first,
+                None => heading,
+            };
+            format!("{short} {took:.1} s")
+        })
+        .collect();
     paragraphs.push(format!(
-        "Run time {elapsed:.1} s, {} Monte Carlo runs of {} samples, {:.2e} sample-steps in all.",
-        study.cells_run, study.samples, study.sample_steps
+        "Run time {elapsed:.1} s, {} Monte Carlo runs of {} samples, {:.2e} sample-steps in all (wall times, which vary from run to run: {}).",
+        study.cells_run,
+        study.samples,
+        study.sample_steps,
+        per_section.join("; ")
     ));
     Section {
         heading: "How this report compares with the paper".into(),

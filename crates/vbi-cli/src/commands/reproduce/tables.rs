@@ -150,7 +150,7 @@ pub(super) fn tables_2_4_section(
             for (ai, a) in ACCELERATIONS.iter().enumerate() {
                 let k = vi * 3 + ai;
                 let base = [("motion.initial_speed", f(*v0)), ("motion.acceleration", f(*a)), ("road.class", s(class))];
-                let run_with = |study: &mut Study, input: &str, entry: &str, paper_model: bool| {
+                let with = |input: &str, entry: &str, paper_model: bool| {
                     let mut o = ov(&base);
                     o.push(("road.input".into(), s(input)));
                     o.push(("vehicle.entry_state".into(), s(entry)));
@@ -158,20 +158,27 @@ pub(super) fn tables_2_4_section(
                         o.push(("vehicle.load_transfer".into(), toml::Value::Boolean(false)));
                         o.push(("vehicle.contact".into(), s("linear")));
                     }
-                    study.cell("example1", o)
+                    o
                 };
-                let run = |study: &mut Study, input: &str, entry: &str| run_with(study, input, entry, false);
-                let stat = run(study, "stationary", "stationary")?;
-                let non = run(study, "nonstationary", "stationary")?;
-                let spat = run(study, "spatial", "stationary")?;
-                // The same time-domain cells from an equilibrium start at the entry: the
-                // choice the paper leaves open that decides its speed trends (model notes §5b).
-                let stat_eq = run(study, "stationary", "equilibrium")?;
-                let non_eq = run(study, "nonstationary", "equilibrium")?;
-                // The paper's own model: equilibrium (its zero) start, no load transfer (its
-                // printed Eq. 3), linear contact.
-                let stat_paper = run_with(study, "stationary", "equilibrium", true)?;
-                let non_paper = run_with(study, "nonstationary", "equilibrium", true)?;
+                // The three input models from the steady-state entry; the two time-domain
+                // ones from an equilibrium start at the entry (the choice the paper leaves
+                // open that decides its speed trends, model notes §5b), and in the paper's
+                // own model: equilibrium (its zero) start, no load transfer (its printed
+                // Eq. 3), linear contact.
+                let jobs = vec![
+                    with("stationary", "stationary", false),
+                    with("nonstationary", "stationary", false),
+                    with("spatial", "stationary", false),
+                    with("stationary", "equilibrium", false),
+                    with("nonstationary", "equilibrium", false),
+                    with("stationary", "equilibrium", true),
+                    with("nonstationary", "equilibrium", true),
+                ];
+                let mut run = study.cells("example1", jobs)?.into_iter();
+                let mut next = || run.next().expect("seven cells");
+                let (stat, non, spat) = (next(), next(), next());
+                let (stat_eq, non_eq) = (next(), next());
+                let (stat_paper, non_paper) = (next(), next());
                 for c in [&stat, &non, &spat] {
                     lift.add(c, &words::cell_label("example1", &ov(&base)));
                 }
