@@ -444,8 +444,9 @@ fn non_regular_and_oversized_inputs_are_refused() {
 /// Issue 17, item 4: `--out` naming an existing file was found only after a 47 s Monte
 /// Carlo run, with a bare "File exists (os error 17)"; a dangling symlink, a symlink
 /// loop and /dev/null the same. The output path is now checked before any work: each
-/// case exits 1 at once (2 million samples would take minutes), naming the path and
-/// what it is, and changes nothing.
+/// case is bad input, exit 2 at once (2 million samples would take minutes; it was exit 1
+/// until issue 29 made every refused output path bad input), naming the path and what it
+/// is, and changes nothing.
 #[test]
 fn output_path_is_checked_before_the_computation() {
     let dir = TempDir::new("out-first");
@@ -465,9 +466,9 @@ fn output_path_is_checked_before_the_computation() {
             60,
             what,
         );
-        assert_code(&o, 1);
+        assert_code(&o, 2);
         let err = flat(&stderr(&o));
-        assert!(err.starts_with("error: I/O error") && err.contains(&out.display().to_string()), "{err}");
+        assert!(err.contains("output directory") && err.contains(&out.display().to_string()), "{err}");
         assert!(err.contains(what), "{what}: {err}");
         assert!(stdout(&o).is_empty(), "{what}: the run started: {}", stdout(&o));
     }

@@ -244,6 +244,9 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
             k += 1;
         }
     }
+    // The legend puts a band's swatch behind the first curve of its colour: the
+    // non-stationary curve of each rise time, whose interval is shaded, comes first.
+    chart.series.sort_by_key(|series| (series.color, !series.label.starts_with("non-stationary")));
     let fig12 = figure(
         out,
         "fig12",
@@ -595,7 +598,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         Table {
             id: "table5".into(),
             caption: format!(
-                "Table 5: Example 3 with load transfer, braking at 2/5 of the central span, rise time 0.3 s; impact factor at mid central span, mean ± 95 % half-width, {} samples; the paper's value and whether it lies inside the p05–p95 of our single samples (in brackets)",
+                "Table 5: Example 3 with load transfer, braking at 2/5 of the central span, rise time 0.3 s; impact factor at mid central span, mean ± 95 % half-width, {} samples; the paper's value and the comparison's class (reproduced when it lies inside the p05–p95 of our single samples, in brackets; modelling-choice when it does in the paper's own model: equilibrium entry, no load transfer, linear contact)",
                 study.samples
             ),
             header: vec![
