@@ -192,6 +192,17 @@ fn parse_cell_range(text: &str) -> Result<std::ops::Range<usize>, String> {
 }
 
 fn main() -> ExitCode {
+    // A diagnostic wraps at spaces only: a path such as `runs/out-first/a` is never broken
+    // at its hyphen or its slashes, so it can be copied from the terminal whole.
+    let _ = miette::set_hook(Box::new(|_| {
+        Box::new(
+            miette::MietteHandlerOpts::new()
+                .break_words(false)
+                .word_separator(textwrap::WordSeparator::AsciiSpace)
+                .word_splitter(textwrap::WordSplitter::NoHyphenation)
+                .build(),
+        )
+    }));
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -641,3 +641,24 @@ fn non_finite_results_exit_1_naming_the_likely_keys() {
     assert!(!err.contains("panicked"));
     assert!(!out.exists(), "left {:?}", entries(&out));
 }
+
+/// A path in a diagnostic is never split: miette's default wrapping broke
+/// `…/vbi-cli-test-5703-out-first-21/dangling` at a hyphen (and elsewhere after a slash),
+/// so a user could not copy it from the terminal, and a search for it failed. The CLI
+/// wraps at spaces only, so every line of stderr that holds part of the path holds all
+/// of it.
+#[test]
+fn a_path_in_a_diagnostic_stays_whole() {
+    let dir = TempDir::new("whole-path");
+    let long = dir.join("a-directory-name-with-many-hyphens-in-it/so-that-the-message-must-wrap-somewhere");
+    std::fs::create_dir_all(long.parent().unwrap()).unwrap();
+    std::os::unix::fs::symlink(dir.join("nowhere"), &long).unwrap();
+    let o = vbi().args(["run", "example1", "--quiet", "--out"]).arg(&long).output().unwrap();
+    assert_code(&o, 2);
+    let err = stderr(&o);
+    let whole = long.display().to_string();
+    assert!(
+        err.lines().any(|line| line.contains(&whole)),
+        "the path is not on one line of stderr:\n{err}"
+    );
+}
