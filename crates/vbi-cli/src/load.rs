@@ -59,9 +59,10 @@ impl Loaded {
     }
 }
 
-/// Command-line overrides of scenario keys.
-pub fn overrides(samples: Option<u64>, seed: Option<u64>) -> Vec<(String, toml::Value)> {
-    vbi_scenario::study_overrides(samples, seed)
+/// Command-line overrides of scenario keys; a value a scenario cannot hold (above
+/// 2⁶³ − 1) is bad input.
+pub fn overrides(samples: Option<u64>, seed: Option<u64>) -> Result<Vec<(String, toml::Value)>, CliError> {
+    vbi_scenario::study_overrides(samples, seed).map_err(|e| CliError::input(e.to_string()))
 }
 
 /// Parse, validate and build `source` with `overrides` applied.

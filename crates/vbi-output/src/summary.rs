@@ -334,6 +334,13 @@ pub fn monte_carlo_summary(
     Value::Object(m)
 }
 
+/// One CSV field as RFC 4180 writes it: quoted when it holds a comma, a quote or a line
+/// break, its quotes doubled. A vehicle named `truck, lane 1` names DOF columns with a
+/// comma in them (issue 29, item 13: the header had 29 fields against 24 in the rows).
+pub fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) { format!("\"{}\"", text.replace('"', "\"\"")) } else { text.to_string() }
+}
+
 fn csv_number(x: f64) -> String {
     if x == 0.0 { "0".into() } else { format!("{x:.9e}") }
 }
@@ -376,7 +383,8 @@ pub fn history_csv(simulation: &Simulation, report: &RunReport) -> String {
     }
     let tracks = vehicle_history_columns(plan);
     cols.extend(tracks.iter().map(|(name, _)| name.clone()));
-    out.push_str(&cols.join(","));
+    let header: Vec<String> = cols.iter().map(|c| csv_field(c)).collect();
+    out.push_str(&header.join(","));
     out.push('\n');
     for n in 0..h.time.len() {
         let mut row =

@@ -90,6 +90,16 @@ fn scenario_error(py: Python<'_>, e: &SpecError, text: &str) -> PyErr {
     }
 }
 
+/// The overrides of `samples` and `seed`; a value a scenario cannot hold (above 2⁶³ − 1)
+/// raises ScenarioError naming its key, as the CLI refuses it (never clamped).
+fn study_options(py: Python<'_>, samples: Option<u64>, seed: Option<u64>) -> PyResult<Vec<(String, toml::Value)>> {
+    vbi_scenario::study_overrides(samples, seed).map_err(|e| {
+        let err = plain_scenario_error(py, e.to_string());
+        let _ = err.value(py).setattr("key", e.key);
+        err
+    })
+}
+
 fn plain_scenario_error(py: Python<'_>, message: String) -> PyErr {
     let err = ScenarioError::new_err(message.clone());
     let value = err.value(py);
@@ -464,7 +474,7 @@ fn _check(
     seed: Option<u64>,
     covariance: bool,
 ) -> PyResult<()> {
-    checked_inputs(py, scenario, &vbi_scenario::study_overrides(samples, seed), Work::Study { covariance })?;
+    checked_inputs(py, scenario, &study_options(py, samples, seed)?, Work::Study { covariance })?;
     Ok(())
 }
 
@@ -739,7 +749,7 @@ fn _run<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     // As `vbi run --covariance`: the flag chooses the analysis; it is not an override of
     // the scenario (whose warnings stay those of the file).
-    let extra = vbi_scenario::study_overrides(samples, seed);
+    let extra = study_options(py, samples, seed)?;
     let progress = Progress::from_arg(progress)?;
     let (spec, simulation, facts) = prepare(py, scenario, &extra, Work::Study { covariance })?;
     let out = PyDict::new(py);
@@ -859,7 +869,7 @@ fn _run_part<'py>(
     end: usize,
     seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let extra = vbi_scenario::study_overrides(Some(samples), seed);
+    let extra = study_options(py, Some(samples), seed)?;
     let (_, simulation, _) = prepare(py, scenario, &extra, Work::Study { covariance: false })?;
     let n = samples as usize;
     let part = py
@@ -886,7 +896,7 @@ fn _merge<'py>(
     parts: Vec<Bound<'py, PyDict>>,
     seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let extra = vbi_scenario::study_overrides(Some(samples), seed);
+    let extra = study_options(py, Some(samples), seed)?;
     let (spec, simulation, facts) = prepare(py, scenario, &extra, Work::Study { covariance: false })?;
     let n = samples as usize;
     let probes = simulation.model().probes.len();
@@ -937,7 +947,7 @@ fn modes<'py>(py: Python<'py>, scenario: &Scenario) -> PyResult<Bound<'py, PyDic
 #[pyfunction]
 #[pyo3(signature = (scenario, seed = None))]
 fn wheel_inputs<'py>(py: Python<'py>, scenario: &Scenario, seed: Option<u64>) -> PyResult<Bound<'py, PyDict>> {
-    let (_, simulation, _) = prepare(py, scenario, &vbi_scenario::study_overrides(None, seed), Work::Plan)?;
+    let (_, simulation, _) = prepare(py, scenario, &study_options(py, None, seed)?, Work::Plan)?;
     let plan = simulation.plan();
     let nw = plan.wheels();
     let points = plan.schedule.point_count();

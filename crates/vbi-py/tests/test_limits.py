@@ -243,3 +243,23 @@ def test_issue_29_from_toml_has_the_cli_size_limit():
     with pytest.raises(vbi.ScenarioError) as info:
         vbi.Scenario.from_toml(text)
     assert "limit" in str(info.value) and len(str(info.value)) < 1000
+
+
+def test_issue_29_seed_and_samples_out_of_range_raise_scenario_error():
+    """Issue 29, item 12: a seed above 2**63 - 1 was clamped to it, so ``seed=2**63`` and
+    ``seed=2**63 + 5`` gave the same roads; ``seed=-1`` raised a bare OverflowError. Each
+    is refused with ScenarioError naming ``road.seed`` (the CLI's exit 2), before any work;
+    the largest seed a scenario holds, 2**63 - 1, still runs."""
+    scenario = vbi.Scenario.example("example1")
+    for seed in [2**63, 2**63 + 5, 2**64, 2**200, -1, 1.5, "7"]:
+        with pytest.raises(vbi.ScenarioError) as info:
+            vbi.run(scenario, seed=seed)
+        assert info.value.key == "road.seed", (seed, info.value)
+        assert "road.seed" in str(info.value) and len(str(info.value)) < 300
+    with pytest.raises(vbi.ScenarioError) as info:
+        vbi.wheel_inputs(scenario, seed=2**63)
+    assert info.value.key == "road.seed"
+    with pytest.raises(vbi.ScenarioError) as info:
+        vbi.run(scenario, samples=2**64)
+    assert info.value.key == "road.samples"
+    assert vbi.wheel_inputs(scenario, seed=2**63 - 1)["time"].size > 0

@@ -41,7 +41,7 @@ pub use error::{ErrorKind, ScenarioError, ScenarioWarning, render_plain};
 pub use road::RoadSettings;
 pub use schema::SWEEP_PATHS;
 pub use simulation::BuildError;
-pub use source::{Source, SourceError, read_source, study_overrides};
+pub use source::{MAX_STUDY_OPTION, Source, SourceError, StudyOptionError, read_source, study_overrides};
 pub use text::effective_text;
 pub use validate::traffic::TrafficEntrySpec;
 

@@ -89,15 +89,38 @@ pub fn read_source(arg: &str) -> Result<Source, SourceError> {
     )))
 }
 
+/// The largest value `road.seed` and `road.samples` can hold: a scenario's integers are
+/// TOML's, signed 64-bit (2⁶³ − 1 = 9 223 372 036 854 775 807).
+pub const MAX_STUDY_OPTION: u64 = i64::MAX as u64;
+
+/// A study option (`--samples`, `--seed`, or the Python arguments `samples` and `seed`)
+/// that a scenario cannot hold: it is refused, never clamped, so that two different seeds
+/// never give the same samples.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "`{key}` = {value} is out of range: {what} is an integer from 0 to {MAX_STUDY_OPTION} \
+     (a scenario's integers are signed 64-bit)"
+)]
+pub struct StudyOptionError {
+    /// The scenario key the option overrides: `road.samples` or `road.seed`.
+    pub key: &'static str,
+    /// The value asked for.
+    pub value: u64,
+    /// What the key is, for the message.
+    pub what: &'static str,
+}
+
 /// The overrides of a study's options: `road.samples` and `road.seed` (as `vbi run
-/// --samples N --seed S` gives them).
-pub fn study_overrides(samples: Option<u64>, seed: Option<u64>) -> Vec<(String, toml::Value)> {
+/// --samples N --seed S` gives them). A value above [`MAX_STUDY_OPTION`] is an error.
+pub fn study_overrides(
+    samples: Option<u64>,
+    seed: Option<u64>,
+) -> Result<Vec<(String, toml::Value)>, StudyOptionError> {
     let mut v = Vec::new();
-    if let Some(n) = samples {
-        v.push(("road.samples".to_string(), toml::Value::Integer(n.min(i64::MAX as u64) as i64)));
+    for (key, what, value) in [("road.samples", "the number of samples", samples), ("road.seed", "the seed", seed)] {
+        let Some(value) = value else { continue };
+        let integer = i64::try_from(value).map_err(|_| StudyOptionError { key, value, what })?;
+        v.push((key.to_string(), toml::Value::Integer(integer)));
     }
-    if let Some(s) = seed {
-        v.push(("road.seed".to_string(), toml::Value::Integer(s.min(i64::MAX as u64) as i64)));
-    }
-    v
+    Ok(v)
 }

@@ -246,10 +246,23 @@ pub const MIN_GAP: f64 = 1.0;
 
 /// Check that no follower in a lane comes within [`MIN_GAP`] of the vehicle ahead of
 /// it, at any time point of `schedule` (the vehicles of `traffic` in order). The
-/// vehicle ahead is the one whose front axle is nearest ahead at t = 0.
+/// vehicle ahead is the one whose front axle is nearest ahead at t = 0. Two vehicles of
+/// one lane whose front axles start at the same place stand on each other: refused.
 pub fn check_spacing(traffic: &Traffic, schedule: &WheelSchedule) -> Result<(), VbiError> {
     for (k, v) in traffic.vehicles.iter().enumerate() {
         let track = &schedule.vehicles[k];
+        if let Some((_, other)) = traffic
+            .vehicles
+            .iter()
+            .enumerate()
+            .find(|(i, w)| *i < k && w.lane == v.lane && schedule.vehicles[*i].travelled[0] == track.travelled[0])
+        {
+            return Err(VbiError::Motion(format!(
+                "in lane {}, `{}` and `{}` start at the same place (front axles 0 m apart at t = 0): \
+                 the vehicles would collide; give one of them a different `motion.start` or another lane",
+                v.lane, other.name, v.name
+            )));
+        }
         let ahead = traffic
             .vehicles
             .iter()

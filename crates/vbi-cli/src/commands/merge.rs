@@ -388,7 +388,7 @@ fn parts_scenario(first: &PartDir) -> Result<PartsScenario, CliError> {
         .to_string();
     let mut given = first.manifest["overrides"].as_object().cloned().unwrap_or_default();
     given.remove(first.kind.range_override());
-    let ov = overrides(given.get("samples").and_then(Value::as_u64), given.get("seed").and_then(Value::as_u64));
+    let ov = overrides(given.get("samples").and_then(Value::as_u64), given.get("seed").and_then(Value::as_u64))?;
     let effective = vbi_scenario::effective_text(&text, &ov);
     if Some(sha256_hex(&effective).as_str()) != first.meta["scenario_sha256"].as_str() {
         return Err(CliError::input(format!(

@@ -152,7 +152,7 @@ fn check_out_file(out: &std::path::Path) -> Result<(), CliError> {
 }
 
 fn wheel_inputs(scenario: &str, args: &RoadArgs, out: &std::path::Path) -> Result<(), CliError> {
-    let overrides = crate::load::overrides(None, args.seed);
+    let overrides = crate::load::overrides(None, args.seed)?;
     let loaded = crate::load::load(scenario, &overrides)?;
     crate::commands::limits::check_plan_size(&loaded)?;
     check_out_file(out)?;

@@ -410,7 +410,7 @@ pub fn run(
     covariance: bool,
     sample_range: Option<std::ops::Range<usize>>,
 ) -> Result<(), CliError> {
-    let ov = overrides(samples, seed);
+    let ov = overrides(samples, seed)?;
     if let Some(dir) = out {
         notes::check_out_dir(dir)?;
     }

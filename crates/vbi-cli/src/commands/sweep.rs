@@ -79,7 +79,7 @@ pub fn sweep(request: &SweepRequest<'_>) -> Result<(), CliError> {
         return Err(CliError::input("--cells writes one part of a sweep for `vbi merge`: give --out DIR"));
     }
     let source = read_source(arg)?;
-    let base = overrides(samples, seed);
+    let base = overrides(samples, seed)?;
     let first = load_source(source.clone(), &base)?;
     first.spec.warnings.iter().for_each(|w| eprint!("{}", w.render_plain()));
     let axes = first.spec.sweep.clone();

@@ -196,6 +196,31 @@ fn bad_options_exit_2() {
         (vec![o("run"), o("example1"), o("--samples"), o("0"), o("--out"), out_s.clone()], "road.samples"),
         (vec![o("run"), o("example1"), o("--samples"), o("1000000000"), o("--out"), out_s.clone()], "road.samples"),
         (vec![o("run"), o("example1"), o("--seed"), o("-1"), o("--out"), out_s.clone()], "'-1'"),
+        // Issue 29, item 12: a seed above 2^63 - 1 was clamped to it (two seeds, one road).
+        (
+            vec![o("run"), o("example1"), o("--seed"), o("9223372036854775808"), o("--out"), out_s.clone()],
+            "`road.seed`",
+        ),
+        (
+            vec![o("run"), o("example1"), o("--seed"), o("18446744073709551615"), o("--out"), out_s.clone()],
+            "out of range",
+        ),
+        (
+            vec![o("run"), o("example1"), o("--samples"), o("18446744073709551615"), o("--out"), out_s.clone()],
+            "`road.samples`",
+        ),
+        (
+            vec![
+                o("road"),
+                o("--wheel-inputs"),
+                o("example1"),
+                o("--seed"),
+                o("9223372036854775808"),
+                o("--out"),
+                csv_s.clone(),
+            ],
+            "`road.seed`",
+        ),
         (vec![o("run"), o("example1"), o("--frobnicate")], "--frobnicate"),
         (vec![o("run"), o("no-such-scenario.toml"), o("--out"), out_s.clone()], "no-such-scenario.toml"),
         (vec![o("modes"), o("no-such-scenario")], "neither a file nor a built-in example"),
@@ -657,8 +682,5 @@ fn a_path_in_a_diagnostic_stays_whole() {
     assert_code(&o, 2);
     let err = stderr(&o);
     let whole = long.display().to_string();
-    assert!(
-        err.lines().any(|line| line.contains(&whole)),
-        "the path is not on one line of stderr:\n{err}"
-    );
+    assert!(err.lines().any(|line| line.contains(&whole)), "the path is not on one line of stderr:\n{err}");
 }

@@ -87,6 +87,31 @@ fn sweeps_reach_the_keys_of_a_vehicles_entry() {
     assert_eq!(rows[0][spacing], "6.0");
 }
 
+/// Issue 29, item 11: two vehicles of one lane with the same `start` drove through each
+/// other at 10 and 15 m/s (the check looked only for a leader strictly ahead). They are
+/// bad input, exit 2, naming both; in two lanes the same start is allowed.
+#[test]
+fn vehicles_starting_together_in_one_lane_are_bad_input() {
+    let dir = TempDir::new("traffic-same-start");
+    let scenario = dir.join("same.toml");
+    let text = |lane2: &str| {
+        format!(
+            "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[[vehicles]]\n\
+             name = \"slow\"\nmotion = {{ initial_speed = 10.0 }}\n\n[[vehicles]]\nname = \"fast\"\n{lane2}\
+             motion = {{ initial_speed = 15.0 }}\n"
+        )
+    };
+    std::fs::write(&scenario, text("")).unwrap();
+    let o = run(vbi().arg("run").arg(&scenario).args(["--out"]).arg(dir.join("out")));
+    assert_code(&o, 2);
+    let err = flat(&stderr(&o));
+    assert!(err.contains("start at the same place") && err.contains("`slow`") && err.contains("`fast`"), "{err}");
+    assert!(!dir.join("out").exists(), "nothing is written");
+    std::fs::write(&scenario, text("lane = 2\n")).unwrap();
+    let o = run(vbi().arg("check").arg(&scenario));
+    assert_code(&o, 0);
+}
+
 /// A follower that catches up with its leader is bad input (exit 2), named with the
 /// time, before any step is computed.
 #[test]
@@ -103,4 +128,32 @@ fn colliding_vehicles_are_bad_input() {
     assert_code(&o, 2);
     let text = flat(&stderr(&o));
     assert!(text.contains("would collide") && text.contains("vehicle 2"), "{text}");
+}
+
+/// Issue 29, item 13: a comma in a vehicle name gave history.csv a header of 29 fields
+/// against 24 in the rows, and `vbi plot` refused vbi's own output. The header's names
+/// are quoted (RFC 4180): a CSV reader sees as many fields in the header as in every row,
+/// with the name whole, and `vbi plot` draws the directory.
+#[test]
+fn a_comma_in_a_vehicle_name_keeps_history_csv_rectangular() {
+    let dir = TempDir::new("traffic-comma-name");
+    let scenario = dir.join("comma.toml");
+    std::fs::write(
+        &scenario,
+        "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[[vehicles]]\n\
+         name = \"truck, lane \\\"1\\\"\"\nmotion = { initial_speed = 10.0 }\n\n[[vehicles]]\nname = \"car\"\n\
+         motion = { initial_speed = 10.0, start = -20.0 }\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = run(vbi().arg("run").arg(&scenario).args(["--quiet", "--out"]).arg(&out));
+    assert_code(&o, 0);
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut reader = csv::ReaderBuilder::new().flexible(false).from_reader(text.as_bytes());
+    let header = reader.headers().expect("a header").clone();
+    assert!(header.iter().any(|c| c.starts_with("truck, lane \"1\"")), "the name is one field: {header:?}");
+    let rows: Vec<_> = reader.records().collect::<Result<_, _>>().expect("every row as wide as the header");
+    assert!(!rows.is_empty());
+    let o = run(vbi().arg("plot").arg(&out));
+    assert_code(&o, 0);
 }

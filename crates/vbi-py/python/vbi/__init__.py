@@ -42,8 +42,8 @@ from ._vbi import (
     examples,
     modes,
     road_profile,
-    wheel_inputs,
 )
+from ._vbi import wheel_inputs as _wheel_inputs
 
 __all__ = [
     "PhysicalError",
@@ -61,6 +61,47 @@ __all__ = [
 ]
 
 Progress = Union[bool, None, Callable[[int, int], Any]]
+
+#: The largest ``samples`` or ``seed`` a scenario can hold: its integers are TOML's,
+#: signed 64-bit (2**63 - 1).
+MAX_STUDY_OPTION = 2**63 - 1
+
+
+def _study_option(value: Optional[int], key: str) -> Optional[int]:
+    """``samples`` or ``seed`` as the engine takes it; anything else raises ScenarioError
+    naming ``key`` (``road.samples`` or ``road.seed``), as ``vbi run`` exits 2 (issue 29:
+    ``seed=-1`` raised a bare OverflowError, and a seed above 2**63 - 1 was clamped, so two
+    different seeds gave the same roads)."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int):
+        try:
+            import operator
+
+            value = operator.index(value)  # NumPy integers
+        except TypeError:
+            raise _option_error(key, f"`{key}` must be an integer, got {type(value).__name__} {value!r:.80}") from None
+    if not 0 <= value <= MAX_STUDY_OPTION:
+        shown = str(value) if abs(value) < 10**30 else f"an integer of {value.bit_length()} bits"
+        raise _option_error(
+            key,
+            f"`{key}` = {shown} is out of range: it is an integer from 0 to {MAX_STUDY_OPTION} "
+            "(a scenario's integers are signed 64-bit)",
+        )
+    return value
+
+
+def _option_error(key: str, message: str) -> ScenarioError:
+    err = ScenarioError(message)
+    err.key, err.line, err.column, err.help, err.kind, err.message = key, None, None, None, None, message
+    return err
+
+
+def wheel_inputs(scenario: Scenario, seed: Optional[int] = None) -> Dict[str, Any]:
+    return _wheel_inputs(scenario, _study_option(seed, "road.seed"))
+
+
+wheel_inputs.__doc__ = _wheel_inputs.__doc__
 
 
 @dataclass
@@ -177,6 +218,7 @@ def run(
     no static deflection at a probe), SimulationError (a failure at run time), and
     KeyboardInterrupt on Ctrl-C.
     """
+    samples, seed = _study_option(samples, "road.samples"), _study_option(seed, "road.seed")
     return _result(_run(_scenario(scenario), samples, seed, progress, False))
 
 
@@ -189,4 +231,4 @@ def covariance(scenario: Union[Scenario, str], seed: Optional[int] = None) -> Re
     ``probability`` = P(max ≤ level), ``impact_factor`` at that level) and ``history``
     of sample 0. Needs a random road with a time-domain input. Makes the size checks of
     :func:`run` first (ScenarioError)."""
-    return _result(_run(_scenario(scenario), None, seed, False, True))
+    return _result(_run(_scenario(scenario), None, _study_option(seed, "road.seed"), False, True))

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from typing import Any, Dict, List, Optional, Union
 
-from . import Result, Scenario, _result, _scenario
+from . import Result, Scenario, _result, _scenario, _study_option
 from ._vbi import _check, _merge, _run_part
 
 __all__ = ["monte_carlo", "sweep", "BLOCK"]
@@ -63,7 +63,8 @@ def monte_carlo(
     scenario = _scenario(scenario)
     if int(samples) < 2:
         raise ValueError(f"a Monte Carlo study needs at least 2 samples, got {samples}")
-    samples = int(samples)
+    samples = _study_option(int(samples), "road.samples")
+    seed = _study_option(seed, "road.seed")
     # The whole study's checks, as `vbi run --sample-range` makes them, before any task.
     _check(scenario, samples, seed)
     text, origin = scenario.effective_text, scenario.origin
