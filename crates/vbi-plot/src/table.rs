@@ -114,11 +114,19 @@ pub const INVALID_NOTE: &str = "More than 5 % of this cell's samples lift a whee
 fn cell_text(cell: &str) -> String {
     let text = escape(&crate::tidy_numbers(cell))
         .replace(" ± ", "\u{a0}±\u{a0}")
-        .replace(&format!(" {INVALID_MARK}"), &format!("\u{a0}{INVALID_MARK}"));
-    // An interval "[a, b]" never breaks inside its brackets.
+        .replace(&format!(" {INVALID_MARK}"), &format!("\u{a0}{INVALID_MARK}"))
+        .replace("(linear ", "(linear\u{a0}");
+    // An interval "[a, b]" never breaks inside its brackets, and a string of signs ("−−+",
+    // a trend's sign at each level) never breaks between them (a browser may break after "−").
     let mut out = String::with_capacity(text.len());
     let mut bracket = 0usize;
+    let sign = |c: char| matches!(c, '+' | '\u{2212}');
+    let mut previous = ' ';
     for c in text.chars() {
+        if (sign(previous) && (sign(c) || c == '0')) || (previous == '0' && sign(c)) {
+            out.push('\u{2060}');
+        }
+        previous = c;
         match c {
             '[' => bracket += 1,
             ']' => bracket = bracket.saturating_sub(1),

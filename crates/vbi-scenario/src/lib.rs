@@ -102,6 +102,8 @@ pub struct ScenarioSpec {
     /// `vehicle.entry_state` was given (not the default): a stationary request that
     /// cannot be met is then an error, not a fall-back.
     pub entry_explicit: bool,
+    /// Span of the given `vehicle.entry_state` in the source (`None` when not given).
+    pub entry_span: Option<Range<usize>>,
     /// Tyre contact (`vehicle.contact`, default linear).
     pub contact: vbi::model::ContactModel,
     /// Several vehicles (`[[vehicles]]`, convoys expanded), vehicle 1 first; empty for
@@ -306,6 +308,7 @@ fn parse_inner(
         longitudinal,
         entry,
         entry_explicit,
+        entry_span: vehicle.entry_span.clone(),
         contact: vehicle.contact,
         traffic,
         warnings: warnings.0,
@@ -620,14 +623,28 @@ impl ScenarioSpec {
             traffic: None,
         };
         model.run_duration().map_err(|e| self.numerics_error("motion", e))?;
-        // The default stationary entry needs a vehicle whose response decays on a rigid
-        // road; without one (an undamped vehicle) the default is equilibrium. A given
-        // "stationary" keeps its error (at the run).
+        // The stationary entry needs a vehicle whose response decays on a rigid road;
+        // without one (an undamped vehicle) the default is equilibrium, and a given
+        // "stationary" is bad input naming the key, before any work (issue 29: it failed
+        // at run time with exit 1 and no key).
         let mut model = model;
-        if !self.entry_explicit
-            && model.entry == vbi::model::EntryState::Stationary
-            && vbi::analysis::entry::slowest_decay_rate(&model).is_err()
+        if model.entry == vbi::model::EntryState::Stationary
+            && let Err(e) = vbi::analysis::entry::slowest_decay_rate(&model)
         {
+            if self.entry_explicit {
+                let span = self.entry_span.clone().or_else(|| self.table_span("vehicle"));
+                return Err(self.error_at(
+                    ErrorKind::Build,
+                    "vehicle.entry_state",
+                    span,
+                    format!("`vehicle.entry_state` = \"stationary\" cannot be met: {e}"),
+                    Some(
+                        "give the suspension or the tyres some damping in [vehicle.parameters], or use \
+                         `entry_state = \"equilibrium\"`"
+                            .to_string(),
+                    ),
+                ));
+            }
             model.entry = vbi::model::EntryState::Equilibrium;
         }
         Ok(model)
@@ -689,9 +706,10 @@ impl ScenarioSpec {
 
     pub(crate) fn numerics_error(&self, table: &'static str, e: VbiError) -> ScenarioError {
         let kind = match e {
-            VbiError::NotPositiveDefinite { .. } | VbiError::TooLarge(_) | VbiError::TooManySteps { .. } => {
-                ErrorKind::Build
-            }
+            VbiError::NotPositiveDefinite { .. }
+            | VbiError::TooLarge(_)
+            | VbiError::Samples(_)
+            | VbiError::TooManySteps { .. } => ErrorKind::Build,
             _ if e.subsystem().is_some() => ErrorKind::Build,
             _ => ErrorKind::Numerics,
         };

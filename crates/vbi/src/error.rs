@@ -196,6 +196,10 @@ pub enum VbiError {
     /// The request is too large to run.
     #[error("request too large: {0}")]
     TooLarge(String),
+    /// A sample count, a sample range or a set of parts that does not describe a Monte
+    /// Carlo study (none, misaligned, overlapping, missing, of another study).
+    #[error("{0}")]
+    Samples(String),
     /// A run was asked to stop by its recorder or by the user.
     #[error("run interrupted")]
     Interrupted,
@@ -232,6 +236,7 @@ impl VbiError {
             | VbiError::NonFinite { .. }
             | VbiError::TooManySteps { .. }
             | VbiError::TooLarge(_)
+            | VbiError::Samples(_)
             | VbiError::Interrupted => None,
         }
     }

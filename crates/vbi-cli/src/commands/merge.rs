@@ -422,6 +422,19 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
         )));
     }
     let probes = loaded.model.probes.len();
+    // The merged study holds every sample's record, as one run of N samples does: its
+    // memory is checked here (each part was checked against its own samples only).
+    let (plan_bytes, steps) = crate::commands::limits::plan_estimate(&loaded.model)?;
+    vbi_scenario::limits::check_study_memory(
+        plan_bytes,
+        steps,
+        samples,
+        crate::commands::limits::sample_bytes(probes.max(1), true),
+        probes.max(1),
+        rayon::current_num_threads(),
+        "the merged study holds every sample's record: merge on a machine with more memory, or split the study \
+         into fewer samples",
+    )?;
     // The time points the parts claim, checked against their scenario's before any size
     // is computed from them (issue 29: a forged `points` of 2^60 overflowed the size
     // arithmetic and merge panicked).

@@ -437,6 +437,11 @@ pub fn run(
     // mean anything before any work.
     crate::commands::limits::check_references(model, &probe_references(model))?;
     if !wants_covariance {
+        // A part (--sample-range) is checked against its own work: its samples, not the
+        // whole study's (issue 29: a 64-sample part of a 4e7-sample study was refused for
+        // memory, and every part of a 1e8-sample study by the work cap). `vbi merge`
+        // checks the whole study's memory.
+        let samples_n = sample_range.as_ref().map_or(samples_n, |r| r.len());
         let dofs = model.vehicle.dof_count() + model.bridge.mode_count();
         check_size(samples_n, steps as usize, dofs)?;
         let np = model.probes.len().max(1);

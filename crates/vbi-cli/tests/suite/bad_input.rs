@@ -684,3 +684,35 @@ fn a_path_in_a_diagnostic_stays_whole() {
     let whole = long.display().to_string();
     assert!(err.lines().any(|line| line.contains(&whole)), "the path is not on one line of stderr:\n{err}");
 }
+
+/// Issue 29, item 15: `vehicle.entry_state = "stationary"` on an undamped vehicle (the
+/// built-in sprung mass) failed at run time with exit 1 and no key; `road.cutoff = 1e-300`
+/// (then inside the documented range) failed at run time with exit 1, blaming the time
+/// step, the vehicle or the road class. Both are bad input, exit 2, naming their key at
+/// its line, with nothing written.
+#[test]
+fn impossible_entry_states_and_cutoffs_are_bad_input_at_their_key() {
+    let dir = TempDir::new("entry-cutoff");
+    let out = dir.join("out");
+    let base = "[bridge]\nspans = [30.0]\nflexural_rigidity = 9.6e9\nmass_per_length = 1.5e4\n\n[motion]\n\
+                initial_speed = 10.0\n\n";
+    for (name, text, key) in [
+        (
+            "undamped.toml",
+            format!(
+                "{base}[vehicle]\nmodel = \"sprung-mass\"\nentry_state = \"stationary\"\n\n[road]\nclass = \"B\"\n"
+            ),
+            "vehicle.entry_state",
+        ),
+        ("cutoff.toml", format!("{base}[road]\nclass = \"B\"\ncutoff = 1e-300\n"), "road.cutoff"),
+    ] {
+        let scenario = dir.join(name);
+        std::fs::write(&scenario, &text).unwrap();
+        let o = run(vbi().arg("run").arg(&scenario).arg("--out").arg(&out));
+        assert_refused(&o, &out, name);
+        let err = flat(&stderr(&o));
+        assert!(err.contains(&format!("`{key}`")) && err.contains(&format!("{name}:")), "{name}: {err}");
+        let o = run(vbi().arg("check").arg(&scenario));
+        assert_eq!(o.status.code(), Some(2), "vbi check {name}: {}", stderr(&o));
+    }
+}

@@ -121,6 +121,7 @@ fn bad_parts_are_refused_before_anything_is_written() {
         for e in expect {
             assert!(err.contains(e), "expected `{e}` in: {err}");
         }
+        assert!(!err.contains("too large"), "{err}");
         assert!(!merged.exists(), "nothing is written on refusal");
     };
     refuse(&[&a], &["samples 128..300 of the 300 are in no part"]);
@@ -160,6 +161,8 @@ fn bad_sample_ranges_are_bad_input() {
         assert_code(&o, 2);
         let err = stderr(&o).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
         assert!(err.contains(expect), "{args:?}: expected `{expect}` in {err}");
+        // Issue 29, item 15: these were all prefixed "request too large:".
+        assert!(!err.contains("too large"), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} wrote {}", out.display());
     }
     let o = run(vbi().args(["run", "example1", "--samples", "300", "--sample-range", "0..64"]));
@@ -264,4 +267,38 @@ fn issue_29_a_forged_point_count_is_bad_input_not_a_panic() {
     let o = run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(dir.join("m")).arg("--quiet"));
     assert_code(&o, 2);
     assert!(stderr(&o).contains("time points"), "{}", stderr(&o));
+}
+
+/// Issue 29, item 14: a part was checked against the whole study's work. A 64-sample part
+/// of a 4e7-sample study (its own records: a few MB) was refused with 4 GB available, and
+/// every part of a 1e8-sample study by the work cap. A part is checked against its own
+/// samples; the merge, which holds every sample's record, against the whole study's.
+#[test]
+fn issue_29_a_part_is_checked_against_its_own_work() {
+    let dir = TempDir::new("part-own-work");
+    for samples in ["40000000", "100000000"] {
+        let out = dir.join(&format!("p{samples}"));
+        let o = run(vbi()
+            .env("VBI_MEMORY_AVAILABLE", "4e9")
+            .args(["run", "example1", "--samples", samples, "--sample-range", "0..64", "--quiet", "--out"])
+            .arg(&out));
+        assert_code(&o, 0);
+        assert_eq!(json(&out.join("part.json"))["samples"], serde_json::json!(samples.parse::<u64>().unwrap()));
+    }
+    // The whole study in one run is still refused (its memory), and so is its merge.
+    let o = run(vbi().env("VBI_MEMORY_AVAILABLE", "4e9").args(["run", "example1", "--samples", "40000000", "--quiet"]));
+    assert_code(&o, 2);
+    let p0 = part(dir.path(), "q0", "example1", "128", "0..64", &[]);
+    let p1 = part(dir.path(), "q1", "example1", "128", "64..128", &[]);
+    let o = run(vbi()
+        .env("VBI_MEMORY_AVAILABLE", "1e5")
+        .arg("merge")
+        .arg(&p0)
+        .arg(&p1)
+        .arg("--out")
+        .arg(dir.join("m"))
+        .arg("--quiet"));
+    assert_code(&o, 2);
+    assert!(flat(&stderr(&o)).contains("memory"), "{}", stderr(&o));
+    assert!(!dir.join("m").exists());
 }

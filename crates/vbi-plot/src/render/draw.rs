@@ -17,8 +17,34 @@ pub(super) const MARGIN_TOP: u32 = 12;
 pub(super) const MARGIN_BOTTOM: u32 = 8;
 pub(super) const MARGIN_LEFT: u32 = 12;
 pub(super) const MARGIN_RIGHT: u32 = 28;
-/// Opacity of a band's fill.
+/// Strength of a band's fill: its colour mixed with white in this proportion.
 pub(super) const BAND_OPACITY: f64 = 0.22;
+
+/// A band's fill: its colour mixed with white, opaque. Where bands overlap, the one drawn
+/// last hides the others' fill instead of mixing with it, so no colour appears that the
+/// legend does not show (issue 27: two translucent bands made a brown that no key had);
+/// the hidden band's extent stays visible through its outline.
+pub(super) fn band_fill(color: RGBColor) -> RGBColor {
+    let tint = |c: u8| (255.0 - BAND_OPACITY * (255.0 - f64::from(c))).round() as u8;
+    RGBColor(tint(color.0), tint(color.1), tint(color.2))
+}
+
+/// The area of a band's polygons, in the chart's data units: the bands are drawn widest first, so that a
+/// narrower band lies on top of a wider one and is never hidden by it.
+fn band_area(polygons: &[super::geometry::Points]) -> f64 {
+    polygons
+        .iter()
+        .map(|p| {
+            let twice: f64 = (0..p.len())
+                .map(|i| {
+                    let (a, b) = (p[i], p[(i + 1) % p.len()]);
+                    a.0 * b.1 - b.0 * a.1
+                })
+                .sum();
+            twice.abs() / 2.0
+        })
+        .sum()
+}
 
 /// Where the plot and its legend were drawn in the cell, px at scale 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,8 +148,10 @@ pub(super) fn draw_chart<DB: DrawingBackend>(
 /// times `k`.
 fn draw_data<'a, DB: DrawingBackend + 'a>(ctx: &mut Axes<'a, DB>, prep: &Prepared, k: u32) -> Result<(), PlotError> {
     let ki = k as i32;
-    for band in &prep.bands {
-        let fill = band.color.mix(BAND_OPACITY).filled();
+    let mut widest_first: Vec<_> = prep.bands.iter().map(|b| (band_area(&b.polygons), b)).collect();
+    widest_first.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (_, band) in widest_first {
+        let fill = band_fill(band.color).filled();
         ctx.draw_series(band.polygons.iter().map(|p| Polygon::new(p.clone(), fill))).map_err(render_err)?;
     }
     // Each band's outline, over all fills: where bands overlap, each edge stays visible in

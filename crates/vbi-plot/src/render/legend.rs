@@ -308,7 +308,7 @@ fn swatch<DB: DrawingBackend>(
     b: (i32, i32),
     k: u32,
 ) -> Result<(), PlotError> {
-    area.draw(&Rectangle::new([a, b], color.mix(super::draw::BAND_OPACITY).filled())).map_err(render_err)?;
+    area.draw(&Rectangle::new([a, b], super::draw::band_fill(color).filled())).map_err(render_err)?;
     area.draw(&Rectangle::new([a, b], color.stroke_width(k))).map_err(render_err)?;
     Ok(())
 }

@@ -13,7 +13,10 @@ use crate::road::{
 };
 
 const COEFFICIENT: Quantity = q("roughness coefficient Gd(n0)", "m³", Lower::Positive, 1.0);
-const CUTOFF: Quantity = q("cut-off frequency", "cycles/m", Lower::Positive, 10.0);
+const CUTOFF: Quantity = q("cut-off frequency", "cycles/m", Lower::AtLeast(1e-4), 10.0).because_low(
+    "wavelengths beyond 10 km are not road roughness, and the shaped spectrum's variance grows as 1/n_c: \
+     below about 1e-15 cycles/m its road filter no longer decays",
+);
 const FREQUENCY: Quantity = q("spatial frequency", "cycles/m", Lower::Positive, 100.0);
 const N_MIN: Quantity = q("lowest spatial frequency", "cycles/m", Lower::AtLeast(1e-4), 100.0).because_low(
     "wavelengths beyond 10 km are not road roughness, and the ISO power law's variance grows as 1/n_min: \

@@ -83,13 +83,16 @@ fn a_given_entry_state_is_kept_and_its_errors_too() {
     let spec = parse(&given);
     assert_eq!((spec.entry, spec.entry_explicit), (EntryState::Equilibrium, true));
     assert_eq!(built(&given), EntryState::Equilibrium);
-    // A given "stationary" on the undamped sprung mass stays stationary in the model:
-    // the run refuses it with the entry's own message.
+    // A given "stationary" on the undamped sprung mass is bad input naming the key, at
+    // the build, before any step (issue 29: the run failed with exit 1 and no key path).
     let sprung = format!("{BASE}{}{ROUGH}", vehicle("sprung-mass", Some("stationary")));
-    let simulation = parse(&sprung).build().expect("the model builds");
-    assert_eq!(simulation.model().entry, EntryState::Stationary);
-    let message = simulation.run(0).expect_err("an undamped vehicle has no stationary state").to_string();
+    let error = parse(&sprung).build_model().expect_err("an undamped vehicle has no stationary state");
+    assert!(error.is_input_error(), "{}", error.render_plain());
+    assert_eq!(error.key_path(), Some("vehicle.entry_state"));
+    assert!(error.span().is_some(), "it points at the key");
+    let message = error.message().to_string();
     assert!(message.contains("no stationary random state") && message.contains("equilibrium"), "{message}");
+    assert!(!message.contains("e0"), "no zero in scientific notation: {message}");
     // A given "stationary" that contradicts the road is refused by the parser, naming the key.
     let zero = format!("{BASE}{}{ROUGH}initial = \"zero\"\n", vehicle("truck-5dof", Some("stationary")));
     let error = parse_scenario(&zero, "entry.toml").expect_err("refused").render_plain();

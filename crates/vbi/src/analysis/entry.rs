@@ -710,8 +710,9 @@ pub fn slowest_decay_rate(model: &Model) -> Result<f64, VbiError> {
     let decay = first_order.complex_eigenvalues().iter().map(|l| -l.re).fold(f64::INFINITY, f64::min);
     if !(decay.is_finite() && decay > 1e-9) {
         return Err(VbiError::Vehicle(format!(
-            "the vehicle has no stationary random state on a rigid road (its slowest transient decays at \
-             {decay:.3e} 1/s): give the suspension some damping, or use entry_state = \"equilibrium\""
+            "the vehicle has no stationary random state on a rigid road (its slowest transient does not decay: \
+             decay rate {}): give the suspension some damping, or use entry_state = \"equilibrium\"",
+            if decay.is_finite() && decay > 0.0 { format!("{decay:.3e} 1/s") } else { "0 1/s".to_string() }
         )));
     }
     Ok(decay)

@@ -247,10 +247,24 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     // The legend puts a band's swatch behind the first curve of its colour: the
     // non-stationary curve of each rise time, whose interval is shaded, comes first.
     chart.series.sort_by_key(|series| (series.color, !series.label.starts_with("non-stationary")));
+    // From which braking position on the three rise times give identical samples (the
+    // maximum at mid-span then comes before the braking starts).
+    let identical = |i: usize| (0..2).all(|m| (1..RISES.len()).all(|r| stats[m][r][i].mean == stats[m][0][i].mean));
+    let identical_from = (0..fractions.len()).rev().take_while(|&i| identical(i)).last().map(|i| fractions[i]);
+    let covered = identical_from
+        .map(|f| {
+            format!(
+                "; from {f:.1} L on the three rise times give the same samples, so the curves drawn last (rise {:.1} s) cover the others",
+                RISES[RISES.len() - 1]
+            )
+        })
+        .unwrap_or_default();
     let fig12 = figure(
         out,
         "fig12",
-        "Fig. 12: Example 3, impact factor against braking position, load transfer on, unilateral tyres; lines: Monte Carlo means (dashed: stationary inputs), shaded: the 95 % intervals of the non-stationary means; hollow markers: the paper's linear-contact model where more than 5 % of its samples lift a wheel off (outside its validity)",
+        &format!(
+            "Fig. 12: Example 3, impact factor against braking position, load transfer on, unilateral tyres; lines: Monte Carlo means (dashed: stationary inputs), shaded: the 95 % intervals of the non-stationary means; hollow markers: the paper's linear-contact model where more than 5 % of its samples lift a wheel off (outside its validity){covered}"
+        ),
         &chart,
     )?;
     let t12 = table(
@@ -670,13 +684,9 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
         },
     )?;
 
-    // From which braking position on the three rise times give identical samples (the
-    // maximum at mid-span then comes before the braking starts).
-    let identical = |i: usize| (0..2).all(|m| (1..RISES.len()).all(|r| stats[m][r][i].mean == stats[m][0][i].mean));
-    let coincide = match (0..fractions.len()).rev().take_while(|&i| identical(i)).last() {
-        Some(i) => format!(
-            " From {:.1} L on the three rise times give identical samples: the maximum at mid-span comes before the braking.",
-            fractions[i]
+    let coincide = match identical_from {
+        Some(f) => format!(
+            " From {f:.1} L on the three rise times give identical samples: the maximum at mid-span comes before the braking."
         ),
         None => String::new(),
     };
@@ -686,7 +696,7 @@ pub(super) fn section(out: &mut OutputDir, study: &mut Study) -> Result<Section,
     Ok(Section {
         heading: "Fig. 12 and Table 5 — Example 3, braking".into(),
         paragraphs: vec![
-            "Three-span continuous non-uniform deck (24 + 32 + 24 m, parabolic haunches at the interior supports). <b>The geometry is a documented stand-in</b> (model notes §2): the paper's Fig. 11 is not available, so compare trends, not numbers. Braking after Law & Zhu (2005): the deceleration rises linearly to 5 m/s² (not stated in the paper) over the rise time and holds to rest; the run goes on after the stop until the response is captured (`hold_after_stop`).".into(),
+            "Three-span continuous non-uniform deck (24 + 32 + 24 m, parabolic haunches at the interior supports). <b>The geometry is a documented stand-in</b> (model notes §2): the paper's Fig. 11 is not available, so compare trends, not numbers. Braking after Law & Zhu (2005): the deceleration rises linearly to 5 m/s² (not stated in the paper) over the rise time and holds to rest; the run goes on after the stop until the response is captured (<code>motion.hold_after_stop</code>, by default the longer of 5 periods of the first bridge mode and 3 of the vehicle's slowest mode).".into(),
             format!(
                 "<b>Load transfer:</b> {with_transfer} of {cells_total} cells of Fig. 12 and Table 5 run with <code>vehicle.load_transfer = true</code>, the truck's default: the inertial forces −m<sub>i</sub>·s̈ at each mass's height pitch the body with the moment s̈·Σ m<sub>i</sub> h<sub>i</sub> (Σ m<sub>i</sub> h<sub>i</sub> = {transfer_moment:.0} kg·m), which in steady braking at {deceleration_shown} m/s² moves {:.1} kN ({:.1} % of its static load) onto the front axle. On the smooth road (one run each) I at 2/5 L is {} with load transfer and {} without, for rise times {}.",
                 front_gain.0 / 1e3,

@@ -649,7 +649,7 @@ pub(super) fn scaling_section(out: &mut OutputDir, study: &mut Study, iso: &[[Ce
                 paper_rms / iso_rms
             ),
             scaling_effect,
-            "Our default is ISO; `convention = \"paper\"` reproduces the paper's scaling.".into(),
+            "Our default is ISO; <code>road.convention = \"paper\"</code> reproduces the paper's scaling.".into(),
         ],
         figures: Vec::new(),
         tables: vec![t],

@@ -85,7 +85,7 @@ pub fn run_monte_carlo_cancellable(
     cancel: &std::sync::atomic::AtomicBool,
 ) -> Result<MonteCarloResult, VbiError> {
     if samples == 0 {
-        return Err(VbiError::TooLarge("a Monte Carlo run needs at least one sample".into()));
+        return Err(VbiError::Samples("a Monte Carlo run needs at least one sample".into()));
     }
     plan.check_model(model)?;
     let entry = Entry::new(model, plan, generator)?;
@@ -134,12 +134,12 @@ pub struct MonteCarloPart {
 pub fn check_sample_range(samples: usize, range: &std::ops::Range<usize>) -> Result<(), VbiError> {
     let (a, b) = (range.start, range.end);
     if !(a < b && b <= samples) {
-        return Err(VbiError::TooLarge(format!(
+        return Err(VbiError::Samples(format!(
             "sample range {a}..{b} is not a non-empty part of 0..{samples} (half-open, A < B ≤ N)"
         )));
     }
     if a % BLOCK != 0 || (b % BLOCK != 0 && b != samples) {
-        return Err(VbiError::TooLarge(format!(
+        return Err(VbiError::Samples(format!(
             "sample range {a}..{b}: both ends must be multiples of {BLOCK} (the engine reduces samples in blocks of \
              {BLOCK}, in order), or the end may be N = {samples}; for example {}..{}",
             a - a % BLOCK,
@@ -165,7 +165,7 @@ pub fn run_monte_carlo_part(
 ) -> Result<MonteCarloPart, VbiError> {
     check_sample_range(samples, &range)?;
     if plan.unilateral {
-        return Err(VbiError::TooLarge(
+        return Err(VbiError::Samples(
             "a sample range cannot be run with contact = \"unilateral\" (its count of contact maps belongs to the \
              whole run); run the study whole"
                 .into(),
@@ -194,17 +194,17 @@ pub fn merge_monte_carlo_parts(
     mut parts: Vec<MonteCarloPart>,
 ) -> Result<MonteCarloResult, VbiError> {
     let Some(samples) = parts.first().map(|p| p.samples) else {
-        return Err(VbiError::TooLarge("no parts to merge".into()));
+        return Err(VbiError::Samples("no parts to merge".into()));
     };
     parts.sort_by_key(|p| p.range.start);
     let mut next = 0;
     for p in &parts {
         if p.samples != samples {
-            return Err(VbiError::TooLarge(format!("parts of studies of {samples} and {} samples", p.samples)));
+            return Err(VbiError::Samples(format!("parts of studies of {samples} and {} samples", p.samples)));
         }
         check_sample_range(samples, &p.range)?;
         if p.range.start != next {
-            return Err(VbiError::TooLarge(if p.range.start > next {
+            return Err(VbiError::Samples(if p.range.start > next {
                 format!("samples {next}..{} are missing", p.range.start)
             } else {
                 format!("samples {}..{} are in more than one part", p.range.start, next.min(p.range.end))
@@ -216,7 +216,7 @@ pub fn merge_monte_carlo_parts(
             || p.blocks.len() != expected_blocks
             || p.blocks.iter().any(|b| b.env_mean.len() != points_np || b.env_m2.len() != points_np)
         {
-            return Err(VbiError::TooLarge(format!(
+            return Err(VbiError::Samples(format!(
                 "part {}..{} is incomplete or of another model (its samples or blocks do not match)",
                 p.range.start, p.range.end
             )));
@@ -224,7 +224,7 @@ pub fn merge_monte_carlo_parts(
         next = p.range.end;
     }
     if next != samples {
-        return Err(VbiError::TooLarge(format!("samples {next}..{samples} are missing")));
+        return Err(VbiError::Samples(format!("samples {next}..{samples} are missing")));
     }
     let mut reducer = Reducer::new(plan, references, samples);
     for p in parts {
