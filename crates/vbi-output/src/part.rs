@@ -193,12 +193,17 @@ pub fn read_part(
                 want_first + want_count
             ));
         }
-        blocks.push(BlockPartial {
-            first,
-            count,
-            env_mean: (0..width).map(f).collect(),
-            env_m2: (width..2 * width).map(f).collect(),
-        });
+        let env_mean: Vec<f64> = (0..width).map(f).collect();
+        let env_m2: Vec<f64> = (width..2 * width).map(f).collect();
+        // A run writes finite partials only (a non-finite state fails the run), and a sum
+        // of squared deviations is never negative (issue 29: forged NaN partials merged).
+        if env_mean.iter().any(|x| !x.is_finite()) || env_m2.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(format!(
+                "{PART_ENVELOPE}: block {b} holds a value that is not finite (or a negative sum of squares): \
+                 the part was not written by vbi"
+            ));
+        }
+        blocks.push(BlockPartial { first, count, env_mean, env_m2 });
     }
     Ok(MonteCarloPart { samples, range, per_sample, blocks })
 }

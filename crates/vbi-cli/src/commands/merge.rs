@@ -413,6 +413,16 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
     // which the merge does not have; parts written before part.json recorded it keep the
     // scenario's own).
     if let Some(name) = parts[0].meta["scenario_name"].as_str() {
+        // The rule of a scenario's `name` (issue 29: a forged name of 5 MB with control
+        // characters went into summary.json).
+        if name.trim().is_empty() || name.chars().count() > 200 || name.chars().any(char::is_control) {
+            return Err(CliError::input(format!(
+                "{}: part.json's scenario_name is not a name vbi writes (1 to 200 printable characters; it has {} \
+                 characters): the part was not written by vbi",
+                describe(&parts[0].dir),
+                name.chars().count()
+            )));
+        }
         loaded.spec.name = name.to_string();
     }
     if loaded.spec.samples != samples {
@@ -422,6 +432,18 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
         )));
     }
     let probes = loaded.model.probes.len();
+    // The reduction block and the probes the parts claim are those of this vbi and of
+    // their scenario (issue 29: both were read unchecked).
+    for (key, want) in [("block", vbi::analysis::monte_carlo::BLOCK as u64), ("probes", probes as u64)] {
+        if parts[0].meta[key].as_u64() != Some(want) {
+            return Err(CliError::input(format!(
+                "{}: part.json gives {key} = {}, and this vbi with the parts' scenario has {want}: the part was not \
+                 written by vbi",
+                describe(&parts[0].dir),
+                parts[0].meta[key]
+            )));
+        }
+    }
     // The merged study holds every sample's record, as one run of N samples does: its
     // memory is checked here (each part was checked against its own samples only).
     let (plan_bytes, steps) = crate::commands::limits::plan_estimate(&loaded.model)?;

@@ -302,3 +302,54 @@ fn issue_29_a_part_is_checked_against_its_own_work() {
     assert!(flat(&stderr(&o)).contains("memory"), "{}", stderr(&o));
     assert!(!dir.join("m").exists());
 }
+
+/// Write `bytes` as `file` of part `p` and reseal the part's manifest (its hash and
+/// length), as a forger would.
+fn forge(p: &Path, file: &str, bytes: &[u8]) {
+    std::fs::write(p.join(file), bytes).unwrap();
+    let mut manifest = json(&p.join("manifest.json"));
+    let hash = vbi_output::transaction::sha256_hex_bytes(bytes);
+    manifest["file_sha256"][file] = serde_json::json!(hash);
+    manifest["file_bytes"][file] = serde_json::json!(bytes.len());
+    std::fs::write(p.join("manifest.json"), serde_json::to_vec_pretty(&manifest).unwrap()).unwrap();
+}
+
+/// Issue 29, item 16: merge accepted a forged `scenario_name` (control characters, 5 MB)
+/// into summary.json, NaN envelope partials, and unchecked `block` and `probes` values.
+/// Each is bad input (exit 2) with nothing written, after the manifest was resealed.
+#[test]
+fn issue_29_forged_part_fields_are_bad_input() {
+    let dir = TempDir::new("merge-forged-fields");
+    let meta_cases: Vec<(&str, serde_json::Value, &str)> = vec![
+        ("scenario_name", serde_json::json!(format!("evil\u{1b}[2J{}", "x".repeat(5 << 20))), "scenario_name"),
+        ("scenario_name", serde_json::json!("tab\tname"), "scenario_name"),
+        ("block", serde_json::json!(32), "block"),
+        ("probes", serde_json::json!(7), "probes"),
+    ];
+    for (i, (key, value, needle)) in meta_cases.into_iter().enumerate() {
+        let p0 = part(dir.path(), &format!("a{i}"), "example1", "128", "0..64", &[]);
+        let p1 = part(dir.path(), &format!("b{i}"), "example1", "128", "64..128", &[]);
+        for p in [&p0, &p1] {
+            let mut meta = json(&p.join("part.json"));
+            meta[key] = value.clone();
+            forge(p, "part.json", serde_json::to_string_pretty(&meta).unwrap().as_bytes());
+        }
+        let out = dir.join(&format!("m{i}"));
+        let o = run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(&out).arg("--quiet"));
+        assert_code(&o, 2);
+        let err = stderr(&o);
+        assert!(flat(&err).contains(needle) && err.len() < 2000, "{key}: {}", &err[..err.len().min(2000)]);
+        assert!(!out.exists(), "{key}: nothing is written");
+    }
+    // A NaN in the envelope partials.
+    let p0 = part(dir.path(), "n0", "example1", "128", "0..64", &[]);
+    let p1 = part(dir.path(), "n1", "example1", "128", "64..128", &[]);
+    let mut envelope = std::fs::read(p1.join("part_envelope.bin")).unwrap();
+    envelope[16..24].copy_from_slice(&f64::NAN.to_le_bytes());
+    forge(&p1, "part_envelope.bin", &envelope);
+    let out = dir.join("mnan");
+    let o = run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(&out).arg("--quiet"));
+    assert_code(&o, 2);
+    assert!(flat(&stderr(&o)).contains("not finite"), "{}", stderr(&o));
+    assert!(!out.exists());
+}
