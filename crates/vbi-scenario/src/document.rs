@@ -100,7 +100,24 @@ impl Ctx {
         if let Some((p, v)) = self.override_of(path) {
             message.push_str(&format!(" (set by the override `{p} = {v}`)"));
         }
-        let span = span.filter(|s| s.end <= self.text_len);
+        let mut span = span.filter(|s| s.end <= self.text_len);
+        // A line too long to print (a 15 MB key) is not shown: its place is told instead
+        // (issue 29: miette printed the line and its underline, 30 MB, in 20 s).
+        if let Some(s) = span.clone() {
+            let text: &str = self.source.inner();
+            let line_start = text.get(..s.start).and_then(|t| t.rfind('\n')).map_or(0, |i| i + 1);
+            let line_end = text.get(s.end..).and_then(|t| t.find('\n')).map_or(text.len(), |i| s.end + i);
+            if line_end - line_start > LONGEST_SHOWN_LINE {
+                let line = text.get(..s.start).map_or(0, |t| t.matches('\n').count()) + 1;
+                let column = text.get(line_start..s.start).map_or(0, |t| t.chars().count()) + 1;
+                message.push_str(&format!(
+                    " (at {}:{line}:{column}: a line of {} bytes, too long to show)",
+                    self.source.name(),
+                    line_end - line_start
+                ));
+                span = None;
+            }
+        }
         ScenarioError {
             inner: Box::new(ErrorInner {
                 kind,
@@ -398,8 +415,20 @@ fn friendly_found(ctx: &Ctx, span: Option<&Range<usize>>, found: &str) -> String
     found.to_string()
 }
 
-fn display_path(path: &str) -> &str {
-    if path.is_empty() { "(top level)" } else { path }
+/// The longest line of a scenario that a diagnostic shows, bytes.
+const LONGEST_SHOWN_LINE: usize = 1000;
+
+/// A key path as a message shows it: "(top level)" for none, and a path of more than 120
+/// characters cut to its first 60 with its length (a 15 MB key is not printed whole).
+fn display_path(path: &str) -> std::borrow::Cow<'_, str> {
+    let length = path.chars().count();
+    if path.is_empty() {
+        "(top level)".into()
+    } else if length > 120 {
+        format!("{}… ({length} characters)", path.chars().take(60).collect::<String>()).into()
+    } else {
+        path.into()
+    }
 }
 
 fn unknown_key(ctx: &Ctx, path: &str, span: Option<Range<usize>>, rest: &str) -> ScenarioError {

@@ -243,11 +243,18 @@ pub fn render_plain(diagnostic: &dyn Diagnostic) -> String {
 pub(crate) fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let lower = word.to_ascii_lowercase();
     let mut best: Option<(usize, &str)> = None;
+    let word_len = word.chars().count();
     for candidate in candidates {
-        let distance = strsim::damerau_levenshtein(&lower, &candidate.to_ascii_lowercase());
-        let longest = candidate.chars().count().max(word.chars().count());
+        let candidate_len = candidate.chars().count();
+        let longest = candidate_len.max(word_len);
         // One- and two-letter names (`E`, `I`, `l1`, `kf`) only match up to case.
         let limit = if longest <= 2 { 0 } else { (longest / 3).max(1) };
+        // The distance is at least the difference of the lengths: a word far longer than
+        // every candidate is never compared (issue 29: a 15 MB unknown key took 23 s).
+        if word_len.abs_diff(candidate_len) > limit {
+            continue;
+        }
+        let distance = strsim::damerau_levenshtein(&lower, &candidate.to_ascii_lowercase());
         if distance <= limit && best.is_none_or(|(d, _)| distance < d) {
             best = Some((distance, candidate));
         }

@@ -207,6 +207,12 @@ fn parse_inner(
     let rendered = document::render_overrides(&ctx, overrides)?;
     let mut root = document::parse_text(&ctx, text)?;
     document::apply_overrides(&mut ctx, root.get_mut(), overrides, &rendered)?;
+    if !check_sweep {
+        // A cell has no sweep axes: its `[sweep]` table is neither indexed nor read again
+        // (issue 29: with 10 000 values, each cell re-read them all, and a grid took 33 s
+        // to be refused).
+        root.get_mut().remove("sweep");
+    }
     let index = document::SpanIndex::build(root.get_ref());
     let (sweep_span, raw_sweep) = document::read_sweep(root.get_ref());
     let raw = document::deserialize_raw(&ctx, root, &index)?;

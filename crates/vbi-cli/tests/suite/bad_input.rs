@@ -716,3 +716,22 @@ fn impossible_entry_states_and_cutoffs_are_bad_input_at_their_key() {
         assert_eq!(o.status.code(), Some(2), "vbi check {name}: {}", stderr(&o));
     }
 }
+
+/// Issue 29, item 16: a 15 MB unknown key took 23 s to refuse (its typo suggestion was
+/// an edit distance against every key, and miette printed the 15 MB line and its
+/// underline one byte at a time). The refusal now takes well under a second (a 20 s
+/// watchdog), exit 2, and its message is short: the key cut to 60 characters with its
+/// length, the line and column told instead of shown.
+#[test]
+fn a_huge_unknown_key_is_refused_at_once_with_a_short_message() {
+    let dir = TempDir::new("huge-key");
+    let scenario = dir.join("huge.toml");
+    let key = "k".repeat(15 << 20);
+    std::fs::write(&scenario, example1_text().replacen("[bridge]", &format!("[bridge]\n{key} = 1.0"), 1)).unwrap();
+    let o = run_with_watchdog(vbi().arg("check").arg(&scenario), 20, "vbi check of a 15 MB key");
+    assert_code(&o, 2);
+    let err = flat(&stderr(&o));
+    assert!(err.len() < 4000, "{} bytes of stderr", err.len());
+    assert!(err.contains("(15728647 characters)") && err.contains("too long to show"), "{err}");
+    assert!(err.contains("huge.toml:13:1"), "{err}");
+}
