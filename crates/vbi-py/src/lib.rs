@@ -438,6 +438,7 @@ fn checked_inputs(
                     spec.samples,
                     vbi::analysis::monte_carlo::sample_record_bytes(probes),
                     probes,
+                    model.wheel_count(),
                     threads,
                     "lower `road.samples` (or samples=), or raise `solver.time_step`",
                 )

@@ -245,22 +245,34 @@ pub fn check_bridge_memory(spec: &ScenarioSpec) -> Result<(), LimitError> {
 
 /// The memory of a Monte Carlo study (or one run) of `samples` samples: the step plan
 /// (`plan_bytes`), `per_sample` bytes per sample, and the envelope and history of a run
-/// of `steps` steps at `probes` probes on `threads` threads.
+/// of `steps` steps at `probes` probes on `threads` threads. A Monte Carlo study (more
+/// than one sample) also holds the engine's copy of the step operators (counted as the
+/// whole plan, an upper bound) and, on each thread, the road inputs of a block of
+/// [`vbi::analysis::monte_carlo::BLOCK`] samples: elevation and rate at every time
+/// point of each of `wheels` wheels (issue 29: Example 1 starting 100 km up the road
+/// peaked at 2.3× the estimate, which counted neither).
+#[allow(clippy::too_many_arguments)]
 pub fn check_study_memory(
     plan_bytes: f64,
     steps: f64,
     samples: usize,
     per_sample: f64,
     probes: usize,
+    wheels: usize,
     threads: usize,
     advice: &str,
 ) -> Result<(), LimitError> {
     let envelope = 4.0 * 8.0 * steps * probes as f64 * (threads as f64 + 2.0);
+    let monte_carlo = samples > 1;
+    let block = vbi::analysis::monte_carlo::BLOCK as f64;
+    let inputs = if monte_carlo { threads as f64 * 2.0 * 8.0 * (steps + 1.0) * wheels as f64 * block } else { 0.0 };
     check_memory(
         &[
             ("step plan", plan_bytes),
+            ("the engine's step operators", if monte_carlo { plan_bytes } else { 0.0 }),
             (&format!("{samples} samples at {per_sample:.0} B"), samples as f64 * per_sample),
             ("envelope and history", envelope),
+            (&format!("road inputs of {threads} block(s) in flight"), inputs),
         ],
         advice,
     )

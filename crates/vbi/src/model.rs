@@ -224,6 +224,14 @@ impl Model {
         }
     }
 
+    /// Wheels of every vehicle of the model (one vehicle, or every vehicle of its traffic).
+    pub fn wheel_count(&self) -> usize {
+        match &self.traffic {
+            Some(t) => t.vehicles.iter().map(|v| v.vehicle.wheels.len()).sum(),
+            None => self.vehicle.wheels.len(),
+        }
+    }
+
     /// Total simulated time, s ([`crate::motion::run_duration`] of the motion over this
     /// deck and wheelbase, under the end-of-run rules, with the hold after a stop of
     /// [`Self::hold_after_stop`]).

@@ -453,6 +453,7 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
         samples,
         crate::commands::limits::sample_bytes(probes.max(1), true),
         probes.max(1),
+        loaded.model.wheel_count(),
         rayon::current_num_threads(),
         "the merged study holds every sample's record: merge on a machine with more memory, or split the study \
          into fewer samples",

@@ -452,6 +452,7 @@ pub fn run(
             samples_n,
             per_sample,
             np,
+            model.wheel_count(),
             rayon::current_num_threads(),
             "lower `road.samples` (or --samples), or raise `solver.time_step`",
         )?;

@@ -735,3 +735,38 @@ fn a_huge_unknown_key_is_refused_at_once_with_a_short_message() {
     assert!(err.contains("(15728647 characters)") && err.contains("too long to show"), "{err}");
     assert!(err.contains("huge.toml:13:1"), "{err}");
 }
+
+/// Issue 29, item 9: the memory check underestimated long runs. Example 1 starting
+/// 99 990 m up the road with 8 samples was estimated at 129.5 MB and peaked at 309 MB RSS
+/// (massif: the engine's 79 MB copy of the step operators and two blocks' road inputs of
+/// 45 MB each were not counted). The estimate now counts both, 434.5 MB (1.4× the
+/// measured peak), so a machine with 300 MB available refuses the run before any work
+/// instead of running out of memory.
+#[test]
+fn the_memory_estimate_covers_long_runs() {
+    let dir = TempDir::new("long-run-memory");
+    let scenario = dir.join("long.toml");
+    let text = example1_text();
+    let start = text.lines().find(|l| l.starts_with("start =")).expect("example1 has a start").to_string();
+    std::fs::write(&scenario, text.replacen(&start, "start = -99990.0", 1)).unwrap();
+    let out = dir.join("out");
+    let o = run(vbi()
+        .env("VBI_MEMORY_AVAILABLE", "3e8")
+        .env("RAYON_NUM_THREADS", "2")
+        .arg("run")
+        .arg(&scenario)
+        .args(["--samples", "8", "--out"])
+        .arg(&out));
+    assert_refused(&o, &out, "long run at 300 MB");
+    let err = flat(&stderr(&o));
+    assert!(err.contains("the engine's step operators") && err.contains("road inputs of 2 block(s)"), "{err}");
+    // With enough memory it runs.
+    let o = run(vbi()
+        .env("VBI_MEMORY_AVAILABLE", "1e9")
+        .env("RAYON_NUM_THREADS", "2")
+        .arg("run")
+        .arg(&scenario)
+        .args(["--samples", "8", "--quiet", "--out"])
+        .arg(&out));
+    assert_code(&o, 0);
+}
