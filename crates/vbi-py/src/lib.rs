@@ -131,6 +131,49 @@ fn limit_error(py: Python<'_>, e: LimitError, text: &str) -> PyErr {
 }
 
 /// ScenarioError for an override's value, with `.key` set to the override's key.
+/// `text` as a message shows it: cut to its first 60 characters, with its length, when
+/// longer than 120 (a 100 000-character key is not printed whole).
+fn shown(text: &str) -> String {
+    let length = text.chars().count();
+    if length > 120 {
+        format!("{}… ({length} characters)", text.chars().take(60).collect::<String>())
+    } else {
+        text.to_string()
+    }
+}
+
+/// A value's repr for a message, cut as [`shown`] cuts; its type's name when the repr
+/// itself fails (a structure too deep to repr).
+fn short_repr(value: &Bound<'_, PyAny>) -> String {
+    match value.repr() {
+        Ok(r) => shown(&r.to_string_lossy()),
+        Err(_) => format!("a {} too deep to show", value.get_type().name().map(|n| n.to_string()).unwrap_or_default()),
+    }
+}
+
+/// A Python str as Rust text, or ScenarioError naming `key` (a lone surrogate cannot be
+/// written in a scenario).
+fn text_of(value: &Bound<'_, PyAny>, key: &str, what: &str) -> PyResult<String> {
+    if !value.is_instance_of::<PyString>() {
+        return Err(override_error(
+            value.py(),
+            key,
+            format!("override `{}`: {what} must be a str, got {}", shown(key), short_repr(value)),
+        ));
+    }
+    value.extract::<String>().map_err(|_| {
+        override_error(
+            value.py(),
+            key,
+            format!(
+                "override `{}`: {what} {} is not valid Unicode text (a lone surrogate?)",
+                shown(key),
+                short_repr(value)
+            ),
+        )
+    })
+}
+
 fn override_error(py: Python<'_>, key: &str, message: String) -> PyErr {
     let err = plain_scenario_error(py, message);
     let _ = err.value(py).setattr("key", key);
@@ -161,7 +204,7 @@ fn to_toml_within(value: &Bound<'_, PyAny>, key: &str, depth: usize, items: &mut
         return Err(override_error(
             value.py(),
             key,
-            format!("override `{key}`: more than {MAX_OVERRIDE_ITEMS} items in the values of one call"),
+            format!("override `{}`: more than {MAX_OVERRIDE_ITEMS} items in the values of one call", shown(key)),
         ));
     }
     if depth > MAX_OVERRIDE_DEPTH {
@@ -169,8 +212,9 @@ fn to_toml_within(value: &Bound<'_, PyAny>, key: &str, depth: usize, items: &mut
             value.py(),
             key,
             format!(
-                "override `{key}`: lists or dicts nested deeper than {MAX_OVERRIDE_DEPTH} (a scenario value is at most 3 deep; \
-             is the value self-referential?)"
+                "override `{}`: lists or dicts nested deeper than {MAX_OVERRIDE_DEPTH} (a scenario value is at most 3 deep; \
+             is the value self-referential?)",
+                shown(key)
             ),
         ));
     }
@@ -183,8 +227,9 @@ fn to_toml_within(value: &Bound<'_, PyAny>, key: &str, depth: usize, items: &mut
                 value.py(),
                 key,
                 format!(
-                    "override `{key}`: the integer {} is outside the range a scenario holds (−2^63 … 2^63 − 1)",
-                    value.repr().map(|r| r.to_string()).unwrap_or_default()
+                    "override `{}`: the integer {} is outside the range a scenario holds (−2^63 … 2^63 − 1)",
+                    shown(key),
+                    short_repr(value)
                 ),
             )
         });
@@ -193,13 +238,14 @@ fn to_toml_within(value: &Bound<'_, PyAny>, key: &str, depth: usize, items: &mut
         return Ok(toml::Value::Float(value.extract()?));
     }
     if value.is_instance_of::<PyString>() {
-        let text: String = value.extract()?;
+        let text = text_of(value, key, "a string")?;
         if text.len() as u64 > vbi_scenario::fsread::SCENARIO_LIMIT {
             return Err(override_error(
                 value.py(),
                 key,
                 format!(
-                    "override `{key}`: a string of {} bytes, above the scenario limit of {} bytes",
+                    "override `{}`: a string of {} bytes, above the scenario limit of {} bytes",
+                    shown(key),
                     text.len(),
                     vbi_scenario::fsread::SCENARIO_LIMIT
                 ),
@@ -215,7 +261,7 @@ fn to_toml_within(value: &Bound<'_, PyAny>, key: &str, depth: usize, items: &mut
     if let Ok(dict) = value.cast::<PyDict>() {
         let mut table = toml::map::Map::new();
         for (k, v) in dict.iter() {
-            table.insert(k.extract::<String>()?, to_toml_within(&v, key, depth + 1, items)?);
+            table.insert(text_of(&k, key, "a table's key")?, to_toml_within(&v, key, depth + 1, items)?);
         }
         return Ok(toml::Value::Table(table));
     }
@@ -226,7 +272,11 @@ fn to_toml_within(value: &Bound<'_, PyAny>, key: &str, depth: usize, items: &mut
     Err(override_error(
         value.py(),
         key,
-        format!("override `{key}`: the value {} is not a bool, int, float, str, list or dict", value.repr()?),
+        format!(
+            "override `{}`: the value {} is not a bool, int, float, str, list or dict",
+            shown(key),
+            short_repr(value)
+        ),
     ))
 }
 
@@ -302,7 +352,8 @@ impl Scenario {
     fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyDict>) -> PyResult<Scenario> {
         let mut all = self.overrides.clone();
         for (k, v) in overrides.iter() {
-            let key = k.extract::<String>()?;
+            let key =
+                text_of(&k, &shown(&k.str().map(|t| t.to_string_lossy().into_owned()).unwrap_or_default()), "a key")?;
             let value = to_toml(&v, &key)?;
             all.push((key, value));
         }

@@ -263,3 +263,29 @@ def test_issue_29_seed_and_samples_out_of_range_raise_scenario_error():
         vbi.run(scenario, samples=2**64)
     assert info.value.key == "road.samples"
     assert vbi.wheel_inputs(scenario, seed=2**63 - 1)["time"].size > 0
+
+
+def test_issue_29_fuzzed_override_keys_and_values_raise_scenario_error():
+    """Issue 29 (fuzz/with_overrides.py, its first run: 3 502 findings in 20 112 inputs):
+    a non-str key (``{5: 1.0}``), a non-str key of a table value, a string with a lone
+    surrogate raised TypeError or UnicodeEncodeError; ``samples=`` a list 12 000 deep
+    raised RecursionError while its repr was written; a 100 000-character key or value
+    gave a 100 kB message. Each now raises ScenarioError, with a message under 2 000
+    characters."""
+    scenario = vbi.Scenario.example("example1")
+    deep: list = [1]
+    for _ in range(12_000):
+        deep = [deep]
+    cases = [
+        lambda: scenario.with_overrides({5: 1.0}),
+        lambda: scenario.with_overrides({"road.class": {1: "C"}}),
+        lambda: scenario.with_overrides({"road.class": "\ud800"}),
+        lambda: scenario.with_overrides({"a" * 100_000: 1.0}),
+        lambda: scenario.with_overrides({"bridge.I": "x" * 100_000}),
+        lambda: vbi.run(scenario, samples=deep),
+        lambda: vbi.wheel_inputs(scenario, seed=deep),
+    ]
+    for i, case in enumerate(cases):
+        with pytest.raises(vbi.ScenarioError) as info:
+            case()
+        assert len(str(info.value)) < 2000, (i, len(str(info.value)))

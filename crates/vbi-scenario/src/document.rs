@@ -98,7 +98,26 @@ impl Ctx {
         let label = self.rename_text(&label.into());
         let help = help.map(|h| self.rename_text(&h));
         if let Some((p, v)) = self.override_of(path) {
-            message.push_str(&format!(" (set by the override `{p} = {v}`)"));
+            let shown = format!("{p} = {v}");
+            if shown.chars().count() > 200 {
+                // A long override (a 10 000-value list) is named, not printed whole.
+                message.push_str(&format!(
+                    " (set by an override of `{}`, {} characters)",
+                    display_path(p),
+                    shown.len()
+                ));
+            } else {
+                message.push_str(&format!(" (set by the override `{shown}`)"));
+            }
+        }
+        // No message is longer than a reader can take in: a long value or key that a
+        // message quotes (a 100 000-character string) is cut in the middle.
+        let length = message.chars().count();
+        if length > LONGEST_MESSAGE {
+            let head: String = message.chars().take(LONGEST_MESSAGE / 2).collect();
+            let tail: String = message.chars().skip(length - LONGEST_MESSAGE / 4).collect();
+            message =
+                format!("{head}… ({} characters cut) …{tail}", length - head.chars().count() - tail.chars().count());
         }
         let mut span = span.filter(|s| s.end <= self.text_len);
         // A line too long to print (a 15 MB key) is not shown: its place is told instead
@@ -412,8 +431,11 @@ fn friendly_found(ctx: &Ctx, span: Option<&Range<usize>>, found: &str) -> String
     if let Some(n) = found.strip_prefix("integer `").and_then(|r| r.strip_suffix("` as i128")) {
         return format!("the integer {n}, which does not fit in 64 bits");
     }
-    found.to_string()
+    display_path(found).into_owned()
 }
+
+/// The longest message of a diagnostic, characters.
+const LONGEST_MESSAGE: usize = 1200;
 
 /// The longest line of a scenario that a diagnostic shows, bytes.
 const LONGEST_SHOWN_LINE: usize = 1000;

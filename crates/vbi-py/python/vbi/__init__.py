@@ -80,7 +80,7 @@ def _study_option(value: Optional[int], key: str) -> Optional[int]:
 
             value = operator.index(value)  # NumPy integers
         except TypeError:
-            raise _option_error(key, f"`{key}` must be an integer, got {type(value).__name__} {value!r:.80}") from None
+            raise _option_error(key, f"`{key}` must be an integer, got {_short_repr(value)}") from None
     if not 0 <= value <= MAX_STUDY_OPTION:
         shown = str(value) if abs(value) < 10**30 else f"an integer of {value.bit_length()} bits"
         raise _option_error(
@@ -89,6 +89,16 @@ def _study_option(value: Optional[int], key: str) -> Optional[int]:
             "(a scenario's integers are signed 64-bit)",
         )
     return value
+
+
+def _short_repr(value: Any) -> str:
+    """The type and the repr of `value` cut to 80 characters; the type alone when the repr
+    fails (a structure too deep to repr raises RecursionError)."""
+    try:
+        text = repr(value)
+    except Exception:  # noqa: BLE001 - any failing __repr__
+        return f"a {type(value).__name__} too deep to show"
+    return f"{type(value).__name__} {text[:80]}{'…' if len(text) > 80 else ''}"
 
 
 def _option_error(key: str, message: str) -> ScenarioError:
