@@ -1,6 +1,6 @@
 //! What one fuzz input exercises: scenario parsing and validation
 //! ([`vbi_scenario::parse_scenario`]), model building ([`vbi_scenario::ScenarioSpec::build`])
-//! and the step plan ([`vbi::solve::StepPlan::new`]), i.e. everything `vbi check` does
+//! ([`vbi_scenario::ScenarioSpec::build_model`]) and the step plan ([`vbi::solve::StepPlan::new`]), i.e. everything `vbi check` does
 //! before it prints.
 //!
 //! A panic anywhere is a finding. So is a diagnostic that breaks the promises of
@@ -80,7 +80,7 @@ pub fn exercise(text: &str) -> Outcome {
     if elements > MAX_FUZZ_ELEMENTS || spec.bridge.modes > MAX_FUZZ_MODES {
         return Outcome::SkippedLarge;
     }
-    let model = match spec.build() {
+    let model = match spec.build_model() {
         Ok(model) => model,
         Err(e) => {
             check_diagnostic(text, &e);
