@@ -133,7 +133,12 @@ pub fn read_part(
         if fields.len() != 1 + 3 * probes + 4 {
             return Err(at(&format!("{} fields, expected {}", fields.len(), 1 + 3 * probes + 4)));
         }
-        let number = |i: usize| fields[i].parse::<f64>().map_err(|_| at(&format!("`{}` is not a number", fields[i])));
+        let number = |i: usize| match fields[i].parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            // A part holds finite samples only (a run with a non-finite one fails).
+            Ok(_) => Err(at(&format!("`{}` is not a finite number", fields[i]))),
+            Err(_) => Err(at(&format!("`{}` is not a number", fields[i]))),
+        };
         let index: u64 = fields[0].parse().map_err(|_| at("the sample index is not an integer"))?;
         if index != (range.start + k) as u64 {
             return Err(at(&format!("sample {index}, expected {}", range.start + k)));

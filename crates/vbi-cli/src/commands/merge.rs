@@ -485,12 +485,25 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
         read.push(one);
     }
 
-    // Everything is checked: only now is the output directory made.
-    let mut output = OutputDir::create(out)?;
-    output.set_provenance(Value::Object(given), Some(effective));
     say!("merging {} parts of a {samples}-sample study", read.len());
     let mc = ready.simulation.merge_parts(read).map_err(|e| CliError::input(format!("vbi merge: {e}")))?;
     let first_sample = crate::progress::spinner_while(quiet, "running sample 0", || ready.simulation.run(0))?;
+    // Parts vbi wrote hold finite samples whose statistics are finite (a run with a
+    // non-finite result fails before it writes): a merge that is not finite was given
+    // forged or corrupted parts (fuzz/merge_parts.py: 1e308 in part_samples.csv made the
+    // standard deviation infinite, and merge blamed the time step with exit 1).
+    if let Some(problem) = vbi_output::checks::non_finite_problem(&first_sample, Some(&mc)) {
+        // The figures only ("probe 1: std of I = inf"): the causes a run's message lists
+        // (the time step, the road) are not those of a changed part.
+        let figures =
+            problem.split_once('(').and_then(|(_, r)| r.split_once(");")).map_or(problem.as_str(), |(f, _)| f);
+        return Err(CliError::input(format!(
+            "the merged parts give results that are not finite ({figures}): a part was changed after vbi wrote it"
+        )));
+    }
+    // Everything is checked, the merged results too: only now is the output directory made.
+    let mut output = OutputDir::create(out)?;
+    output.set_provenance(Value::Object(given), Some(effective));
     let warnings = crate::commands::notes::warnings(&ready.spec, &ready.simulation);
     crate::commands::run::report_study(&ready, &first_sample, Some(&mc), &warnings, Some(output))
 }

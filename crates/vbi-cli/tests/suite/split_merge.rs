@@ -353,3 +353,29 @@ fn issue_29_forged_part_fields_are_bad_input() {
     assert!(flat(&stderr(&o)).contains("not finite"), "{}", stderr(&o));
     assert!(!out.exists());
 }
+
+/// fuzz/merge_parts.py's first hour found one class (25 inputs of 1.1e5): a resealed
+/// part_samples.csv holding 1e308 or inf made the merged standard deviation infinite,
+/// and merge exited 1 blaming `solver.time_step`. A non-finite sample is refused as it is
+/// read, and a merge whose statistics are not finite is bad input (exit 2) that names
+/// the changed part as the cause, with nothing written.
+#[test]
+fn issue_29_forged_extreme_samples_are_bad_input() {
+    let dir = TempDir::new("merge-extreme-samples");
+    for (i, value) in ["1e308", "inf", "NaN"].into_iter().enumerate() {
+        let p0 = part(dir.path(), &format!("x{i}"), "example1", "128", "0..64", &[]);
+        let p1 = part(dir.path(), &format!("y{i}"), "example1", "128", "64..128", &[]);
+        let text = std::fs::read_to_string(p1.join("part_samples.csv")).unwrap();
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut fields: Vec<String> = lines[1].split(',').map(str::to_string).collect();
+        fields[2] = value.to_string(); // impact_factor_1 of sample 64
+        lines[1] = fields.join(",");
+        forge(&p1, "part_samples.csv", (lines.join("\n") + "\n").as_bytes());
+        let out = dir.join(&format!("m{i}"));
+        let o = run(vbi().arg("merge").arg(&p0).arg(&p1).arg("--out").arg(&out).arg("--quiet"));
+        assert_code(&o, 2);
+        let err = flat(&stderr(&o));
+        assert!(err.contains("finite") && !err.contains("time_step`"), "{value}: {err}");
+        assert!(!out.exists(), "{value}: nothing is written");
+    }
+}
