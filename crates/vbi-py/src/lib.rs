@@ -130,16 +130,10 @@ fn limit_error(py: Python<'_>, e: LimitError, text: &str) -> PyErr {
     }
 }
 
-/// ScenarioError for an override's value, with `.key` set to the override's key.
-/// `text` as a message shows it: cut to its first 60 characters, with its length, when
-/// longer than 120 (a 100 000-character key is not printed whole).
+/// `text` as a message shows it ([`vbi_scenario::shortened`]: a 100 000-character key is
+/// not printed whole).
 fn shown(text: &str) -> String {
-    let length = text.chars().count();
-    if length > 120 {
-        format!("{}… ({length} characters)", text.chars().take(60).collect::<String>())
-    } else {
-        text.to_string()
-    }
+    vbi_scenario::shortened(text).into_owned()
 }
 
 /// A value's repr for a message, cut as [`shown`] cuts; its type's name when the repr
@@ -174,6 +168,7 @@ fn text_of(value: &Bound<'_, PyAny>, key: &str, what: &str) -> PyResult<String> 
     })
 }
 
+/// ScenarioError for an override's value, with `.key` set to the override's key.
 fn override_error(py: Python<'_>, key: &str, message: String) -> PyErr {
     let err = plain_scenario_error(py, message);
     let _ = err.value(py).setattr("key", key);

@@ -431,7 +431,7 @@ fn friendly_found(ctx: &Ctx, span: Option<&Range<usize>>, found: &str) -> String
     if let Some(n) = found.strip_prefix("integer `").and_then(|r| r.strip_suffix("` as i128")) {
         return format!("the integer {n}, which does not fit in 64 bits");
     }
-    display_path(found).into_owned()
+    crate::error::shortened(found).into_owned()
 }
 
 /// The longest message of a diagnostic, characters.
@@ -440,17 +440,9 @@ const LONGEST_MESSAGE: usize = 1200;
 /// The longest line of a scenario that a diagnostic shows, bytes.
 const LONGEST_SHOWN_LINE: usize = 1000;
 
-/// A key path as a message shows it: "(top level)" for none, and a path of more than 120
-/// characters cut to its first 60 with its length (a 15 MB key is not printed whole).
+/// A key path as a message shows it: "(top level)" for none, a long one [`shortened`].
 fn display_path(path: &str) -> std::borrow::Cow<'_, str> {
-    let length = path.chars().count();
-    if path.is_empty() {
-        "(top level)".into()
-    } else if length > 120 {
-        format!("{}… ({length} characters)", path.chars().take(60).collect::<String>()).into()
-    } else {
-        path.into()
-    }
+    if path.is_empty() { "(top level)".into() } else { crate::error::shortened(path) }
 }
 
 fn unknown_key(ctx: &Ctx, path: &str, span: Option<Range<usize>>, rest: &str) -> ScenarioError {

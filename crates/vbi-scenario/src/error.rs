@@ -262,6 +262,17 @@ pub(crate) fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a s
     best.map(|(_, c)| c)
 }
 
+/// `text` as a message shows it: cut to its first 60 characters, with its length, when
+/// longer than 120 (a 15 MB key or a 100 000-character value is not printed whole).
+pub fn shortened(text: &str) -> std::borrow::Cow<'_, str> {
+    let length = text.chars().count();
+    if length > 120 {
+        format!("{}… ({length} characters)", text.chars().take(60).collect::<String>()).into()
+    } else {
+        text.into()
+    }
+}
+
 /// "`a`, `b` or `c`".
 pub(crate) fn quoted_list(items: &[&str]) -> String {
     let quoted: Vec<String> = items.iter().map(|s| format!("`{s}`")).collect();

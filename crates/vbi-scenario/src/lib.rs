@@ -37,7 +37,7 @@ use vbi::model::{Model, SolverSettings};
 use vbi::motion::{Motion, RunLength};
 use vbi::vehicle::VehicleSpec;
 
-pub use error::{ErrorKind, ScenarioError, ScenarioWarning, render_plain};
+pub use error::{ErrorKind, ScenarioError, ScenarioWarning, render_plain, shortened};
 pub use road::RoadSettings;
 pub use schema::SWEEP_PATHS;
 pub use simulation::BuildError;
@@ -188,6 +188,12 @@ pub fn parse_sweep_cell(
     parse_inner(text, origin, overrides, false)
 }
 
+/// Whether `name` may name a scenario (`name`, and a part's `scenario_name`): 1 to 200
+/// characters, not all blank, none a control character.
+pub fn is_scenario_name(name: &str) -> bool {
+    !name.trim().is_empty() && name.chars().count() <= 200 && !name.chars().any(char::is_control)
+}
+
 fn default_name(origin: &str) -> String {
     Path::new(origin)
         .file_stem()
@@ -234,7 +240,7 @@ fn parse_inner(
     let name = match &raw.name {
         Some(n) => {
             let v = n.get_ref();
-            if v.trim().is_empty() || v.chars().count() > 200 || v.chars().any(char::is_control) {
+            if !is_scenario_name(v) {
                 return Err(ctx.error(
                     ErrorKind::InvalidValue,
                     "name",

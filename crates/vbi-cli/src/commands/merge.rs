@@ -415,7 +415,7 @@ fn merge_monte_carlo(parts: &[PartDir], samples: usize, out: &Path, quiet: bool)
     if let Some(name) = parts[0].meta["scenario_name"].as_str() {
         // The rule of a scenario's `name` (issue 29: a forged name of 5 MB with control
         // characters went into summary.json).
-        if name.trim().is_empty() || name.chars().count() > 200 || name.chars().any(char::is_control) {
+        if !vbi_scenario::is_scenario_name(name) {
             return Err(CliError::input(format!(
                 "{}: part.json's scenario_name is not a name vbi writes (1 to 200 printable characters; it has {} \
                  characters): the part was not written by vbi",
