@@ -99,13 +99,10 @@ impl Ctx {
         let help = help.map(|h| self.rename_text(&h));
         if let Some((p, v)) = self.override_of(path) {
             let shown = format!("{p} = {v}");
-            if shown.chars().count() > 200 {
+            let characters = shown.chars().count();
+            if characters > 200 {
                 // A long override (a 10 000-value list) is named, not printed whole.
-                message.push_str(&format!(
-                    " (set by an override of `{}`, {} characters)",
-                    display_path(p),
-                    shown.len()
-                ));
+                message.push_str(&format!(" (set by an override of `{}`, {} characters)", display_path(p), characters));
             } else {
                 message.push_str(&format!(" (set by the override `{shown}`)"));
             }
